@@ -1,0 +1,1 @@
+//! Camera paths, direct light, caustics, the film and image output.

@@ -1,0 +1,106 @@
+//! Materials: a closed set, dispatched by `match`.
+
+use crate::math::{Float, Rgb};
+
+/// Index into [`crate::scene::Scene::materials`].
+pub type MaterialId = u32;
+
+/// The material of a surface.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Material {
+    /// Lambertian: BRDF `albedo / pi` per unit projected solid angle.
+    Diffuse {
+        /// Reflectance in [0, 1] per channel.
+        albedo: Rgb,
+    },
+    /// A smooth conductor with complex index of refraction `eta + i k` per
+    /// channel (relative to the exterior, assumed to be vacuum/air).
+    Conductor {
+        /// Real part of the index.
+        eta: Rgb,
+        /// Imaginary part (extinction coefficient).
+        k: Rgb,
+    },
+    /// A smooth dielectric interface. The side the geometric normal points
+    /// to is outside (index `ext_ior`), the other side inside (`int_ior`).
+    Dielectric {
+        /// Index of refraction inside.
+        int_ior: Float,
+        /// Index of refraction outside.
+        ext_ior: Float,
+    },
+    /// A perfect mirror: reflectance 1.
+    Mirror,
+}
+
+impl Material {
+    /// True for materials that end a specular chain (diffuse receivers).
+    pub fn is_diffuse(&self) -> bool {
+        matches!(self, Material::Diffuse { .. })
+    }
+
+    /// True for materials that can hold a specular vertex.
+    pub fn is_specular(&self) -> bool {
+        !self.is_diffuse()
+    }
+
+    /// True when the material can reflect specularly (R).
+    pub fn can_reflect(&self) -> bool {
+        self.is_specular()
+    }
+
+    /// True when the material can refract (T).
+    pub fn can_refract(&self) -> bool {
+        matches!(self, Material::Dielectric { .. })
+    }
+
+    /// A short human-readable description (for `pathcuts info`).
+    pub fn describe(&self) -> String {
+        match self {
+            Material::Diffuse { albedo } => format!(
+                "diffuse albedo ({:.3}, {:.3}, {:.3})",
+                albedo.0[0], albedo.0[1], albedo.0[2]
+            ),
+            Material::Conductor { eta, k } => format!(
+                "conductor eta ({:.3}, {:.3}, {:.3}) k ({:.3}, {:.3}, {:.3})",
+                eta.0[0], eta.0[1], eta.0[2], k.0[0], k.0[1], k.0[2]
+            ),
+            Material::Dielectric { int_ior, ext_ior } => {
+                format!("dielectric int_ior {int_ior} ext_ior {ext_ior}")
+            }
+            Material::Mirror => "mirror".to_string(),
+        }
+    }
+}
+
+/// Named metals: `(eta, k)` in linear RGB.
+///
+/// Source: the measured spectra of Mitsuba 0.6's `data/ior/*.spd` (from
+/// Palik, *Handbook of Optical Constants of Solids*), integrated against the
+/// sRGB colour matching functions, as tabulated in the Tungsten renderer's
+/// `ComplexIorData.hpp`.
+pub fn named_conductor(name: &str) -> Option<(Rgb, Rgb)> {
+    let v = match name {
+        "Au" => (
+            Rgb::new(0.143_119, 0.374_957, 1.442_48),
+            Rgb::new(3.983_16, 2.385_72, 1.603_22),
+        ),
+        "Ag" => (
+            Rgb::new(0.155_265, 0.116_723, 0.138_342),
+            Rgb::new(4.828_35, 3.122_25, 2.146_96),
+        ),
+        "Cu" => (
+            Rgb::new(0.200_438, 0.924_033, 1.102_21),
+            Rgb::new(3.912_95, 2.452_85, 2.142_19),
+        ),
+        "Al" => (
+            Rgb::new(1.657_46, 0.880_369, 0.521_229),
+            Rgb::new(9.223_87, 6.269_52, 4.837),
+        ),
+        _ => return None,
+    };
+    Some(v)
+}
+
+/// Names accepted by [`named_conductor`].
+pub const CONDUCTOR_NAMES: &[&str] = &["Au", "Ag", "Cu", "Al"];

@@ -1,0 +1,101 @@
+//! The scene: triangle meshes with Phong-interpolated normals, materials,
+//! point lights and a perspective camera, loaded from versioned TOML scene
+//! files with OBJ and PLY meshes.
+//!
+//! Every mesh is flattened into one array of [`Triangle`]s; a triangle's
+//! index in that array is its global id (what `pathcuts info` and the tuple
+//! finders print).
+
+pub mod camera;
+pub mod chain;
+pub mod light;
+pub mod material;
+mod triangle;
+
+pub use camera::{Camera, FovAxis};
+pub use chain::{ChainType, Interaction};
+pub use light::PointLight;
+pub use material::{Material, MaterialId};
+pub use triangle::Triangle;
+
+use crate::math::Aabb;
+
+/// One mesh as loaded: a named range of the scene's triangles with one material.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    /// The name (the file's stem, or the name given in the scene file).
+    pub name: String,
+    /// Index into [`Scene::materials`].
+    pub material: MaterialId,
+    /// Global id of the first triangle.
+    pub first_triangle: u32,
+    /// Number of triangles kept (after dropping degenerate ones).
+    pub triangle_count: u32,
+    /// Zero-area triangles dropped at load time.
+    pub dropped_degenerate: u32,
+    /// True when the file had no normals and area-weighted vertex normals
+    /// were computed.
+    pub computed_normals: bool,
+}
+
+/// Settings a scene file carries for rendering; the command line overrides them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Chain types of caustics to render (e.g. `TT`); empty: none.
+    pub chains: Vec<ChainType>,
+    /// Samples (stratified sub-pixel positions) per pixel.
+    pub spp: u32,
+    /// Depth limit of the camera's own specular bounces.
+    pub max_depth: u32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            chains: Vec::new(),
+            spp: 1,
+            max_depth: 8,
+        }
+    }
+}
+
+/// A whole scene, ready to render.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// All triangles of all meshes, in mesh order.
+    pub triangles: Vec<Triangle>,
+    /// The meshes, in file order.
+    pub meshes: Vec<Mesh>,
+    /// Materials, indexed by [`MaterialId`].
+    pub materials: Vec<Material>,
+    /// Names of the materials, parallel to `materials`.
+    pub material_names: Vec<String>,
+    /// Point lights.
+    pub lights: Vec<PointLight>,
+    /// The camera.
+    pub camera: Camera,
+    /// Render settings from the scene file.
+    pub render: RenderSettings,
+}
+
+impl Scene {
+    /// The box of every triangle.
+    pub fn bounds(&self) -> Aabb {
+        self.triangles
+            .iter()
+            .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
+    }
+
+    /// The material of triangle `id`.
+    pub fn material_of(&self, id: u32) -> &Material {
+        &self.materials[self.triangles[id as usize].material as usize]
+    }
+
+    /// The mesh holding triangle `id` and the face index within it.
+    pub fn locate(&self, id: u32) -> Option<(&Mesh, u32)> {
+        self.meshes
+            .iter()
+            .find(|m| id >= m.first_triangle && id < m.first_triangle + m.triangle_count)
+            .map(|m| (m, id - m.first_triangle))
+    }
+}

@@ -1,0 +1,1 @@
+//! Stage 2: the specular path solver.
