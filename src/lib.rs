@@ -20,6 +20,7 @@ pub mod bvh;
 pub mod cli;
 pub mod contribution;
 pub mod error;
+pub mod interval;
 pub mod math;
 pub mod render;
 pub mod scene;

@@ -1,1 +1,63 @@
-//! The subcommands of the `pathcuts` binary.
+//! The subcommands of the `pathcuts` binary. The binary only calls [`main`];
+//! every subcommand is a function here that returns an [`Error`] for bad
+//! input, which `main` prints and turns into exit status 2.
+
+mod args;
+mod commands;
+
+pub use args::{Cli, Command};
+
+use clap::Parser;
+
+use crate::error::Error;
+
+/// Parses the command line, runs the subcommand, and returns the process
+/// exit status: 0 on success, 2 on bad input or a failed write.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match run(cli) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            2
+        }
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<(), Error> {
+    match cli.command {
+        Command::Render(a) => commands::render(a),
+        Command::Info(a) => commands::info(a),
+        Command::Generate(a) => commands::generate(a),
+        Command::Reference(a) => commands::reference(a),
+        Command::Compare(a) => commands::compare(a),
+    }
+}
+
+/// Parses `WxH` (e.g. `512x512`).
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size '{s}' is not WxH, e.g. 512x512"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("size '{s}': bad width"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("size '{s}': bad height"))?;
+    let max = crate::scene::camera::MAX_RESOLUTION;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(format!("size '{s}' is outside 1..={max} per side"));
+    }
+    Ok((w, h))
+}

@@ -4,9 +4,11 @@
 
 mod aabb;
 mod rgb;
+pub mod rng;
 
 pub use aabb::Aabb;
 pub use rgb::Rgb;
+pub use rng::Pcg32;
 
 /// The scalar of every solver, bound and geometric computation.
 pub type Float = f64;

@@ -8,13 +8,16 @@
 
 pub mod camera;
 pub mod chain;
+pub mod generate;
 pub mod light;
+pub mod load;
 pub mod material;
 mod triangle;
 
 pub use camera::{Camera, FovAxis};
 pub use chain::{ChainType, Interaction};
 pub use light::PointLight;
+pub use load::{Loaded, load};
 pub use material::{Material, MaterialId};
 pub use triangle::Triangle;
 

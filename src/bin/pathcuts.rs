@@ -1,0 +1,5 @@
+//! The `pathcuts` command line: see `pathcuts --help`.
+
+fn main() {
+    std::process::exit(pathcuts::cli::main());
+}

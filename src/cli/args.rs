@@ -1,0 +1,140 @@
+//! Command-line arguments (clap).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// pathcuts: deterministic specular caustics.
+#[derive(Debug, Parser)]
+#[command(name = "pathcuts", version, about, long_about = None)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a scene to PNG and/or EXR.
+    Render(RenderArgs),
+    /// Print a scene's meshes, materials, lights and hierarchy statistics.
+    Info(InfoArgs),
+    /// Write one of the project's procedural scenes (scene file and OBJ meshes).
+    Generate(GenerateArgs),
+    /// Render an unbiased reference with the light tracer.
+    Reference(ReferenceArgs),
+    /// Compare two EXR images: RMSE, relMSE and relative bias.
+    Compare(CompareArgs),
+}
+
+/// `pathcuts render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The scene file (.toml).
+    pub scene: PathBuf,
+    /// Write a tone-mapped sRGB PNG here.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// Write a linear float OpenEXR here.
+    #[arg(long)]
+    pub exr: Option<PathBuf>,
+    /// Override the scene's resolution, WxH.
+    #[arg(long, value_parser = super::parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Samples per pixel (a fixed stratified pattern).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub spp: Option<u32>,
+    /// Depth limit of the camera's own specular bounces.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub max_depth: Option<u32>,
+    /// PNG exposure in stops: pixels are scaled by 2^exposure before tone mapping.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f64,
+    /// Worker threads (default: all cores). The image does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+}
+
+/// `pathcuts info`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// The scene file (.toml).
+    pub scene: PathBuf,
+    /// Also name the mesh and face of this global triangle id.
+    #[arg(long)]
+    pub triangle: Option<u32>,
+}
+
+/// `pathcuts generate`.
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    /// Scene name (slab, pool, ring, sphere, plates) or `all`.
+    pub name: String,
+    /// Output folder: writes NAME.toml and NAME/*.obj there.
+    #[arg(long, default_value = "scenes")]
+    pub out: PathBuf,
+    /// Tessellation: quads per heightfield side, segments of a ring or sphere,
+    /// quads per plate side (default: the shipped scenes' value).
+    #[arg(long)]
+    pub resolution: Option<u32>,
+}
+
+/// `pathcuts reference`.
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    /// The scene file (.toml).
+    pub scene: PathBuf,
+    /// Write the linear float OpenEXR here.
+    #[arg(long)]
+    pub exr: PathBuf,
+    /// Write a tone-mapped sRGB PNG here too.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// Photons per light (rounded up to batches of 4096).
+    #[arg(long, default_value_t = 1 << 22)]
+    pub photons: u64,
+    /// Stop after this many seconds (the image is rescaled to the photons traced).
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// Only splat photons whose specular history is one of these chain types
+    /// (comma-separated, e.g. `TT,T`); default: every photon, direct light included.
+    #[arg(long, value_delimiter = ',')]
+    pub chains: Option<Vec<String>>,
+    /// Seed of the random streams.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The most specular interactions a photon may take.
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub max_depth: u32,
+    /// Override the scene's resolution, WxH.
+    #[arg(long, value_parser = super::parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// PNG exposure in stops.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f64,
+    /// Worker threads (default: all cores). The image does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+}
+
+/// `pathcuts compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The image to test (.exr).
+    pub a: PathBuf,
+    /// The reference (.exr).
+    pub b: PathBuf,
+    /// Bias is measured over pixels whose reference luminance exceeds this.
+    #[arg(long, default_value_t = 1e-3)]
+    pub threshold: f64,
+    /// Write a false-colour PNG of the relative error here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Relative error at which the false colour saturates.
+    #[arg(long, default_value_t = 0.5)]
+    pub scale: f64,
+    /// Print `{"rmse", "relmse", "bias"}` as JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}

@@ -1,0 +1,324 @@
+//! The subcommands' bodies.
+
+use std::path::Path;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::error::{Error, Result};
+use crate::render::{self, RenderOptions, World, output};
+use crate::scene::{self, ChainType, Scene};
+
+use super::args::{CompareArgs, GenerateArgs, InfoArgs, ReferenceArgs, RenderArgs};
+
+/// Loads a scene and prints its warnings to stderr.
+pub fn load_scene(path: &Path) -> Result<Scene> {
+    let loaded = scene::load(path)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(loaded.scene)
+}
+
+/// Fails unless `path`'s folder exists and its extension is `ext`, so that
+/// bad output paths are found before any work is done.
+fn check_output(path: &Path, ext: &str) -> Result<()> {
+    let ok = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext));
+    if !ok {
+        return Err(Error::Invalid(format!(
+            "{}: output file must end in .{ext}",
+            path.display()
+        )));
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    if let Some(d) = dir
+        && !d.is_dir()
+    {
+        return Err(Error::Invalid(format!(
+            "{}: folder {} does not exist",
+            path.display(),
+            d.display()
+        )));
+    }
+    Ok(())
+}
+
+/// A progress bar on stderr, drawn only when stderr is a terminal.
+pub fn progress_bar(total: u64, what: &str) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(&format!(
+        "{what} [{{elapsed_precise}}] {{wide_bar}} {{percent}}% (eta {{eta}})"
+    )) {
+        pb.set_style(style);
+    }
+    pb
+}
+
+/// Runs `f` on a pool of `threads` workers (all cores when `None`).
+pub fn with_threads<T: Send>(threads: Option<u32>, f: impl FnOnce() -> T + Send) -> Result<T> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        b = b.num_threads(n as usize);
+    }
+    let pool = b
+        .build()
+        .map_err(|e| Error::Invalid(format!("cannot start worker threads: {e}")))?;
+    Ok(pool.install(f))
+}
+
+/// `pathcuts render`.
+pub fn render(a: RenderArgs) -> Result<()> {
+    if a.output.is_none() && a.exr.is_none() {
+        return Err(Error::Invalid(
+            "nothing to write: give -o OUT.png and/or --exr OUT.exr".into(),
+        ));
+    }
+    check_exposure(a.exposure)?;
+    if let Some(p) = &a.output {
+        check_output(p, "png")?;
+    }
+    if let Some(p) = &a.exr {
+        check_output(p, "exr")?;
+    }
+    let mut scene = load_scene(&a.scene)?;
+    if let Some((w, h)) = a.size {
+        scene
+            .camera
+            .set_resolution(w, h)
+            .map_err(|e| Error::Invalid(e.to_string()))?;
+    }
+    let mut options = RenderOptions {
+        spp: a.spp.unwrap_or(scene.render.spp),
+        ..RenderOptions::default()
+    };
+    options.path.max_depth = a.max_depth.unwrap_or(scene.render.max_depth);
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let (film, stats) = with_threads(a.threads, || {
+        let world = World::new(&scene);
+        let pb = progress_bar(w as u64 * h as u64, "render");
+        let r = render::render(&world, &options, &|n| pb.inc(n));
+        pb.finish_and_clear();
+        r
+    })?;
+    let info = output::ImageInfo {
+        comment: format!("pathcuts render {}", a.scene.display()),
+        passes: 1,
+    };
+    if let Some(p) = &a.exr {
+        output::write_exr(p, &film, &info)?;
+    }
+    if let Some(p) = &a.output {
+        output::write_png(p, &film, a.exposure)?;
+    }
+    eprintln!(
+        "rendered {}x{} at {} spp in {:.2} s ({:.2} us/pixel)",
+        w,
+        h,
+        options.spp,
+        stats.seconds,
+        1e6 * stats.seconds / (w as f64 * h as f64)
+    );
+    Ok(())
+}
+
+/// `pathcuts info`.
+pub fn info(a: InfoArgs) -> Result<()> {
+    let scene = load_scene(&a.scene)?;
+    println!("scene: {}", a.scene.display());
+    println!(
+        "triangles: {} in {} meshes",
+        scene.triangles.len(),
+        scene.meshes.len()
+    );
+    for m in &scene.meshes {
+        println!(
+            "  mesh {:<16} triangles {:>8} (ids {}..{})  material {}{}{}",
+            m.name,
+            m.triangle_count,
+            m.first_triangle,
+            m.first_triangle + m.triangle_count,
+            scene.material_names[m.material as usize],
+            if m.dropped_degenerate > 0 {
+                format!("  dropped {} degenerate", m.dropped_degenerate)
+            } else {
+                String::new()
+            },
+            if m.computed_normals {
+                "  computed normals"
+            } else {
+                ""
+            }
+        );
+    }
+    println!("materials:");
+    for (name, mat) in scene.material_names.iter().zip(&scene.materials) {
+        println!("  {name:<16} {}", mat.describe());
+    }
+    println!("lights:");
+    for l in &scene.lights {
+        let (p, i) = (l.position, l.intensity.0);
+        println!(
+            "  point at ({}, {}, {}) intensity ({}, {}, {}) W/sr",
+            p.x, p.y, p.z, i[0], i[1], i[2]
+        );
+    }
+    let c = &scene.camera;
+    println!(
+        "camera: {}x{}, fov {} ({:?}), at ({}, {}, {})",
+        c.width, c.height, c.fov, c.fov_axis, c.origin.x, c.origin.y, c.origin.z
+    );
+    let chains: Vec<String> = scene.render.chains.iter().map(|c| c.to_string()).collect();
+    println!("chains: [{}]", chains.join(", "));
+    let start = std::time::Instant::now();
+    let world = World::new(&scene);
+    println!(
+        "bvh: {} (built in {:.1} ms)",
+        world.bvh.stats(),
+        start.elapsed().as_secs_f64() * 1e3
+    );
+    if let Some(id) = a.triangle {
+        match scene.locate(id) {
+            Some((m, face)) => println!("triangle {id}: mesh {} face {face}", m.name),
+            None => {
+                return Err(Error::Invalid(format!(
+                    "triangle id {id} is out of range (the scene has {})",
+                    scene.triangles.len()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `pathcuts generate`.
+pub fn generate(a: GenerateArgs) -> Result<()> {
+    let names: Vec<&str> = if a.name == "all" {
+        scene::generate::SCENE_NAMES.to_vec()
+    } else {
+        vec![a.name.as_str()]
+    };
+    std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
+    for name in names {
+        let s = scene::generate::generate(name, a.resolution)?;
+        scene::generate::write(&s, &a.out)?;
+        let tris: usize = s.meshes.iter().map(|(_, m)| m.triangle_count()).sum();
+        eprintln!(
+            "wrote {} ({} triangles)",
+            a.out.join(format!("{name}.toml")).display(),
+            tris
+        );
+    }
+    Ok(())
+}
+
+/// Parses chain types given on the command line.
+pub fn parse_chains(list: &[String]) -> Result<Vec<ChainType>> {
+    list.iter()
+        .map(|s| s.parse::<ChainType>().map_err(Error::Invalid))
+        .collect()
+}
+
+fn check_exposure(e: f64) -> Result<()> {
+    if !e.is_finite() || e.abs() > 64.0 {
+        return Err(Error::Invalid(format!("exposure {e} is outside [-64, 64]")));
+    }
+    Ok(())
+}
+
+/// `pathcuts reference`.
+pub fn reference(a: ReferenceArgs) -> Result<()> {
+    check_exposure(a.exposure)?;
+    check_output(&a.exr, "exr")?;
+    if let Some(p) = &a.output {
+        check_output(p, "png")?;
+    }
+    if a.photons == 0 || a.photons > 1 << 40 {
+        return Err(Error::Invalid(format!(
+            "photon count {} is outside 1..=2^40",
+            a.photons
+        )));
+    }
+    if let Some(s) = a.seconds
+        && !(s.is_finite() && s > 0.0)
+    {
+        return Err(Error::Invalid(format!("--seconds {s} must be positive")));
+    }
+    let chains = a.chains.as_deref().map(parse_chains).transpose()?;
+    let mut scene = load_scene(&a.scene)?;
+    if let Some((w, h)) = a.size {
+        scene
+            .camera
+            .set_resolution(w, h)
+            .map_err(|e| Error::Invalid(e.to_string()))?;
+    }
+    let options = render::reference::ReferenceOptions {
+        photons: a.photons,
+        seed: a.seed,
+        chains,
+        max_depth: a.max_depth,
+        seconds: a.seconds,
+    };
+    let (film, stats) = with_threads(a.threads, || {
+        let world = World::new(&scene);
+        let total = a.photons.div_ceil(render::reference::BATCH)
+            * render::reference::BATCH
+            * scene.lights.len().max(1) as u64;
+        let pb = progress_bar(total, "photons");
+        let r = render::reference::light_trace(&world, &options, &|n| pb.inc(n));
+        pb.finish_and_clear();
+        r
+    })?;
+    let info = output::ImageInfo {
+        comment: format!(
+            "pathcuts reference {} --photons {} --seed {}",
+            a.scene.display(),
+            stats.photons,
+            a.seed
+        ),
+        passes: (stats.photons / render::reference::BATCH) as u32,
+    };
+    output::write_exr(&a.exr, &film, &info)?;
+    if let Some(p) = &a.output {
+        output::write_png(p, &film, a.exposure)?;
+    }
+    eprintln!(
+        "traced {} photons per light in {:.2} s ({:.2} M photons/s), {} splats",
+        stats.photons,
+        stats.seconds,
+        stats.photons as f64 * scene.lights.len() as f64 / stats.seconds / 1e6,
+        stats.splats
+    );
+    Ok(())
+}
+
+/// `pathcuts compare`.
+pub fn compare(a: CompareArgs) -> Result<()> {
+    if let Some(p) = &a.out {
+        check_output(p, "png")?;
+    }
+    let fa = output::read_exr(&a.a)?;
+    let fb = output::read_exr(&a.b)?;
+    let m = render::compare::compare(&fa, &fb, a.threshold)
+        .map_err(|e| Error::Invalid(format!("{} vs {}: {e}", a.a.display(), a.b.display())))?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({"rmse": m.rmse, "relmse": m.relmse, "bias": m.bias})
+        );
+    } else {
+        println!("rmse   {:.6e}", m.rmse);
+        println!("relmse {:.6e}", m.relmse);
+        println!(
+            "bias   {:+.4}% over {} pixels above {}",
+            100.0 * m.bias,
+            m.pixels_above,
+            a.threshold
+        );
+    }
+    if let Some(p) = &a.out {
+        let img = render::compare::error_image(&fa, &fb, a.scale);
+        output::write_png(p, &img, 0.0)?;
+    }
+    Ok(())
+}

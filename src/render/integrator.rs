@@ -1,0 +1,168 @@
+//! The camera path: follow specular bounces deterministically (both
+//! branches at a dielectric, weighted by exact Fresnel) and shade diffuse
+//! points with direct light from each point light.
+
+use crate::contribution::fresnel;
+use crate::math::{Float, Ray, Rgb, Vec3};
+use crate::scene::Material;
+
+use super::world::{SurfaceHit, World};
+
+/// Settings of the camera path.
+#[derive(Clone, Copy, Debug)]
+pub struct PathSettings {
+    /// The most specular bounces a camera path may take.
+    pub max_depth: u32,
+    /// Branches whose throughput (largest channel) falls below this are
+    /// dropped: the energy lost is at most this fraction per dropped branch.
+    pub min_throughput: Float,
+}
+
+impl Default for PathSettings {
+    fn default() -> Self {
+        PathSettings {
+            max_depth: 8,
+            min_throughput: 1e-6,
+        }
+    }
+}
+
+/// A diffuse point reached by a camera path, with its normals flipped to
+/// the side the camera path arrives from.
+#[derive(Clone, Copy, Debug)]
+pub struct DiffusePoint {
+    /// The hit with its surface data.
+    pub hit: SurfaceHit,
+    /// Unit direction towards the previous path vertex.
+    pub wo: Vec3,
+    /// Geometric normal on the `wo` side.
+    pub ng: Vec3,
+    /// Shading normal on the `wo` side.
+    pub ns: Vec3,
+    /// Reflectance.
+    pub albedo: Rgb,
+}
+
+/// Radiance arriving along `ray`: sum over the specular tree of the camera
+/// path of throughput times the diffuse radiance `shade` returns.
+pub fn radiance(
+    world: &World,
+    ray: &Ray,
+    settings: &PathSettings,
+    shade: &mut dyn FnMut(&DiffusePoint) -> Rgb,
+) -> Rgb {
+    let mut sum = Rgb::ZERO;
+    trace(world, ray, Rgb::ONE, 0, settings, shade, &mut sum);
+    sum
+}
+
+fn trace(
+    world: &World,
+    ray: &Ray,
+    throughput: Rgb,
+    depth: u32,
+    settings: &PathSettings,
+    shade: &mut dyn FnMut(&DiffusePoint) -> Rgb,
+    sum: &mut Rgb,
+) {
+    let Some(hit) = world.intersect(ray) else {
+        return;
+    };
+    let d = ray.dir.normalize();
+    let wo = -d;
+    // Normals on the side the ray arrives from.
+    let front = hit.ng.dot(&wo) >= 0.0;
+    let ng = if front { hit.ng } else { -hit.ng };
+    let mut ns = if hit.ns.dot(&ng) >= 0.0 {
+        hit.ns
+    } else {
+        -hit.ns
+    };
+    if ns.dot(&wo) <= 0.0 {
+        // The shading normal faces away from the viewer: fall back to the geometric one.
+        ns = ng;
+    }
+    let cos_i = ns.dot(&wo);
+    let mut follow = |dir: Vec3, weight: Rgb, sum: &mut Rgb| {
+        let t = throughput * weight;
+        if depth < settings.max_depth && t.max_channel() > settings.min_throughput {
+            let next = world.spawn(hit.p, hit.ng, dir);
+            trace(world, &next, t, depth + 1, settings, shade, sum);
+        }
+    };
+    let reflected = ns * (2.0 * cos_i) - wo;
+    match world.material(&hit) {
+        Material::Diffuse { albedo } => {
+            let dp = DiffusePoint {
+                hit,
+                wo,
+                ng,
+                ns,
+                albedo: *albedo,
+            };
+            *sum += throughput * shade(&dp);
+        }
+        Material::Mirror => {
+            if reflected.dot(&ng) > 0.0 {
+                follow(reflected, Rgb::ONE, sum);
+            }
+        }
+        Material::Conductor { eta, k } => {
+            if reflected.dot(&ng) > 0.0 {
+                follow(
+                    reflected,
+                    fresnel::conductor_reflectance(cos_i, *eta, *k),
+                    sum,
+                );
+            }
+        }
+        Material::Dielectric { int_ior, ext_ior } => {
+            // Incident side index over transmitted side index.
+            let (n_i, n_t) = if front {
+                (*ext_ior, *int_ior)
+            } else {
+                (*int_ior, *ext_ior)
+            };
+            let eta = n_t / n_i;
+            let f = fresnel::dielectric_reflectance(cos_i, eta);
+            if reflected.dot(&ng) > 0.0 {
+                follow(reflected, Rgb::splat(f), sum);
+            }
+            if let Some(cos_t) = fresnel::refracted_cos(cos_i, eta) {
+                let t = d / eta + ns * (cos_i / eta - cos_t);
+                if t.dot(&ng) < 0.0 {
+                    // Radiance L / n^2 is invariant across the interface:
+                    // seen from the incident side it is scaled by (n_i / n_t)^2.
+                    let s = (1.0 - f) * (n_i / n_t) * (n_i / n_t);
+                    follow(t, Rgb::splat(s), sum);
+                }
+            }
+        }
+    }
+}
+
+/// Direct light at a diffuse point from every point light, with shadow
+/// rays: `L = albedo / pi * sum_l I_l cos(theta_l) / d_l^2`.
+pub fn direct_light(world: &World, dp: &DiffusePoint) -> Rgb {
+    let mut e = Rgb::ZERO;
+    for light in &world.scene.lights {
+        let to = light.position - dp.hit.p;
+        let d2 = to.norm_squared();
+        if d2 == 0.0 {
+            continue;
+        }
+        let wl = to / d2.sqrt();
+        if wl.dot(&dp.ng) <= 0.0 {
+            continue;
+        }
+        let cos = wl.dot(&dp.ns);
+        if cos <= 0.0 {
+            continue;
+        }
+        let origin = dp.hit.p + dp.ng * world.eps;
+        if world.visible(origin, light.position) {
+            e += light.intensity * (cos / d2);
+        }
+    }
+    dp.albedo * e * std::f64::consts::FRAC_1_PI
+}

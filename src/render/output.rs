@@ -1,0 +1,176 @@
+//! Writing images: sRGB PNG (tone-mapped) and linear EXR, each written to a
+//! temporary file beside the target and renamed over it, so that a failure
+//! or a kill never leaves a truncated image where a good one was.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::math::{Float, Rgb};
+
+use super::film::Film;
+
+/// Metadata written into an image.
+#[derive(Clone, Debug, Default)]
+pub struct ImageInfo {
+    /// Free-form comment (the command line, the scene).
+    pub comment: String,
+    /// Completed progressive passes (equal to the requested count for a full render).
+    pub passes: u32,
+}
+
+/// The sRGB transfer function of a linear value in [0, 1] (IEC 61966-2-1).
+pub fn srgb_encode(c: Float) -> Float {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// 8-bit sRGB of a linear pixel scaled by `2^exposure`.
+pub fn tonemap(p: Rgb, exposure: Float) -> [u8; 3] {
+    let s = exposure.exp2();
+    p.0.map(|c| {
+        let c = if c.is_finite() { c * s } else { 0.0 };
+        (srgb_encode(c) * 255.0 + 0.5) as u8
+    })
+}
+
+/// Writes `write` into a temporary file beside `path`, then renames it to
+/// `path`. On any failure the temporary file is removed and `path` is untouched.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::result::Result<(), String>,
+) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::Invalid(format!("{}: not a file name", path.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let file = File::create(&tmp).map_err(|e| Error::io(path, e))?;
+        let mut w = BufWriter::new(file);
+        write(&mut w).map_err(|m| Error::Invalid(format!("{}: {m}", path.display())))?;
+        w.flush().map_err(|e| Error::io(path, e))?;
+        let file = w
+            .into_inner()
+            .map_err(|e| Error::io(path, e.into_error()))?;
+        file.sync_all().map_err(|e| Error::io(path, e))?;
+        std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes a tone-mapped 8-bit sRGB PNG.
+pub fn write_png(path: &Path, film: &Film, exposure: Float) -> Result<()> {
+    let bytes: Vec<u8> = film
+        .pixels
+        .iter()
+        .flat_map(|p| tonemap(*p, exposure))
+        .collect();
+    let img = image::RgbImage::from_raw(film.width, film.height, bytes)
+        .ok_or_else(|| Error::Invalid("film size mismatch".into()))?;
+    write_atomically(path, |w| {
+        img.write_to(w, image::ImageFormat::Png)
+            .map_err(|e| e.to_string())
+    })
+}
+
+/// Writes a linear `f32` RGB OpenEXR file, with `info` as attributes.
+pub fn write_exr(path: &Path, film: &Film, info: &ImageInfo) -> Result<()> {
+    use exr::meta::attribute::{AttributeValue, Text};
+    use exr::prelude::*;
+    let w = film.width as usize;
+    let pixels = |pos: Vec2<usize>| {
+        let p = film.pixels[pos.y() * w + pos.x()];
+        (p.0[0] as f32, p.0[1] as f32, p.0[2] as f32)
+    };
+    let mut attrs = LayerAttributes::named("rgb");
+    attrs.software_name = Some(Text::from("pathcuts"));
+    if !info.comment.is_empty() {
+        attrs.comments = Some(Text::new_or_none(info.comment.as_str()).unwrap_or_default());
+    }
+    attrs.other.insert(
+        Text::from("passes"),
+        AttributeValue::I32(info.passes.min(i32::MAX as u32) as i32),
+    );
+    let layer = Layer::new(
+        (w, film.height as usize),
+        attrs,
+        Encoding::SMALL_LOSSLESS,
+        SpecificChannels::rgb(pixels),
+    );
+    let image = Image::from_layer(layer);
+    write_atomically(path, |wr| {
+        image.write().to_buffered(wr).map_err(|e| e.to_string())
+    })
+}
+
+/// Reads the first RGB(A) layer of an EXR file into a film.
+pub fn read_exr(path: &Path) -> Result<Film> {
+    use exr::prelude::read_first_rgba_layer_from_file;
+    if !path.exists() {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+        ));
+    }
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |res, _| Film::new(res.width() as u32, res.height() as u32),
+        |film: &mut Film, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+            *film.get_mut(pos.x() as u32, pos.y() as u32) =
+                Rgb::new(r as Float, g as Float, b as Float);
+        },
+    )
+    .map_err(|e| Error::parse(path, None, format!("not a readable EXR image: {e}")))?;
+    Ok(image.layer_data.channel_data.pixels)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_endpoints() {
+        assert_eq!(srgb_encode(0.0), 0.0);
+        assert!((srgb_encode(1.0) - 1.0).abs() < 1e-12);
+        assert!((srgb_encode(0.18) - 0.461_356).abs() < 1e-5);
+        assert_eq!(tonemap(Rgb::new(0.0, 1.0, Float::NAN), 0.0), [0, 255, 0]);
+    }
+
+    #[test]
+    fn exr_round_trip_and_atomic_failure() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut film = Film::new(3, 2);
+        *film.get_mut(2, 1) = Rgb::new(1.5, 0.25, 1e-3);
+        let p = dir.path().join("a.exr");
+        write_exr(&p, &film, &ImageInfo::default()).unwrap();
+        let back = read_exr(&p).unwrap();
+        assert_eq!(back.width, 3);
+        for (a, b) in film.pixels.iter().zip(&back.pixels) {
+            for c in 0..3 {
+                assert!((a.0[c] - b.0[c]).abs() <= 1e-7 * a.0[c].abs());
+            }
+        }
+        // A failing writer leaves the old file and no temporary behind.
+        let r = write_atomically(&p, |_| Err("boom".into()));
+        assert!(r.is_err());
+        assert_eq!(read_exr(&p).unwrap(), back);
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(names.len(), 1);
+    }
+}

@@ -1,0 +1,319 @@
+//! The unbiased reference: a light tracer (particle tracing with next-event
+//! estimation to the pinhole camera).
+//!
+//! Photons leave each point light, stratified over the directions that can
+//! matter, follow specular interactions with Fresnel-weighted random
+//! choices, and at the first diffuse hit are connected to the camera and
+//! splatted into the pixel they project to. Optionally only photons whose
+//! specular history is one of the given chain types are splatted, so the
+//! image is comparable term for term with the deterministic renderer.
+//!
+//! A photon of flux `Phi` landing at `x` adds to pixel `j` (Veach 1997,
+//! sec. 10.2; pbrt-v3 sec. 16.1 for the pinhole importance)
+//!
+//! `Phi * (albedo / pi) * (|w_i.n_s| / |w_i.n_g|) * |w_o.n_g| / (d^2 A_p cos^3 theta_c)`
+//!
+//! with `w_i` the arrival direction, `w_o` the direction to the eye at
+//! distance `d`, `A_p` a pixel's area on the image plane at distance 1, and
+//! `theta_c` the angle to the optical axis. The ratio of cosines is the
+//! shading-normal correction of the adjoint BSDF. The pixel value is then
+//! the mean radiance over the pixel, the same measure as the camera-side
+//! renderer's box-filtered pixel.
+//!
+//! Determinism: photons are traced in fixed batches, each with its own
+//! random stream; each batch's splats are added in batch order, so the
+//! image depends on the seed and photon count only, never on threads.
+
+use rayon::prelude::*;
+
+use crate::contribution::fresnel;
+use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Rgb, Vec3};
+use crate::scene::{ChainType, Interaction, Material};
+
+use super::film::Film;
+use super::world::World;
+
+/// Photons per batch: a 64 x 64 stratified grid of emission directions.
+pub const BATCH: u64 = 4096;
+
+/// Options of the light tracer.
+#[derive(Clone, Debug)]
+pub struct ReferenceOptions {
+    /// Photons per light (rounded up to whole batches).
+    pub photons: u64,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// Splat only photons whose specular history is one of these; `None`:
+    /// every photon (direct light included).
+    pub chains: Option<Vec<ChainType>>,
+    /// The most specular interactions a photon may take.
+    pub max_depth: u32,
+    /// Stop after this many seconds (at a batch boundary), if given.
+    pub seconds: Option<Float>,
+}
+
+impl Default for ReferenceOptions {
+    fn default() -> Self {
+        ReferenceOptions {
+            photons: 1 << 20,
+            seed: 1,
+            chains: None,
+            max_depth: 16,
+            seconds: None,
+        }
+    }
+}
+
+/// What a light-tracing run did.
+#[derive(Clone, Debug, Default)]
+pub struct ReferenceStats {
+    /// Photons traced per light.
+    pub photons: u64,
+    /// Photons splatted into the image.
+    pub splats: u64,
+    /// Wall time, seconds.
+    pub seconds: Float,
+}
+
+/// The cone of emission directions worth sampling from `light`: towards
+/// the bounding sphere of `target`, or the whole sphere when the light is
+/// inside it. Returns `(axis, cos_max)`.
+fn emission_cone(light: Vec3, target: Option<Aabb>) -> (Vec3, Float) {
+    let Some(b) = target.filter(|b| !b.is_empty()) else {
+        return (Vec3::z(), -1.0);
+    };
+    let c = b.center();
+    let r = 0.5 * b.diagonal() * (1.0 + 1e-9);
+    let d = (c - light).norm();
+    if d <= r {
+        return (Vec3::z(), -1.0);
+    }
+    let s = r / d;
+    ((c - light) / d, (1.0 - s * s).max(0.0).sqrt())
+}
+
+/// Traces `options.photons` photons from every light and returns the image.
+/// `progress` is called with the number of photons of each finished batch.
+pub fn light_trace(
+    world: &World,
+    options: &ReferenceOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Film, ReferenceStats) {
+    let start = std::time::Instant::now();
+    let scene = world.scene;
+    let cam = &scene.camera;
+    let mut film = Film::new(cam.width, cam.height);
+    let batches = options.photons.div_ceil(BATCH).max(1);
+    let specular_box = options.chains.as_ref().map(|_| {
+        scene
+            .triangles
+            .iter()
+            .filter(|t| scene.materials[t.material as usize].is_specular())
+            .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
+    });
+    let mut done = 0u64;
+    let mut splats = 0u64;
+    // Rounds of batches, so that a time budget is checked between rounds.
+    let round = (rayon::current_num_threads() as u64 * 4).max(8);
+    let mut b0 = 0u64;
+    while b0 < batches {
+        let b1 = (b0 + round).min(batches);
+        let results: Vec<Vec<(u32, Rgb)>> = (b0..b1)
+            .into_par_iter()
+            .map(|b| {
+                let mut out = Vec::new();
+                for (li, light) in scene.lights.iter().enumerate() {
+                    let cone = emission_cone(light.position, specular_box);
+                    let stream = b * scene.lights.len() as u64 + li as u64;
+                    trace_batch(
+                        world,
+                        options,
+                        light.position,
+                        light.intensity,
+                        cone,
+                        batches,
+                        stream,
+                        &mut out,
+                    );
+                }
+                progress(BATCH);
+                out
+            })
+            .collect();
+        for r in results {
+            splats += r.len() as u64;
+            for (i, v) in r {
+                film.pixels[i as usize] += v;
+            }
+        }
+        done = b1;
+        b0 = b1;
+        if let Some(s) = options.seconds
+            && start.elapsed().as_secs_f64() >= s
+        {
+            break;
+        }
+    }
+    // Each batch's photons carried flux for the full count: rescale when
+    // the time budget stopped early.
+    if done < batches {
+        let s = batches as Float / done as Float;
+        for p in &mut film.pixels {
+            *p *= s;
+        }
+    }
+    let stats = ReferenceStats {
+        photons: done * BATCH,
+        splats,
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    (film, stats)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn trace_batch(
+    world: &World,
+    options: &ReferenceOptions,
+    light: Vec3,
+    intensity: Rgb,
+    (axis, cos_max): (Vec3, Float),
+    batches: u64,
+    stream: u64,
+    out: &mut Vec<(u32, Rgb)>,
+) {
+    let mut rng = Pcg32::new(options.seed, stream);
+    let frame = Frame::from_normal(axis);
+    let solid_angle = 2.0 * std::f64::consts::PI * (1.0 - cos_max);
+    let flux = intensity * (solid_angle / (batches * BATCH) as Float);
+    let side = (BATCH as Float).sqrt() as u64;
+    let mut history: Vec<Interaction> = Vec::with_capacity(options.max_depth as usize);
+    for i in 0..BATCH {
+        let (sx, sy) = ((i % side) as Float, (i / side) as Float);
+        let u1 = (sx + rng.uniform()) / side as Float;
+        let u2 = (sy + rng.uniform()) / side as Float;
+        let cos_t = 1.0 - u1 * (1.0 - cos_max);
+        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+        let phi = 2.0 * std::f64::consts::PI * u2;
+        let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
+        history.clear();
+        trace_photon(
+            world,
+            options,
+            Ray::new(light, dir),
+            flux,
+            &mut rng,
+            &mut history,
+            out,
+        );
+    }
+}
+
+fn trace_photon(
+    world: &World,
+    options: &ReferenceOptions,
+    mut ray: Ray,
+    mut flux: Rgb,
+    rng: &mut Pcg32,
+    history: &mut Vec<Interaction>,
+    out: &mut Vec<(u32, Rgb)>,
+) {
+    loop {
+        let Some(hit) = world.intersect(&ray) else {
+            return;
+        };
+        let d = ray.dir.normalize();
+        let wi = -d;
+        let front = hit.ng.dot(&wi) >= 0.0;
+        let ng = if front { hit.ng } else { -hit.ng };
+        let mut ns = if hit.ns.dot(&ng) >= 0.0 {
+            hit.ns
+        } else {
+            -hit.ns
+        };
+        if ns.dot(&wi) <= 0.0 {
+            ns = ng;
+        }
+        let cos_i = ns.dot(&wi);
+        let material = world.material(&hit);
+        if let Material::Diffuse { albedo } = material {
+            let wanted = match &options.chains {
+                None => true,
+                Some(cs) => cs.iter().any(|c| c.0 == *history),
+            };
+            if wanted {
+                splat(world, &hit.p, ng, ns, wi, *albedo * flux, out);
+            }
+            return;
+        }
+        if history.len() >= options.max_depth as usize {
+            return;
+        }
+        let reflected = ns * (2.0 * cos_i) - wi;
+        let (dir, kind) = match material {
+            Material::Diffuse { .. } => return,
+            Material::Mirror => (reflected, Interaction::Reflect),
+            Material::Conductor { eta, k } => {
+                flux *= fresnel::conductor_reflectance(cos_i, *eta, *k);
+                (reflected, Interaction::Reflect)
+            }
+            Material::Dielectric { int_ior, ext_ior } => {
+                let (n_i, n_t) = if front {
+                    (*ext_ior, *int_ior)
+                } else {
+                    (*int_ior, *ext_ior)
+                };
+                let eta = n_t / n_i;
+                let f = fresnel::dielectric_reflectance(cos_i, eta);
+                match fresnel::refracted_cos(cos_i, eta) {
+                    Some(cos_t) if rng.uniform() >= f => {
+                        (d / eta + ns * (cos_i / eta - cos_t), Interaction::Refract)
+                    }
+                    _ => (reflected, Interaction::Reflect),
+                }
+            }
+        };
+        // Directions that cross the geometric surface the wrong way carry nothing.
+        let crosses = dir.dot(&ng) < 0.0;
+        if crosses != (kind == Interaction::Refract) {
+            return;
+        }
+        if flux.is_black() {
+            return;
+        }
+        history.push(kind);
+        ray = world.spawn(hit.p, hit.ng, dir);
+    }
+}
+
+/// Connects a diffuse landing point to the pinhole camera.
+fn splat(
+    world: &World,
+    x: &Vec3,
+    ng: Vec3,
+    ns: Vec3,
+    wi: Vec3,
+    weight: Rgb,
+    out: &mut Vec<(u32, Rgb)>,
+) {
+    let cam = &world.scene.camera;
+    let to_eye = cam.origin - x;
+    let d2 = to_eye.norm_squared();
+    let wo = to_eye / d2.sqrt();
+    let cos_go = wo.dot(&ng);
+    if cos_go <= 0.0 || wo.dot(&ns) <= 0.0 {
+        return;
+    }
+    let Some((px, py)) = cam.project(*x) else {
+        return;
+    };
+    let cos_c = (-wo).dot(&cam.forward);
+    if cos_c <= 0.0 || !world.visible(*x + ng * world.eps, cam.origin) {
+        return;
+    }
+    let correction = ns.dot(&wi).abs() / ng.dot(&wi).abs().max(1e-300);
+    let value = weight
+        * (std::f64::consts::FRAC_1_PI * correction * cos_go
+            / (d2 * cam.pixel_area() * cos_c * cos_c * cos_c));
+    let idx = py as u32 * cam.width + px as u32;
+    out.push((idx, value));
+}

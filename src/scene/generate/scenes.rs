@@ -1,0 +1,390 @@
+//! The five shipped scenes.
+
+use std::fmt::Write;
+
+use crate::error::{Error, Result};
+use crate::math::{Float, Vec3};
+
+use super::mesh::{MeshData, Waves, annulus, cylinder, heightfield, sphere};
+
+/// A generated scene: its scene-file text and its meshes.
+#[derive(Clone, Debug)]
+pub struct GeneratedScene {
+    /// The scene's name (its file stem).
+    pub name: String,
+    /// The tessellation resolution it was made with.
+    pub resolution: u32,
+    /// The scene file (TOML, version 1); meshes are referenced as `NAME/FILE`.
+    pub toml: String,
+    /// Mesh files: name and content.
+    pub meshes: Vec<(String, MeshData)>,
+}
+
+/// Names accepted by [`generate`].
+pub const SCENE_NAMES: &[&str] = &["slab", "pool", "ring", "sphere", "plates"];
+
+/// Makes scene `name` with tessellation `resolution` (quads per side of a
+/// heightfield, segments around a ring or sphere; `None`: the shipped default).
+pub fn generate(name: &str, resolution: Option<u32>) -> Result<GeneratedScene> {
+    if let Some(r) = resolution
+        && !(1..=2048).contains(&r)
+    {
+        return Err(Error::Invalid(format!(
+            "resolution {r} is outside 1..=2048"
+        )));
+    }
+    match name {
+        "slab" => Ok(slab(resolution.unwrap_or(24))),
+        "pool" => Ok(pool(resolution.unwrap_or(32))),
+        "ring" => Ok(ring(resolution.unwrap_or(128))),
+        "sphere" => Ok(ball(resolution.unwrap_or(48))),
+        "plates" => Ok(plates(resolution.unwrap_or(1))),
+        _ => Err(Error::Invalid(format!(
+            "unknown scene '{name}': expected one of {}",
+            SCENE_NAMES.join(", ")
+        ))),
+    }
+}
+
+fn v3(v: Vec3) -> String {
+    format!("[{:?}, {:?}, {:?}]", v.x, v.y, v.z)
+}
+
+/// The common head of a scene file: camera, render settings, one light.
+#[allow(clippy::too_many_arguments)]
+fn head(
+    name: &str,
+    what: &str,
+    origin: Vec3,
+    target: Vec3,
+    fov: Float,
+    chains: &str,
+    light: Vec3,
+    intensity: Float,
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# {name}: {what}");
+    let _ = writeln!(s, "# Made by `pathcuts generate {name}`.");
+    let _ = writeln!(s, "version = 1\n");
+    let _ = writeln!(s, "[camera]");
+    let _ = writeln!(s, "origin = {}", v3(origin));
+    let _ = writeln!(s, "target = {}", v3(target));
+    let _ = writeln!(s, "up = [0.0, 1.0, 0.0]");
+    let _ = writeln!(s, "fov = {fov:?}");
+    let _ = writeln!(s, "fov_axis = \"x\"");
+    let _ = writeln!(s, "resolution = [256, 256]\n");
+    let _ = writeln!(s, "[render]");
+    let _ = writeln!(s, "chains = [\"{chains}\"]");
+    let _ = writeln!(s, "spp = 1");
+    let _ = writeln!(s, "max_depth = 8\n");
+    let _ = writeln!(s, "[[light]]");
+    let _ = writeln!(s, "position = {}", v3(light));
+    let _ = writeln!(s, "intensity = {intensity:?}\n");
+    s
+}
+
+fn mesh_entry(s: &mut String, scene: &str, file: &str, material: &str) {
+    let _ = writeln!(s, "[[mesh]]");
+    let _ = writeln!(s, "file = \"{scene}/{file}\"");
+    let _ = writeln!(s, "material = \"{material}\"\n");
+}
+
+fn floor(half: Float) -> MeshData {
+    MeshData::quad(
+        Vec3::new(-half, 0.0, -half),
+        Vec3::new(0.0, 0.0, 2.0 * half),
+        Vec3::new(2.0 * half, 0.0, 0.0),
+    )
+}
+
+/// A glass slab `[-1,1] x [1.0, 1.2 + h] x [-1,1]`: wavy top (`n x n` quads),
+/// flat bottom, four side walls; closed, normals outward.
+pub fn slab_mesh(n: u32) -> MeshData {
+    let waves = Waves(vec![
+        [0.025, 7.0, 2.0, 0.3],
+        [0.018, -3.0, 8.5, 1.1],
+        [0.010, 11.0, 13.0, 2.0],
+    ]);
+    let (y0, y1) = (1.0, 1.2);
+    let mut m = heightfield(n, (-1.0, 1.0), (-1.0, 1.0), y1, &waves);
+    let nb = (n / 4).max(1);
+    m.append(&MeshData::grid(nb, nb, false, |s, t| {
+        (Vec3::new(-1.0 + 2.0 * s, y0, -1.0 + 2.0 * t), -Vec3::y())
+    }));
+    let top = |x: Float, z: Float| y1 + waves.height(x, z);
+    // Walls at z = -1, z = +1 (s along x) and x = -1, x = +1 (s along z).
+    for (flip, z) in [(true, -1.0), (false, 1.0)] {
+        m.append(&MeshData::grid(n, 1, flip, |s, t| {
+            let x = -1.0 + 2.0 * s;
+            (
+                Vec3::new(x, y0 + (top(x, z) - y0) * t, z),
+                Vec3::new(0.0, 0.0, z),
+            )
+        }));
+    }
+    for (flip, x) in [(false, -1.0), (true, 1.0)] {
+        m.append(&MeshData::grid(n, 1, flip, |s, t| {
+            let z = -1.0 + 2.0 * s;
+            (
+                Vec3::new(x, y0 + (top(x, z) - y0) * t, z),
+                Vec3::new(x, 0.0, 0.0),
+            )
+        }));
+    }
+    m
+}
+
+fn slab(n: u32) -> GeneratedScene {
+    let mut toml = head(
+        "slab",
+        "a glass slab with a wavy top and a flat bottom over a diffuse floor",
+        Vec3::new(0.0, 3.6, 4.2),
+        Vec3::new(0.0, 0.45, 0.0),
+        40.0,
+        "TT",
+        Vec3::new(0.4, 4.0, -0.3),
+        40.0,
+    );
+    toml.push_str(concat!(
+        "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n",
+        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n"
+    ));
+    mesh_entry(&mut toml, "slab", "floor.obj", "floor");
+    mesh_entry(&mut toml, "slab", "slab.obj", "glass");
+    GeneratedScene {
+        name: "slab".into(),
+        resolution: n,
+        toml,
+        meshes: vec![
+            ("floor.obj".into(), floor(4.0)),
+            ("slab.obj".into(), slab_mesh(n)),
+        ],
+    }
+}
+
+fn pool(n: u32) -> GeneratedScene {
+    let waves = Waves(vec![
+        [0.030, 3.1, 1.3, 0.0],
+        [0.020, -1.7, 4.2, 0.9],
+        [0.012, 6.3, -5.1, 2.3],
+    ]);
+    let water = heightfield(n, (-2.0, 2.0), (-2.0, 2.0), 1.0, &waves);
+    // Four inward-facing walls from the floor to above the water.
+    let mut walls = MeshData::default();
+    let h = 1.4;
+    let (a, up) = (2.0, Vec3::new(0.0, h, 0.0));
+    walls.append(&MeshData::quad(
+        Vec3::new(-a, 0.0, -a),
+        Vec3::new(2.0 * a, 0.0, 0.0),
+        up,
+    ));
+    walls.append(&MeshData::quad(
+        Vec3::new(a, 0.0, a),
+        Vec3::new(-2.0 * a, 0.0, 0.0),
+        up,
+    ));
+    walls.append(&MeshData::quad(
+        Vec3::new(-a, 0.0, a),
+        Vec3::new(0.0, 0.0, -2.0 * a),
+        up,
+    ));
+    walls.append(&MeshData::quad(
+        Vec3::new(a, 0.0, -a),
+        Vec3::new(0.0, 0.0, 2.0 * a),
+        up,
+    ));
+    let mut toml = head(
+        "pool",
+        "a water surface with sum-of-sines waves over a pool floor, seen from above",
+        Vec3::new(0.0, 4.8, 2.6),
+        Vec3::new(0.0, 0.0, 0.0),
+        45.0,
+        "T",
+        Vec3::new(0.6, 5.0, -0.8),
+        60.0,
+    );
+    toml.push_str(concat!(
+        "[materials.tiles]\ntype = \"diffuse\"\nalbedo = [0.55, 0.75, 0.8]\n\n",
+        "[materials.walls]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.75]\n\n",
+        "[materials.water]\ntype = \"dielectric\"\nint_ior = 1.333\next_ior = 1.0\n\n"
+    ));
+    mesh_entry(&mut toml, "pool", "floor.obj", "tiles");
+    mesh_entry(&mut toml, "pool", "walls.obj", "walls");
+    mesh_entry(&mut toml, "pool", "water.obj", "water");
+    GeneratedScene {
+        name: "pool".into(),
+        resolution: n,
+        toml,
+        meshes: vec![
+            ("floor.obj".into(), floor(2.0)),
+            ("walls.obj".into(), walls),
+            ("water.obj".into(), water),
+        ],
+    }
+}
+
+fn ring(n: u32) -> GeneratedScene {
+    let n = n.max(3);
+    let (r0, r1, h) = (1.0, 1.06, 0.5);
+    let mut m = cylinder(r0, 0.0, h, n, true);
+    m.append(&cylinder(r1, 0.0, h, n, false));
+    m.append(&annulus(r0, r1, h, n));
+    let mut toml = head(
+        "ring",
+        "the inside of a gold ring on a diffuse floor: the cardioid caustic",
+        Vec3::new(0.0, 4.2, 2.2),
+        Vec3::new(0.0, 0.0, 0.0),
+        40.0,
+        "R",
+        Vec3::new(4.0, 1.6, 0.0),
+        80.0,
+    );
+    toml.push_str(concat!(
+        "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n",
+        "[materials.gold]\ntype = \"conductor\"\nmetal = \"Au\"\n\n"
+    ));
+    mesh_entry(&mut toml, "ring", "floor.obj", "floor");
+    mesh_entry(&mut toml, "ring", "ring.obj", "gold");
+    GeneratedScene {
+        name: "ring".into(),
+        resolution: n,
+        toml,
+        meshes: vec![("floor.obj".into(), floor(3.0)), ("ring.obj".into(), m)],
+    }
+}
+
+fn ball(n: u32) -> GeneratedScene {
+    let n = n.max(4);
+    let mut toml = head(
+        "sphere",
+        "a glass ball over a diffuse floor",
+        Vec3::new(0.0, 2.6, 3.4),
+        Vec3::new(0.0, 0.35, 0.0),
+        40.0,
+        "TT",
+        Vec3::new(0.7, 3.0, 0.4),
+        30.0,
+    );
+    toml.push_str(concat!(
+        "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n",
+        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n"
+    ));
+    mesh_entry(&mut toml, "sphere", "floor.obj", "floor");
+    mesh_entry(&mut toml, "sphere", "ball.obj", "glass");
+    GeneratedScene {
+        name: "sphere".into(),
+        resolution: n,
+        toml,
+        meshes: vec![
+            ("floor.obj".into(), floor(4.0)),
+            ("ball.obj".into(), sphere(Vec3::new(0.0, 0.6, 0.0), 0.5, n)),
+        ],
+    }
+}
+
+/// A seeded xorshift64* generator for reproducible geometry.
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> Float {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as Float / (1u64 << 53) as Float
+    }
+
+    fn symmetric(&mut self, a: Float) -> Float {
+        a * (2.0 * self.uniform() - 1.0)
+    }
+}
+
+/// Rotation of `v` about unit `axis` by `angle` radians (Rodrigues).
+fn rotate(v: Vec3, axis: Vec3, angle: Float) -> Vec3 {
+    let (s, c) = angle.sin_cos();
+    v * c + axis.cross(&v) * s + axis * (axis.dot(&v) * (1.0 - c))
+}
+
+/// 15 thin glass plates stacked along y, each tilted by a few degrees, each
+/// face `n x n` quads with slightly perturbed smooth vertex normals: a light
+/// path straight down crosses 30 interfaces (the talk's experiment).
+pub fn plates_mesh(n: u32) -> MeshData {
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let mut m = MeshData::default();
+    for i in 0..15 {
+        let center = Vec3::new(0.0, 1.0 + 0.1 * i as Float, 0.0);
+        let axis = Vec3::new(rng.symmetric(1.0), 0.0, rng.symmetric(1.0)).normalize();
+        let tilt = rng.symmetric(4.0).to_radians();
+        let half = 0.01;
+        let bend = [rng.symmetric(0.02), rng.symmetric(0.02)];
+        let place = |p: Vec3| center + rotate(p, axis, tilt);
+        // Perturbed normals vary smoothly: n = normalize(+-y + bend * (x, z)).
+        for (side, flip) in [(1.0, true), (-1.0, false)] {
+            let face = MeshData::grid(n, n, flip, |s, t| {
+                let (x, z) = (-0.6 + 1.2 * s, -0.6 + 1.2 * t);
+                let p = Vec3::new(x, side * half, z);
+                let nrm = Vec3::new(bend[0] * x, side, bend[1] * z);
+                (place(p), rotate(nrm.normalize(), axis, tilt))
+            });
+            m.append(&face);
+        }
+    }
+    m
+}
+
+fn plates(n: u32) -> GeneratedScene {
+    let mut toml = head(
+        "plates",
+        "15 thin tilted glass plates: 30 refractions between the light and the floor",
+        Vec3::new(0.0, 2.2, 5.5),
+        Vec3::new(0.0, 0.8, 0.0),
+        50.0,
+        "T^30",
+        Vec3::new(0.05, 3.2, 0.03),
+        40.0,
+    );
+    toml.push_str(concat!(
+        "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n",
+        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n"
+    ));
+    mesh_entry(&mut toml, "plates", "floor.obj", "floor");
+    mesh_entry(&mut toml, "plates", "plates.obj", "glass");
+    GeneratedScene {
+        name: "plates".into(),
+        resolution: n,
+        toml,
+        meshes: vec![
+            ("floor.obj".into(), floor(5.0)),
+            ("plates.obj".into(), plates_mesh(n)),
+        ],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every triangle's winding agrees with its vertex normals (the side the
+    /// geometric normal points to is outside), and no triangle is degenerate.
+    #[test]
+    fn windings_agree_with_normals() {
+        for name in SCENE_NAMES {
+            let s = generate(name, Some(8)).unwrap();
+            for (file, m) in &s.meshes {
+                for t in &m.indices {
+                    let p = t.map(|i| m.positions[i as usize]);
+                    let ng = (p[1] - p[0]).cross(&(p[2] - p[0]));
+                    assert!(ng.norm() > 1e-12, "{name}/{file}: degenerate triangle");
+                    for i in t {
+                        let n = m.normals[*i as usize];
+                        assert!(
+                            n.dot(&ng.normalize()) > 0.5,
+                            "{name}/{file}: normal {n:?} disagrees with winding {ng:?}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(generate("nope", None).is_err());
+        assert!(generate("slab", Some(0)).is_err());
+    }
+}

@@ -1,0 +1,340 @@
+//! Turning a raw indexed mesh into the scene's triangles.
+//!
+//! Steps, in order, for one mesh:
+//!
+//! 1. positions map by the transform `A x + b`, file normals by `A^-T n`
+//!    (renormalized); when `det A < 0` vertices 1 and 2 of every triangle
+//!    swap so that the geometric normal `(p1-p0) x (p2-p0)` keeps agreeing
+//!    with the transformed normals (pbrt's handedness rule);
+//! 2. `flip_normals` reverses the winding and negates file normals;
+//! 3. zero-area triangles, `|(p1-p0) x (p2-p0)| / 2 <= 1e-12 d^2` with `d`
+//!    the diagonal of the mesh's transformed bounding box (or exactly 0),
+//!    are dropped and counted;
+//! 4. without file normals (or with `face_normals`), normals are computed:
+//!    area-weighted vertex normals `n_v = normalize(sum over faces at v of
+//!    (p1-p0) x (p2-p0))`, or each face's own unit geometric normal;
+//! 5. a zero-length (or non-finite) vertex normal is replaced by its
+//!    triangle's unit geometric normal, and counted.
+//!
+//! Every count above becomes one warning per mesh in the loader's list.
+
+use std::path::Path;
+
+use crate::error::Error;
+use crate::math::{Aabb, Float, Vec3};
+use crate::scene::{MaterialId, Mesh, Triangle};
+
+use super::transform::Transform;
+
+/// Relative area below which a triangle counts as degenerate: `area <=
+/// DEGENERATE_AREA * d^2` with `d` the mesh's bounding-box diagonal.
+pub const DEGENERATE_AREA: Float = 1e-12;
+
+/// An indexed triangle mesh as read from a file, before any transform.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawMesh {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Per-vertex normals, indexed like `positions` (not necessarily unit).
+    pub normals: Option<Vec<Vec3>>,
+    /// Triangles as indices into `positions`, counter-clockwise seen from
+    /// the side the normals point to.
+    pub indices: Vec<[u32; 3]>,
+}
+
+/// Per-mesh switches of the scene file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeshOptions {
+    /// Reverse the orientation: winding and normals.
+    pub flip_normals: bool,
+    /// Ignore file normals and use each face's geometric normal.
+    pub face_normals: bool,
+}
+
+/// Where a raw mesh goes in the scene, and how.
+#[derive(Clone, Copy, Debug)]
+pub struct MeshSpec<'a> {
+    /// The mesh's name (for messages and [`Mesh::name`]).
+    pub name: &'a str,
+    /// The file it came from (for messages).
+    pub file: &'a Path,
+    /// Its material.
+    pub material: MaterialId,
+    /// Its index in [`crate::scene::Scene::meshes`].
+    pub mesh_index: u32,
+    /// Global id its first triangle will get.
+    pub first_triangle: u32,
+    /// Object-to-world transform.
+    pub transform: &'a Transform,
+    /// Orientation switches.
+    pub options: MeshOptions,
+}
+
+/// Transforms, cleans and flattens `raw` into triangles plus its [`Mesh`]
+/// record, appending one warning per kind of repair to `warnings`.
+///
+/// Errors (naming `spec.file`): an index out of range, a non-finite
+/// position or normal (in the file, or after the transform).
+pub fn build_triangles(
+    raw: &RawMesh,
+    spec: &MeshSpec<'_>,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<Triangle>, Mesh), Error> {
+    let file = spec.file;
+    let label = format!("mesh '{}' ({})", spec.name, file.display());
+    let nv = raw.positions.len();
+    if let Some(normals) = &raw.normals
+        && normals.len() != nv
+    {
+        return Err(Error::parse(
+            file,
+            None,
+            format!("{} normals for {nv} vertices", normals.len()),
+        ));
+    }
+    if let Some((f, idx)) = raw
+        .indices
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&i| i as usize >= nv))
+    {
+        return Err(Error::parse(
+            file,
+            None,
+            format!("face {f} has vertex indices {idx:?}, but the mesh has {nv} vertices"),
+        ));
+    }
+    let xf = spec.transform;
+    let positions: Vec<Vec3> = raw.positions.iter().map(|p| xf.point(p)).collect();
+    if let Some(i) = positions.iter().position(|p| !crate::math::is_finite(p)) {
+        return Err(Error::parse(
+            file,
+            None,
+            format!(
+                "vertex {i} is not finite after the transform: {:?}",
+                raw.positions[i]
+            ),
+        ));
+    }
+    let use_file_normals = raw.normals.is_some() && !spec.options.face_normals;
+    let sign = if spec.options.flip_normals { -1.0 } else { 1.0 };
+    let file_normals: Option<Vec<Vec3>> = match (&raw.normals, use_file_normals) {
+        (Some(ns), true) => {
+            let mut out = Vec::with_capacity(ns.len());
+            for (i, n) in ns.iter().enumerate() {
+                if !crate::math::is_finite(n) {
+                    return Err(Error::parse(
+                        file,
+                        None,
+                        format!("normal of vertex {i} is not finite: {n:?}"),
+                    ));
+                }
+                let m = xf.normal(n);
+                let len = m.norm();
+                out.push(if len > 0.0 && len.is_finite() {
+                    m * (sign / len)
+                } else {
+                    Vec3::zeros()
+                });
+            }
+            Some(out)
+        }
+        _ => None,
+    };
+
+    // Orientation: one swap for a mirroring transform, one for flip_normals.
+    let swap = xf.swaps_handedness() != spec.options.flip_normals;
+    let bbox = Aabb::from_points(&positions);
+    let diag2 = if positions.is_empty() {
+        0.0
+    } else {
+        (bbox.max - bbox.min).norm_squared()
+    };
+    let mut kept: Vec<[u32; 3]> = Vec::with_capacity(raw.indices.len());
+    let mut dropped = 0u32;
+    for &[a, b, c] in &raw.indices {
+        let t = if swap { [a, c, b] } else { [a, b, c] };
+        let g = cross(&positions, t);
+        let area = 0.5 * g.norm();
+        if area == 0.0 || area <= DEGENERATE_AREA * diag2 || !area.is_finite() {
+            dropped += 1;
+        } else {
+            kept.push(t);
+        }
+    }
+    if dropped > 0 {
+        warnings.push(format!(
+            "{label}: dropped {dropped} zero-area triangle{}",
+            plural(dropped)
+        ));
+    }
+
+    let computed = file_normals.is_none();
+    let vertex_normals: Option<Vec<Vec3>> = match file_normals {
+        Some(ns) => Some(ns),
+        None if spec.options.face_normals => {
+            warnings.push(format!(
+                "{label}: face_normals set: using each face's geometric normal"
+            ));
+            None
+        }
+        None => {
+            warnings.push(format!(
+                "{label}: no normals in the file: computed area-weighted vertex normals"
+            ));
+            let mut acc = vec![Vec3::zeros(); nv];
+            for &t in &kept {
+                let g = cross(&positions, t);
+                for i in t {
+                    acc[i as usize] += g;
+                }
+            }
+            Some(
+                acc.into_iter()
+                    .map(|s| {
+                        let l = s.norm();
+                        if l > 0.0 && l.is_finite() {
+                            s / l
+                        } else {
+                            Vec3::zeros()
+                        }
+                    })
+                    .collect(),
+            )
+        }
+    };
+
+    let mut replaced = 0u32;
+    let mut triangles = Vec::with_capacity(kept.len());
+    for &t in &kept {
+        let g = cross(&positions, t).normalize();
+        let n = match &vertex_normals {
+            Some(ns) => t.map(|i| {
+                let n = ns[i as usize];
+                if n.norm_squared() > 0.0 {
+                    n
+                } else {
+                    replaced += 1;
+                    g
+                }
+            }),
+            None => [g; 3],
+        };
+        triangles.push(Triangle {
+            p: t.map(|i| positions[i as usize]),
+            n,
+            material: spec.material,
+            mesh: spec.mesh_index,
+        });
+    }
+    if replaced > 0 {
+        warnings.push(format!(
+            "{label}: replaced {replaced} zero-length vertex normal{} by the triangle's geometric normal",
+            plural(replaced)
+        ));
+    }
+    if triangles.is_empty() {
+        warnings.push(format!("{label}: no triangles left: the mesh is empty"));
+    }
+    let count = u32::try_from(triangles.len())
+        .map_err(|_| Error::parse(file, None, "more than 2^32 triangles"))?;
+    let mesh = Mesh {
+        name: spec.name.to_string(),
+        material: spec.material,
+        first_triangle: spec.first_triangle,
+        triangle_count: count,
+        dropped_degenerate: dropped,
+        computed_normals: computed,
+    };
+    Ok((triangles, mesh))
+}
+
+/// `(p1-p0) x (p2-p0)` of triangle `t`.
+fn cross(p: &[Vec3], t: [u32; 3]) -> Vec3 {
+    let [a, b, c] = t.map(|i| p[i as usize]);
+    (b - a).cross(&(c - a))
+}
+
+fn plural(n: u32) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad() -> RawMesh {
+        // Unit square in z = 0, counter-clockwise seen from +z.
+        RawMesh {
+            positions: vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+            ],
+            normals: None,
+            indices: vec![[0, 1, 2], [0, 2, 3]],
+        }
+    }
+
+    fn build(
+        raw: &RawMesh,
+        xf: &Transform,
+        options: MeshOptions,
+    ) -> (Vec<Triangle>, Mesh, Vec<String>) {
+        let mut w = Vec::new();
+        let spec = MeshSpec {
+            name: "q",
+            file: Path::new("q.obj"),
+            material: 3,
+            mesh_index: 1,
+            first_triangle: 10,
+            transform: xf,
+            options,
+        };
+        let (t, m) = build_triangles(raw, &spec, &mut w).unwrap();
+        (t, m, w)
+    }
+
+    #[test]
+    fn computed_normals_follow_winding_under_mirror_and_flip() {
+        let raw = quad();
+        let id = Transform::identity();
+        let mirror = Transform::scale(Vec3::new(1.0, 1.0, -1.0)).unwrap();
+        for (xf, flip, want_z) in [
+            (&id, false, 1.0),
+            (&id, true, -1.0),
+            (&mirror, false, -1.0),
+            (&mirror, true, 1.0),
+        ] {
+            let opts = MeshOptions {
+                flip_normals: flip,
+                face_normals: false,
+            };
+            let (t, m, w) = build(&raw, xf, opts);
+            assert_eq!(t.len(), 2);
+            assert!(m.computed_normals);
+            assert_eq!((m.first_triangle, m.triangle_count, m.material), (10, 2, 3));
+            assert_eq!(w.len(), 1, "{w:?}");
+            for tri in &t {
+                assert_eq!(tri.geometric_normal(), Vec3::new(0.0, 0.0, want_z));
+                for n in tri.n {
+                    assert_eq!(n, Vec3::new(0.0, 0.0, want_z));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn file_normals_transform_by_inverse_transpose() {
+        let mut raw = quad();
+        raw.normals = Some(vec![Vec3::new(1.0, 0.0, 1.0); 4]);
+        // Scale x by 2: normal (1, 0, 1) -> (1/2, 0, 1), renormalized.
+        let xf = Transform::scale(Vec3::new(2.0, 1.0, 1.0)).unwrap();
+        let (t, m, w) = build(&raw, &xf, MeshOptions::default());
+        assert!(!m.computed_normals && w.is_empty());
+        let want = Vec3::new(0.5, 0.0, 1.0).normalize();
+        assert!((t[0].n[0] - want).norm() < 1e-15);
+        assert_eq!(t[0].p[2], Vec3::new(2.0, 1.0, 0.0));
+    }
+}

@@ -1,0 +1,161 @@
+//! Stanford PLY meshes (ASCII, binary little- and big-endian), read with
+//! `ply-rs-bw`.
+//!
+//! Accepted content: an element `vertex` with scalar properties `x`, `y`,
+//! `z` (any numeric type) and optionally all three of `nx`, `ny`, `nz`; an
+//! element `face` with a list property `vertex_indices` (or `vertex_index`)
+//! of any integer type. Polygons are triangulated as fans `(0, i, i+1)`.
+//! Other elements and properties are ignored. Errors name the file and the
+//! vertex or face index (and, for header and ASCII errors, the line).
+
+use std::path::Path;
+
+use ply_rs_bw::parser::Parser;
+use ply_rs_bw::ply::{DefaultElement, Property};
+
+use crate::error::Error;
+use crate::math::Vec3;
+
+use super::mesh::RawMesh;
+
+/// Parses the PLY `bytes` of the file `path` into a mesh.
+pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
+    let parser = Parser::<DefaultElement>::new();
+    let mut src = bytes;
+    let ply = parser.read_ply(&mut src).map_err(|e| {
+        // Lines count only in the header and in ASCII payloads.
+        let line = e
+            .line()
+            .filter(|&l| l <= header_lines(bytes) || is_ascii(bytes));
+        let text = e.to_string();
+        let prefix = e.line().map(|l| format!("Line {l}: ")).unwrap_or_default();
+        let msg = text.strip_prefix(&prefix).unwrap_or(&text);
+        Error::parse(path, line, format!("malformed PLY: {msg}"))
+    })?;
+    let err = |msg: String| Error::parse(path, None, msg);
+
+    let empty = Vec::new();
+    let vertices = ply.payload.get("vertex").unwrap_or(&empty);
+    if !ply.header.elements.contains_key("vertex") {
+        return Err(err("malformed PLY: no 'vertex' element".into()));
+    }
+    let has_normals = ["nx", "ny", "nz"]
+        .iter()
+        .filter(|k| ply.header.elements["vertex"].properties.contains_key(**k))
+        .count();
+    if has_normals != 0 && has_normals != 3 {
+        return Err(err(
+            "malformed PLY: vertex normals need all of nx, ny, nz".into()
+        ));
+    }
+    let mut raw = RawMesh::default();
+    let mut normals = Vec::with_capacity(if has_normals == 3 { vertices.len() } else { 0 });
+    for (i, v) in vertices.iter().enumerate() {
+        let get = |key: &str| -> Result<f64, Error> {
+            let p = v
+                .get(key)
+                .ok_or_else(|| err(format!("malformed PLY: vertex {i} has no property '{key}'")))?;
+            scalar(p).ok_or_else(|| {
+                err(format!(
+                    "malformed PLY: vertex property '{key}' is a list, expected a number"
+                ))
+            })
+        };
+        let p = Vec3::new(get("x")?, get("y")?, get("z")?);
+        if !crate::math::is_finite(&p) {
+            return Err(err(format!(
+                "vertex {i} has a non-finite position ({}, {}, {})",
+                p.x, p.y, p.z
+            )));
+        }
+        raw.positions.push(p);
+        if has_normals == 3 {
+            let n = Vec3::new(get("nx")?, get("ny")?, get("nz")?);
+            if !crate::math::is_finite(&n) {
+                return Err(err(format!(
+                    "vertex {i} has a non-finite normal ({}, {}, {})",
+                    n.x, n.y, n.z
+                )));
+            }
+            normals.push(n);
+        }
+    }
+    if has_normals == 3 {
+        raw.normals = Some(normals);
+    }
+
+    let nv = raw.positions.len();
+    for (f, face) in ply.payload.get("face").unwrap_or(&empty).iter().enumerate() {
+        let list = face
+            .get("vertex_indices")
+            .or_else(|| face.get("vertex_index"))
+            .ok_or_else(|| {
+                err(format!(
+                    "malformed PLY: face {f} has no 'vertex_indices' (or 'vertex_index') list"
+                ))
+            })?;
+        let idx = int_list(list).ok_or_else(|| {
+            err("malformed PLY: face vertex indices must be a list of integers".into())
+        })?;
+        if idx.len() < 3 {
+            return Err(err(format!(
+                "malformed PLY: face {f} has {} vertices, needs at least 3",
+                idx.len()
+            )));
+        }
+        if let Some(bad) = idx.iter().find(|&&i| i < 0 || i as usize >= nv) {
+            return Err(err(format!(
+                "face {f} has vertex index {bad} out of range: the file has {nv} vertices"
+            )));
+        }
+        let idx: Vec<u32> = idx.into_iter().map(|i| i as u32).collect();
+        for k in 1..idx.len() - 1 {
+            raw.indices.push([idx[0], idx[k], idx[k + 1]]);
+        }
+    }
+    Ok(raw)
+}
+
+/// The number of header lines (through `end_header`), or all lines when
+/// there is no `end_header`.
+fn header_lines(bytes: &[u8]) -> usize {
+    let end = bytes
+        .windows(10)
+        .position(|w| w == b"end_header")
+        .unwrap_or(bytes.len());
+    bytes[..end].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+/// True when the header declares `format ascii`.
+fn is_ascii(bytes: &[u8]) -> bool {
+    let end = bytes.len().min(256);
+    bytes[..end].windows(12).any(|w| w == b"format ascii")
+}
+
+/// A scalar property as `f64`; `None` for lists.
+fn scalar(p: &Property) -> Option<f64> {
+    Some(match *p {
+        Property::Char(v) => v.into(),
+        Property::UChar(v) => v.into(),
+        Property::Short(v) => v.into(),
+        Property::UShort(v) => v.into(),
+        Property::Int(v) => v.into(),
+        Property::UInt(v) => v.into(),
+        Property::Float(v) => v.into(),
+        Property::Double(v) => v,
+        _ => return None,
+    })
+}
+
+/// An integer list property as `i64`s; `None` for scalars and float lists.
+fn int_list(p: &Property) -> Option<Vec<i64>> {
+    Some(match p {
+        Property::ListChar(v) => v.iter().map(|&x| x.into()).collect(),
+        Property::ListUChar(v) => v.iter().map(|&x| x.into()).collect(),
+        Property::ListShort(v) => v.iter().map(|&x| x.into()).collect(),
+        Property::ListUShort(v) => v.iter().map(|&x| x.into()).collect(),
+        Property::ListInt(v) => v.iter().map(|&x| x.into()).collect(),
+        Property::ListUInt(v) => v.iter().map(|&x| x.into()).collect(),
+        _ => return None,
+    })
+}

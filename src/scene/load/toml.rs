@@ -1,0 +1,419 @@
+//! The scene file format, version 1 (TOML).
+//!
+//! A scene file is a TOML document with the extension `.toml`. Loading is
+//! strict: an unknown key anywhere, a value of the wrong type, or a value
+//! outside its range is an error naming the file and the 1-based line.
+//! Everything that can be repaired (degenerate triangles, missing or
+//! zero-length normals, an empty mesh, a scene without lights) is repaired
+//! and reported as a warning instead.
+//!
+//! ```toml
+//! version = 1                      # required; any other value is an error
+//!
+//! [camera]                         # required
+//! origin = [0.0, 2.0, 5.0]         # required: eye position
+//! target = [0.0, 0.0, 0.0]         # required: a point the camera looks at
+//! up = [0.0, 1.0, 0.0]             # default [0, 1, 0]; not parallel to target - origin
+//! fov = 40.0                       # required, degrees, in (0, 180)
+//! fov_axis = "x"                   # x | y | larger | smaller | diagonal; default "x"
+//! resolution = [256, 256]          # required, [width, height], each in 1..=16384
+//!
+//! [render]                         # optional; the command line overrides it
+//! chains = ["TT"]                  # chain types, light side first: R, T, TT, RT, T^30; default []
+//! spp = 1                          # samples per pixel, 1..=4096; default 1
+//! max_depth = 8                    # camera specular depth, 0..=64; default 8
+//!
+//! [materials.floor]                # any number of named materials
+//! type = "diffuse"
+//! albedo = [0.8, 0.8, 0.8]         # or a single number; each in [0, 1]; default 0.5
+//! [materials.glass]
+//! type = "dielectric"              # the side the geometric normal points to is outside
+//! int_ior = 1.5                    # inside; default 1.5046 (BK7, Mitsuba's default)
+//! ext_ior = 1.0                    # outside; default 1.000277 (air, Mitsuba's default)
+//! [materials.gold]
+//! type = "conductor"
+//! metal = "Au"                     # Au | Ag | Cu | Al; or give both eta = [..] and k = [..]
+//! [materials.silver_mirror]
+//! type = "mirror"                  # reflectance 1; no other keys
+//!
+//! [[light]]                        # any number of isotropic point lights
+//! position = [0.0, 5.0, 0.0]       # required
+//! intensity = [100.0, 100.0, 100.0]  # required, W/sr, or a single number; finite, >= 0
+//!
+//! [[mesh]]                         # any number of meshes
+//! file = "meshes/slab.obj"         # required; relative to the scene file's directory; .obj or .ply
+//! material = "glass"               # required; a key of [materials]
+//! name = "slab"                    # default: the file stem
+//! flip_normals = false             # reverse orientation (winding and normals); default false
+//! face_normals = false             # ignore file normals, use the geometric normal; default false
+//! transform = [                    # optional; applied to points in the order listed
+//!   { scale = 2.0 },               # or [sx, sy, sz]; no factor may be 0
+//!   { rotate = { axis = [0.0, 1.0, 0.0], angle = 30.0 } },   # degrees, right-handed
+//!   { translate = [0.0, 1.0, 0.0] },
+//!   { matrix = [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]] },  # row-major 4x4 on column vectors; affine
+//! ]
+//! ```
+//!
+//! Numbers may be written as integers or floats; every number must be finite
+//! (TOML's `nan` and `inf` are errors). Materials get ids in the order of
+//! their names (sorted); meshes and lights keep file order. A transform
+//! list `[T1, T2, ..]` maps a point `x` to `.. T2 (T1 x)`; it must be
+//! invertible (see [`super::transform`]). Mesh files: see [`super::obj`],
+//! [`super::ply`] and, for how triangles and normals are cleaned,
+//! [`super::mesh`].
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use ::toml::Spanned;
+use serde::Deserialize;
+
+use super::Loaded;
+use super::materials::{MaterialDef, material};
+use super::mesh::{MeshOptions, MeshSpec, build_triangles};
+use super::transform::Transform;
+use super::value::{Color, line_of};
+use crate::error::Error;
+use crate::math::{Rgb, Vec3};
+use crate::scene::camera::CameraError;
+use crate::scene::{Camera, ChainType, FovAxis, PointLight, RenderSettings, Scene};
+
+/// The only version this loader reads.
+pub const VERSION: i64 = 1;
+/// Largest `spp` accepted.
+pub const MAX_SPP: i64 = 4096;
+/// Largest `max_depth` accepted.
+pub const MAX_DEPTH: i64 = 64;
+
+#[derive(Deserialize)]
+struct VersionProbe {
+    version: Option<Spanned<::toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneDef {
+    #[serde(rename = "version")]
+    _version: serde::de::IgnoredAny,
+    camera: Option<CameraDef>,
+    render: Option<RenderDef>,
+    #[serde(default)]
+    materials: BTreeMap<String, Spanned<MaterialDef>>,
+    #[serde(default)]
+    light: Vec<LightDef>,
+    #[serde(default)]
+    mesh: Vec<MeshDef>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraDef {
+    origin: Spanned<[f64; 3]>,
+    target: Spanned<[f64; 3]>,
+    up: Option<Spanned<[f64; 3]>>,
+    fov: Spanned<f64>,
+    fov_axis: Option<Spanned<String>>,
+    resolution: Spanned<[i64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RenderDef {
+    chains: Option<Vec<Spanned<String>>>,
+    spp: Option<Spanned<i64>>,
+    max_depth: Option<Spanned<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightDef {
+    position: Spanned<[f64; 3]>,
+    intensity: Spanned<Color>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MeshDef {
+    file: Spanned<String>,
+    material: Spanned<String>,
+    name: Option<String>,
+    #[serde(default)]
+    flip_normals: bool,
+    #[serde(default)]
+    face_normals: bool,
+    transform: Option<Vec<Spanned<TransformOp>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+enum TransformOp {
+    Scale(Color),
+    Rotate(RotateDef),
+    Translate([f64; 3]),
+    Matrix([[f64; 4]; 4]),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RotateDef {
+    axis: [f64; 3],
+    angle: f64,
+}
+
+/// The file being parsed, for error messages.
+pub(super) struct Ctx<'a> {
+    text: &'a str,
+    path: &'a Path,
+}
+
+impl Ctx<'_> {
+    pub(super) fn err(&self, span: Range<usize>, msg: impl Into<String>) -> Error {
+        Error::parse(self.path, Some(line_of(self.text, span.start)), msg)
+    }
+
+    fn finite3(&self, v: &Spanned<[f64; 3]>, what: &str) -> Result<Vec3, Error> {
+        let a = *v.get_ref();
+        if a.iter().any(|x| !x.is_finite()) {
+            return Err(self.err(v.span(), format!("{what} {a:?} is not finite")));
+        }
+        Ok(Vec3::from(a))
+    }
+}
+
+/// Parses a version-1 scene file's `text`; `path` names it in messages and
+/// its directory anchors relative mesh paths.
+pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
+    let cx = Ctx { text, path };
+    let toml_err = |e: ::toml::de::Error| {
+        let line = e.span().map(|s| line_of(text, s.start));
+        Error::parse(path, line, e.message().trim_end().to_string())
+    };
+    let probe: VersionProbe = ::toml::from_str(text).map_err(toml_err)?;
+    match probe.version {
+        None => {
+            return Err(Error::parse(
+                path,
+                None,
+                format!("missing `version = {VERSION}` (the scene format version)"),
+            ));
+        }
+        Some(v) => match v.get_ref() {
+            ::toml::Value::Integer(VERSION) => {}
+            other => {
+                return Err(cx.err(
+                    v.span(),
+                    format!("unsupported scene format version {other}: this loader reads version {VERSION}"),
+                ));
+            }
+        },
+    }
+    let def: SceneDef = ::toml::from_str(text).map_err(toml_err)?;
+    let mut warnings = Vec::new();
+
+    let camera = def
+        .camera
+        .as_ref()
+        .ok_or_else(|| Error::parse(path, None, "missing [camera] table"))
+        .and_then(|c| camera(&cx, c))?;
+    let render = match &def.render {
+        Some(r) => render(&cx, r)?,
+        None => RenderSettings::default(),
+    };
+
+    let mut materials = Vec::new();
+    let mut material_names = Vec::new();
+    for (name, m) in &def.materials {
+        materials.push(material(&cx, name, m)?);
+        material_names.push(name.clone());
+    }
+
+    let mut lights = Vec::new();
+    for l in &def.light {
+        let position = cx.finite3(&l.position, "light position")?;
+        let i = l.intensity.get_ref().0;
+        if i.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(cx.err(
+                l.intensity.span(),
+                format!("light intensity {i:?} must be finite and >= 0"),
+            ));
+        }
+        lights.push(PointLight {
+            position,
+            intensity: Rgb::new(i[0], i[1], i[2]),
+        });
+    }
+    if lights.is_empty() {
+        warnings.push(format!("{}: the scene has no lights", path.display()));
+    }
+
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut triangles = Vec::new();
+    let mut meshes = Vec::new();
+    for (index, m) in def.mesh.iter().enumerate() {
+        let Some(material) = material_names
+            .iter()
+            .position(|n| n == m.material.get_ref())
+        else {
+            return Err(cx.err(
+                m.material.span(),
+                format!(
+                    "mesh material '{}' is not defined in [materials] (defined: {})",
+                    m.material.get_ref(),
+                    if material_names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        material_names.join(", ")
+                    }
+                ),
+            ));
+        };
+        let transform = transform(&cx, m.transform.as_deref().unwrap_or(&[]))?;
+        let file = dir.join(m.file.get_ref());
+        let bytes = std::fs::read(&file).map_err(|e| {
+            cx.err(
+                m.file.span(),
+                format!("cannot read mesh file '{}': {e}", file.display()),
+            )
+        })?;
+        let scene_line = line_of(text, m.file.span().start);
+        let referenced = |e: Error| referenced_from(e, path, scene_line);
+        let raw = super::parse_mesh_bytes(&bytes, &file).map_err(referenced)?;
+        let name = m.name.clone().unwrap_or_else(|| file_stem(&file));
+        let spec = MeshSpec {
+            name: &name,
+            file: &file,
+            material: material as u32,
+            mesh_index: index as u32,
+            first_triangle: u32::try_from(triangles.len())
+                .map_err(|_| cx.err(m.file.span(), "more than 2^32 triangles"))?,
+            transform: &transform,
+            options: MeshOptions {
+                flip_normals: m.flip_normals,
+                face_normals: m.face_normals,
+            },
+        };
+        let (tris, mesh) = build_triangles(&raw, &spec, &mut warnings).map_err(referenced)?;
+        triangles.extend(tris);
+        meshes.push(mesh);
+    }
+
+    let scene = Scene {
+        triangles,
+        meshes,
+        materials,
+        material_names,
+        lights,
+        camera,
+        render,
+    };
+    Ok(Loaded { scene, warnings })
+}
+
+fn camera(cx: &Ctx<'_>, c: &CameraDef) -> Result<Camera, Error> {
+    let origin = cx.finite3(&c.origin, "camera origin")?;
+    let target = cx.finite3(&c.target, "camera target")?;
+    let up = match &c.up {
+        Some(u) => cx.finite3(u, "camera up")?,
+        None => Vec3::y(),
+    };
+    let fov = *c.fov.get_ref();
+    let fov_axis = match &c.fov_axis {
+        None => FovAxis::X,
+        Some(a) => FovAxis::parse(a.get_ref()).ok_or_else(|| {
+            cx.err(
+                a.span(),
+                format!(
+                    "unknown fov_axis '{}': expected x, y, larger, smaller or diagonal",
+                    a.get_ref()
+                ),
+            )
+        })?,
+    };
+    let [w, h] = *c.resolution.get_ref();
+    let side = |v: i64| u32::try_from(v).unwrap_or(u32::MAX);
+    let res_err = || {
+        cx.err(
+            c.resolution.span(),
+            format!(
+                "resolution [{w}, {h}] is outside 1..={} per side",
+                crate::scene::camera::MAX_RESOLUTION
+            ),
+        )
+    };
+    if w < 1 || h < 1 {
+        return Err(res_err());
+    }
+    Camera::look_at(origin, target, up, fov, fov_axis, side(w), side(h)).map_err(|e| match e {
+        CameraError::Fov(_) => cx.err(c.fov.span(), format!("camera fov: {e}")),
+        CameraError::Resolution(..) => res_err(),
+        CameraError::Frame(_) => cx.err(c.target.span(), format!("camera: {e}")),
+    })
+}
+
+fn render(cx: &Ctx<'_>, r: &RenderDef) -> Result<RenderSettings, Error> {
+    let mut out = RenderSettings::default();
+    for c in r.chains.iter().flatten() {
+        let chain: ChainType = c
+            .get_ref()
+            .parse()
+            .map_err(|e: String| cx.err(c.span(), e))?;
+        out.chains.push(chain);
+    }
+    if let Some(s) = &r.spp {
+        let v = *s.get_ref();
+        if !(1..=MAX_SPP).contains(&v) {
+            return Err(cx.err(s.span(), format!("spp {v} is outside 1..={MAX_SPP}")));
+        }
+        out.spp = v as u32;
+    }
+    if let Some(d) = &r.max_depth {
+        let v = *d.get_ref();
+        if !(0..=MAX_DEPTH).contains(&v) {
+            return Err(cx.err(
+                d.span(),
+                format!("max_depth {v} is outside 0..={MAX_DEPTH}"),
+            ));
+        }
+        out.max_depth = v as u32;
+    }
+    Ok(out)
+}
+
+fn transform(cx: &Ctx<'_>, ops: &[Spanned<TransformOp>]) -> Result<Transform, Error> {
+    let mut t = Transform::identity();
+    for op in ops {
+        let step = match op.get_ref() {
+            TransformOp::Scale(s) => Transform::scale(Vec3::from(s.0)),
+            TransformOp::Rotate(r) => Transform::rotate(Vec3::from(r.axis), r.angle),
+            TransformOp::Translate(v) => Transform::translate(Vec3::from(*v)),
+            TransformOp::Matrix(rows) => Transform::from_rows(*rows),
+        };
+        t = step
+            .and_then(|s| t.then(&s))
+            .map_err(|e| cx.err(op.span(), format!("mesh transform: {e}")))?;
+    }
+    Ok(t)
+}
+
+/// Adds "(mesh file of scene:line)" to a mesh file's error.
+fn referenced_from(e: Error, scene: &Path, line: usize) -> Error {
+    match e {
+        Error::Parse {
+            path,
+            line: l,
+            message,
+        } => Error::Parse {
+            path,
+            line: l,
+            message: format!("{message} (mesh of {}:{line})", scene.display()),
+        },
+        other => other,
+    }
+}
+
+fn file_stem(p: &Path) -> String {
+    p.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| PathBuf::from(p).display().to_string())
+}

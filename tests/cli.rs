@@ -1,0 +1,150 @@
+//! The command line: bad input exits with status 2, names the problem, and
+//! creates or overwrites no output file; good input writes the image.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn pathcuts(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pathcuts"))
+        .args(args)
+        .output()
+        .expect("run pathcuts")
+}
+
+fn scene(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("scenes/{name}.toml"))
+        .display()
+        .to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Writes a scene whose camera block is `camera` (and a valid rest) into `dir`.
+fn scene_with_camera(dir: &Path, camera: &str) -> PathBuf {
+    std::fs::write(dir.join("quad.obj"), "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 3 2\n").unwrap();
+    let text = format!(
+        "version = 1\n[camera]\n{camera}\n[materials.m]\ntype = \"diffuse\"\nalbedo = 0.5\n\
+         [[light]]\nposition = [0.0, 2.0, 0.0]\nintensity = 1.0\n\
+         [[mesh]]\nfile = \"quad.obj\"\nmaterial = \"m\"\n"
+    );
+    let p = dir.join("s.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Runs `render` on a bad input and checks exit status 2, the message, and
+/// that the pre-existing output file is untouched and no other file appears.
+fn assert_rejected(args: &[&str], dir: &Path, want: &str) {
+    let out = dir.join("out.png");
+    std::fs::write(&out, b"old").unwrap();
+    let before: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    let mut full = vec!["render"];
+    full.extend_from_slice(args);
+    let o_arg = out.display().to_string();
+    full.extend_from_slice(&["-o", &o_arg]);
+    let o = pathcuts(&full);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    assert!(
+        stderr(&o).contains(want),
+        "{args:?}: '{}' lacks '{want}'",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        b"old",
+        "{args:?} overwrote the output"
+    );
+    let after: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(
+        before.len(),
+        after.len(),
+        "{args:?} left a file behind: {after:?}"
+    );
+}
+
+#[test]
+fn renders_a_shipped_scene_to_png_and_exr() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("ring.png");
+    let exr = dir.path().join("ring.exr");
+    let o = pathcuts(&[
+        "render",
+        &scene("ring"),
+        "-o",
+        png.to_str().unwrap(),
+        "--exr",
+        exr.to_str().unwrap(),
+        "--size",
+        "32x24",
+        "--threads",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (32, 24));
+    let film = pathcuts::render::output::read_exr(&exr).unwrap();
+    assert_eq!((film.width, film.height), (32, 24));
+    assert!(film.is_valid());
+}
+
+#[test]
+fn bad_inputs_exit_2_without_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let missing = d.join("nope.toml").display().to_string();
+    assert_rejected(&[&missing], d, "nope.toml");
+    let cam = |extra: &str| format!("origin = [0.0, 3.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\n{extra}");
+    let cases = [
+        (cam("fov = 0.0\nresolution = [8, 8]"), "s.toml:5"),
+        (cam("fov = 180.0\nresolution = [8, 8]"), "s.toml:5"),
+        (cam("fov = 40.0\nresolution = [0, 8]"), "s.toml:6"),
+        (cam("fov = 40.0\nresolution = [16385, 8]"), "s.toml:6"),
+        (cam("fov = 40.0\nresolution = [8, 8]\nzoom = 2"), "s.toml:7"),
+    ];
+    for (camera, want) in cases {
+        let sub = tempfile::tempdir().unwrap();
+        let p = scene_with_camera(sub.path(), &camera);
+        assert_rejected(&[p.to_str().unwrap()], sub.path(), want);
+    }
+    let good = scene("ring");
+    assert_rejected(&[&good, "--size", "0x8"], d, "size");
+    assert_rejected(&[&good, "--size", "16385x8"], d, "size");
+    assert_rejected(&[&good, "--spp", "0"], d, "spp");
+    assert_rejected(&[&good, "--threads", "0"], d, "threads");
+    assert_rejected(&[&good, "--exposure", "nan"], d, "exposure");
+}
+
+#[test]
+fn bad_output_paths_are_refused_before_rendering() {
+    let o = pathcuts(&["render", &scene("ring"), "-o", "/nonexistent/dir/x.png"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    let o = pathcuts(&["render", &scene("ring"), "-o", "x.jpg"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains(".png"), "{}", stderr(&o));
+    let o = pathcuts(&["render", &scene("ring")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nothing to write"), "{}", stderr(&o));
+}
+
+#[test]
+fn info_names_meshes_and_triangles() {
+    let o = pathcuts(&["info", &scene("slab"), "--triangle", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("mesh floor") && s.contains("mesh slab"), "{s}");
+    assert!(s.contains("triangle 1: mesh floor face 1"), "{s}");
+    assert!(s.contains("bvh:"), "{s}");
+    let o = pathcuts(&["info", &scene("slab"), "--triangle", "99999999"]);
+    assert_eq!(o.status.code(), Some(2));
+}
