@@ -25,5 +25,6 @@ pub mod math;
 pub mod render;
 pub mod scene;
 pub mod solve;
+pub mod tuples;
 
 pub use error::Error;

@@ -26,6 +26,15 @@ pub enum Command {
     Reference(ReferenceArgs),
     /// Compare two EXR images: RMSE, relMSE and relative bias.
     Compare(CompareArgs),
+    /// Solve one specular chain problem given as JSON; print the solutions as JSON.
+    Solve(SolveArgs),
+}
+
+/// `pathcuts solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    /// The problem file (JSON; `-` for standard input).
+    pub problem: PathBuf,
 }
 
 /// `pathcuts render`.
@@ -54,6 +63,93 @@ pub struct RenderArgs {
     /// Worker threads (default: all cores). The image does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
+    /// Caustic chain types, comma-separated (e.g. `T,TT,RT`; `none` for
+    /// direct light only); default: the scene file's `chains`.
+    #[arg(long, value_delimiter = ',')]
+    pub chains: Option<Vec<String>>,
+    /// How triangle tuples are found.
+    #[arg(long, value_enum, default_value_t = TupleMethod::Photons)]
+    pub tuples: TupleMethod,
+    /// The bounding arithmetic of path cuts.
+    #[arg(long, value_enum, default_value_t = VariantArg::Plain)]
+    pub variant: VariantArg,
+    /// Photons per light and chain for `--tuples photons`.
+    #[arg(long, default_value_t = 1 << 20)]
+    pub photons: u64,
+    /// Gather radius for `--tuples photons` (scene units; default: about 16
+    /// photons per gather).
+    #[arg(long)]
+    pub radius: Option<f64>,
+    /// The cost function Newton drives to zero.
+    #[arg(long, value_enum, default_value_t = CostArg::NormalizationFree)]
+    pub cost: CostArg,
+    /// The least-squares solver of each Newton step.
+    #[arg(long, value_enum, default_value_t = SolverArg::Qr)]
+    pub solver: SolverArg,
+    /// Write per-stage counts and times as JSON here.
+    #[arg(long)]
+    pub stats: Option<PathBuf>,
+    /// Leave out direct light (caustics only, as `reference --chains` renders).
+    #[arg(long)]
+    pub no_direct_light: bool,
+}
+
+/// Tuple finders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TupleMethod {
+    /// Every tuple of candidate triangles that passes exact plane-side tests.
+    Brute,
+    /// Path cuts: a hierarchy traversal pruned by interval bounds.
+    Pathcuts,
+    /// Photon-traced tuples, solved from each photon's barycentrics.
+    Photons,
+}
+
+/// Bounding arithmetic of path cuts (see `interval::Variant`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum VariantArg {
+    /// Plain intervals, as in the talk.
+    Plain,
+    /// Specialised interval operations.
+    Specialized,
+    /// Affine arithmetic.
+    Affine,
+    /// Cut when any of the three cuts.
+    Combined,
+}
+
+impl VariantArg {
+    /// The library's variant.
+    pub fn variant(self) -> crate::interval::Variant {
+        match self {
+            VariantArg::Plain => crate::interval::Variant::Plain,
+            VariantArg::Specialized => crate::interval::Variant::Specialized,
+            VariantArg::Affine => crate::interval::Variant::Affine,
+            VariantArg::Combined => crate::interval::Variant::Combined,
+        }
+    }
+}
+
+/// Cost functions (see `solve::Cost`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum CostArg {
+    /// The talk's normalization-free cost `w_t x (v_{i+1} - v_i)`.
+    NormalizationFree,
+    /// The Path Cuts cost `n_hat - h / |h|`.
+    PathCuts,
+}
+
+/// Least-squares solvers (see `solve::LeastSquares`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Householder QR.
+    Qr,
+    /// Normal equations with Cholesky.
+    NormalEquations,
+    /// SVD.
+    Svd,
+    /// Banded block-tridiagonal QR.
+    Banded,
 }
 
 /// `pathcuts info`.

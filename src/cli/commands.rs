@@ -8,7 +8,10 @@ use crate::error::{Error, Result};
 use crate::render::{self, RenderOptions, World, output};
 use crate::scene::{self, ChainType, Scene};
 
-use super::args::{CompareArgs, GenerateArgs, InfoArgs, ReferenceArgs, RenderArgs};
+use super::args::{
+    CompareArgs, CostArg, GenerateArgs, InfoArgs, ReferenceArgs, RenderArgs, SolveArgs, SolverArg,
+    TupleMethod,
+};
 
 /// Loads a scene and prints its warnings to stderr.
 pub fn load_scene(path: &Path) -> Result<Scene> {
@@ -88,8 +91,54 @@ pub fn render(a: RenderArgs) -> Result<()> {
             .set_resolution(w, h)
             .map_err(|e| Error::Invalid(e.to_string()))?;
     }
+    let chains = match a.chains.as_deref() {
+        Some([one]) if one == "none" => Vec::new(),
+        Some(list) => parse_chains(list)?,
+        None => scene.render.chains.clone(),
+    };
+    let solve = crate::solve::SolveOptions {
+        cost: match a.cost {
+            CostArg::NormalizationFree => crate::solve::Cost::NormalizationFree,
+            CostArg::PathCuts => crate::solve::Cost::PathCuts,
+        },
+        solver: match a.solver {
+            SolverArg::Qr => crate::solve::LeastSquares::Qr,
+            SolverArg::NormalEquations => crate::solve::LeastSquares::NormalEquations,
+            SolverArg::Svd => crate::solve::LeastSquares::Svd,
+            SolverArg::Banded => crate::solve::LeastSquares::Banded,
+        },
+        ..Default::default()
+    };
+    let tuples = match a.tuples {
+        TupleMethod::Brute => render::caustics::TupleFinder::Brute,
+        TupleMethod::Pathcuts => render::caustics::TupleFinder::PathCuts(a.variant.variant()),
+        TupleMethod::Photons => {
+            if a.photons == 0 || a.photons > 1 << 32 {
+                return Err(Error::Invalid(format!(
+                    "photon count {} is outside 1..=2^32",
+                    a.photons
+                )));
+            }
+            if let Some(r) = a.radius
+                && !(r.is_finite() && r > 0.0)
+            {
+                return Err(Error::Invalid(format!("--radius {r} must be positive")));
+            }
+            render::caustics::TupleFinder::Photons(crate::tuples::PhotonOptions {
+                photons: a.photons,
+                radius: a.radius,
+                ..Default::default()
+            })
+        }
+    };
     let mut options = RenderOptions {
         spp: a.spp.unwrap_or(scene.render.spp),
+        caustics: Some(render::caustics::CausticSettings {
+            chains,
+            solve,
+            tuples,
+        }),
+        direct_light: !a.no_direct_light,
         ..RenderOptions::default()
     };
     options.path.max_depth = a.max_depth.unwrap_or(scene.render.max_depth);
@@ -119,6 +168,32 @@ pub fn render(a: RenderArgs) -> Result<()> {
         stats.seconds,
         1e6 * stats.seconds / (w as f64 * h as f64)
     );
+    let c = &stats.caustics;
+    let admitted = c.tuples.admitted + c.path_cuts.admissible;
+    if admitted > 0 {
+        eprintln!(
+            "caustics: {} tuples admitted, {} solutions, {} accepted, {} occluded",
+            admitted, c.solutions, c.accepted, c.occluded
+        );
+    }
+    if let Some(p) = &a.stats {
+        let json = serde_json::json!({
+            "seconds": stats.seconds,
+            "samples": stats.samples,
+            "tuples_visited": c.tuples.visited,
+            "tuples_admitted": admitted,
+            "path_cuts": c.path_cuts,
+            "solutions": c.solutions,
+            "accepted": c.accepted,
+            "occluded": c.occluded,
+            "wrong_side": c.wrong_side,
+            "trace_failed": c.trace_failed,
+            "solver": solve_stats_json(&c.solve),
+        });
+        output::write_atomically(p, |w| {
+            serde_json::to_writer_pretty(&mut *w, &json).map_err(|e| e.to_string())
+        })?;
+    }
     Ok(())
 }
 
@@ -320,5 +395,37 @@ pub fn compare(a: CompareArgs) -> Result<()> {
         let img = render::compare::error_image(&fa, &fb, a.scale);
         output::write_png(p, &img, 0.0)?;
     }
+    Ok(())
+}
+
+/// Solver counts as JSON: starts, solutions, iterations, rejections by reason.
+pub fn solve_stats_json(s: &crate::solve::SolveStats) -> serde_json::Value {
+    let rejected: serde_json::Map<String, serde_json::Value> = crate::solve::RejectReason::ALL
+        .iter()
+        .map(|r| (r.name().to_string(), s.rejected(*r).into()))
+        .collect();
+    serde_json::json!({
+        "starts": s.starts,
+        "solutions": s.solutions,
+        "iterations": s.iterations,
+        "rejected": rejected,
+    })
+}
+
+/// `pathcuts solve`.
+pub fn solve(a: SolveArgs) -> Result<()> {
+    let text = if a.problem.as_os_str() == "-" {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin(), &mut s)
+            .map_err(|e| Error::io("<stdin>", e))?;
+        s
+    } else {
+        std::fs::read_to_string(&a.problem).map_err(|e| Error::io(&a.problem, e))?
+    };
+    let out = crate::solve::solve_json(&text).map_err(|m| Error::parse(&a.problem, None, m))?;
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&out).map_err(|e| Error::Invalid(e.to_string()))?
+    );
     Ok(())
 }

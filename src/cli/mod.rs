@@ -39,6 +39,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Command::Generate(a) => commands::generate(a),
         Command::Reference(a) => commands::reference(a),
         Command::Compare(a) => commands::compare(a),
+        Command::Solve(a) => commands::solve(a),
     }
 }
 

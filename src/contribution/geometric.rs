@@ -86,7 +86,8 @@ fn scatter(v: &SpecularVertex, x: &V2, d: &V2) -> Result<V2, TraceError> {
                 return Err(TraceError::TotalInternalReflection);
             }
             let cos_t = (D2::from_re(1.0) - sin2_t).sqrt();
-            Ok(d / eta + n * (cos_i / eta - cos_t))
+            let inv = D2::from_re(1.0 / eta);
+            Ok(d * inv + n * (cos_i * inv - cos_t))
         }
     }
 }

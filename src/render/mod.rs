@@ -4,6 +4,7 @@
 //! identical for any thread count: tiles are scheduled in parallel but each
 //! pixel's value depends on nothing but its own samples.
 
+pub mod caustics;
 pub mod compare;
 pub mod film;
 pub mod integrator;
@@ -29,6 +30,11 @@ pub struct RenderOptions {
     pub path: PathSettings,
     /// Tile side in pixels.
     pub tile: u32,
+    /// Caustics to add at diffuse points (`None`: direct light only).
+    pub caustics: Option<caustics::CausticSettings>,
+    /// Add direct light at diffuse points (off: caustics only, to compare
+    /// with a light tracer restricted to the same chains).
+    pub direct_light: bool,
 }
 
 impl Default for RenderOptions {
@@ -37,6 +43,8 @@ impl Default for RenderOptions {
             spp: 1,
             path: PathSettings::default(),
             tile: 16,
+            caustics: None,
+            direct_light: true,
         }
     }
 }
@@ -48,6 +56,8 @@ pub struct RenderStats {
     pub samples: u64,
     /// Wall time in seconds.
     pub seconds: Float,
+    /// Caustic work, summed over tiles.
+    pub caustics: caustics::CausticStats,
 }
 
 /// Renders the scene's camera image with direct light at diffuse points.
@@ -65,11 +75,17 @@ pub fn render(
         .flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts)))
         .collect();
     let spp = options.spp.max(1);
-    let results: Vec<((u32, u32), Vec<Rgb>)> = tiles
+    let caustics = options
+        .caustics
+        .clone()
+        .filter(|c| !c.chains.is_empty())
+        .map(|c| caustics::Caustics::new(world, c));
+    let results: Vec<((u32, u32), Vec<Rgb>, caustics::CausticStats)> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
             let x1 = (x0 + ts).min(w);
             let y1 = (y0 + ts).min(h);
+            let mut cstats = caustics::CausticStats::default();
             let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
             for y in y0..y1 {
                 for x in x0..x1 {
@@ -77,19 +93,30 @@ pub fn render(
                     for s in 0..spp {
                         let (dx, dy) = sampling::pixel_sample(s, spp);
                         let ray = cam.ray(x as Float + dx, y as Float + dy);
-                        let mut shade =
-                            |dp: &integrator::DiffusePoint| integrator::direct_light(world, dp);
+                        let mut shade = |dp: &integrator::DiffusePoint| {
+                            let mut l = if options.direct_light {
+                                integrator::direct_light(world, dp)
+                            } else {
+                                Rgb::ZERO
+                            };
+                            if let Some(c) = &caustics {
+                                l += c.radiance(dp, &mut cstats);
+                            }
+                            l
+                        };
                         sum += integrator::radiance(world, &ray, &options.path, &mut shade);
                     }
                     out.push(sum / spp as Float);
                 }
             }
             progress(out.len() as u64);
-            ((x0, y0), out)
+            ((x0, y0), out, cstats)
         })
         .collect();
     let mut film = Film::new(w, h);
-    for ((x0, y0), px) in results {
+    let mut cstats = caustics::CausticStats::default();
+    for ((x0, y0), px, cs) in results {
+        cstats.merge(&cs);
         let x1 = (x0 + ts).min(w);
         let mut i = 0;
         for y in y0..(y0 + ts).min(h) {
@@ -102,6 +129,7 @@ pub fn render(
     let stats = RenderStats {
         samples: w as u64 * h as u64 * spp as u64,
         seconds: start.elapsed().as_secs_f64(),
+        caustics: cstats,
     };
     (film, stats)
 }

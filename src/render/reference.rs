@@ -78,7 +78,7 @@ pub struct ReferenceStats {
 /// The cone of emission directions worth sampling from `light`: towards
 /// the bounding sphere of `target`, or the whole sphere when the light is
 /// inside it. Returns `(axis, cos_max)`.
-fn emission_cone(light: Vec3, target: Option<Aabb>) -> (Vec3, Float) {
+pub fn emission_cone(light: Vec3, target: Option<Aabb>) -> (Vec3, Float) {
     let Some(b) = target.filter(|b| !b.is_empty()) else {
         return (Vec3::z(), -1.0);
     };

@@ -16,7 +16,7 @@ pub enum Interaction {
 }
 
 /// A chain type such as `TT`, `R`, `RT` or `T^30`, light side first.
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
 pub struct ChainType(pub Vec<Interaction>);
 
 impl ChainType {

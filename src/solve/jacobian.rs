@@ -1,0 +1,262 @@
+//! Residual vectors and their block-tridiagonal Jacobian by forward-mode
+//! automatic differentiation (num-dual), as in the talk ("Note that the
+//! derivatives can be obtained by forward auto diff").
+//!
+//! Vertex i's 3 residuals depend on the barycentrics of vertices i-1, i and
+//! i+1 only, so `J = dC/dq` (3k x 2k, `q = (u_1, v_1, .., u_k, v_k)`) is
+//! block tridiagonal; each block row is differentiated over its 6 local
+//! unknowns with one `DualSVec64<6>` evaluation.
+
+use nalgebra::{DMatrix, Matrix3, Matrix3x2, Vector3};
+use num_dual::DualSVec64;
+
+use super::chain::Problem;
+use super::cost::{Cost, vertex_residual};
+use crate::math::{Float, Vec3};
+
+type D6 = DualSVec64<6>;
+type D3 = DualSVec64<3>;
+
+/// A block-tridiagonal 3k x 2k matrix: `blocks[i] = [dC_i/dq_{i-1}, dC_i/dq_i,
+/// dC_i/dq_{i+1}]`, each 3x2 (the first block of row 0 and the last block of
+/// row k-1 are zero).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BlockTridiagonal {
+    /// One `[lower, diagonal, upper]` triple per block row.
+    pub blocks: Vec<[Matrix3x2<Float>; 3]>,
+}
+
+impl BlockTridiagonal {
+    /// The number k of block rows.
+    pub fn len(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// True for k = 0.
+    pub fn is_empty(&self) -> bool {
+        self.blocks.is_empty()
+    }
+
+    /// Resizes to `k` block rows (new blocks are zero).
+    pub fn resize(&mut self, k: usize) {
+        self.blocks.resize(k, [Matrix3x2::zeros(); 3]);
+    }
+
+    /// The dense 3k x 2k matrix.
+    pub fn to_dense(&self) -> DMatrix<Float> {
+        let mut m = DMatrix::zeros(3 * self.len(), 2 * self.len());
+        self.write_dense(&mut m);
+        m
+    }
+
+    /// Writes the dense matrix into `m` (resized to 3k x 2k).
+    pub fn write_dense(&self, m: &mut DMatrix<Float>) {
+        let k = self.len();
+        if m.shape() != (3 * k, 2 * k) {
+            *m = DMatrix::zeros(3 * k, 2 * k);
+        } else {
+            m.fill(0.0);
+        }
+        for (i, b) in self.blocks.iter().enumerate() {
+            for (s, blk) in b.iter().enumerate() {
+                let Some(j) = (i + s).checked_sub(1).filter(|j| *j < k) else {
+                    continue;
+                };
+                m.fixed_view_mut::<3, 2>(3 * i, 2 * j).copy_from(blk);
+            }
+        }
+    }
+
+    /// `out = J x` (`x` of length 2k, `out` of length 3k).
+    pub fn mul_vec(&self, x: &[Float], out: &mut [Float]) {
+        let k = self.len();
+        for (i, b) in self.blocks.iter().enumerate() {
+            let mut r = Vector3::zeros();
+            for (s, blk) in b.iter().enumerate() {
+                if let Some(j) = (i + s).checked_sub(1).filter(|j| *j < k) {
+                    r += blk * nalgebra::Vector2::new(x[2 * j], x[2 * j + 1]);
+                }
+            }
+            out[3 * i..3 * i + 3].copy_from_slice(r.as_slice());
+        }
+    }
+}
+
+/// The full Jacobian of the constraints at a point of the chain: with respect
+/// to the 2k barycentrics and to the fixed endpoints, for the implicit-function
+/// theorem (`dq/d end = -J^+ dC/d end`, the generalized geometric term).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstraintJacobian {
+    /// `dC/dq`, block tridiagonal (3k x 2k).
+    pub unknowns: BlockTridiagonal,
+    /// `dC_1/d start` (3x3): only the first vertex sees the light.
+    pub d_start: Matrix3<Float>,
+    /// `dC_k/d end` (3x3): only the last vertex sees the receiver.
+    pub d_end: Matrix3<Float>,
+    /// The residuals `C` (3k) at the point.
+    pub residual: Vec<Float>,
+}
+
+/// The constraint Jacobian of `problem` with cost `cost` at barycentrics `uv`.
+pub fn constraint_jacobian(problem: &Problem, uv: &[[Float; 2]], cost: Cost) -> ConstraintJacobian {
+    let k = problem.len();
+    let mut jac = BlockTridiagonal::default();
+    let mut residual = vec![0.0; 3 * k];
+    residuals_and_jacobian(problem, uv, cost, &mut jac, &mut residual);
+    let mut d_start = Matrix3::zeros();
+    let mut d_end = Matrix3::zeros();
+    if k > 0 {
+        let pts = problem.points(uv);
+        let lift = |p: &Vec3| p.map(D3::from_re);
+        let seeded = |p: &Vec3| {
+            Vector3::new(
+                D3::from_re(p.x).derivative(0),
+                D3::from_re(p.y).derivative(1),
+                D3::from_re(p.z).derivative(2),
+            )
+        };
+        for (first, out) in [(true, &mut d_start), (false, &mut d_end)] {
+            let i = if first { 0 } else { k - 1 };
+            let vx = &problem.vertices[i];
+            let prev = if first {
+                seeded(&problem.start)
+            } else {
+                lift(&problem.path_point(&pts, i))
+            };
+            let next = if first {
+                lift(&problem.path_point(&pts, i + 2))
+            } else {
+                seeded(&problem.end)
+            };
+            let n = lift(&vx.shading_normal(uv[i][0], uv[i][1]));
+            let x = lift(&pts[i]);
+            let r = vertex_residual(
+                cost,
+                vx.kind,
+                vx.eta,
+                &prev,
+                &x,
+                &next,
+                &n,
+                &vx.geometric_normal(),
+            );
+            for row in 0..3 {
+                if let Some(e) = r[row].eps.0 {
+                    for c in 0..3 {
+                        out[(row, c)] = e[c];
+                    }
+                }
+            }
+        }
+    }
+    ConstraintJacobian {
+        unknowns: jac,
+        d_start,
+        d_end,
+        residual,
+    }
+}
+
+/// The residuals `C` (3k) at `uv` into `out`, using `points` as scratch for
+/// the vertex positions; returns `|C|^2` (NaN if any residual is not finite).
+pub(crate) fn residuals(
+    problem: &Problem,
+    uv: &[[Float; 2]],
+    cost: Cost,
+    points: &mut Vec<Vec3>,
+    out: &mut [Float],
+) -> Float {
+    problem.points_into(uv, points);
+    let mut sum = 0.0;
+    for (i, vx) in problem.vertices.iter().enumerate() {
+        let prev = problem.path_point(points, i);
+        let next = problem.path_point(points, i + 2);
+        let n = vx.shading_normal(uv[i][0], uv[i][1]);
+        let r = vertex_residual(
+            cost,
+            vx.kind,
+            vx.eta,
+            &prev,
+            &points[i],
+            &next,
+            &n,
+            &vx.geometric_normal(),
+        );
+        out[3 * i..3 * i + 3].copy_from_slice(r.as_slice());
+        sum += r.norm_squared();
+    }
+    if sum.is_finite() { sum } else { Float::NAN }
+}
+
+/// A vertex position and normal as dual numbers, with derivative slots
+/// `slot, slot+1` seeded on `(u, v)` (no seed for `None`).
+#[inline]
+fn dual_vertex(
+    problem: &Problem,
+    uv: &[[Float; 2]],
+    j: usize,
+    slot: Option<usize>,
+) -> (Vector3<D6>, Vector3<D6>) {
+    let vx = &problem.vertices[j];
+    let (mut u, mut v) = (D6::from_re(uv[j][0]), D6::from_re(uv[j][1]));
+    if let Some(s) = slot {
+        u = u.derivative(s);
+        v = v.derivative(s + 1);
+    }
+    let lift = |p: Vec3| p.map(D6::from_re);
+    let x = lift(vx.p[0]) + lift(vx.p[1] - vx.p[0]) * u + lift(vx.p[2] - vx.p[0]) * v;
+    let n = lift(vx.n[0]) + lift(vx.n[1] - vx.n[0]) * u + lift(vx.n[2] - vx.n[0]) * v;
+    (x, n)
+}
+
+/// The residuals into `out` and their Jacobian into `jac` (resized to k),
+/// one 6-variable forward-mode evaluation per vertex.
+pub(crate) fn residuals_and_jacobian(
+    problem: &Problem,
+    uv: &[[Float; 2]],
+    cost: Cost,
+    jac: &mut BlockTridiagonal,
+    out: &mut [Float],
+) {
+    let k = problem.len();
+    jac.resize(k);
+    for i in 0..k {
+        let vx = &problem.vertices[i];
+        let prev = if i == 0 {
+            problem.start.map(D6::from_re)
+        } else {
+            dual_vertex(problem, uv, i - 1, Some(0)).0
+        };
+        let next = if i + 1 == k {
+            problem.end.map(D6::from_re)
+        } else {
+            dual_vertex(problem, uv, i + 1, Some(4)).0
+        };
+        let (x, n) = dual_vertex(problem, uv, i, Some(2));
+        let r = vertex_residual(
+            cost,
+            vx.kind,
+            vx.eta,
+            &prev,
+            &x,
+            &next,
+            &n,
+            &vx.geometric_normal(),
+        );
+        let b = &mut jac.blocks[i];
+        for row in 0..3 {
+            out[3 * i + row] = r[row].re;
+            let e = r[row].eps.0.unwrap_or_default();
+            for s in 0..3 {
+                b[s][(row, 0)] = e[2 * s];
+                b[s][(row, 1)] = e[2 * s + 1];
+            }
+        }
+        if i == 0 {
+            b[0] = Matrix3x2::zeros();
+        }
+        if i + 1 == k {
+            b[2] = Matrix3x2::zeros();
+        }
+    }
+}

@@ -1,0 +1,159 @@
+//! Least-squares solves `x = argmin |J x - b|` for the Gauss-Newton step
+//! (the talk, "Solving normal equation"): Householder QR (`R x = Q^T b`),
+//! the normal equations `J^T J x = J^T b` with Cholesky (what the original
+//! Path Cuts did; squares the condition number), SVD (pseudo-inverse, the
+//! robust fallback), and a banded block-tridiagonal QR whose cost is linear
+//! in the chain length k ([`super::banded`]).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::banded::BandedQr;
+use super::jacobian::BlockTridiagonal;
+use crate::math::Float;
+
+/// The least-squares method of the Gauss-Newton step (a closed set).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum LeastSquares {
+    /// Dense Householder QR (nalgebra): stable, `O(k^3)`; the default for short chains.
+    #[default]
+    Qr,
+    /// Dense normal equations `J^T J x = J^T b` with Cholesky (nalgebra).
+    NormalEquations,
+    /// Dense SVD (nalgebra), singular values below `1e-13 sigma_max` dropped.
+    Svd,
+    /// Householder QR on the block band, no dense matrix: `O(k)` time and memory.
+    Banded,
+}
+
+/// Relative size below which a pivot (R diagonal, singular value) counts as zero.
+pub(crate) const SINGULAR_RELATIVE: Float = 1e-13;
+
+impl LeastSquares {
+    /// Every method, for benchmarks and tests.
+    pub const ALL: [LeastSquares; 4] = [
+        LeastSquares::Qr,
+        LeastSquares::NormalEquations,
+        LeastSquares::Svd,
+        LeastSquares::Banded,
+    ];
+
+    /// The name used in JSON and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            LeastSquares::Qr => "qr",
+            LeastSquares::NormalEquations => "normal-equations",
+            LeastSquares::Svd => "svd",
+            LeastSquares::Banded => "banded",
+        }
+    }
+
+    /// The method named `name` (see [`LeastSquares::name`]).
+    pub fn from_name(name: &str) -> Option<LeastSquares> {
+        LeastSquares::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The fastest stable choice for a chain of `k` vertices (see BENCHMARKS.md):
+    /// dense QR for short chains, the banded QR for long ones.
+    pub fn recommended(k: usize) -> LeastSquares {
+        if k <= 3 {
+            LeastSquares::Qr
+        } else {
+            LeastSquares::Banded
+        }
+    }
+
+    /// Solves `min |J x - b|` into `x` (length 2k) with `b` of length 3k.
+    /// `Err(SingularMatrix)` when `J` is (numerically) rank deficient, except for SVD,
+    /// which returns the minimum-norm solution unless `J` is zero.
+    pub fn solve(
+        self,
+        jac: &BlockTridiagonal,
+        b: &[Float],
+        x: &mut [Float],
+        ws: &mut LstsqWorkspace,
+    ) -> Result<(), SingularMatrix> {
+        let k = jac.len();
+        if k == 0 {
+            return Ok(());
+        }
+        match self {
+            LeastSquares::Banded => ws.banded.solve(jac, b, x),
+            LeastSquares::Qr => {
+                jac.write_dense(&mut ws.dense);
+                let qr = ws.dense.clone().qr();
+                let mut rhs = DVector::from_column_slice(b);
+                qr.q_tr_mul(&mut rhs);
+                let r = qr.r();
+                let max = r.diagonal().amax();
+                if max.is_nan()
+                    || max <= 0.0
+                    || r.diagonal()
+                        .iter()
+                        .any(|d| d.abs() <= SINGULAR_RELATIVE * max)
+                {
+                    return Err(SingularMatrix);
+                }
+                let y = rhs.rows(0, 2 * k).into_owned();
+                let sol = r.solve_upper_triangular(&y).ok_or(SingularMatrix)?;
+                x.copy_from_slice(sol.as_slice());
+                Ok(())
+            }
+            LeastSquares::NormalEquations => {
+                jac.write_dense(&mut ws.dense);
+                let jt = ws.dense.transpose();
+                let ata = &jt * &ws.dense;
+                let atb = &jt * DVector::from_column_slice(b);
+                let chol = ata.cholesky().ok_or(SingularMatrix)?;
+                let l = chol.l_dirty();
+                let max = l.diagonal().amax();
+                if max.is_nan() || max <= 0.0 || l.diagonal().iter().any(|d| d.abs() <= 1e-7 * max)
+                {
+                    return Err(SingularMatrix);
+                }
+                let sol = chol.solve(&atb);
+                x.copy_from_slice(sol.as_slice());
+                Ok(())
+            }
+            LeastSquares::Svd => {
+                jac.write_dense(&mut ws.dense);
+                if ws.dense.iter().any(|x| !x.is_finite()) {
+                    return Err(SingularMatrix);
+                }
+                let svd = ws
+                    .dense
+                    .clone()
+                    .try_svd(true, true, Float::EPSILON, 1000)
+                    .ok_or(SingularMatrix)?;
+                let max = svd.singular_values.max();
+                if max.is_nan() || max <= 0.0 {
+                    return Err(SingularMatrix);
+                }
+                let sol = svd
+                    .solve(&DVector::from_column_slice(b), SINGULAR_RELATIVE * max)
+                    .map_err(|_| SingularMatrix)?;
+                x.copy_from_slice(sol.as_slice());
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The Jacobian is (numerically) rank deficient: no unique step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SingularMatrix;
+
+/// Scratch space of the least-squares solves, reused across Newton steps.
+#[derive(Clone, Debug)]
+pub struct LstsqWorkspace {
+    dense: DMatrix<Float>,
+    banded: BandedQr,
+}
+
+impl Default for LstsqWorkspace {
+    fn default() -> Self {
+        LstsqWorkspace {
+            dense: DMatrix::zeros(0, 0),
+            banded: BandedQr::default(),
+        }
+    }
+}

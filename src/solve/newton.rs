@@ -1,0 +1,249 @@
+//! Gauss-Newton iterations on the barycentrics of one tuple (the talk,
+//! "Newton-Raphson"), `dq = -lstsq(J, C)`, with the backtracking of Manifold
+//! Exploration's walk (Jakob and Marschner 2012, Alg. "WalkManifold"): halve
+//! the step while `|C|^2` does not decrease, double it back (up to 1) after
+//! a success.
+
+use super::accept::{Attempt, RejectReason, check};
+use super::chain::Problem;
+use super::cost::Cost;
+use super::jacobian::{BlockTridiagonal, residuals, residuals_and_jacobian};
+use super::lstsq::{LeastSquares, LstsqWorkspace};
+use crate::math::{Float, Vec3};
+
+/// Settings of the solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// The cost driven to zero.
+    pub cost: Cost,
+    /// The least-squares method of each step.
+    pub solver: LeastSquares,
+    /// Trial steps allowed (each cost evaluation after a linear solve counts;
+    /// the original Path Cuts stopped after 5).
+    pub max_iterations: u32,
+    /// Convergence: a step moving no vertex more than
+    /// `tolerance * length_scale` (relative).
+    pub tolerance: Float,
+    /// The scene's size (scene units), e.g. [`Problem::extent`].
+    pub length_scale: Float,
+    /// Acceptance: the largest sine of the angle between the physically
+    /// scattered direction and the next segment (dimensionless).
+    pub max_residual: Float,
+    /// Acceptance: barycentrics may leave the triangle by this much.
+    pub barycentric_tolerance: Float,
+    /// Abort when some `|u|` or `|v|` exceeds this.
+    pub divergence_limit: Float,
+    /// Starts per tuple: the `n(n+1)/2` points of a barycentric grid
+    /// (1: the centroid `(1/3, 1/3)` only).
+    pub seed_grid: u32,
+    /// Two solutions are the same when every vertex moved less than this
+    /// times its triangle's size.
+    pub dedup_tolerance: Float,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            cost: Cost::NormalizationFree,
+            solver: LeastSquares::Qr,
+            max_iterations: 50,
+            tolerance: 1e-11,
+            length_scale: 1.0,
+            max_residual: 1e-9,
+            barycentric_tolerance: 1e-9,
+            divergence_limit: 10.0,
+            seed_grid: 1,
+            dedup_tolerance: 1e-6,
+        }
+    }
+}
+
+/// An accepted specular path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    /// Barycentrics `[u, v]` per vertex.
+    pub uv: Vec<[Float; 2]>,
+    /// Vertex positions (scene units).
+    pub points: Vec<Vec3>,
+    /// Trial steps taken.
+    pub iterations: u32,
+    /// The largest sine of the angle between the scattered direction and the
+    /// next segment (dimensionless), whichever cost was solved.
+    pub residual: Float,
+}
+
+/// Reusable buffers of the solver: one per thread, no allocation per Newton
+/// step for the banded solver (the dense ones allocate inside nalgebra).
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    q: Vec<[Float; 2]>,
+    trial: Vec<[Float; 2]>,
+    c: Vec<Float>,
+    c_trial: Vec<Float>,
+    dq: Vec<Float>,
+    points: Vec<Vec3>,
+    jac: BlockTridiagonal,
+    lstsq: LstsqWorkspace,
+}
+
+impl Workspace {
+    /// An empty workspace (buffers grow on first use).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Gauss-Newton from `init` (one `[u, v]` per vertex), then acceptance.
+    pub fn solve_from(
+        &mut self,
+        problem: &Problem,
+        init: &[[Float; 2]],
+        options: &SolveOptions,
+    ) -> Result<Solution, RejectReason> {
+        let a = self.attempt(problem, init, options);
+        a.result.map(|()| Solution {
+            points: problem.points(&a.uv),
+            uv: a.uv,
+            iterations: a.iterations,
+            residual: a.residual,
+        })
+    }
+
+    /// The whole record of one start (also for rejections).
+    pub(crate) fn attempt(
+        &mut self,
+        problem: &Problem,
+        init: &[[Float; 2]],
+        options: &SolveOptions,
+    ) -> Attempt {
+        let (iterations, result) = self.iterate(problem, init, options);
+        let mut a = Attempt {
+            uv: self.q.clone(),
+            iterations,
+            residual: Float::INFINITY,
+            vertex: None,
+            result,
+        };
+        if a.result.is_ok() {
+            check(problem, options, &mut a);
+        }
+        a
+    }
+
+    /// The Newton loop; leaves the last point in `self.q`.
+    fn iterate(
+        &mut self,
+        problem: &Problem,
+        init: &[[Float; 2]],
+        options: &SolveOptions,
+    ) -> (u32, Result<(), RejectReason>) {
+        let k = problem.len();
+        self.q.clear();
+        self.q.extend_from_slice(init);
+        if init.len() != k || init.iter().flatten().any(|c| !c.is_finite()) {
+            return (0, Err(RejectReason::InvalidStart));
+        }
+        if k == 0 {
+            return (0, Ok(()));
+        }
+        self.c.resize(3 * k, 0.0);
+        self.c_trial.resize(3 * k, 0.0);
+        self.dq.resize(2 * k, 0.0);
+        let cost = options.cost;
+        let step_tol = options.tolerance * options.length_scale;
+        let mut f = residuals(problem, &self.q, cost, &mut self.points, &mut self.c);
+        if !f.is_finite() {
+            return (0, Err(RejectReason::DegenerateSegment));
+        }
+        if f == 0.0 {
+            return (0, Ok(()));
+        }
+        let mut beta: Float = 1.0;
+        let mut it = 0;
+        let mut need_jacobian = true;
+        let mut left_domain = false;
+        while it < options.max_iterations {
+            if need_jacobian {
+                residuals_and_jacobian(problem, &self.q, cost, &mut self.jac, &mut self.c);
+                // A rank-deficient step falls back to SVD's minimum-norm step.
+                let ok = |s: LeastSquares, ws: &mut Self| {
+                    s.solve(&ws.jac, &ws.c, &mut ws.dq, &mut ws.lstsq).is_ok()
+                        && ws.dq.iter().all(|d| d.is_finite())
+                };
+                if !ok(options.solver, self)
+                    && (options.solver == LeastSquares::Svd || !ok(LeastSquares::Svd, self))
+                {
+                    return (it, Err(RejectReason::Singular));
+                }
+                need_jacobian = false;
+            }
+            it += 1;
+            self.trial.clear();
+            let mut moved: Float = 0.0;
+            for (i, (q, vx)) in self.q.iter().zip(&problem.vertices).enumerate() {
+                let (du, dv) = (-beta * self.dq[2 * i], -beta * self.dq[2 * i + 1]);
+                self.trial.push([q[0] + du, q[1] + dv]);
+                let dx = (vx.p[1] - vx.p[0]) * du + (vx.p[2] - vx.p[0]) * dv;
+                moved = moved.max(dx.norm());
+            }
+            // A trial leaving the domain fails like one that does not descend;
+            // the step is cut back to inside the domain at once.
+            let outside = self
+                .trial
+                .iter()
+                .flatten()
+                .map(|t| t.abs() / options.divergence_limit)
+                .fold(0.0, Float::max);
+            if outside.is_nan() || outside > 1.0 {
+                left_domain = true;
+                beta *= if outside.is_finite() {
+                    0.5 / outside
+                } else {
+                    0.5
+                };
+                continue;
+            }
+            left_domain = false;
+            let f_new = residuals(
+                problem,
+                &self.trial,
+                cost,
+                &mut self.points,
+                &mut self.c_trial,
+            );
+            if moved <= step_tol && f_new.is_finite() {
+                // Converged: the step no longer moves any vertex.
+                if f_new <= f {
+                    std::mem::swap(&mut self.q, &mut self.trial);
+                }
+                return (it, Ok(()));
+            }
+            if f_new < f {
+                std::mem::swap(&mut self.q, &mut self.trial);
+                std::mem::swap(&mut self.c, &mut self.c_trial);
+                f = f_new;
+                beta = (2.0 * beta).min(1.0);
+                need_jacobian = true;
+                if f == 0.0 {
+                    return (it, Ok(()));
+                }
+            } else {
+                beta *= 0.5;
+            }
+        }
+        let reason = if left_domain {
+            RejectReason::Diverged
+        } else {
+            RejectReason::IterationLimit
+        };
+        (it, Err(reason))
+    }
+}
+
+/// [`Workspace::solve_from`] with a temporary workspace.
+pub fn solve_from(
+    problem: &Problem,
+    init: &[[Float; 2]],
+    options: &SolveOptions,
+) -> Result<Solution, RejectReason> {
+    Workspace::new().solve_from(problem, init, options)
+}

@@ -1,0 +1,285 @@
+//! Seeded generators of solvable problems, shared by the tests, the
+//! benchmark and (for the `plates` scene) the lead's scene code.
+//!
+//! Every problem is built by tracing a ray *forward* from the light through
+//! the specular triangles with Snell's law or the law of reflection at the
+//! interpolated normal, and taking a point on the final ray as the receiver:
+//! so a solution exists and its barycentrics are known.
+
+use super::chain::{Problem, SpecularVertex};
+use super::cost::scattered_direction;
+use crate::math::{Float, Frame, Vec3};
+use crate::scene::Interaction;
+
+/// A small seeded generator (SplitMix64; Steele et al. 2014).
+#[derive(Clone, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator from `seed`.
+    pub fn new(seed: u64) -> Self {
+        Rng(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)`.
+    pub fn uniform(&mut self) -> Float {
+        (self.next_u64() >> 11) as Float * (1.0 / (1u64 << 53) as Float)
+    }
+
+    /// Uniform in `[a, b)`.
+    pub fn range(&mut self, a: Float, b: Float) -> Float {
+        a + (b - a) * self.uniform()
+    }
+
+    /// A uniform direction within `angle` radians of `axis` (unit).
+    pub fn cone(&mut self, axis: &Vec3, angle: Float) -> Vec3 {
+        let cos = 1.0 - self.uniform() * (1.0 - angle.cos());
+        let sin = (1.0 - cos * cos).max(0.0).sqrt();
+        let phi = self.range(0.0, std::f64::consts::TAU);
+        Frame::from_normal(*axis).to_world(Vec3::new(sin * phi.cos(), sin * phi.sin(), cos))
+    }
+}
+
+/// The intersection of the ray `o + t d` (t > 0) with a triangle:
+/// `(t, u, v)` with barycentrics at least `margin` inside, if any.
+pub fn intersect(
+    o: &Vec3,
+    d: &Vec3,
+    p: &[Vec3; 3],
+    margin: Float,
+) -> Option<(Float, Float, Float)> {
+    let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+    let pv = d.cross(&e2);
+    let det = e1.dot(&pv);
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let s = o - p[0];
+    let u = s.dot(&pv) / det;
+    let qv = s.cross(&e1);
+    let v = d.dot(&qv) / det;
+    let t = e2.dot(&qv) / det;
+    (t > 1e-9 && u >= margin && v >= margin && u + v <= 1.0 - margin).then_some((t, u, v))
+}
+
+/// Scatters the ray arriving along `d` at `(u, v)` of `vx`: the new unit
+/// direction, if the sides (geometric and shading) are right and there is
+/// no total internal reflection.
+pub fn scatter(vx: &SpecularVertex, u: Float, v: Float, d: &Vec3) -> Option<Vec3> {
+    let wi = -d;
+    let n = vx.shading_normal(u, v);
+    let ng = vx.geometric_normal();
+    let out = scattered_direction(vx.kind, vx.eta, &wi, &n, &ng)?.normalize();
+    let want_same = vx.kind == Interaction::Reflect;
+    for m in [&n, &ng] {
+        if ((wi.dot(m) > 0.0) == (out.dot(m) > 0.0)) != want_same {
+            return None;
+        }
+    }
+    Some(out)
+}
+
+/// The talk's 30-refraction experiment: 15 thin glass plates (eta 1.5)
+/// stacked along -z, each face tilted by 0.5 to 3 degrees in its own
+/// direction, made of one or two triangles with slightly perturbed smooth
+/// vertex normals. `faces[f]` holds face f's triangles, in the order a ray
+/// from above meets them (plate m: faces 2m (top) and 2m+1 (bottom)).
+#[derive(Clone, Debug)]
+pub struct Plates {
+    /// The triangles of each face, light side first.
+    pub faces: Vec<Vec<SpecularVertex>>,
+}
+
+/// The plates of seed `seed` (see [`Plates`]).
+pub fn plates(seed: u64) -> Plates {
+    let mut rng = Rng::new(seed);
+    let (half, spacing, thickness) = (3.0, 3.0, 2.0);
+    let mut faces = Vec::with_capacity(30);
+    for m in 0..15 {
+        for top in [true, false] {
+            let zc = -(m as Float) * spacing + if top { 0.5 } else { -0.5 } * thickness;
+            let up = if top { 1.0 } else { -1.0 };
+            let tilt = rng.range(0.5, 3.0).to_radians();
+            let phi = rng.range(0.0, std::f64::consts::TAU);
+            let g = Vec3::new(
+                tilt.sin() * phi.cos(),
+                tilt.sin() * phi.sin(),
+                up * tilt.cos(),
+            );
+            let on_plane = |x: Float, y: Float| Vec3::new(x, y, zc - (g.x * x + g.y * y) / g.z);
+            let normal = |rng: &mut Rng| {
+                (g + Vec3::new(rng.range(-0.015, 0.015), rng.range(-0.015, 0.015), 0.0)).normalize()
+            };
+            // Corners counter-clockwise seen from above; reversed for a face looking down.
+            let mut tris: Vec<[(Float, Float); 3]> = if rng.uniform() < PLATES_ONE_TRI {
+                vec![[(-8.0, -5.0), (8.0, -5.0), (0.0, 10.0)]]
+            } else {
+                vec![
+                    [(-half, -half), (half, -half), (half, half)],
+                    [(-half, -half), (half, half), (-half, half)],
+                ]
+            };
+            if !top {
+                for t in &mut tris {
+                    t.swap(1, 2);
+                }
+            }
+            // One normal per distinct corner, shared between triangles (smooth).
+            let mut corners: Vec<((Float, Float), Vec3)> = Vec::new();
+            let mut face = Vec::new();
+            for t in &tris {
+                let mut p = [Vec3::zeros(); 3];
+                let mut n = [Vec3::zeros(); 3];
+                for (j, c) in t.iter().enumerate() {
+                    p[j] = on_plane(c.0, c.1);
+                    n[j] = match corners.iter().find(|(k, _)| k == c) {
+                        Some((_, nn)) => *nn,
+                        None => {
+                            let nn = normal(&mut rng);
+                            corners.push((*c, nn));
+                            nn
+                        }
+                    };
+                }
+                face.push(SpecularVertex::new(Interaction::Refract, 1.5, p, n));
+            }
+            faces.push(face);
+        }
+    }
+    Plates { faces }
+}
+
+impl Plates {
+    /// Traces the ray from `start` along `dir` through every face; on
+    /// success the problem (receiver at distance `t_end` past the last face)
+    /// and the traced barycentrics.
+    pub fn trace(
+        &self,
+        start: Vec3,
+        dir: Vec3,
+        t_end: Float,
+    ) -> Option<(Problem, Vec<[Float; 2]>)> {
+        let mut o = start;
+        let mut d = dir.normalize();
+        let mut vertices = Vec::with_capacity(self.faces.len());
+        let mut uv = Vec::with_capacity(self.faces.len());
+        for face in &self.faces {
+            let (t, u, v, vx) = face
+                .iter()
+                .find_map(|vx| intersect(&o, &d, &vx.p, 1e-6).map(|(t, u, v)| (t, u, v, *vx)))?;
+            o += d * t;
+            d = scatter(&vx, u, v, &d)?;
+            vertices.push(vx);
+            uv.push([u, v]);
+        }
+        Some((Problem::new(start, o + d * t_end, vertices), uv))
+    }
+
+    /// `count` solvable problems from seeded random rays (rays that miss a
+    /// face or meet total internal reflection are skipped).
+    pub fn random_problems(&self, seed: u64, count: usize) -> Vec<(Problem, Vec<[Float; 2]>)> {
+        let mut rng = Rng::new(seed);
+        let mut out = Vec::with_capacity(count);
+        let down = Vec3::new(0.0, 0.0, -1.0);
+        while out.len() < count {
+            let start = Vec3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), 1.0);
+            let dir = rng.cone(&down, 3f64.to_radians());
+            let t_end = rng.range(0.5, 1.5);
+            if let Some(p) = self.trace(start, dir, t_end) {
+                out.push(p);
+            }
+        }
+        out
+    }
+
+    /// The first `k` faces only (k = 1..=30), for shorter chains.
+    pub fn truncated(&self, k: usize) -> Plates {
+        Plates {
+            faces: self.faces[..k.min(self.faces.len())].to_vec(),
+        }
+    }
+}
+
+/// A random solvable chain of the given kinds on small curved triangles
+/// (flat triangles of size 0.3 to 0.8 whose vertex normals fan out like a
+/// sphere's, convex or concave, tilted up to 35 degrees from the ray), with
+/// the traced barycentrics. `None` when the trace met total internal
+/// reflection or a side condition failed (draw again).
+pub fn curved_chain(rng: &mut Rng, kinds: &[Interaction]) -> Option<(Problem, Vec<[Float; 2]>)> {
+    let start = Vec3::new(
+        rng.range(-1.0, 1.0),
+        rng.range(-1.0, 1.0),
+        rng.range(-1.0, 1.0),
+    );
+    let mut o = start;
+    let mut d = rng.cone(&Vec3::new(0.0, 0.0, 1.0), std::f64::consts::PI);
+    let mut vertices = Vec::with_capacity(kinds.len());
+    let mut uv = Vec::with_capacity(kinds.len());
+    for &kind in kinds {
+        let x = o + d * rng.range(1.0, 2.0);
+        // The geometric normal faces the ray (R, or T entering) or not (T leaving).
+        let facing = kind == Interaction::Reflect || rng.uniform() < 0.5;
+        let axis = if facing { -d } else { d };
+        let g = rng.cone(&axis, 35f64.to_radians());
+        let size = rng.range(0.3, 0.8);
+        let f = Frame::from_normal(g);
+        let rot = rng.range(0.0, std::f64::consts::TAU);
+        let mut local = [Vec3::zeros(); 3];
+        for (j, l) in local.iter_mut().enumerate() {
+            let a = rot + j as Float * std::f64::consts::TAU / 3.0 + rng.range(-0.3, 0.3);
+            let r = size * rng.range(0.45, 0.6);
+            *l = f.s * (r * a.cos()) + f.t * (r * a.sin());
+        }
+        // Put x at barycentrics (u, v) and orient the corners so that
+        // (P1-P0) x (P2-P0) points along g.
+        if (local[1] - local[0]).cross(&(local[2] - local[0])).dot(&g) < 0.0 {
+            local.swap(1, 2);
+        }
+        let (u, v) = (rng.range(0.1, 0.6), rng.range(0.1, 0.35));
+        let at = local[0] + (local[1] - local[0]) * u + (local[2] - local[0]) * v;
+        let p = local.map(|l| x + l - at);
+        let curvature = rng.range(-0.6, 0.6) / size;
+        let centre = (p[0] + p[1] + p[2]) / 3.0;
+        let n = p.map(|pj| (g + (pj - centre) * curvature).normalize());
+        let eta = if kind == Interaction::Refract {
+            rng.range(1.2, 1.8)
+        } else {
+            1.0
+        };
+        let vx = SpecularVertex::new(kind, eta, p, n);
+        d = scatter(&vx, u, v, &d)?;
+        o = x;
+        vertices.push(vx);
+        uv.push([u, v]);
+    }
+    Some((
+        Problem::new(start, o + d * rng.range(1.0, 2.0), vertices),
+        uv,
+    ))
+}
+
+/// A flat triangle (size ~20, centroid at the origin, normal `+z` at every
+/// vertex) in the plane `z = 0`.
+pub fn flat_triangle(kind: Interaction, eta: Float) -> SpecularVertex {
+    let up = Vec3::new(0.0, 0.0, 1.0);
+    SpecularVertex::new(
+        kind,
+        eta,
+        [
+            Vec3::new(-10.0, -5.0, 0.0),
+            Vec3::new(10.0, -5.0, 0.0),
+            Vec3::new(0.0, 10.0, 0.0),
+        ],
+        [up; 3],
+    )
+}
+const PLATES_ONE_TRI: Float = 0.5;

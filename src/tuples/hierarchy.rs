@@ -1,0 +1,90 @@
+//! The hierarchies that path cuts traverse: one BVH per specular material,
+//! over that material's triangles only, with a box of positions and a box of
+//! vertex normals per node (Wang et al. 2020, sec. 4).
+
+use crate::bvh::Bvh;
+use crate::interval::Ior;
+use crate::math::Aabb;
+use crate::scene::{Interaction, Material, Scene};
+
+/// One material's triangles and their hierarchy.
+#[derive(Clone, Debug)]
+pub struct MaterialTree {
+    /// The material's index in the scene.
+    pub material: u32,
+    /// The hierarchy over the material's triangles (global ids in leaves).
+    pub bvh: Bvh,
+    /// Per node, the box of every vertex normal below it.
+    pub normal_boxes: Vec<Aabb>,
+    /// Indices of refraction (outside = the geometric normal's side).
+    pub ior: Ior,
+    /// Whether the material reflects.
+    pub reflects: bool,
+    /// Whether the material refracts.
+    pub refracts: bool,
+}
+
+impl MaterialTree {
+    /// Whether a vertex of `kind` can lie on this material.
+    pub fn allows(&self, kind: Interaction) -> bool {
+        match kind {
+            Interaction::Reflect => self.reflects,
+            Interaction::Refract => self.refracts,
+        }
+    }
+}
+
+/// The per-material hierarchies of a scene's specular triangles.
+#[derive(Clone, Debug, Default)]
+pub struct SpecularHierarchy {
+    /// One tree per specular material that has triangles.
+    pub trees: Vec<MaterialTree>,
+}
+
+impl SpecularHierarchy {
+    /// Builds the trees of `scene` (once per scene).
+    pub fn build(scene: &Scene) -> Self {
+        let mut trees = Vec::new();
+        for (mi, m) in scene.materials.iter().enumerate() {
+            if !m.is_specular() {
+                continue;
+            }
+            let ids: Vec<u32> = scene
+                .triangles
+                .iter()
+                .enumerate()
+                .filter(|(_, t)| t.material as usize == mi)
+                .map(|(i, _)| i as u32)
+                .collect();
+            if ids.is_empty() {
+                continue;
+            }
+            let bvh = Bvh::build_subset(&scene.triangles, &ids);
+            let normal_boxes = bvh.normal_bounds(&scene.triangles);
+            let ior = match m {
+                Material::Dielectric { int_ior, ext_ior } => Ior {
+                    outside: *ext_ior,
+                    inside: *int_ior,
+                },
+                _ => Ior {
+                    outside: 1.0,
+                    inside: 1.0,
+                },
+            };
+            trees.push(MaterialTree {
+                material: mi as u32,
+                bvh,
+                normal_boxes,
+                ior,
+                reflects: m.can_reflect(),
+                refracts: m.can_refract(),
+            });
+        }
+        SpecularHierarchy { trees }
+    }
+
+    /// The number of triangles held.
+    pub fn triangle_count(&self) -> usize {
+        self.trees.iter().map(|t| t.bvh.len()).sum()
+    }
+}

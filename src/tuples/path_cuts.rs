@@ -1,0 +1,325 @@
+//! Path cuts (Wang, Hasan, Yan 2020; the talk, "[Stage 1] finding
+//! admissible tuples"): start from the tuple of root nodes for a chain type
+//! between the light and a shading point (or a box of shading points), cut
+//! the tuple when a bound proves that no vertex of it can scatter between
+//! its neighbours, and otherwise split the node with the largest box.
+//! Tuples of single triangles that survive are admissible.
+//!
+//! Each specular vertex `i` is checked with its neighbours: the light (a
+//! point) or vertex `i - 1`'s node box before it, the shading point (a point
+//! or a box) or vertex `i + 1`'s node box after it, by
+//! [`crate::interval::admissible_vertex`] in the chosen arithmetic
+//! ([`Variant`]). A reflection may happen on either side of a surface (the
+//! renderer treats specular surfaces as two-sided), so an R vertex is cut
+//! only when both orientations of its normal box are cut.
+
+use crate::interval::{CutReason, Region, Variant, Verdict, admissible_vertex};
+use crate::math::{Aabb, Vec3};
+use crate::scene::{ChainType, Interaction, Triangle};
+
+use super::hierarchy::SpecularHierarchy;
+
+/// Counts of path-cuts traversals.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct PathCutStats {
+    /// Node tuples examined.
+    pub nodes_visited: u64,
+    /// Tuples cut, by the check that cut them (sidedness, tir, half vector,
+    /// normalization-free cost).
+    pub cut_sidedness: u64,
+    /// Cut because every direction is totally internally reflected.
+    pub cut_tir: u64,
+    /// Cut by the half-vector cost.
+    pub cut_half_vector: u64,
+    /// Cut by the normalization-free cost.
+    pub cut_norm_free: u64,
+    /// Tuples cut at each split depth (sum of the node depths in the tuple).
+    pub cut_per_depth: Vec<u64>,
+    /// Admissible triangle tuples handed out.
+    pub admissible: u64,
+}
+
+impl PathCutStats {
+    /// Adds `o` into `self`.
+    pub fn merge(&mut self, o: &PathCutStats) {
+        self.nodes_visited += o.nodes_visited;
+        self.cut_sidedness += o.cut_sidedness;
+        self.cut_tir += o.cut_tir;
+        self.cut_half_vector += o.cut_half_vector;
+        self.cut_norm_free += o.cut_norm_free;
+        self.admissible += o.admissible;
+        if self.cut_per_depth.len() < o.cut_per_depth.len() {
+            self.cut_per_depth.resize(o.cut_per_depth.len(), 0);
+        }
+        for (a, b) in self.cut_per_depth.iter_mut().zip(&o.cut_per_depth) {
+            *a += b;
+        }
+    }
+
+    fn count_cut(&mut self, reason: CutReason, depth: usize) {
+        match reason {
+            CutReason::Sidedness => self.cut_sidedness += 1,
+            CutReason::Tir => self.cut_tir += 1,
+            CutReason::HalfVector => self.cut_half_vector += 1,
+            CutReason::NormFreeCost => self.cut_norm_free += 1,
+        }
+        if self.cut_per_depth.len() <= depth {
+            self.cut_per_depth.resize(depth + 1, 0);
+        }
+        self.cut_per_depth[depth] += 1;
+    }
+}
+
+/// One vertex of a node tuple: which tree, which node, and its depth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Slot {
+    tree: u16,
+    node: u32,
+    depth: u16,
+}
+
+/// The bounds of one vertex: positions and normals.
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    x: Aabb,
+    n: Aabb,
+}
+
+fn negate(b: &Aabb) -> Aabb {
+    Aabb {
+        min: -b.max,
+        max: -b.min,
+    }
+}
+
+/// The path-cuts tuple finder over a scene's specular hierarchy.
+pub struct PathCuts<'a> {
+    hierarchy: &'a SpecularHierarchy,
+    triangles: &'a [Triangle],
+    /// The arithmetic of the checks.
+    pub variant: Variant,
+}
+
+impl<'a> PathCuts<'a> {
+    /// A finder over `hierarchy` (built from `triangles`' scene).
+    pub fn new(
+        hierarchy: &'a SpecularHierarchy,
+        triangles: &'a [Triangle],
+        variant: Variant,
+    ) -> Self {
+        PathCuts {
+            hierarchy,
+            triangles,
+            variant,
+        }
+    }
+
+    fn bounds(&self, s: &Slot) -> Bounds {
+        let t = &self.hierarchy.trees[s.tree as usize];
+        Bounds {
+            x: t.bvh.nodes()[s.node as usize].bounds(),
+            n: t.normal_boxes[s.node as usize],
+        }
+    }
+
+    /// Checks one vertex of kind `kind` with bounds `b` of tree `tree`.
+    fn check(
+        &self,
+        kind: Interaction,
+        tree: u16,
+        prev: &Region,
+        b: &Bounds,
+        next: &Region,
+    ) -> Verdict {
+        let ior = self.hierarchy.trees[tree as usize].ior;
+        let v = admissible_vertex(self.variant, kind, ior, prev, &b.x, &b.n, next);
+        match (v, kind) {
+            (Verdict::Cut(_), Interaction::Reflect) => {
+                let flipped = negate(&b.n);
+                match admissible_vertex(self.variant, kind, ior, prev, &b.x, &flipped, next) {
+                    Verdict::Admissible => Verdict::Admissible,
+                    Verdict::Cut(_) => v,
+                }
+            }
+            _ => v,
+        }
+    }
+
+    /// Checks every vertex of a tuple of bounds; the first cut found.
+    fn check_all(
+        &self,
+        chain: &ChainType,
+        trees: &[u16],
+        bounds: &[Bounds],
+        light: &Region,
+        end: &Region,
+    ) -> Verdict {
+        let k = bounds.len();
+        for i in 0..k {
+            let prev = if i == 0 {
+                *light
+            } else {
+                Region::Box(bounds[i - 1].x)
+            };
+            let next = if i + 1 == k {
+                *end
+            } else {
+                Region::Box(bounds[i + 1].x)
+            };
+            if let Verdict::Cut(r) = self.check(chain.0[i], trees[i], &prev, &bounds[i], &next) {
+                return Verdict::Cut(r);
+            }
+        }
+        Verdict::Admissible
+    }
+
+    /// Calls `f` with every admissible tuple (global triangle ids, light
+    /// side first) of `chain` between the point `light` and `end` (a
+    /// shading point, or a box of shading points for a whole tile).
+    pub fn for_each(
+        &self,
+        chain: &ChainType,
+        light: Vec3,
+        end: &Region,
+        stats: &mut PathCutStats,
+        f: &mut dyn FnMut(&[u32]),
+    ) {
+        let k = chain.len();
+        if k == 0 {
+            return;
+        }
+        let light = Region::Point(light);
+        // Root tuples: one tree per vertex among those that allow its kind.
+        let mut stack: Vec<Vec<Slot>> = Vec::new();
+        let mut roots: Vec<Vec<Slot>> = vec![Vec::new()];
+        for &kind in &chain.0 {
+            let mut next = Vec::new();
+            for r in &roots {
+                for (ti, t) in self.hierarchy.trees.iter().enumerate() {
+                    if t.allows(kind) && t.bvh.root().is_some() {
+                        let mut r2 = r.clone();
+                        r2.push(Slot {
+                            tree: ti as u16,
+                            node: 0,
+                            depth: 0,
+                        });
+                        next.push(r2);
+                    }
+                }
+            }
+            roots = next;
+        }
+        stack.extend(roots);
+        let mut bounds: Vec<Bounds> = Vec::with_capacity(k);
+        let mut trees: Vec<u16> = Vec::with_capacity(k);
+        while let Some(tuple) = stack.pop() {
+            stats.nodes_visited += 1;
+            bounds.clear();
+            bounds.extend(tuple.iter().map(|s| self.bounds(s)));
+            trees.clear();
+            trees.extend(tuple.iter().map(|s| s.tree));
+            if let Verdict::Cut(r) = self.check_all(chain, &trees, &bounds, &light, end) {
+                let depth: usize = tuple.iter().map(|s| s.depth as usize).sum();
+                stats.count_cut(r, depth);
+                continue;
+            }
+            // Split the interior node with the largest box.
+            let mut pick: Option<usize> = None;
+            let mut best = -1.0;
+            for (i, s) in tuple.iter().enumerate() {
+                let t = &self.hierarchy.trees[s.tree as usize];
+                if t.bvh.children(s.node as usize).is_some() {
+                    let d = bounds[i].x.diagonal();
+                    if d > best {
+                        best = d;
+                        pick = Some(i);
+                    }
+                }
+            }
+            match pick {
+                Some(i) => {
+                    let s = tuple[i];
+                    let t = &self.hierarchy.trees[s.tree as usize];
+                    if let Some(children) = t.bvh.children(s.node as usize) {
+                        for c in children {
+                            let mut t2 = tuple.clone();
+                            t2[i] = Slot {
+                                tree: s.tree,
+                                node: c as u32,
+                                depth: s.depth + 1,
+                            };
+                            stack.push(t2);
+                        }
+                    }
+                }
+                None => self.leaves(chain, &tuple, &light, end, stats, f),
+            }
+        }
+    }
+
+    /// Enumerates the triangle tuples of a tuple of leaves, each triangle
+    /// checked with its own bounds.
+    fn leaves(
+        &self,
+        chain: &ChainType,
+        tuple: &[Slot],
+        light: &Region,
+        end: &Region,
+        stats: &mut PathCutStats,
+        f: &mut dyn FnMut(&[u32]),
+    ) {
+        let k = tuple.len();
+        let lists: Vec<&[u32]> = tuple
+            .iter()
+            .map(|s| {
+                self.hierarchy.trees[s.tree as usize]
+                    .bvh
+                    .leaf_triangles(s.node as usize)
+            })
+            .collect();
+        let trees: Vec<u16> = tuple.iter().map(|s| s.tree).collect();
+        let mut idx = vec![0usize; k];
+        let mut ids = vec![0u32; k];
+        let mut bounds = Vec::with_capacity(k);
+        loop {
+            for i in 0..k {
+                ids[i] = lists[i][idx[i]];
+            }
+            let repeated = ids.windows(2).any(|w| w[0] == w[1]);
+            if !repeated {
+                bounds.clear();
+                bounds.extend(ids.iter().map(|&id| {
+                    let t = &self.triangles[id as usize];
+                    Bounds {
+                        x: t.bounds(),
+                        n: t.normal_bounds(),
+                    }
+                }));
+                stats.nodes_visited += 1;
+                match self.check_all(chain, &trees, &bounds, light, end) {
+                    Verdict::Admissible => {
+                        stats.admissible += 1;
+                        f(&ids);
+                    }
+                    Verdict::Cut(r) => {
+                        let depth: usize = tuple.iter().map(|s| s.depth as usize + 1).sum();
+                        stats.count_cut(r, depth);
+                    }
+                }
+            }
+            // Next combination (odometer).
+            let mut i = 0;
+            loop {
+                if i == k {
+                    return;
+                }
+                idx[i] += 1;
+                if idx[i] < lists[i].len() {
+                    break;
+                }
+                idx[i] = 0;
+                i += 1;
+            }
+        }
+    }
+}

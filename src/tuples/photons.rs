@@ -1,0 +1,391 @@
+//! Photon-traced tuples (the talk, "Admissible tuple finding - photon
+//! tracing"): trace photons from each light through exactly the
+//! interactions a chain type names, and at the first diffuse hit store the
+//! triangle tuple and the barycentrics of each specular vertex instead of
+//! energy. At a shading point, the tuples of nearby photons are the
+//! candidates, and each photon's barycentrics start Newton.
+//!
+//! Storage: photons are grouped by (light, chain), so a group's `k` is
+//! fixed; a photon is its landing point (3 x f32), its k triangle ids (u32)
+//! and its k barycentric pairs quantized to u16 (only a starting point):
+//! `12 + 8k` bytes, 28 for k = 2. A hashed uniform grid with cells of the
+//! gather radius indexes each group.
+//!
+//! Tuples that no photon reached are missed: the method's known weakness.
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use crate::contribution::fresnel;
+use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
+use crate::render::world::World;
+use crate::scene::{ChainType, Interaction, Material};
+
+/// A callback receiving a tuple (triangle ids) and Newton's start for it.
+pub type StartVisitor<'a> = dyn FnMut(&[u32], &[[Float; 2]]) + 'a;
+
+/// Photons per emission batch (a 64 x 64 stratified grid of directions).
+const BATCH: u64 = 4096;
+
+/// The photons of one (light, chain) pair.
+#[derive(Clone, Debug, Default)]
+pub struct PhotonGroup {
+    /// Index of the light.
+    pub light: u32,
+    /// The chain type.
+    pub chain: ChainType,
+    /// Landing points.
+    pub positions: Vec<[f32; 3]>,
+    /// `k` triangle ids per photon.
+    pub ids: Vec<u32>,
+    /// `k` quantized barycentric pairs per photon (`u * 65535`).
+    pub uv: Vec<[u16; 2]>,
+    cell: Float,
+    grid: HashMap<[i32; 3], (u32, u32)>,
+    order: Vec<u32>,
+}
+
+/// Counts of photon tracing and gathering.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct PhotonStats {
+    /// Photons emitted (all lights, all chains).
+    pub emitted: u64,
+    /// Photons stored.
+    pub stored: u64,
+    /// Photons found within the radius, over all gathers.
+    pub gathered: u64,
+    /// Distinct tuples handed out.
+    pub tuples: u64,
+    /// Photons whose tuple was already handed out at the same gather.
+    pub duplicates: u64,
+}
+
+fn quantize(x: Float) -> u16 {
+    (x.clamp(0.0, 1.0) * 65535.0).round() as u16
+}
+
+/// Decodes a quantized barycentric.
+pub fn dequantize(q: u16) -> Float {
+    q as Float / 65535.0
+}
+
+impl PhotonGroup {
+    /// The number of stored photons.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// True when no photon is stored.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Bytes per stored photon.
+    pub fn bytes_per_photon(&self) -> usize {
+        12 + 8 * self.chain.len()
+    }
+
+    /// The triangle ids of photon `i`.
+    pub fn tuple(&self, i: usize) -> &[u32] {
+        let k = self.chain.len();
+        &self.ids[i * k..(i + 1) * k]
+    }
+
+    /// The barycentrics of photon `i`.
+    pub fn barycentrics(&self, i: usize) -> Vec<[Float; 2]> {
+        let k = self.chain.len();
+        self.uv[i * k..(i + 1) * k]
+            .iter()
+            .map(|q| [dequantize(q[0]), dequantize(q[1])])
+            .collect()
+    }
+
+    fn key(&self, p: &[f32; 3]) -> [i32; 3] {
+        p.map(|c| (c as Float / self.cell).floor() as i32)
+    }
+
+    /// Builds the hashed grid with cells of side `radius`.
+    fn index(&mut self, radius: Float) {
+        self.cell = radius.max(1e-12);
+        let mut keyed: Vec<([i32; 3], u32)> = self
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (self.key(p), i as u32))
+            .collect();
+        keyed.sort_unstable();
+        self.grid.clear();
+        self.order = keyed.iter().map(|(_, i)| *i).collect();
+        let mut start = 0;
+        while start < keyed.len() {
+            let k = keyed[start].0;
+            let mut end = start;
+            while end < keyed.len() && keyed[end].0 == k {
+                end += 1;
+            }
+            self.grid.insert(k, (start as u32, end as u32));
+            start = end;
+        }
+    }
+
+    /// Calls `f` with the index of every photon within `radius` (at most the
+    /// indexing radius) of `x`, in a fixed order.
+    pub fn gather(&self, x: Vec3, radius: Float, f: &mut dyn FnMut(usize)) {
+        if self.grid.is_empty() {
+            return;
+        }
+        let r = radius.min(self.cell);
+        let c = [x.x, x.y, x.z].map(|v| (v / self.cell).floor() as i32);
+        for dz in -1..=1 {
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let Some(&(a, b)) = self.grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                        continue;
+                    };
+                    for &i in &self.order[a as usize..b as usize] {
+                        let p = self.positions[i as usize];
+                        let d = Vec3::new(p[0] as Float, p[1] as Float, p[2] as Float) - x;
+                        if d.norm_squared() <= r * r {
+                            f(i as usize);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Options of photon tuple tracing.
+#[derive(Clone, Debug)]
+pub struct PhotonOptions {
+    /// Photons per light and chain (rounded up to whole batches of 4096).
+    pub photons: u64,
+    /// Gather radius in scene units; `None`: chosen so that a shading point
+    /// sees about 16 photons on average.
+    pub radius: Option<Float>,
+    /// Seed of the emission jitter.
+    pub seed: u64,
+}
+
+impl Default for PhotonOptions {
+    fn default() -> Self {
+        PhotonOptions {
+            photons: 1 << 18,
+            radius: None,
+            seed: 7,
+        }
+    }
+}
+
+/// The stored photon tuples of a scene.
+#[derive(Clone, Debug, Default)]
+pub struct PhotonTuples {
+    /// One group per (light, chain).
+    pub groups: Vec<PhotonGroup>,
+    /// The gather radius.
+    pub radius: Float,
+    /// Tracing counts.
+    pub stats: PhotonStats,
+}
+
+impl PhotonTuples {
+    /// Traces the photons of every light and chain of `world`'s scene.
+    /// Deterministic for a seed: batches have their own random streams and
+    /// are concatenated in order.
+    pub fn trace(world: &World, chains: &[ChainType], options: &PhotonOptions) -> Self {
+        let scene = world.scene;
+        let specular = scene
+            .triangles
+            .iter()
+            .filter(|t| scene.materials[t.material as usize].is_specular())
+            .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()));
+        let batches = options.photons.div_ceil(BATCH).max(1);
+        let mut groups = Vec::new();
+        let mut emitted = 0;
+        for (li, light) in scene.lights.iter().enumerate() {
+            let cone = crate::render::reference::emission_cone(light.position, Some(specular));
+            for (ci, chain) in chains.iter().enumerate() {
+                if chain.is_empty() {
+                    continue;
+                }
+                let parts: Vec<PhotonGroup> = (0..batches)
+                    .into_par_iter()
+                    .map(|b| {
+                        let stream = ((li * chains.len() + ci) as u64) * batches + b;
+                        trace_batch(world, chain, light.position, cone, options.seed, stream)
+                    })
+                    .collect();
+                let mut g = PhotonGroup {
+                    light: li as u32,
+                    chain: chain.clone(),
+                    ..Default::default()
+                };
+                for p in parts {
+                    g.positions.extend(p.positions);
+                    g.ids.extend(p.ids);
+                    g.uv.extend(p.uv);
+                }
+                emitted += batches * BATCH;
+                groups.push(g);
+            }
+        }
+        let stored: usize = groups.iter().map(|g| g.len()).sum();
+        let radius = options
+            .radius
+            .unwrap_or_else(|| default_radius(&groups, 16.0));
+        for g in &mut groups {
+            g.index(radius);
+        }
+        PhotonTuples {
+            groups,
+            radius,
+            stats: PhotonStats {
+                emitted,
+                stored: stored as u64,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// Calls `f(tuple, start)` once per distinct tuple among the photons of
+    /// `light`'s `chain` within the radius of `x`, with the first such
+    /// photon's barycentrics as Newton's start.
+    pub fn for_each(
+        &self,
+        light: u32,
+        chain: &ChainType,
+        x: Vec3,
+        stats: &mut PhotonStats,
+        f: &mut StartVisitor<'_>,
+    ) {
+        for g in self
+            .groups
+            .iter()
+            .filter(|g| g.light == light && g.chain == *chain)
+        {
+            let mut found: Vec<usize> = Vec::new();
+            g.gather(x, self.radius, &mut |i| found.push(i));
+            stats.gathered += found.len() as u64;
+            found.sort_by(|a, b| g.tuple(*a).cmp(g.tuple(*b)).then(a.cmp(b)));
+            let mut last: Option<&[u32]> = None;
+            for &i in &found {
+                let t = g.tuple(i);
+                if last == Some(t) {
+                    stats.duplicates += 1;
+                    continue;
+                }
+                last = Some(t);
+                stats.tuples += 1;
+                f(t, &g.barycentrics(i));
+            }
+        }
+    }
+}
+
+/// A radius at which a landing region of the groups' extent holds about
+/// `per_point` photons per disc: `r = sqrt(per_point * A / (pi * N))`, with
+/// `A` the area of the two largest sides of the landing points' box.
+fn default_radius(groups: &[PhotonGroup], per_point: Float) -> Float {
+    let mut radius: Float = 0.0;
+    for g in groups.iter().filter(|g| !g.is_empty()) {
+        let b = g.positions.iter().fold(Aabb::EMPTY, |b, p| {
+            b.union_point(&Vec3::new(p[0] as Float, p[1] as Float, p[2] as Float))
+        });
+        let mut e = [b.extent().x, b.extent().y, b.extent().z];
+        e.sort_by(|a, b| b.total_cmp(a));
+        let area = (e[0] * e[1]).max(e[0] * e[0] * 1e-4).max(1e-12);
+        radius = radius.max((per_point * area / (std::f64::consts::PI * g.len() as Float)).sqrt());
+    }
+    if radius > 0.0 { radius } else { 1e-3 }
+}
+
+fn trace_batch(
+    world: &World,
+    chain: &ChainType,
+    light: Vec3,
+    (axis, cos_max): (Vec3, Float),
+    seed: u64,
+    stream: u64,
+) -> PhotonGroup {
+    let mut rng = Pcg32::new(seed, stream);
+    let frame = Frame::from_normal(axis);
+    let side = (BATCH as Float).sqrt() as u64;
+    let mut out = PhotonGroup::default();
+    let mut ids = Vec::with_capacity(chain.len());
+    let mut uvs = Vec::with_capacity(chain.len());
+    for i in 0..BATCH {
+        let u1 = ((i % side) as Float + rng.uniform()) / side as Float;
+        let u2 = ((i / side) as Float + rng.uniform()) / side as Float;
+        let cos_t = 1.0 - u1 * (1.0 - cos_max);
+        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+        let phi = 2.0 * std::f64::consts::PI * u2;
+        let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
+        ids.clear();
+        uvs.clear();
+        if let Some(p) = follow(world, chain, Ray::new(light, dir), &mut ids, &mut uvs) {
+            out.positions.push([p.x as f32, p.y as f32, p.z as f32]);
+            out.ids.extend_from_slice(&ids);
+            out.uv.extend_from_slice(&uvs);
+        }
+    }
+    out
+}
+
+/// Follows exactly the interactions of `chain`; the diffuse landing point.
+fn follow(
+    world: &World,
+    chain: &ChainType,
+    mut ray: Ray,
+    ids: &mut Vec<u32>,
+    uvs: &mut Vec<[u16; 2]>,
+) -> Option<Vec3> {
+    for &kind in &chain.0 {
+        let hit = world.intersect(&ray)?;
+        let m = world.material(&hit);
+        let ok = match kind {
+            Interaction::Reflect => m.can_reflect(),
+            Interaction::Refract => m.can_refract(),
+        };
+        if !ok {
+            return None;
+        }
+        let d = ray.dir.normalize();
+        let wi = -d;
+        let front = hit.ng.dot(&wi) >= 0.0;
+        let ng = if front { hit.ng } else { -hit.ng };
+        let mut ns = if hit.ns.dot(&ng) >= 0.0 {
+            hit.ns
+        } else {
+            -hit.ns
+        };
+        if ns.dot(&wi) <= 0.0 {
+            ns = ng;
+        }
+        let cos_i = ns.dot(&wi);
+        let dir = match kind {
+            Interaction::Reflect => ns * (2.0 * cos_i) - wi,
+            Interaction::Refract => {
+                let Material::Dielectric { int_ior, ext_ior } = m else {
+                    return None;
+                };
+                let eta = if front {
+                    int_ior / ext_ior
+                } else {
+                    ext_ior / int_ior
+                };
+                let cos_t = fresnel::refracted_cos(cos_i, eta)?;
+                d / eta + ns * (cos_i / eta - cos_t)
+            }
+        };
+        let crosses = dir.dot(&ng) < 0.0;
+        if crosses != (kind == Interaction::Refract) {
+            return None;
+        }
+        ids.push(hit.tri);
+        uvs.push([quantize(hit.u), quantize(hit.v)]);
+        ray = world.spawn(hit.p, hit.ng, dir);
+    }
+    let hit = world.intersect(&ray)?;
+    world.material(&hit).is_diffuse().then_some(hit.p)
+}
