@@ -5,6 +5,9 @@
 //! thread and with rayon on all cores.
 //!
 //! `cargo bench --bench bvh -- --warm-up-time 1 --measurement-time 3`
+//!
+//! Fixed work for CPU-time measurements (see `fixed_work`):
+//! `BVH_FIXED=coherent_1thread:4 perf stat -e task-clock target/release/deps/bvh-HASH --bench`
 
 use std::hint::black_box;
 
@@ -113,6 +116,35 @@ fn count_hits_parallel(bvh: &Bvh, tris: &[Triangle], rays: &[Ray]) -> usize {
         .count()
 }
 
+/// `BVH_FIXED=CASE:PASSES` (e.g. `coherent_1thread:4`): instead of the
+/// criterion runs, trace the rays of one case `PASSES` times and exit, so that
+/// `perf stat -e task-clock` measures the CPU time of a fixed amount of work
+/// (subtract a run with 0 passes for the scene and build); on a loaded
+/// machine that is a fairer figure than wall-clock time.
+fn fixed_work(bvh: &Bvh, tris: &[Triangle], primary: &[Ray], random: &[Ray], spec: &str) {
+    let (case, passes) = spec.split_once(':').unwrap_or((spec, "1"));
+    let passes: usize = passes.parse().unwrap_or(1);
+    let rays = if case.starts_with("incoherent") {
+        random
+    } else {
+        primary
+    };
+    let start = std::time::Instant::now();
+    let mut hits = 0;
+    for _ in 0..passes {
+        hits += if case.ends_with("rayon") {
+            count_hits_parallel(bvh, tris, rays)
+        } else {
+            count_hits_serial(bvh, tris, rays)
+        };
+    }
+    let wall = start.elapsed().as_secs_f64();
+    eprintln!(
+        "fixed {case}: {passes} passes, {hits} hits, {wall:.3} s wall, {:.3} M rays/s wall",
+        (passes * rays.len()) as f64 / wall.max(1e-9) / 1e6
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let tris = bumpy_sphere();
     let bvh = Bvh::build(&tris);
@@ -132,6 +164,10 @@ fn bench(c: &mut Criterion) {
         random.len()
     );
 
+    if let Ok(spec) = std::env::var("BVH_FIXED") {
+        fixed_work(&bvh, &tris, &primary, &random, &spec);
+        return;
+    }
     let mut g = c.benchmark_group("bvh_build");
     g.sample_size(10).sampling_mode(SamplingMode::Flat);
     g.throughput(Throughput::Elements(tris.len() as u64));

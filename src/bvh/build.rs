@@ -99,6 +99,7 @@ pub(crate) fn build(tris: &[Triangle], ids: Vec<u32>) -> Bvh {
     let ids: Vec<u32> = prims.iter().map(|p| p.id).collect();
     let verts = ids.iter().map(|&id| tris[id as usize].p).collect();
     Bvh {
+        wide: super::wide::collapse(&nodes),
         nodes,
         ids,
         verts,

@@ -5,9 +5,12 @@
 //! (Wald 2007, "On fast Construction of SAH-based Bounding Volume
 //! Hierarchies"): 16 bins on the triangle centroids along the axis of largest
 //! centroid extent, a median split where SAH finds no split, leaves of at most
-//! [`MAX_LEAF_SIZE`] triangles. [`Bvh::intersect`] (closest hit) and
-//! [`Bvh::occluded`] (any hit) traverse it front to back with a fixed-size
-//! stack and test triangles with the watertight test of
+//! [`MAX_LEAF_SIZE`] triangles. The binary tree is the public view
+//! ([`Bvh::nodes`], [`Bvh::children`]); for the ray queries it is collapsed
+//! into a 4-wide tree (module `wide`: four child boxes per node, side by
+//! side). [`Bvh::intersect`] (closest hit) and [`Bvh::occluded`] (any hit)
+//! traverse that one front to back, by entry distance, with a fixed-size
+//! stack, and test triangles with the watertight test of
 //! [`intersect_triangle`] (Woop, Benthin, Wald 2013).
 //!
 //! # Invariants
@@ -39,6 +42,7 @@ mod build;
 mod stats;
 mod traverse;
 mod triangle;
+mod wide;
 
 pub use stats::BvhStats;
 pub use traverse::Hit;
@@ -107,6 +111,8 @@ pub struct Bvh {
     /// The vertex positions of `tris[ids[k]]` at `k`: the leaves' triangles
     /// lie contiguous in memory for the traversal.
     pub(crate) verts: Vec<[Vec3; 3]>,
+    /// The 4-wide traversal tree collapsed from `nodes` (root 0).
+    pub(crate) wide: Vec<wide::Wide>,
     /// Length of the slice given to the build (checked in debug builds).
     pub(crate) source_len: usize,
 }

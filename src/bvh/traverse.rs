@@ -1,27 +1,40 @@
 //! Ray queries: closest hit and occlusion.
 //!
-//! Front-to-back traversal with a fixed-size stack: at an interior node the
-//! child on the ray's near side of the split axis (by the sign of `d` along
-//! it) is visited first and the other pushed. The slab test (Kay, Kajiya
-//! 1986) runs in `f64` on the outward-rounded `f32` boxes with the inverse
+//! The queries walk the 4-wide tree (see `wide`): at a node the ray is
+//! tested against all four child boxes at once, the children it meets are
+//! sorted by entry distance, the nearest is visited next and the others are
+//! pushed with their entry distance; a popped entry farther than the current
+//! closest hit is skipped. The slab test (Kay, Kajiya 1986) runs in `f64` on
+//! the outward-rounded `f32` boxes (converted exactly) with the inverse
 //! direction precomputed, and widens the far distance by `2 gamma_3`
 //! (Ize 2013, "Robust BVH Ray Traversal"; Pharr et al., PBRT 3 sec. 3.9) so
-//! that rounding never culls a box the ray meets. A zero direction component
-//! gives an infinite inverse; the `0 * inf = NaN` of an origin on a slab plane
-//! is ignored by `f64::max`/`min`, i.e. such a ray counts as inside the slab.
+//! that rounding never culls a box the ray meets: `near <= far (1 + 2
+//! gamma_3)` for `far >= 0`. A zero direction component gives an infinite
+//! inverse; the `0 * inf = NaN` of an origin on a slab plane is ignored by
+//! the comparisons (`t > near` and `t < far` are false for NaN), i.e. such a
+//! ray counts as inside the slab. The skip of a popped entry uses the same
+//! widened bound, so it culls only what the box test itself would cull.
 
+use super::Bvh;
 use super::triangle::RayTri;
-use super::{Bvh, Node};
+use super::wide::{EMPTY, Wide};
 use crate::math::{Float, Ray};
 use crate::scene::Triangle;
 
-/// Stack depth of the traversal: above the deepest tree the build makes
-/// (`MAX_SAH_DEPTH + 32`, see the build).
-const STACK: usize = 96;
+/// Stack depth of the traversal: each wide node visit pushes at most three
+/// entries, and the wide tree is no deeper than the binary tree, whose depth
+/// stays below `MAX_SAH_DEPTH + 32 = 88` (see the build).
+const STACK: usize = 3 * 96;
 
 /// `2 gamma_3 = 6 eps / (1 - 3 eps)` with `eps = 2^-53`: the relative
 /// widening of the far slab distance.
 const WIDEN: Float = 6.0 * (f64::EPSILON / 2.0) / (1.0 - 3.0 * (f64::EPSILON / 2.0));
+
+/// The widened far distance `t + |t| 2 gamma_3` (monotone in `t`).
+#[inline(always)]
+fn widen(t: Float) -> Float {
+    t + t.abs() * WIDEN
+}
 
 /// The closest hit of a ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,50 +54,105 @@ pub struct Hit {
 struct RayBox {
     origin: [Float; 3],
     inv: [Float; 3],
-    neg: [bool; 3],
+    /// Per axis, the row of [`Wide::b`] met first (the lower bound for a
+    /// positive direction) and the row met last.
+    rows: [(usize, usize); 3],
 }
 
 impl RayBox {
     #[inline]
     fn new(ray: &Ray) -> Self {
         let inv = [1.0 / ray.dir.x, 1.0 / ray.dir.y, 1.0 / ray.dir.z];
+        let rows = [0, 1, 2].map(|a| {
+            if inv[a].is_sign_negative() {
+                (a + 3, a)
+            } else {
+                (a, a + 3)
+            }
+        });
         RayBox {
             origin: [ray.origin.x, ray.origin.y, ray.origin.z],
             inv,
-            neg: inv.map(|i| i.is_sign_negative()),
+            rows,
         }
     }
 
-    /// True when the ray meets the node's box within `[t0, t1]` (widened).
+    /// The entry distances of the ray into the four child boxes of `w`
+    /// within `[t0, t1]`, and the bit mask of the children it meets (AVX:
+    /// four `f64` lanes; `max_pd(t, near)` returns `near` when `t` is NaN,
+    /// as the portable version's comparisons do).
+    #[cfg(target_feature = "avx")]
     #[inline(always)]
-    fn hits(&self, n: &Node, t0: Float, t1: Float) -> bool {
-        let (mut near, mut far) = (t0, t1);
-        for a in 0..3 {
-            let (lo, hi) = if self.neg[a] {
-                (n.max[a], n.min[a])
-            } else {
-                (n.min[a], n.max[a])
-            };
-            near = ((lo as Float - self.origin[a]) * self.inv[a]).max(near);
-            far = ((hi as Float - self.origin[a]) * self.inv[a]).min(far);
+    fn hits4(&self, w: &Wide, t0: Float, t1: Float) -> ([Float; 4], u32) {
+        use core::arch::x86_64::*;
+        // SAFETY: AVX is enabled at compile time (this function exists only
+        // under `target_feature = "avx"`); the loads read the 16-byte
+        // aligned rows of four f32 of `w` (a 64-byte aligned node with
+        // 16-byte rows) and the store writes the four f64 of `out`.
+        unsafe {
+            let mut near = _mm256_set1_pd(t0);
+            let mut far = _mm256_set1_pd(t1);
+            for a in 0..3 {
+                let (first, last) = self.rows[a];
+                // The rows are 16-byte aligned arrays of four f32 (the node is
+                // 64-byte aligned and the rows are 16 bytes each).
+                let lo = _mm256_cvtps_pd(_mm_load_ps(w.b[first].as_ptr()));
+                let hi = _mm256_cvtps_pd(_mm_load_ps(w.b[last].as_ptr()));
+                let o = _mm256_set1_pd(self.origin[a]);
+                let inv = _mm256_set1_pd(self.inv[a]);
+                near = _mm256_max_pd(_mm256_mul_pd(_mm256_sub_pd(lo, o), inv), near);
+                far = _mm256_min_pd(_mm256_mul_pd(_mm256_sub_pd(hi, o), inv), far);
+            }
+            let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), far);
+            let wide_far = _mm256_add_pd(far, _mm256_mul_pd(abs, _mm256_set1_pd(WIDEN)));
+            let mask = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(near, wide_far)) as u32;
+            let mut out = [0.0; 4];
+            // `out` has room for four f64 (unaligned store).
+            _mm256_storeu_pd(out.as_mut_ptr(), near);
+            (out, mask)
         }
-        near <= far + far.abs() * WIDEN
+    }
+
+    /// The portable version of the AVX `hits4` (the same results bit for
+    /// bit, checked by a test).
+    #[cfg(any(test, not(target_feature = "avx")))]
+    #[inline(always)]
+    fn hits4_portable(&self, w: &Wide, t0: Float, t1: Float) -> ([Float; 4], u32) {
+        let mut near = [t0; 4];
+        let mut far = [t1; 4];
+        for a in 0..3 {
+            let (first, last) = self.rows[a];
+            let (lo, hi) = (&w.b[first], &w.b[last]);
+            let (o, inv) = (self.origin[a], self.inv[a]);
+            for i in 0..4 {
+                let tn = (lo[i] as Float - o) * inv;
+                let tf = (hi[i] as Float - o) * inv;
+                near[i] = if tn > near[i] { tn } else { near[i] };
+                far[i] = if tf < far[i] { tf } else { far[i] };
+            }
+        }
+        let mut mask = 0;
+        for i in 0..4 {
+            mask |= ((near[i] <= widen(far[i])) as u32) << i;
+        }
+        (near, mask)
+    }
+
+    /// Without AVX: the portable version.
+    #[cfg(not(target_feature = "avx"))]
+    #[inline(always)]
+    fn hits4(&self, w: &Wide, t0: Float, t1: Float) -> ([Float; 4], u32) {
+        self.hits4_portable(w, t0, t1)
     }
 }
 
-/// Hints the CPU to load `n` into the cache: the far child is usually
-/// visited after the near subtree, by which time its line has arrived.
-#[inline(always)]
-fn prefetch(n: &Node) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch never faults and has no observable effect; the
-    // pointer comes from a reference anyway.
-    unsafe {
-        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        _mm_prefetch::<_MM_HINT_T0>((n as *const Node).cast::<i8>());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = n;
+/// One pending child: a wide node (`count == 0`) or a leaf's triangles
+/// `first..first + count`, with the ray's entry distance into its box.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    near: Float,
+    child: u32,
+    count: u32,
 }
 
 impl Bvh {
@@ -125,36 +193,65 @@ impl Bvh {
         hit
     }
 
-    /// Visits the leaves the ray meets, front to back, calling `test` on each
-    /// of their triangles (by index `k` into `ids` and `verts`); `test` returns `(stop, t_max)`: whether to stop
-    /// and the (possibly shrunk) upper bound of the ray interval.
+    /// Visits the leaves the ray meets, nearest box first, calling `test` on
+    /// each of their triangles (by index `k` into `ids` and `verts`); `test`
+    /// returns `(stop, t_max)`: whether to stop and the (possibly shrunk)
+    /// upper bound of the ray interval.
     #[inline(always)]
     fn traverse(&self, ray: &Ray, mut test: impl FnMut(usize) -> (bool, Float)) {
-        if self.nodes.is_empty() {
+        if self.wide.is_empty() {
             return;
         }
         let rb = RayBox::new(ray);
         let mut t_max = ray.t_max;
-        let mut stack = [0u32; STACK];
+        let mut stack = [Entry {
+            near: 0.0,
+            child: 0,
+            count: 0,
+        }; STACK];
         let mut sp = 0;
-        let mut node = 0usize;
+        let mut cur = Entry {
+            near: ray.t_min,
+            child: 0,
+            count: 0,
+        };
         loop {
-            let n = &self.nodes[node];
-            if rb.hits(n, ray.t_min, t_max) {
-                if !n.is_leaf() {
-                    let (near, far) = if rb.neg[(n.meta & 3) as usize] {
-                        (n.offset as usize, node + 1)
-                    } else {
-                        (node + 1, n.offset as usize)
+            if cur.count == 0 {
+                let w = &self.wide[cur.child as usize];
+                let (near, mut mask) = rb.hits4(w, ray.t_min, t_max);
+                // The children met, sorted by entry distance (insertion sort).
+                let mut hit = [cur; 4];
+                let mut k = 0;
+                while mask != 0 {
+                    let i = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if w.child[i] == EMPTY {
+                        continue;
+                    }
+                    let e = Entry {
+                        near: near[i],
+                        child: w.child[i],
+                        count: w.count[i],
                     };
-                    prefetch(&self.nodes[far]);
-                    stack[sp] = far as u32;
-                    sp += 1;
-                    node = near;
+                    let mut j = k;
+                    while j > 0 && hit[j - 1].near > e.near {
+                        hit[j] = hit[j - 1];
+                        j -= 1;
+                    }
+                    hit[j] = e;
+                    k += 1;
+                }
+                if k > 0 {
+                    for e in hit[1..k].iter().rev() {
+                        stack[sp] = *e;
+                        sp += 1;
+                    }
+                    cur = hit[0];
                     continue;
                 }
-                let first = n.offset as usize;
-                for k in first..first + n.leaf_len() {
+            } else {
+                let first = cur.child as usize;
+                for k in first..first + cur.count as usize {
                     let (stop, t) = test(k);
                     if stop {
                         return;
@@ -162,11 +259,86 @@ impl Bvh {
                     t_max = t;
                 }
             }
-            if sp == 0 {
-                return;
+            // Pop the nearest pending entry the ray can still reach.
+            loop {
+                if sp == 0 {
+                    return;
+                }
+                sp -= 1;
+                cur = stack[sp];
+                if cur.near <= widen(t_max) {
+                    break;
+                }
             }
-            sp -= 1;
-            node = stack[sp] as usize;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+
+    /// The AVX slab test and the portable one agree bit for bit (entry
+    /// distances of the boxes met, and the masks), on random boxes, rays with
+    /// zero and signed-zero direction components and origins on slab planes.
+    #[test]
+    fn simd_slab_test_matches_portable() {
+        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rnd = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut met = 0;
+        for _ in 0..20_000 {
+            let mut w = Wide {
+                b: [[0.0; 4]; 6],
+                child: [0; 4],
+                count: [1; 4],
+            };
+            for i in 0..4 {
+                for a in 0..3 {
+                    let (x, y) = (
+                        (rnd() * 8.0).round() / 4.0 - 1.0,
+                        (rnd() * 8.0).round() / 4.0 - 1.0,
+                    );
+                    w.b[a][i] = x.min(y) as f32;
+                    w.b[a + 3][i] = x.max(y) as f32;
+                }
+            }
+            if rnd() < 0.1 {
+                w.b[0][3] = f32::INFINITY;
+                w.b[3][3] = f32::NEG_INFINITY;
+            }
+            let c = |r: f64| match (r * 6.0) as u32 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => r * 2.0 - 1.0,
+            };
+            let d = Vec3::new(c(rnd()), c(rnd()), c(rnd()));
+            let o = Vec3::new(
+                (rnd() * 8.0).round() / 4.0 - 1.0,
+                rnd() * 2.0 - 1.0,
+                rnd() - 0.5,
+            );
+            let (t0, t1) = if rnd() < 0.5 {
+                (0.0, f64::INFINITY)
+            } else {
+                (rnd(), rnd() * 3.0)
+            };
+            let rb = RayBox::new(&Ray::segment(o, d, t0, t1));
+            let (na, ma) = rb.hits4(&w, t0, t1);
+            let (np, mp) = rb.hits4_portable(&w, t0, t1);
+            assert_eq!(ma, mp, "{o:?} {d:?}");
+            for i in 0..4 {
+                if ma >> i & 1 == 1 {
+                    assert_eq!(na[i].to_bits(), np[i].to_bits());
+                    met += 1;
+                }
+            }
+        }
+        assert!(met > 5_000, "{met}");
     }
 }

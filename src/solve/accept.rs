@@ -11,7 +11,7 @@
 use super::chain::Problem;
 use super::cost::scattered_direction;
 use super::newton::SolveOptions;
-use crate::math::Float;
+use crate::math::{Float, Vec3};
 use crate::scene::Interaction;
 
 /// Why a start gave no accepted solution (a closed set).
@@ -35,7 +35,9 @@ pub enum RejectReason {
     WrongSideShading,
     /// Snell's law has no transmitted direction.
     TotalInternalReflection,
-    /// The scattered direction points away from the next vertex.
+    /// The scattered direction points away from the next vertex. (With the
+    /// exact scattering formulas this implies a shading-side failure, which
+    /// is checked first; kept as a guard.)
     AntiParallel,
     /// Converged to a point where the angular residual is too large.
     ResidualTooLarge,
@@ -140,6 +142,33 @@ pub(crate) struct Attempt {
     pub result: Result<(), RejectReason>,
 }
 
+/// The largest sine of the angle between the scattered direction and the
+/// next segment over all vertices at `uv` (infinite at total internal
+/// reflection or a degenerate segment); `points` is scratch.
+pub(crate) fn angular_residual(
+    problem: &Problem,
+    uv: &[[Float; 2]],
+    points: &mut Vec<Vec3>,
+) -> Float {
+    problem.points_into(uv, points);
+    let mut worst: Float = 0.0;
+    for (i, vx) in problem.vertices.iter().enumerate() {
+        let x = points[i];
+        let wi = problem.path_point(points, i) - x;
+        let wo = problem.path_point(points, i + 2) - x;
+        let n = vx.shading_normal(uv[i][0], uv[i][1]);
+        let Some(ws) = scattered_direction(vx.kind, vx.eta, &wi, &n, &vx.geometric_normal()) else {
+            return Float::INFINITY;
+        };
+        let sine = ws.cross(&wo).norm() / (ws.norm() * wo.norm());
+        if sine.is_nan() {
+            return Float::INFINITY;
+        }
+        worst = worst.max(sine);
+    }
+    worst
+}
+
 /// Checks a converged attempt, filling its residual; sets `result` to the
 /// first failed condition (vertex by vertex, in the order of
 /// [`RejectReason`]'s geometric variants).
@@ -198,5 +227,100 @@ pub(crate) fn check(problem: &Problem, options: &SolveOptions, a: &mut Attempt) 
     a.residual = worst;
     if a.result.is_ok() && (worst.is_nan() || worst > options.max_residual) {
         a.result = Err(RejectReason::ResidualTooLarge);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+    use crate::solve::chain::SpecularVertex;
+
+    fn flat(kind: Interaction, n: Vec3) -> SpecularVertex {
+        let p = [
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(2.0, -1.0, 0.0),
+            Vec3::new(-1.0, 2.0, 0.0),
+        ];
+        SpecularVertex::new(kind, 1.5, p, [n; 3])
+    }
+
+    /// The checks at the centroid (the origin) between `start` and `end`.
+    fn reason(
+        v: SpecularVertex,
+        start: Vec3,
+        end: Vec3,
+        uv: [Float; 2],
+    ) -> Result<(), RejectReason> {
+        let p = Problem::new(start, end, vec![v]);
+        let mut a = Attempt {
+            uv: vec![uv],
+            iterations: 0,
+            residual: Float::INFINITY,
+            vertex: None,
+            result: Ok(()),
+        };
+        check(&p, &SolveOptions::default(), &mut a);
+        a.result
+    }
+
+    #[test]
+    fn each_condition_is_detected() {
+        let up = Vec3::new(0.0, 0.0, 1.0);
+        let c = [1.0 / 3.0, 1.0 / 3.0];
+        let refr = flat(Interaction::Refract, up);
+        // Leaving the glass at sin = 0.986 > 1/1.5.
+        let tir = reason(
+            refr,
+            Vec3::new(-3.0, 0.0, -0.5),
+            Vec3::new(0.0, 0.0, 1.0),
+            c,
+        );
+        assert_eq!(tir, Err(RejectReason::TotalInternalReflection));
+        // Normal incidence straight through: accepted.
+        assert_eq!(reason(refr, up, -up, c), Ok(()));
+        // Both ends above a refracting surface.
+        let same = reason(refr, up, Vec3::new(1.0, 0.0, 1.0), c);
+        assert_eq!(same, Err(RejectReason::WrongSideGeometric));
+        // A mirror whose shading normal is tilted so far that the receiver,
+        // above the geometric plane, lies behind the shading plane.
+        let tilted = flat(Interaction::Reflect, Vec3::new(1.0, 0.0, 0.2));
+        let behind = reason(
+            tilted,
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(-1.36, 0.0, 0.56),
+            c,
+        );
+        assert_eq!(behind, Err(RejectReason::WrongSideShading));
+        // Outside the triangle, and a degenerate segment.
+        let mirror = flat(Interaction::Reflect, up);
+        let out = reason(mirror, up, up, [1.2, 0.1]);
+        assert_eq!(out, Err(RejectReason::OutsideTriangle));
+        let degenerate = reason(mirror, Vec3::zeros(), up, c);
+        assert_eq!(degenerate, Err(RejectReason::DegenerateSegment));
+        // A correct mirror path with a wrong receiver: residual too large.
+        let off = reason(
+            mirror,
+            Vec3::new(-1.0, 0.0, 1.0),
+            Vec3::new(1.0, 0.3, 1.0),
+            c,
+        );
+        assert_eq!(off, Err(RejectReason::ResidualTooLarge));
+    }
+
+    #[test]
+    fn stats_count_by_reason() {
+        let mut s = SolveStats::default();
+        s.reject(RejectReason::Diverged);
+        s.reject(RejectReason::Diverged);
+        s.reject(RejectReason::Duplicate);
+        let mut t = SolveStats::default();
+        t.merge(&s);
+        t.merge(&s);
+        assert_eq!(t.rejected(RejectReason::Diverged), 4);
+        assert_eq!(t.total_rejected(), 6);
+        for (i, r) in RejectReason::ALL.iter().enumerate() {
+            assert_eq!(r.index(), i);
+        }
     }
 }

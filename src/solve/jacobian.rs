@@ -7,8 +7,8 @@
 //! block tridiagonal; each block row is differentiated over its 6 local
 //! unknowns with one `DualSVec64<6>` evaluation.
 
-use nalgebra::{DMatrix, Matrix3, Matrix3x2, Vector3};
-use num_dual::DualSVec64;
+use nalgebra::{DMatrix, Matrix3, Matrix3x2, SVector, Vector3};
+use num_dual::{Derivative, DualSVec64};
 
 use super::chain::Problem;
 use super::cost::{Cost, vertex_residual};
@@ -188,25 +188,24 @@ pub(crate) fn residuals(
     if sum.is_finite() { sum } else { Float::NAN }
 }
 
-/// A vertex position and normal as dual numbers, with derivative slots
-/// `slot, slot+1` seeded on `(u, v)` (no seed for `None`).
+/// The dual vector `re + du * (slot s) + dv * (slot s+1)`: a linear
+/// function of the barycentrics, seeded without dual arithmetic.
 #[inline]
-fn dual_vertex(
-    problem: &Problem,
-    uv: &[[Float; 2]],
-    j: usize,
-    slot: Option<usize>,
-) -> (Vector3<D6>, Vector3<D6>) {
+fn seeded(re: Vec3, du: Vec3, dv: Vec3, s: usize) -> Vector3<D6> {
+    Vector3::from_fn(|c, _| {
+        let mut e = SVector::<Float, 6>::zeros();
+        e[s] = du[c];
+        e[s + 1] = dv[c];
+        D6::new(re[c], Derivative::some(e))
+    })
+}
+
+/// Vertex j's position as duals, its `(u, v)` in slots `s, s+1`.
+#[inline]
+fn dual_point(problem: &Problem, uv: &[[Float; 2]], j: usize, s: usize) -> Vector3<D6> {
     let vx = &problem.vertices[j];
-    let (mut u, mut v) = (D6::from_re(uv[j][0]), D6::from_re(uv[j][1]));
-    if let Some(s) = slot {
-        u = u.derivative(s);
-        v = v.derivative(s + 1);
-    }
-    let lift = |p: Vec3| p.map(D6::from_re);
-    let x = lift(vx.p[0]) + lift(vx.p[1] - vx.p[0]) * u + lift(vx.p[2] - vx.p[0]) * v;
-    let n = lift(vx.n[0]) + lift(vx.n[1] - vx.n[0]) * u + lift(vx.n[2] - vx.n[0]) * v;
-    (x, n)
+    let [u, v] = uv[j];
+    seeded(vx.point(u, v), vx.p[1] - vx.p[0], vx.p[2] - vx.p[0], s)
 }
 
 /// The residuals into `out` and their Jacobian into `jac` (resized to k),
@@ -225,14 +224,21 @@ pub(crate) fn residuals_and_jacobian(
         let prev = if i == 0 {
             problem.start.map(D6::from_re)
         } else {
-            dual_vertex(problem, uv, i - 1, Some(0)).0
+            dual_point(problem, uv, i - 1, 0)
         };
         let next = if i + 1 == k {
             problem.end.map(D6::from_re)
         } else {
-            dual_vertex(problem, uv, i + 1, Some(4)).0
+            dual_point(problem, uv, i + 1, 4)
         };
-        let (x, n) = dual_vertex(problem, uv, i, Some(2));
+        let x = dual_point(problem, uv, i, 2);
+        let [u, v] = uv[i];
+        let n = seeded(
+            vx.shading_normal(u, v),
+            vx.n[1] - vx.n[0],
+            vx.n[2] - vx.n[0],
+            2,
+        );
         let r = vertex_residual(
             cost,
             vx.kind,

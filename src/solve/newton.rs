@@ -4,7 +4,7 @@
 //! the step while `|C|^2` does not decrease, double it back (up to 1) after
 //! a success.
 
-use super::accept::{Attempt, RejectReason, check};
+use super::accept::{Attempt, RejectReason, angular_residual, check};
 use super::chain::Problem;
 use super::cost::Cost;
 use super::jacobian::{BlockTridiagonal, residuals, residuals_and_jacobian};
@@ -22,7 +22,8 @@ pub struct SolveOptions {
     /// the original Path Cuts stopped after 5).
     pub max_iterations: u32,
     /// Convergence: a step moving no vertex more than
-    /// `tolerance * length_scale` (relative).
+    /// `tolerance * length_scale` (relative), or an angular residual (see
+    /// [`Solution::residual`]) below `tolerance`.
     pub tolerance: Float,
     /// The scene's size (scene units), e.g. [`Problem::extent`].
     pub length_scale: Float,
@@ -223,7 +224,13 @@ impl Workspace {
                 f = f_new;
                 beta = (2.0 * beta).min(1.0);
                 need_jacobian = true;
-                if f == 0.0 {
+                // Near the root (quadratic convergence), the angular residual
+                // saves the last Jacobian when it is already below tolerance.
+                if f == 0.0
+                    || (moved <= 1e-4 * options.length_scale
+                        && angular_residual(problem, &self.q, &mut self.points)
+                            <= options.tolerance)
+                {
                     return (it, Ok(()));
                 }
             } else {

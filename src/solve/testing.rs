@@ -88,10 +88,12 @@ pub fn scatter(vx: &SpecularVertex, u: Float, v: Float, d: &Vec3) -> Option<Vec3
     Some(out)
 }
 
-/// The talk's 30-refraction experiment: 15 thin glass plates (eta 1.5)
-/// stacked along -z, each face tilted by 0.5 to 3 degrees in its own
-/// direction, made of one or two triangles with slightly perturbed smooth
-/// vertex normals. `faces[f]` holds face f's triangles, in the order a ray
+/// The talk's 30-refraction experiment: 15 glass plates (eta 1.5, 1 unit
+/// thick, 1 unit apart, plate m centred at z = -2m) stacked along -z, each
+/// face tilted by 0.5 to 2 degrees in its own direction (so that no two faces
+/// meet within 14 units of the axis), made of one or two triangles with
+/// vertex normals perturbed by up to 0.015 (smooth: shared corners share
+/// normals). `faces[f]` holds face f's triangles, in the order a ray
 /// from above meets them (plate m: faces 2m (top) and 2m+1 (bottom)).
 #[derive(Clone, Debug)]
 pub struct Plates {
@@ -102,13 +104,13 @@ pub struct Plates {
 /// The plates of seed `seed` (see [`Plates`]).
 pub fn plates(seed: u64) -> Plates {
     let mut rng = Rng::new(seed);
-    let (half, spacing, thickness) = (3.0, 3.0, 2.0);
+    let (spacing, thickness) = (2.0, 1.0);
     let mut faces = Vec::with_capacity(30);
     for m in 0..15 {
         for top in [true, false] {
             let zc = -(m as Float) * spacing + if top { 0.5 } else { -0.5 } * thickness;
             let up = if top { 1.0 } else { -1.0 };
-            let tilt = rng.range(0.5, 3.0).to_radians();
+            let tilt = rng.range(0.5, 2.0).to_radians();
             let phi = rng.range(0.0, std::f64::consts::TAU);
             let g = Vec3::new(
                 tilt.sin() * phi.cos(),
@@ -120,12 +122,16 @@ pub fn plates(seed: u64) -> Plates {
                 (g + Vec3::new(rng.range(-0.015, 0.015), rng.range(-0.015, 0.015), 0.0)).normalize()
             };
             // Corners counter-clockwise seen from above; reversed for a face looking down.
-            let mut tris: Vec<[(Float, Float); 3]> = if rng.uniform() < PLATES_ONE_TRI {
-                vec![[(-8.0, -5.0), (8.0, -5.0), (0.0, 10.0)]]
+            // One triangle, or a quad of two split along x + y = 5, at the
+            // edge of the rays' footprint: the triangle most rays meet has its
+            // centroid on the axis; the few that cross into the other one
+            // start 7 units off the path.
+            let mut tris: Vec<[(Float, Float); 3]> = if rng.uniform() < 0.5 {
+                vec![[(-7.0, -4.5), (7.0, -4.5), (0.0, 9.0)]]
             } else {
                 vec![
-                    [(-half, -half), (half, -half), (half, half)],
-                    [(-half, -half), (half, half), (-half, half)],
+                    [(-5.0, -5.0), (10.0, -5.0), (-5.0, 10.0)],
+                    [(10.0, -5.0), (10.0, 10.0), (-5.0, 10.0)],
                 ]
             };
             if !top {
@@ -192,7 +198,7 @@ impl Plates {
         let down = Vec3::new(0.0, 0.0, -1.0);
         while out.len() < count {
             let start = Vec3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), 1.0);
-            let dir = rng.cone(&down, 3f64.to_radians());
+            let dir = rng.cone(&down, 4f64.to_radians());
             let t_end = rng.range(0.5, 1.5);
             if let Some(p) = self.trace(start, dir, t_end) {
                 out.push(p);
@@ -282,4 +288,3 @@ pub fn flat_triangle(kind: Interaction, eta: Float) -> SpecularVertex {
         [up; 3],
     )
 }
-const PLATES_ONE_TRI: Float = 0.5;

@@ -258,11 +258,11 @@ fn ball(n: u32) -> GeneratedScene {
     let mut toml = head(
         "sphere",
         "a glass ball over a diffuse floor",
-        Vec3::new(0.0, 2.6, 3.4),
-        Vec3::new(0.0, 0.35, 0.0),
+        Vec3::new(-2.4, 2.4, 2.6),
+        Vec3::new(-0.25, 0.4, 0.0),
         40.0,
         "TT",
-        Vec3::new(0.7, 3.0, 0.4),
+        Vec3::new(1.2, 3.2, 0.6),
         30.0,
     );
     toml.push_str(concat!(
@@ -277,7 +277,7 @@ fn ball(n: u32) -> GeneratedScene {
         toml,
         meshes: vec![
             ("floor.obj".into(), floor(4.0)),
-            ("ball.obj".into(), sphere(Vec3::new(0.0, 0.6, 0.0), 0.5, n)),
+            ("ball.obj".into(), sphere(Vec3::new(0.0, 1.0, 0.0), 0.5, n)),
         ],
     }
 }

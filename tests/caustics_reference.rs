@@ -1,0 +1,135 @@
+//! The deterministic caustic against the unbiased light tracer restricted
+//! to the same chain, on coarse versions of the shipped scenes: the relMSE
+//! is within twice the reference's own noise and the relative bias over the
+//! caustic is below 1%.
+//!
+//! The reference is the mean of two independent halves `A` and `B`; its
+//! noise (relMSE against the truth) is estimated as `relMSE(A, B) / 4`,
+//! since `A - B` has twice the variance of each half and the mean of the
+//! halves half of it.
+
+use pathcuts::render::caustics::{CausticSettings, TupleFinder};
+use pathcuts::render::compare::compare;
+use pathcuts::render::reference::{ReferenceOptions, light_trace};
+use pathcuts::render::{self, Film, RenderOptions, World};
+use pathcuts::scene::{self, Scene};
+use pathcuts::solve::SolveOptions;
+use pathcuts::tuples::PhotonOptions;
+
+/// Loads shipped scene `name` generated at tessellation `res`, at `size`^2 pixels.
+fn coarse(name: &str, res: u32, size: u32) -> (Scene, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let g = scene::generate::generate(name, Some(res)).unwrap();
+    scene::generate::write(&g, dir.path()).unwrap();
+    let mut s = scene::load(&dir.path().join(format!("{name}.toml")))
+        .unwrap()
+        .scene;
+    s.camera.set_resolution(size, size).unwrap();
+    (s, dir)
+}
+
+fn deterministic(scene: &Scene, spp: u32) -> Film {
+    let world = World::new(scene);
+    let options = RenderOptions {
+        spp,
+        caustics: Some(CausticSettings {
+            chains: scene.render.chains.clone(),
+            solve: SolveOptions::default(),
+            tuples: TupleFinder::Photons(PhotonOptions {
+                photons: 1 << 20,
+                ..Default::default()
+            }),
+        }),
+        direct_light: false,
+        path: render::integrator::PathSettings {
+            max_depth: 0,
+            ..Default::default()
+        },
+        ..RenderOptions::default()
+    };
+    render::render(&world, &options, &|_| {}).0
+}
+
+fn reference(scene: &Scene, photons: u64, seed: u64) -> Film {
+    let world = World::new(scene);
+    let options = ReferenceOptions {
+        photons,
+        seed,
+        chains: Some(scene.render.chains.clone()),
+        ..ReferenceOptions::default()
+    };
+    light_trace(&world, &options, &|_| {}).0
+}
+
+fn mean(a: &Film, b: &Film) -> Film {
+    let mut m = a.clone();
+    for (p, q) in m.pixels.iter_mut().zip(&b.pixels) {
+        *p = (*p + *q) * 0.5;
+    }
+    m
+}
+
+fn check(name: &str, scene: &Scene, spp: u32, photons: u64) {
+    let det = deterministic(scene, spp);
+    assert!(det.is_valid(), "{name}: invalid pixel");
+    let a = reference(scene, photons, 11);
+    let b = reference(scene, photons, 12);
+    let r = mean(&a, &b);
+    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    assert!(max > 0.0, "{name}: the reference has no caustic");
+    let threshold = 0.01 * max;
+    let noise = compare(&a, &b, threshold).unwrap().relmse / 4.0;
+    let m = compare(&det, &r, threshold).unwrap();
+    eprintln!(
+        "{name}: relmse {:.3e}, reference noise {:.3e}, bias {:+.3}% over {} px",
+        m.relmse,
+        noise,
+        100.0 * m.bias,
+        m.pixels_above
+    );
+    assert!(m.pixels_above > 20, "{name}: caustic too small to judge");
+    assert!(
+        m.relmse <= 2.0 * noise,
+        "{name}: relmse {} > 2 x noise {}",
+        m.relmse,
+        noise
+    );
+    assert!(m.bias.abs() < 0.01, "{name}: bias {}", m.bias);
+}
+
+#[test]
+fn ring_matches_light_tracer() {
+    let (s, _d) = coarse("ring", 48, 32);
+    check("ring", &s, 256, 1 << 21);
+}
+
+#[test]
+fn pool_matches_light_tracer_from_under_water() {
+    // The light tracer cannot see the floor through the water surface, so
+    // the camera goes under water, where it sees the floor directly.
+    let (mut s, _d) = coarse("pool", 6, 32);
+    let c = &s.camera;
+    s.camera = scene::Camera::look_at(
+        pathcuts::math::Vec3::new(0.0, 0.8, 1.8),
+        pathcuts::math::Vec3::new(0.0, 0.0, 0.0),
+        pathcuts::math::Vec3::y(),
+        60.0,
+        c.fov_axis,
+        c.width,
+        c.height,
+    )
+    .unwrap();
+    check("pool", &s, 256, 1 << 21);
+}
+
+#[test]
+fn slab_matches_light_tracer() {
+    let (s, _d) = coarse("slab", 4, 32);
+    check("slab", &s, 256, 1 << 21);
+}
+
+#[test]
+fn sphere_matches_light_tracer() {
+    let (s, _d) = coarse("sphere", 16, 48);
+    check("sphere", &s, 256, 1 << 21);
+}
