@@ -148,3 +148,76 @@ fn info_names_meshes_and_triangles() {
     let o = pathcuts(&["info", &scene("slab"), "--triangle", "99999999"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn solve_prints_the_snell_solution_and_rejects_bad_json() {
+    let dir = tempfile::tempdir().unwrap();
+    // A flat interface y = 0 (normal up, glass below): light at (0, 1, 0),
+    // receiver at (0.5, -1, 0.2). Snell: the crossing lies on the segment's
+    // plane with sin(t1) = 1.5 sin(t2).
+    let p = dir.path().join("p.json");
+    std::fs::write(
+        &p,
+        r#"{"start": [0, 1, 0], "end": [0.5, -1, 0.2], "vertices": [{"kind": "T", "eta": 1.5,
+            "positions": [[-2,0,-2],[-2,0,2],[2,0,0]], "normals": [[0,1,0],[0,1,0],[0,1,0]]}]}"#,
+    )
+    .unwrap();
+    let o = pathcuts(&["solve", p.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let x = &v["solutions"][0]["points"][0];
+    let (px, pz) = (x[0].as_f64().unwrap(), x[2].as_f64().unwrap());
+    let r1 = (px * px + pz * pz).sqrt();
+    let (dx, dz) = (0.5 - px, 0.2 - pz);
+    let r2 = (dx * dx + dz * dz).sqrt();
+    let sin1 = r1 / (r1 * r1 + 1.0).sqrt();
+    let sin2 = r2 / (r2 * r2 + 1.0).sqrt();
+    assert!((sin1 - 1.5 * sin2).abs() < 1e-10, "{sin1} vs 1.5 * {sin2}");
+    std::fs::write(&p, r#"{"start": [0, 1], "end": [0, 0, 0], "vertices": []}"#).unwrap();
+    let o = pathcuts(&["solve", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("start"), "{}", stderr(&o));
+}
+
+#[test]
+fn tuples_finders_agree_on_the_solved_tuple() {
+    let mut solved = Vec::new();
+    for method in ["brute", "pathcuts", "photons"] {
+        let o = pathcuts(&[
+            "tuples",
+            &scene("pool"),
+            "--chain",
+            "T",
+            "--at",
+            "0.3,0,0.2",
+            "--method",
+            method,
+        ]);
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(v["admissible"].as_u64().unwrap() >= v["with_solution"].as_u64().unwrap());
+        solved.push(v["solved"].clone());
+    }
+    assert!(
+        !solved[0].as_array().unwrap().is_empty(),
+        "no solution under the pool"
+    );
+    assert_eq!(solved[0], solved[1], "path cuts lost a solved tuple");
+    assert_eq!(solved[0], solved[2], "photons lost a solved tuple");
+    let o = pathcuts(&["tuples", &scene("pool"), "--chain", "T", "--pixel", "999,0"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = pathcuts(&["tuples", &scene("pool"), "--chain", "Q", "--at", "0,0,0"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn export_writes_a_mitsuba_scene_that_loads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = dir.path().join("ring.xml");
+    let o = pathcuts(&["export", &scene("ring"), "--mitsuba", xml.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = pathcuts(&["info", xml.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("triangles: 770"), "{s}");
+}

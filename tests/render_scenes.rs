@@ -1,11 +1,15 @@
-//! Every shipped scene renders at 64x64 with finite, non-negative pixels,
+//! Every shipped scene renders at 64x64, caustics included, with finite,
+//! non-negative pixels,
 //! bit for bit the same with 1 and 2 threads, and the shipped meshes are
 //! what `pathcuts generate` makes.
 
 use std::path::Path;
 
+use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::{self, Film, RenderOptions, World};
 use pathcuts::scene;
+use pathcuts::solve::SolveOptions;
+use pathcuts::tuples::PhotonOptions;
 
 const SCENES: &[&str] = &["slab", "pool", "ring", "sphere", "plates"];
 
@@ -16,7 +20,18 @@ fn render_with_threads(scene: &scene::Scene, threads: usize) -> Film {
         .unwrap();
     pool.install(|| {
         let world = World::new(scene);
-        render::render(&world, &RenderOptions::default(), &|_| {}).0
+        let options = RenderOptions {
+            caustics: Some(CausticSettings {
+                chains: scene.render.chains.clone(),
+                solve: SolveOptions::default(),
+                tuples: TupleFinder::Photons(PhotonOptions {
+                    photons: 1 << 16,
+                    ..Default::default()
+                }),
+            }),
+            ..RenderOptions::default()
+        };
+        render::render(&world, &options, &|_| {}).0
     })
 }
 

@@ -389,10 +389,10 @@ fn missing_scene_file_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let e = load(&dir.path().join("nope.toml")).unwrap_err().to_string();
     assert_names(&e, "nope.toml", None, &[]);
-    let e = load(&write(dir.path(), "scene.xml", "<scene/>"))
+    let e = load(&write(dir.path(), "scene.dae", "<scene/>"))
         .unwrap_err()
         .to_string();
-    assert_names(&e, "scene.xml", None, &["'.xml'", ".toml"]);
+    assert_names(&e, "scene.dae", None, &["'.dae'", ".toml"]);
 }
 
 #[test]

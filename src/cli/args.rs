@@ -11,6 +11,17 @@ pub struct Cli {
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
+    /// Mitsuba scene parameter `name=value` (overrides `<default>`), repeatable.
+    #[arg(short = 'D', global = true, value_parser = crate::scene::mitsuba::parse_define)]
+    pub define: Vec<(String, String)>,
+    /// Mitsuba scenes: unknown elements, attributes and missing files are
+    /// warnings instead of errors.
+    #[arg(long, global = true)]
+    pub lenient: bool,
+    /// Mitsuba area lights become this many point lights.
+    #[arg(long, global = true, default_value_t = crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS,
+          value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub area_light_points: u32,
 }
 
 /// The subcommands.
@@ -28,6 +39,69 @@ pub enum Command {
     Compare(CompareArgs),
     /// Solve one specular chain problem given as JSON; print the solutions as JSON.
     Solve(SolveArgs),
+    /// Find the triangle tuples of one chain at one shading point; print JSON.
+    Tuples(TuplesArgs),
+    /// Write a scene as a Mitsuba 3 scene (XML and PLY meshes).
+    Export(ExportArgs),
+}
+
+/// `pathcuts export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The scene file (.toml or .xml).
+    pub scene: PathBuf,
+    /// The Mitsuba 3 XML file to write (meshes go beside it).
+    #[arg(long)]
+    pub mitsuba: PathBuf,
+    /// The `ptracer` integrator's `max_depth`.
+    #[arg(long)]
+    pub max_depth: Option<u32>,
+    /// Dielectrics only transmit (`specular_reflectance` 0), for T-only chains.
+    #[arg(long)]
+    pub transmission_only: bool,
+    /// Write ASCII PLY instead of binary.
+    #[arg(long)]
+    pub ascii_ply: bool,
+    /// Samples per pixel of the exported sampler.
+    #[arg(long)]
+    pub spp: Option<u32>,
+}
+
+/// `pathcuts tuples`.
+#[derive(Debug, Args)]
+pub struct TuplesArgs {
+    /// The scene file.
+    pub scene: PathBuf,
+    /// The chain type, e.g. `TT`.
+    #[arg(long)]
+    pub chain: String,
+    /// The shading point seen through pixel `i,j` (column, row).
+    #[arg(long)]
+    pub pixel: Option<String>,
+    /// The shading point `x,y,z` (on a diffuse surface).
+    #[arg(long)]
+    pub at: Option<String>,
+    /// Override the scene's resolution, WxH (for `--pixel`).
+    #[arg(long, value_parser = super::parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// The tuple finder.
+    #[arg(long, value_enum, default_value_t = TupleMethod::Pathcuts)]
+    pub method: TupleMethod,
+    /// Bounding arithmetic of path cuts.
+    #[arg(long, value_enum, default_value_t = VariantArg::Plain)]
+    pub variant: VariantArg,
+    /// Photons per light and chain for `--method photons`.
+    #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..=1 << 32))]
+    pub photons: u64,
+    /// Gather radius for `--method photons`.
+    #[arg(long)]
+    pub radius: Option<f64>,
+    /// Index of the light.
+    #[arg(long, default_value_t = 0)]
+    pub light: usize,
+    /// Newton starts per tuple: the n(n+1)/2 points of a barycentric grid.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub seed_grid: u32,
 }
 
 /// `pathcuts solve`.

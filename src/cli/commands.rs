@@ -9,13 +9,21 @@ use crate::render::{self, RenderOptions, World, output};
 use crate::scene::{self, ChainType, Scene};
 
 use super::args::{
-    CompareArgs, CostArg, GenerateArgs, InfoArgs, ReferenceArgs, RenderArgs, SolveArgs, SolverArg,
-    TupleMethod,
+    CompareArgs, CostArg, ExportArgs, GenerateArgs, InfoArgs, ReferenceArgs, RenderArgs, SolveArgs,
+    SolverArg, TupleMethod,
 };
 
-/// Loads a scene and prints its warnings to stderr.
+static SCENE_OPTIONS: std::sync::OnceLock<scene::mitsuba::MitsubaOptions> =
+    std::sync::OnceLock::new();
+
+/// Sets the scene-loading options of this process (once, from the command line).
+pub fn set_scene_options(o: scene::mitsuba::MitsubaOptions) {
+    let _ = SCENE_OPTIONS.set(o);
+}
+
+/// Loads a scene (TOML or Mitsuba XML) and prints its warnings to stderr.
 pub fn load_scene(path: &Path) -> Result<Scene> {
-    let loaded = scene::load(path)?;
+    let loaded = scene::mitsuba::load_scene(path, SCENE_OPTIONS.get_or_init(Default::default))?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }
@@ -427,5 +435,25 @@ pub fn solve(a: SolveArgs) -> Result<()> {
         "{}",
         serde_json::to_string_pretty(&out).map_err(|e| Error::Invalid(e.to_string()))?
     );
+    Ok(())
+}
+
+/// `pathcuts export`.
+pub fn export(a: ExportArgs) -> Result<()> {
+    check_output(&a.mitsuba, "xml")?;
+    let scene = load_scene(&a.scene)?;
+    let options = scene::mitsuba::ExportOptions {
+        max_depth: a.max_depth,
+        transmission_only: a.transmission_only,
+        ply: if a.ascii_ply {
+            scene::mitsuba::PlyFormat::Ascii
+        } else {
+            scene::mitsuba::PlyFormat::Binary
+        },
+        spp: a.spp,
+    };
+    for p in scene::mitsuba::export_mitsuba(&scene, &a.mitsuba, &options)? {
+        eprintln!("wrote {}", p.display());
+    }
     Ok(())
 }

@@ -4,6 +4,7 @@
 
 mod args;
 mod commands;
+mod tuples;
 
 pub use args::{Cli, Command};
 
@@ -33,6 +34,12 @@ pub fn main() -> i32 {
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<(), Error> {
+    commands::set_scene_options(crate::scene::mitsuba::MitsubaOptions {
+        defines: cli.define.clone(),
+        lenient: cli.lenient,
+        area_light_points: cli.area_light_points,
+        ..Default::default()
+    });
     match cli.command {
         Command::Render(a) => commands::render(a),
         Command::Info(a) => commands::info(a),
@@ -40,6 +47,8 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Command::Reference(a) => commands::reference(a),
         Command::Compare(a) => commands::compare(a),
         Command::Solve(a) => commands::solve(a),
+        Command::Tuples(a) => tuples::tuples(a),
+        Command::Export(a) => commands::export(a),
     }
 }
 

@@ -17,6 +17,10 @@ use crate::tuples::{
 use super::integrator::DiffusePoint;
 use super::world::World;
 
+/// A candidate tuple (global triangle ids, light side first) and, when
+/// the finder has one, Newton's starting barycentrics.
+pub type Candidate = (Vec<u32>, Option<Vec<[Float; 2]>>);
+
 /// Which tuple finder feeds the solver.
 #[derive(Clone, Debug)]
 pub enum TupleFinder {
@@ -124,62 +128,22 @@ impl<'w, 's> Caustics<'w, 's> {
     /// `albedo / pi * sum E` over lights, chains, tuples and solutions.
     pub fn radiance(&self, dp: &DiffusePoint, stats: &mut CausticStats) -> Rgb {
         let scene = self.world.scene;
-        let brute = BruteForce::new(&scene.triangles, &self.candidates);
         let x = dp.hit.p;
         let mut e = Rgb::ZERO;
         let mut problem = Problem::default();
         let mut materials: Vec<&Material> = Vec::new();
         for (li, light) in scene.lights.iter().enumerate() {
             for chain in &self.settings.chains {
-                let mut tuples: Vec<Vec<u32>> = Vec::new();
-                let mut starts: Vec<Vec<[Float; 2]>> = Vec::new();
-                let mut push = |ids: &[u32]| tuples.push(ids.to_vec());
-                match &self.settings.tuples {
-                    TupleFinder::Photons(_) => self.photons.for_each(
-                        li as u32,
+                for (ids, start) in self.tuples_at(li, chain, x, stats) {
+                    self.build_problem(
                         chain,
+                        &ids,
+                        light.position,
                         x,
-                        &mut stats.photons,
-                        &mut |ids, uv| {
-                            tuples.push(ids.to_vec());
-                            starts.push(uv.to_vec());
-                        },
-                    ),
-                    TupleFinder::Brute => {
-                        brute.for_each(chain, light.position, x, &mut stats.tuples, &mut push)
-                    }
-                    TupleFinder::PathCuts(variant) => {
-                        PathCuts::new(&self.hierarchy, &scene.triangles, *variant).for_each(
-                            chain,
-                            light.position,
-                            &Region::Point(x),
-                            &mut stats.path_cuts,
-                            &mut push,
-                        )
-                    }
-                }
-                for (ti, ids) in tuples.iter().enumerate() {
-                    problem.start = light.position;
-                    problem.end = x;
-                    problem.vertices.clear();
-                    materials.clear();
-                    for (&id, &kind) in ids.iter().zip(&chain.0) {
-                        let t = &scene.triangles[id as usize];
-                        let m = &scene.materials[t.material as usize];
-                        let eta = match m {
-                            Material::Dielectric { int_ior, ext_ior } => int_ior / ext_ior,
-                            _ => 1.0,
-                        };
-                        problem
-                            .vertices
-                            .push(SpecularVertex::from_triangle(t, kind, eta));
-                        materials.push(m);
-                    }
-                    let found = match starts.get(ti) {
-                        Some(start) => self.solve_seeded(&problem, start, &mut stats.solve),
-                        None => solve::solve(&problem, &self.settings.solve, &mut stats.solve),
-                    };
-                    for s in found {
+                        &mut problem,
+                        &mut materials,
+                    );
+                    for s in self.solve_tuple(&problem, start.as_deref(), &mut stats.solve) {
                         stats.solutions += 1;
                         e += self.contribution(
                             light.position,
@@ -195,6 +159,91 @@ impl<'w, 's> Caustics<'w, 's> {
             }
         }
         dp.albedo * e * std::f64::consts::FRAC_1_PI
+    }
+
+    /// The candidate tuples of `chain` from light `light` to the shading
+    /// point `x`, each with Newton's start when the finder has one.
+    pub fn tuples_at(
+        &self,
+        light: usize,
+        chain: &ChainType,
+        x: Vec3,
+        stats: &mut CausticStats,
+    ) -> Vec<Candidate> {
+        let scene = self.world.scene;
+        let position = scene.lights[light].position;
+        let mut out: Vec<Candidate> = Vec::new();
+        let mut push = |ids: &[u32]| out.push((ids.to_vec(), None));
+        match &self.settings.tuples {
+            TupleFinder::Photons(_) => self.photons.for_each(
+                light as u32,
+                chain,
+                x,
+                &mut stats.photons,
+                &mut |ids, uv| out.push((ids.to_vec(), Some(uv.to_vec()))),
+            ),
+            TupleFinder::Brute => BruteForce::new(&scene.triangles, &self.candidates).for_each(
+                chain,
+                position,
+                x,
+                &mut stats.tuples,
+                &mut push,
+            ),
+            TupleFinder::PathCuts(variant) => {
+                PathCuts::new(&self.hierarchy, &scene.triangles, *variant).for_each(
+                    chain,
+                    position,
+                    &Region::Point(x),
+                    &mut stats.path_cuts,
+                    &mut push,
+                )
+            }
+        }
+        out
+    }
+
+    /// Fills `problem` (and the vertices' `materials`) for the tuple `ids`
+    /// of `chain` between `light` and `x`.
+    pub fn build_problem<'m>(
+        &'m self,
+        chain: &ChainType,
+        ids: &[u32],
+        light: Vec3,
+        x: Vec3,
+        problem: &mut Problem,
+        materials: &mut Vec<&'m Material>,
+    ) {
+        let scene = self.world.scene;
+        problem.start = light;
+        problem.end = x;
+        problem.vertices.clear();
+        materials.clear();
+        for (&id, &kind) in ids.iter().zip(&chain.0) {
+            let t = &scene.triangles[id as usize];
+            let m = &scene.materials[t.material as usize];
+            let eta = match m {
+                Material::Dielectric { int_ior, ext_ior } => int_ior / ext_ior,
+                _ => 1.0,
+            };
+            problem
+                .vertices
+                .push(SpecularVertex::from_triangle(t, kind, eta));
+            materials.push(m);
+        }
+    }
+
+    /// The accepted solutions of one tuple: from `start` when given (falling
+    /// back to the default starts), else from the default starts.
+    pub fn solve_tuple(
+        &self,
+        problem: &Problem,
+        start: Option<&[[Float; 2]]>,
+        stats: &mut SolveStats,
+    ) -> Vec<solve::Solution> {
+        match start {
+            Some(start) => self.solve_seeded(problem, start, stats),
+            None => solve::solve(problem, &self.settings.solve, stats),
+        }
     }
 
     /// Solves from a photon's barycentrics; falls back to the default starts.

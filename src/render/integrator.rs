@@ -68,21 +68,9 @@ fn trace(
     let Some(hit) = world.intersect(ray) else {
         return;
     };
-    let d = ray.dir.normalize();
+    let fc = hit.facing(ray.dir);
+    let (d, front, ng, ns, cos_i) = (fc.d, fc.front, fc.ng, fc.ns, fc.cos_i);
     let wo = -d;
-    // Normals on the side the ray arrives from.
-    let front = hit.ng.dot(&wo) >= 0.0;
-    let ng = if front { hit.ng } else { -hit.ng };
-    let mut ns = if hit.ns.dot(&ng) >= 0.0 {
-        hit.ns
-    } else {
-        -hit.ns
-    };
-    if ns.dot(&wo) <= 0.0 {
-        // The shading normal faces away from the viewer: fall back to the geometric one.
-        ns = ng;
-    }
-    let cos_i = ns.dot(&wo);
     let mut follow = |dir: Vec3, weight: Rgb, sum: &mut Rgb| {
         let t = throughput * weight;
         if depth < settings.max_depth && t.max_channel() > settings.min_throughput {
@@ -90,7 +78,7 @@ fn trace(
             trace(world, &next, t, depth + 1, settings, shade, sum);
         }
     };
-    let reflected = ns * (2.0 * cos_i) - wo;
+    let reflected = fc.reflected();
     match world.material(&hit) {
         Material::Diffuse { albedo } => {
             let dp = DiffusePoint {
@@ -128,14 +116,13 @@ fn trace(
             if reflected.dot(&ng) > 0.0 {
                 follow(reflected, Rgb::splat(f), sum);
             }
-            if let Some(cos_t) = fresnel::refracted_cos(cos_i, eta) {
-                let t = d / eta + ns * (cos_i / eta - cos_t);
-                if t.dot(&ng) < 0.0 {
-                    // Radiance L / n^2 is invariant across the interface:
-                    // seen from the incident side it is scaled by (n_i / n_t)^2.
-                    let s = (1.0 - f) * (n_i / n_t) * (n_i / n_t);
-                    follow(t, Rgb::splat(s), sum);
-                }
+            if let Some(t) = fc.refracted(eta)
+                && t.dot(&ng) < 0.0
+            {
+                // Radiance L / n^2 is invariant across the interface:
+                // seen from the incident side it is scaled by (n_i / n_t)^2.
+                let s = (1.0 - f) * (n_i / n_t) * (n_i / n_t);
+                follow(t, Rgb::splat(s), sum);
             }
         }
     }

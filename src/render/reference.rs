@@ -221,19 +221,9 @@ fn trace_photon(
         let Some(hit) = world.intersect(&ray) else {
             return;
         };
-        let d = ray.dir.normalize();
-        let wi = -d;
-        let front = hit.ng.dot(&wi) >= 0.0;
-        let ng = if front { hit.ng } else { -hit.ng };
-        let mut ns = if hit.ns.dot(&ng) >= 0.0 {
-            hit.ns
-        } else {
-            -hit.ns
-        };
-        if ns.dot(&wi) <= 0.0 {
-            ns = ng;
-        }
-        let cos_i = ns.dot(&wi);
+        let fc = hit.facing(ray.dir);
+        let (front, ng, ns, cos_i) = (fc.front, fc.ng, fc.ns, fc.cos_i);
+        let wi = -fc.d;
         let material = world.material(&hit);
         if let Material::Diffuse { albedo } = material {
             let wanted = match &options.chains {
@@ -248,7 +238,7 @@ fn trace_photon(
         if history.len() >= options.max_depth as usize {
             return;
         }
-        let reflected = ns * (2.0 * cos_i) - wi;
+        let reflected = fc.reflected();
         let (dir, kind) = match material {
             Material::Diffuse { .. } => return,
             Material::Mirror => (reflected, Interaction::Reflect),
@@ -263,11 +253,9 @@ fn trace_photon(
                     (*int_ior, *ext_ior)
                 };
                 let eta = n_t / n_i;
-                let f = fresnel::dielectric_reflectance(cos_i, eta);
-                match fresnel::refracted_cos(cos_i, eta) {
-                    Some(cos_t) if rng.uniform() >= f => {
-                        (d / eta + ns * (cos_i / eta - cos_t), Interaction::Refract)
-                    }
+                let r = fresnel::dielectric_reflectance(cos_i, eta);
+                match fc.refracted(eta) {
+                    Some(t) if rng.uniform() >= r => (t, Interaction::Refract),
                     _ => (reflected, Interaction::Reflect),
                 }
             }

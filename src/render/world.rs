@@ -24,6 +24,62 @@ pub struct SurfaceHit {
     pub v: Float,
 }
 
+/// A hit seen from the direction a ray arrives from: the normals flipped to
+/// that side and the incidence cosine.
+#[derive(Clone, Copy, Debug)]
+pub struct Facing {
+    /// Unit direction of travel of the arriving ray.
+    pub d: Vec3,
+    /// True when the ray arrives on the side the geometric normal points to
+    /// (outside, for a dielectric).
+    pub front: bool,
+    /// Geometric normal on the arrival side.
+    pub ng: Vec3,
+    /// Shading normal on the arrival side (the geometric one where the
+    /// interpolated normal faces away from the ray).
+    pub ns: Vec3,
+    /// `ns . (-d)`, in (0, 1].
+    pub cos_i: Float,
+}
+
+impl Facing {
+    /// The mirror direction of `d` about `ns`.
+    pub fn reflected(&self) -> Vec3 {
+        self.d + self.ns * (2.0 * self.cos_i)
+    }
+
+    /// The refracted direction of `d` for `eta` = transmitted over incident
+    /// index (Snell's law with `ns`), or `None` under total internal reflection.
+    pub fn refracted(&self, eta: Float) -> Option<Vec3> {
+        let cos_t = crate::contribution::fresnel::refracted_cos(self.cos_i, eta)?;
+        Some(self.d / eta + self.ns * (self.cos_i / eta - cos_t))
+    }
+}
+
+impl SurfaceHit {
+    /// The hit as seen by a ray travelling along `dir`.
+    pub fn facing(&self, dir: Vec3) -> Facing {
+        let d = dir.normalize();
+        let front = self.ng.dot(&d) <= 0.0;
+        let ng = if front { self.ng } else { -self.ng };
+        let mut ns = if self.ns.dot(&ng) >= 0.0 {
+            self.ns
+        } else {
+            -self.ns
+        };
+        if ns.dot(&d) >= 0.0 {
+            ns = ng;
+        }
+        Facing {
+            d,
+            front,
+            ng,
+            ns,
+            cos_i: -ns.dot(&d),
+        }
+    }
+}
+
 /// A scene ready for ray queries.
 pub struct World<'a> {
     /// The scene.

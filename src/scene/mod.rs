@@ -12,6 +12,7 @@ pub mod generate;
 pub mod light;
 pub mod load;
 pub mod material;
+pub mod mitsuba;
 mod triangle;
 
 pub use camera::{Camera, FovAxis};

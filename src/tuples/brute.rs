@@ -33,7 +33,7 @@ fn sides(t: &Triangle, pts: &[Vec3]) -> Sides {
 }
 
 /// Whether a vertex of `kind` on `t` can connect the point sets `prev` and `next`.
-fn side_ok(kind: Interaction, t: &Triangle, prev: &[Vec3], next: &[Vec3]) -> bool {
+pub fn side_ok(kind: Interaction, t: &Triangle, prev: &[Vec3], next: &[Vec3]) -> bool {
     let a = sides(t, prev);
     let b = sides(t, next);
     match kind {

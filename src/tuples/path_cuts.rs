@@ -257,6 +257,34 @@ impl<'a> PathCuts<'a> {
         }
     }
 
+    /// The exact plane-side test of [`super::brute`] on a triangle tuple
+    /// (neighbours as corner sets; a box end point passes).
+    fn plane_sides_ok(&self, chain: &ChainType, ids: &[u32], light: &Region, end: &Region) -> bool {
+        let Region::Point(l) = light else {
+            return true;
+        };
+        let l = [*l];
+        let e = match end {
+            Region::Point(p) => [*p],
+            Region::Box(_) => return true,
+        };
+        let k = ids.len();
+        (0..k).all(|i| {
+            let t = &self.triangles[ids[i] as usize];
+            let prev: &[Vec3] = if i == 0 {
+                &l
+            } else {
+                &self.triangles[ids[i - 1] as usize].p
+            };
+            let next: &[Vec3] = if i + 1 == k {
+                &e
+            } else {
+                &self.triangles[ids[i + 1] as usize].p
+            };
+            super::brute::side_ok(chain.0[i], t, prev, next)
+        })
+    }
+
     /// Enumerates the triangle tuples of a tuple of leaves, each triangle
     /// checked with its own bounds.
     fn leaves(
@@ -296,7 +324,12 @@ impl<'a> PathCuts<'a> {
                     }
                 }));
                 stats.nodes_visited += 1;
-                match self.check_all(chain, &trees, &bounds, light, end) {
+                let verdict = if self.plane_sides_ok(chain, &ids, light, end) {
+                    self.check_all(chain, &trees, &bounds, light, end)
+                } else {
+                    Verdict::Cut(CutReason::Sidedness)
+                };
+                match verdict {
                     Verdict::Admissible => {
                         stats.admissible += 1;
                         f(&ids);

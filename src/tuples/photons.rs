@@ -17,7 +17,6 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::contribution::fresnel;
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
 use crate::render::world::World;
 use crate::scene::{ChainType, Interaction, Material};
@@ -350,32 +349,20 @@ fn follow(
         if !ok {
             return None;
         }
-        let d = ray.dir.normalize();
-        let wi = -d;
-        let front = hit.ng.dot(&wi) >= 0.0;
-        let ng = if front { hit.ng } else { -hit.ng };
-        let mut ns = if hit.ns.dot(&ng) >= 0.0 {
-            hit.ns
-        } else {
-            -hit.ns
-        };
-        if ns.dot(&wi) <= 0.0 {
-            ns = ng;
-        }
-        let cos_i = ns.dot(&wi);
+        let f = hit.facing(ray.dir);
+        let ng = f.ng;
         let dir = match kind {
-            Interaction::Reflect => ns * (2.0 * cos_i) - wi,
+            Interaction::Reflect => f.reflected(),
             Interaction::Refract => {
                 let Material::Dielectric { int_ior, ext_ior } = m else {
                     return None;
                 };
-                let eta = if front {
+                let eta = if f.front {
                     int_ior / ext_ior
                 } else {
                     ext_ior / int_ior
                 };
-                let cos_t = fresnel::refracted_cos(cos_i, eta)?;
-                d / eta + ns * (cos_i / eta - cos_t)
+                f.refracted(eta)?
             }
         };
         let crosses = dir.dot(&ng) < 0.0;

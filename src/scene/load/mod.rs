@@ -41,11 +41,12 @@ pub fn load(path: &Path) -> Result<Loaded, Error> {
             let text = utf8(&bytes, path)?;
             parse_scene_str(text, path)
         }
+        Some("xml") => crate::scene::mitsuba::load_mitsuba(path, &Default::default()),
         other => Err(Error::parse(
             path,
             None,
             format!(
-                "unsupported scene file extension {}: expected .toml",
+                "unsupported scene file extension {}: expected .toml or .xml",
                 other
                     .map(|e| format!("'.{e}'"))
                     .unwrap_or_else(|| "(none)".into())

@@ -1,0 +1,319 @@
+//! Writing a scene as a Mitsuba 3 scene: XML plus one PLY per mesh.
+//!
+//! - Meshes: `<shape type="ply">`, one PLY per pathcuts mesh in the folder
+//!   `STEM-meshes/` beside `STEM.xml`, named after the mesh; positions and
+//!   normals as `double` (so that a reload is exact), the triangles in
+//!   scene order with their winding.
+//! - Materials (every one, in order, `id` = the pathcuts name): `Diffuse`
+//!   as `diffuse` and `Conductor` as `conductor` with `eta`/`k`, `Mirror`
+//!   as `conductor` with `material` `none`, each wrapped in `twosided`
+//!   because Mitsuba's opaque BSDFs are black from behind while pathcuts
+//!   shades both sides; `Dielectric` as `dielectric` with `int_ior`/
+//!   `ext_ior`, and with `specular_reflectance` 0 when
+//!   [`ExportOptions::transmission_only`] (so that Mitsuba renders only the
+//!   paths of a chain of refractions, with their `1 - F` weights).
+//! - Lights: `point` with `position` and `intensity` as rgb (W/sr).
+//! - Camera: `perspective` with `fov`, `fov_axis`, `to_world` as
+//!   `<lookat origin target=origin+forward up>`; Mitsuba's image right is
+//!   `forward x up`, as in [`crate::scene::Camera`], so the image is not
+//!   mirrored. Film `hdrfilm` width/height with a `box` filter; the
+//!   `independent` sampler with the scene's spp.
+//! - Integrator: `ptracer` (light tracing, the one Mitsuba integrator that
+//!   renders point light -> specular -> diffuse -> camera paths) with
+//!   [`ExportOptions::max_depth`].
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::error::Error;
+use crate::math::{Rgb, Vec3};
+use crate::scene::{FovAxis, Material, Scene};
+
+/// How meshes are written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PlyFormat {
+    /// Binary little-endian.
+    #[default]
+    Binary,
+    /// ASCII (numbers in shortest round-trip form).
+    Ascii,
+}
+
+/// Options of [`export_mitsuba`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ExportOptions {
+    /// `max_depth` of the `ptracer` integrator (Mitsuba's path length:
+    /// 2 is direct light only); `None`: Mitsuba's default (unlimited).
+    pub max_depth: Option<u32>,
+    /// Write dielectrics with `specular_reflectance` 0.
+    pub transmission_only: bool,
+    /// The PLY encoding.
+    pub ply: PlyFormat,
+    /// Override the sampler's sample count (default: the scene's spp).
+    pub spp: Option<u32>,
+}
+
+/// Writes `scene` as the Mitsuba 3 scene `out` (`.xml`) and its meshes;
+/// returns every file written (the XML first).
+pub fn export_mitsuba(
+    scene: &Scene,
+    out: &Path,
+    options: &ExportOptions,
+) -> Result<Vec<PathBuf>, Error> {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .ok_or_else(|| Error::Invalid(format!("{}: no file name", out.display())))?;
+    let dir = out.parent().unwrap_or(Path::new(""));
+    let mesh_dir_name = format!("{stem}-meshes");
+    let mesh_dir = dir.join(&mesh_dir_name);
+    std::fs::create_dir_all(&mesh_dir).map_err(|e| Error::io(&mesh_dir, e))?;
+
+    let mut x = String::new();
+    let w = &mut x;
+    let _ = writeln!(w, "<?xml version=\"1.0\" encoding=\"utf-8\"?>");
+    let _ = writeln!(w, "<!-- Written by pathcuts export. -->");
+    let _ = writeln!(w, "<scene version=\"3.0.0\">");
+    let _ = writeln!(w, "    <integrator type=\"ptracer\">");
+    if let Some(d) = options.max_depth {
+        let _ = writeln!(w, "        <integer name=\"max_depth\" value=\"{d}\"/>");
+    }
+    let _ = writeln!(w, "    </integrator>");
+    sensor(w, scene, options);
+    for (m, name) in scene.materials.iter().zip(&scene.material_names) {
+        material(w, m, &xml_escape(name), options);
+    }
+    for l in &scene.lights {
+        let _ = writeln!(w, "    <emitter type=\"point\">");
+        let _ = writeln!(
+            w,
+            "        <point name=\"position\" value=\"{}\"/>",
+            v3(&l.position)
+        );
+        let _ = writeln!(
+            w,
+            "        <rgb name=\"intensity\" value=\"{}\"/>",
+            rgb(&l.intensity)
+        );
+        let _ = writeln!(w, "    </emitter>");
+    }
+    let mut written = vec![out.to_path_buf()];
+    let mut used: Vec<String> = Vec::new();
+    for mesh in &scene.meshes {
+        let base = sanitize(&mesh.name);
+        let mut name = base.clone();
+        let mut k = 2;
+        while used.contains(&name) {
+            name = format!("{base}-{k}");
+            k += 1;
+        }
+        used.push(name.clone());
+        let file = mesh_dir.join(format!("{name}.ply"));
+        let a = mesh.first_triangle as usize;
+        let tris = &scene.triangles[a..a + mesh.triangle_count as usize];
+        let bytes = ply_bytes(tris, options.ply, &mesh.name);
+        std::fs::write(&file, bytes).map_err(|e| Error::io(&file, e))?;
+        written.push(file);
+        let mat = &scene.material_names[mesh.material as usize];
+        let _ = writeln!(w, "    <shape type=\"ply\">");
+        let _ = writeln!(
+            w,
+            "        <string name=\"filename\" value=\"{}/{}.ply\"/>",
+            xml_escape(&mesh_dir_name),
+            name
+        );
+        let _ = writeln!(w, "        <ref id=\"{}\"/>", xml_escape(mat));
+        let _ = writeln!(w, "    </shape>");
+    }
+    let _ = writeln!(w, "</scene>");
+    let mut f = std::fs::File::create(out).map_err(|e| Error::io(out, e))?;
+    f.write_all(x.as_bytes()).map_err(|e| Error::io(out, e))?;
+    Ok(written)
+}
+
+fn sensor(w: &mut String, scene: &Scene, options: &ExportOptions) {
+    let c = &scene.camera;
+    let axis = match c.fov_axis {
+        FovAxis::X => "x",
+        FovAxis::Y => "y",
+        FovAxis::Larger => "larger",
+        FovAxis::Smaller => "smaller",
+        FovAxis::Diagonal => "diagonal",
+    };
+    let spp = options.spp.unwrap_or(scene.render.spp);
+    let _ = writeln!(w, "    <sensor type=\"perspective\">");
+    let _ = writeln!(w, "        <float name=\"fov\" value=\"{}\"/>", c.fov);
+    let _ = writeln!(w, "        <string name=\"fov_axis\" value=\"{axis}\"/>");
+    let _ = writeln!(w, "        <transform name=\"to_world\">");
+    let _ = writeln!(
+        w,
+        "            <lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>",
+        v3(&c.origin),
+        v3(&(c.origin + c.forward)),
+        v3(&c.up)
+    );
+    let _ = writeln!(w, "        </transform>");
+    let _ = writeln!(w, "        <sampler type=\"independent\">");
+    let _ = writeln!(
+        w,
+        "            <integer name=\"sample_count\" value=\"{spp}\"/>"
+    );
+    let _ = writeln!(w, "        </sampler>");
+    let _ = writeln!(w, "        <film type=\"hdrfilm\">");
+    let _ = writeln!(
+        w,
+        "            <integer name=\"width\" value=\"{}\"/>",
+        c.width
+    );
+    let _ = writeln!(
+        w,
+        "            <integer name=\"height\" value=\"{}\"/>",
+        c.height
+    );
+    let _ = writeln!(
+        w,
+        "            <string name=\"pixel_format\" value=\"rgb\"/>"
+    );
+    let _ = writeln!(w, "            <rfilter type=\"box\"/>");
+    let _ = writeln!(w, "        </film>");
+    let _ = writeln!(w, "    </sensor>");
+}
+
+fn material(w: &mut String, m: &Material, id: &str, options: &ExportOptions) {
+    match m {
+        Material::Diffuse { albedo } => {
+            let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
+            let _ = writeln!(w, "        <bsdf type=\"diffuse\">");
+            let _ = writeln!(
+                w,
+                "            <rgb name=\"reflectance\" value=\"{}\"/>",
+                rgb(albedo)
+            );
+            let _ = writeln!(w, "        </bsdf>");
+            let _ = writeln!(w, "    </bsdf>");
+        }
+        Material::Conductor { eta, k } => {
+            let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
+            let _ = writeln!(w, "        <bsdf type=\"conductor\">");
+            let _ = writeln!(w, "            <rgb name=\"eta\" value=\"{}\"/>", rgb(eta));
+            let _ = writeln!(w, "            <rgb name=\"k\" value=\"{}\"/>", rgb(k));
+            let _ = writeln!(w, "        </bsdf>");
+            let _ = writeln!(w, "    </bsdf>");
+        }
+        Material::Mirror => {
+            let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
+            let _ = writeln!(w, "        <bsdf type=\"conductor\">");
+            let _ = writeln!(w, "            <string name=\"material\" value=\"none\"/>");
+            let _ = writeln!(w, "        </bsdf>");
+            let _ = writeln!(w, "    </bsdf>");
+        }
+        Material::Dielectric { int_ior, ext_ior } => {
+            let _ = writeln!(w, "    <bsdf type=\"dielectric\" id=\"{id}\">");
+            let _ = writeln!(w, "        <float name=\"int_ior\" value=\"{int_ior}\"/>");
+            let _ = writeln!(w, "        <float name=\"ext_ior\" value=\"{ext_ior}\"/>");
+            if options.transmission_only {
+                let _ = writeln!(
+                    w,
+                    "        <spectrum name=\"specular_reflectance\" value=\"0\"/>"
+                );
+            }
+            let _ = writeln!(w, "    </bsdf>");
+        }
+    }
+}
+
+/// A PLY of `tris`: vertices shared where position and normal agree exactly.
+fn ply_bytes(tris: &[crate::scene::Triangle], format: PlyFormat, name: &str) -> Vec<u8> {
+    let mut index: std::collections::HashMap<[u64; 6], u32> = std::collections::HashMap::new();
+    let mut verts: Vec<(Vec3, Vec3)> = Vec::new();
+    let mut faces: Vec<[u32; 3]> = Vec::with_capacity(tris.len());
+    for t in tris {
+        let f = [0, 1, 2].map(|i| {
+            let (p, n) = (t.p[i], t.n[i]);
+            let key = [p.x, p.y, p.z, n.x, n.y, n.z].map(f64::to_bits);
+            *index.entry(key).or_insert_with(|| {
+                verts.push((p, n));
+                (verts.len() - 1) as u32
+            })
+        });
+        faces.push(f);
+    }
+    let enc = match format {
+        PlyFormat::Binary => "binary_little_endian",
+        PlyFormat::Ascii => "ascii",
+    };
+    let mut h = String::new();
+    let _ = writeln!(
+        h,
+        "ply\nformat {enc} 1.0\ncomment pathcuts mesh {}",
+        sanitize(name)
+    );
+    let _ = writeln!(h, "element vertex {}", verts.len());
+    for p in ["x", "y", "z", "nx", "ny", "nz"] {
+        let _ = writeln!(h, "property double {p}");
+    }
+    let _ = writeln!(h, "element face {}", faces.len());
+    let _ = writeln!(h, "property list uchar uint vertex_indices\nend_header");
+    let mut out = h.into_bytes();
+    match format {
+        PlyFormat::Binary => {
+            for (p, n) in &verts {
+                for v in [p.x, p.y, p.z, n.x, n.y, n.z] {
+                    out.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            for f in &faces {
+                out.push(3);
+                for i in f {
+                    out.extend_from_slice(&i.to_le_bytes());
+                }
+            }
+        }
+        PlyFormat::Ascii => {
+            let mut s = String::new();
+            for (p, n) in &verts {
+                let _ = writeln!(
+                    s,
+                    "{:?} {:?} {:?} {:?} {:?} {:?}",
+                    p.x, p.y, p.z, n.x, n.y, n.z
+                );
+            }
+            for f in &faces {
+                let _ = writeln!(s, "3 {} {} {}", f[0], f[1], f[2]);
+            }
+            out.extend_from_slice(s.as_bytes());
+        }
+    }
+    out
+}
+
+fn v3(v: &Vec3) -> String {
+    format!("{:?}, {:?}, {:?}", v.x, v.y, v.z)
+}
+
+fn rgb(c: &Rgb) -> String {
+    format!("{:?}, {:?}, {:?}", c.0[0], c.0[1], c.0[2])
+}
+
+/// Letters, digits, `-`, `_` and `.` kept; anything else becomes `_`.
+fn sanitize(s: &str) -> String {
+    let t: String = s
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if t.is_empty() { "mesh".into() } else { t }
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}

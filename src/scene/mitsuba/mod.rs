@@ -1,0 +1,385 @@
+//! Mitsuba scene files: import of Mitsuba 0.6 and 3 XML (the subset that
+//! caustic scenes use) and export of any scene as Mitsuba 3 XML.
+//!
+//! Import, phase by phase: [`parse`] (XML, `<default>`, `$name`,
+//! `<include>`), [`transform`], [`shapes`], [`bsdfs`], [`emitters`], and
+//! the `perspective` sensor here. Top-level elements:
+//!
+//! - `sensor type="perspective"`: `fov`, `fov_axis` (x, y, larger, smaller,
+//!   diagonal; default x), `to_world`; its film's `width`/`height`
+//!   (Mitsuba's defaults 768 x 576); its sampler's `sample_count` (default
+//!   4) becomes [`crate::scene::RenderSettings::spp`], pixel supersampling;
+//! - `bsdf` and `texture` with an `id`, for `<ref id>` (every top-level
+//!   bsdf becomes a material, in file order, named by its id);
+//! - `shape` (with a nested or referenced bsdf, default diffuse 0.5, and
+//!   optionally an area emitter), `emitter type="point"`;
+//! - `integrator`, `medium`, `phase`: reported once as ignored.
+//!
+//! An unknown element, parameter or attribute, or an unsupported plugin
+//! type, is an error with its file and line; with
+//! [`MitsubaOptions::lenient`] it is a warning and the object is skipped.
+//! A mesh file that cannot be found is an error listing every missing
+//! file with the line that names it (lenient: a warning each, the shape
+//! skipped); a texture that cannot be found is a warning and a constant.
+//! Relative file names are searched next to the file that names them,
+//! then next to the main scene file (Mitsuba's file resolver).
+
+pub mod bsdfs;
+pub mod emitters;
+pub mod export;
+pub mod parse;
+pub mod props;
+pub mod shapes;
+pub mod transform;
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use self::bsdfs::Ids;
+use self::parse::Element;
+use self::props::{Ctx, Props};
+use crate::error::Error;
+use crate::math::Vec3;
+use crate::scene::camera::CameraError;
+use crate::scene::load::{Loaded, MeshSpec, build_triangles};
+use crate::scene::{Camera, FovAxis, Material, MaterialId, RenderSettings, Scene};
+
+pub use self::emitters::AreaIntensity;
+pub use self::export::{ExportOptions, PlyFormat, export_mitsuba};
+pub use self::parse::parse_define;
+
+/// Mitsuba's default sample count of its samplers.
+pub const DEFAULT_SAMPLE_COUNT: i64 = 4;
+/// Default number of point lights an area light becomes.
+pub const DEFAULT_AREA_LIGHT_POINTS: u32 = 16;
+
+/// Options of the Mitsuba loader (the command line's `-D`, `--lenient`,
+/// and the area-light conversion).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MitsubaOptions {
+    /// `-D name=value` parameters; they override `<default>`s.
+    pub defines: Vec<(String, String)>,
+    /// Turn unknown elements, parameters, attributes, unsupported plugins
+    /// and missing mesh files into warnings (the object is skipped).
+    pub lenient: bool,
+    /// Point lights per area light (at least 1).
+    pub area_light_points: u32,
+    /// How an area light's radiance becomes point intensity.
+    pub area_intensity: AreaIntensity,
+}
+
+impl Default for MitsubaOptions {
+    fn default() -> Self {
+        MitsubaOptions {
+            defines: Vec::new(),
+            lenient: false,
+            area_light_points: DEFAULT_AREA_LIGHT_POINTS,
+            area_intensity: AreaIntensity::OnAxis,
+        }
+    }
+}
+
+/// Loads any scene file: `.xml` with [`load_mitsuba`] and `options`,
+/// anything else with [`crate::scene::load`] (which ignores `options`).
+pub fn load_scene(path: &Path, options: &MitsubaOptions) -> Result<Loaded, Error> {
+    let is_xml = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
+    if is_xml {
+        load_mitsuba(path, options)
+    } else {
+        crate::scene::load(path)
+    }
+}
+
+/// Loads the Mitsuba 0.6 or 3 scene file at `path`.
+pub fn load_mitsuba(path: &Path, options: &MitsubaOptions) -> Result<Loaded, Error> {
+    let doc = parse::parse_document(path, &options.defines)?;
+    let scene_dir = path.parent().unwrap_or(Path::new(""));
+    let mut cx = Ctx::new(options, doc.version, scene_dir);
+    let mut ids: Ids<'_> = HashMap::new();
+    for el in &doc.elements {
+        collect_ids(el, &mut ids)?;
+    }
+    let mut b = Builder::default();
+    for el in &doc.elements {
+        match el.tag.as_str() {
+            "sensor" => {
+                if b.camera.is_some() {
+                    cx.warn(el, "a second sensor is ignored: pathcuts uses the first");
+                } else {
+                    b.camera = sensor(&mut cx, el, &mut b.render)?;
+                }
+            }
+            "bsdf" => {
+                b.bsdf(&mut cx, el, &ids)?;
+            }
+            "texture" => {}
+            "shape" => b.shape(&mut cx, el, &ids)?,
+            "emitter" => {
+                if let Some(l) = emitters::point_light(&mut cx, el)? {
+                    b.scene_lights.push(l);
+                }
+            }
+            "integrator" | "medium" | "phase" => cx.ignored(el, &format!("<{}>", el.tag)),
+            other => cx.unsupported(el, format!("unknown element <{other}> in <scene>"))?,
+        }
+    }
+    if !cx.missing.is_empty() && !options.lenient {
+        let (first, _) = &cx.missing[0];
+        let list: Vec<String> = cx
+            .missing
+            .iter()
+            .map(|(el, msg)| format!("{}: {msg}", el.at()))
+            .collect();
+        return Err(first.err(format!(
+            "{} file(s) named by the scene cannot be found:\n  {}",
+            list.len(),
+            list.join("\n  ")
+        )));
+    }
+    let Some(camera) = b.camera else {
+        return Err(Error::parse(
+            path,
+            None,
+            "the scene has no perspective <sensor>",
+        ));
+    };
+    if b.scene_lights.is_empty() {
+        cx.warnings
+            .push(format!("{}: the scene has no lights", path.display()));
+    }
+    let scene = Scene {
+        triangles: b.triangles,
+        meshes: b.meshes,
+        materials: b.materials,
+        material_names: b.material_names,
+        lights: b.scene_lights,
+        camera,
+        render: b.render,
+    };
+    Ok(Loaded {
+        scene,
+        warnings: cx.warnings,
+    })
+}
+
+fn collect_ids<'a>(el: &'a Element, ids: &mut Ids<'a>) -> Result<(), Error> {
+    if el.tag != "ref"
+        && let Some(id) = el.attr("id")
+        && ids.insert(id.to_string(), el).is_some()
+    {
+        return Err(el.err(format!("id '{id}' is used twice")));
+    }
+    el.children.iter().try_for_each(|c| collect_ids(c, ids))
+}
+
+#[derive(Default)]
+struct Builder {
+    triangles: Vec<crate::scene::Triangle>,
+    meshes: Vec<crate::scene::Mesh>,
+    materials: Vec<Material>,
+    material_names: Vec<String>,
+    scene_lights: Vec<crate::scene::PointLight>,
+    camera: Option<Camera>,
+    render: RenderSettings,
+    /// Material of each bsdf element already converted, by (file, line).
+    by_element: HashMap<(String, usize), MaterialId>,
+    default_diffuse: Option<MaterialId>,
+}
+
+impl Builder {
+    /// The material of bsdf `el` (converted once); `None` when skipped.
+    fn bsdf(
+        &mut self,
+        cx: &mut Ctx<'_>,
+        el: &Element,
+        ids: &Ids<'_>,
+    ) -> Result<Option<MaterialId>, Error> {
+        let key = (el.file.display().to_string(), el.line);
+        if let Some(&m) = self.by_element.get(&key) {
+            return Ok(Some(m));
+        }
+        let Some(m) = bsdfs::material(cx, el, ids)? else {
+            return Ok(None);
+        };
+        let base = el
+            .attr("id")
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("{}@{}", el.attr("type").unwrap_or("bsdf"), el.line));
+        let mut name = base.clone();
+        let mut k = 2;
+        while self.material_names.contains(&name) {
+            name = format!("{base}-{k}");
+            k += 1;
+        }
+        let id = self.materials.len() as MaterialId;
+        self.materials.push(m);
+        self.material_names.push(name);
+        self.by_element.insert(key, id);
+        Ok(Some(id))
+    }
+
+    fn shape(&mut self, cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<(), Error> {
+        let p = Props::new(cx, el)?;
+        let mut bsdf_els: Vec<&Element> = p.objects("bsdf");
+        for r in p.objects("ref") {
+            bsdf_els.push(bsdfs::lookup(cx, r, ids, "bsdf")?);
+        }
+        let emitter_els = p.objects("emitter");
+        let Some(geo) = shapes::geometry(cx, &p)? else {
+            return Ok(());
+        };
+        if bsdf_els.len() > 1 {
+            return Err(el.err("a shape has more than one bsdf"));
+        }
+        let material = match bsdf_els.first() {
+            Some(b) => self.bsdf(cx, b, ids)?,
+            None => None,
+        };
+        let material = match material {
+            Some(m) => m,
+            // An emitting shape is dropped: it needs no default material.
+            None if !emitter_els.is_empty() => 0,
+            None => self.default_material(),
+        };
+        let mesh_index = self.meshes.len() as u32;
+        let spec = MeshSpec {
+            name: &geo.name,
+            file: &geo.file,
+            material,
+            mesh_index,
+            first_triangle: u32::try_from(self.triangles.len())
+                .map_err(|_| el.err("more than 2^32 triangles"))?,
+            transform: &geo.transform,
+            options: geo.options,
+        };
+        let (tris, mesh) = build_triangles(&geo.raw, &spec, &mut cx.warnings)?;
+        if let Some(e) = emitter_els.first() {
+            if emitter_els.len() > 1 {
+                return Err(el.err("a shape has more than one emitter"));
+            }
+            let lights = emitters::area_lights(cx, e, &tris)?;
+            self.scene_lights.extend(lights);
+            return Ok(());
+        }
+        self.triangles.extend(tris);
+        self.meshes.push(mesh);
+        Ok(())
+    }
+
+    fn default_material(&mut self) -> MaterialId {
+        if let Some(m) = self.default_diffuse {
+            return m;
+        }
+        let id = self.materials.len() as MaterialId;
+        self.materials.push(Material::Diffuse {
+            albedo: crate::math::Rgb::splat(bsdfs::DEFAULT_REFLECTANCE),
+        });
+        self.material_names.push("default-diffuse".into());
+        self.default_diffuse = Some(id);
+        id
+    }
+}
+
+/// The camera of `<sensor type="perspective">`, its film and sampler.
+fn sensor(
+    cx: &mut Ctx<'_>,
+    el: &Element,
+    render: &mut RenderSettings,
+) -> Result<Option<Camera>, Error> {
+    let p = Props::new(cx, el)?;
+    if p.kind() != "perspective" {
+        cx.unsupported(
+            el,
+            format!(
+                "unsupported sensor type '{}' (supported: perspective)",
+                p.kind()
+            ),
+        )?;
+        return Ok(None);
+    }
+    let fov = p
+        .float(cx, "fov")?
+        .ok_or_else(|| el.err("perspective sensor needs a fov (degrees)"))?;
+    let axis = match p.string(cx, "fov_axis")? {
+        None => FovAxis::X,
+        Some(a) => FovAxis::parse(a).ok_or_else(|| {
+            el.err(format!(
+                "unknown fov_axis '{a}': expected x, y, larger, smaller or diagonal"
+            ))
+        })?,
+    };
+    let xf = transform::transform_param(cx, &p, "to_world")?.unwrap_or_default();
+    let (mut width, mut height) = (768i64, 576i64);
+    for film in p.objects("film") {
+        let f = Props::new(cx, film)?;
+        width = f.int(cx, "width")?.unwrap_or(width);
+        height = f.int(cx, "height")?.unwrap_or(height);
+        let known = [
+            "rfilter",
+            "banner",
+            "pixel_format",
+            "component_format",
+            "file_format",
+            "crop_offset_x",
+            "crop_offset_y",
+            "crop_width",
+            "crop_height",
+            "high_quality_edges",
+            "attach_log",
+            "sample_border",
+            "compensate",
+        ];
+        f.finish(cx, &known)?;
+    }
+    let mut spp = DEFAULT_SAMPLE_COUNT;
+    for s in p.objects("sampler") {
+        let sp = Props::new(cx, s)?;
+        spp = sp.int(cx, "sample_count")?.unwrap_or(spp);
+        sp.finish(cx, &["seed", "jitter", "dimension", "scramble"])?;
+    }
+    let max_spp = crate::scene::load::toml::MAX_SPP;
+    if !(1..=max_spp).contains(&spp) {
+        return Err(el.err(format!("sample_count {spp} is outside 1..={max_spp}")));
+    }
+    render.spp = spp as u32;
+    p.finish(
+        cx,
+        &[
+            "near_clip",
+            "far_clip",
+            "focus_distance",
+            "shutter_open",
+            "shutter_close",
+            "medium",
+        ],
+    )?;
+    // Mitsuba's camera space: +z forward, +y up, +x to the image's left.
+    let origin = xf.point(&Vec3::zeros());
+    let a = xf.matrix().fixed_view::<3, 3>(0, 0).into_owned();
+    let forward = a * Vec3::z();
+    let up = a * Vec3::y();
+    let left = a * Vec3::x();
+    if forward.cross(&up).dot(&left) > 0.0 {
+        cx.unsupported(
+            el,
+            "the sensor's to_world mirrors the image: pathcuts' camera cannot",
+        )?;
+    }
+    let side = |v: i64| u32::try_from(v).unwrap_or(0);
+    let cam = Camera::look_at(
+        origin,
+        origin + forward,
+        up,
+        fov,
+        axis,
+        side(width),
+        side(height),
+    )
+    .map_err(|e| match e {
+        CameraError::Resolution(..) => el.err(format!("film {width}x{height}: {e}")),
+        _ => el.err(format!("perspective sensor: {e}")),
+    })?;
+    Ok(Some(cam))
+}

@@ -1,0 +1,618 @@
+//! Mitsuba XML import and export: the published example scenes, every
+//! supported element and its errors, and the round trip TOML -> Mitsuba 3
+//! XML -> scene for every shipped scene.
+
+use std::path::{Path, PathBuf};
+
+use pathcuts::Error;
+use pathcuts::math::{Rgb, Vec3};
+use pathcuts::scene::mitsuba::{
+    AreaIntensity, ExportOptions, MitsubaOptions, PlyFormat, export_mitsuba, load_mitsuba,
+};
+use pathcuts::scene::{FovAxis, Material, Scene, load};
+
+const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/scenes");
+
+fn shared() -> Option<PathBuf> {
+    let p = PathBuf::from(SHARED);
+    if p.is_dir() {
+        Some(p)
+    } else {
+        println!("skipped: ../shared/scenes absent");
+        None
+    }
+}
+
+fn opts() -> MitsubaOptions {
+    MitsubaOptions::default()
+}
+
+fn lenient() -> MitsubaOptions {
+    MitsubaOptions {
+        lenient: true,
+        ..MitsubaOptions::default()
+    }
+}
+
+/// Writes `files` (name, content) into a fresh temporary folder.
+fn dir_with(files: &[(&str, &str)]) -> tempfile::TempDir {
+    let d = tempfile::tempdir().unwrap();
+    for (name, text) in files {
+        let p = d.path().join(name);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, text).unwrap();
+    }
+    d
+}
+
+const SENSOR: &str = r#"<sensor type="perspective">
+    <float name="fov" value="40"/>
+    <transform name="to_world"><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="64"/><integer name="height" value="32"/></film>
+  </sensor>"#;
+
+/// A version-3 scene with the sensor and `body`.
+fn scene3(body: &str) -> String {
+    format!("<scene version=\"3.0.0\">\n  {SENSOR}\n{body}\n</scene>\n")
+}
+
+fn load_str(
+    body: &str,
+    o: &MitsubaOptions,
+) -> (tempfile::TempDir, Result<pathcuts::scene::Loaded, Error>) {
+    let d = dir_with(&[("s.xml", &scene3(body))]);
+    let r = load_mitsuba(&d.path().join("s.xml"), o);
+    (d, r)
+}
+
+fn err_text(r: Result<pathcuts::scene::Loaded, Error>) -> String {
+    match r {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn plane_scene_loads_with_its_missing_texture_reported() {
+    let Some(root) = shared() else { return };
+    let path = root.join("spoly/sp_plane/mytestcau.xml");
+    let l = load_mitsuba(&path, &opts()).unwrap();
+    let s = &l.scene;
+    assert_eq!(s.meshes.len(), 2);
+    assert_eq!(s.meshes[0].name, "slab1ss");
+    assert_eq!(s.meshes[0].triangle_count, 1194);
+    // The slab is gold, translated up by 1.
+    let gold = s.material_of(0);
+    assert!(matches!(gold, Material::Conductor { .. }));
+    assert_eq!(s.material_names[s.meshes[0].material as usize], "metal");
+    // The floor: the rectangle scaled by 8 and rotated to y = 0, facing +y.
+    let floor = &s.triangles[s.meshes[1].first_triangle as usize];
+    for p in floor.p {
+        assert!(p.y.abs() < 1e-12 && (p.x.abs() - 8.0).abs() < 1e-12);
+    }
+    assert!((floor.geometric_normal() - Vec3::y()).norm() < 1e-12);
+    // spp: the main file's default (5) wins over the included one (1).
+    assert_eq!(s.render.spp, 5);
+    assert_eq!((s.camera.width, s.camera.height), (512, 512));
+    assert_eq!((s.camera.fov, s.camera.fov_axis), (36.0, FovAxis::Larger));
+    // The 0.1 x 0.1 area light of radiance 24000 becomes 16 points at z = 7
+    // within the square, carrying L A / 16 each (on-axis intensity).
+    assert_eq!(s.lights.len(), 16);
+    for light in &s.lights {
+        let p = light.position;
+        assert!(
+            (p.z - 7.0).abs() < 1e-12 && (p.x - 3.0).abs() <= 0.05 && (p.y - 3.0).abs() <= 0.05
+        );
+        assert!((light.intensity.0[0] - 24000.0 * 0.01 / 16.0).abs() < 1e-9);
+    }
+    let w = l.warnings.join("\n");
+    assert!(
+        w.contains("Tiles71_col.jpg") && w.contains("mytestcau_mts1core.xml:72"),
+        "{w}"
+    );
+    assert!(w.contains("<integrator> is ignored"), "{w}");
+    assert!(w.contains("16 isotropic point lights"), "{w}");
+    // The generic loader dispatches .xml here too.
+    assert_eq!(
+        load(&path).unwrap().scene.triangles.len(),
+        s.triangles.len()
+    );
+}
+
+#[test]
+fn defines_override_defaults_and_area_options() {
+    let Some(root) = shared() else { return };
+    let path = root.join("spoly/sp_plane/mytestcau_tiny.xml");
+    let o = MitsubaOptions {
+        defines: vec![("spp".into(), "9".into())],
+        area_light_points: 4,
+        area_intensity: AreaIntensity::Flux,
+        ..opts()
+    };
+    let s = load_mitsuba(&path, &o).unwrap().scene;
+    assert_eq!(s.render.spp, 9);
+    assert_eq!(s.meshes[0].triangle_count, 29);
+    assert_eq!(s.lights.len(), 4);
+    let total: f64 = s.lights.iter().map(|l| l.intensity.0[0]).sum();
+    // Flux preserved: 4 pi sum I = pi L A.
+    assert!((4.0 * total - 15000.0 * 0.01).abs() < 1e-9, "{total}");
+}
+
+#[test]
+fn pool_scene_names_every_missing_mesh() {
+    let Some(root) = shared() else { return };
+    let path = root.join("spoly/sp_pool/mytestcau_pool_ours.xml");
+    let e = err_text(load_mitsuba(&path, &opts()));
+    for f in [
+        "opsr_new.obj",
+        "ladder_steps.obj",
+        "ladder_metal.obj",
+        "floor2.obj",
+        "mesh_pool_simple/pool_inside.obj",
+        "mesh_pool_simple/pool_border.obj",
+    ] {
+        assert!(e.contains(f), "{f} not in {e}");
+    }
+    assert!(e.contains("mytestcau_pool_mts1core.xml:70"), "{e}");
+    assert!(!e.contains("floor1.obj"), "{e}");
+    // Lenient: the one published mesh (floor1, found next to the main file's
+    // folder as Mitsuba's resolver does) and the point light remain.
+    let l = load_mitsuba(&path, &lenient()).unwrap();
+    let s = &l.scene;
+    assert_eq!(s.meshes.len(), 1);
+    assert_eq!(s.meshes[0].name, "floor1");
+    assert_eq!(s.lights.len(), 1);
+    assert_eq!(s.lights[0].position, Vec3::new(0.0, -0.25, 2.0));
+    assert_eq!(s.lights[0].intensity, Rgb::splat(50.0));
+    assert_eq!(s.render.spp, 14);
+    // The unused dielectric "metal" has Mitsuba's default indices.
+    let i = s.material_names.iter().position(|n| n == "metal").unwrap();
+    assert_eq!(
+        s.materials[i],
+        Material::Dielectric {
+            int_ior: 1.5046,
+            ext_ior: 1.000277
+        }
+    );
+    let w = l.warnings.join("\n");
+    assert!(w.matches("not found").count() >= 6, "{w}");
+}
+
+/// Every shipped scene: export to Mitsuba 3 and load back.
+#[test]
+fn round_trip_every_shipped_scene() {
+    let scenes = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes"));
+    let mut n = 0;
+    for entry in std::fs::read_dir(scenes).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let a = load(&p).unwrap().scene;
+        for ply in [PlyFormat::Binary, PlyFormat::Ascii] {
+            let d = tempfile::tempdir().unwrap();
+            let out = d.path().join("x.xml");
+            let eo = ExportOptions {
+                ply,
+                max_depth: Some(4),
+                ..Default::default()
+            };
+            let files = export_mitsuba(&a, &out, &eo).unwrap();
+            assert_eq!(files.len(), 1 + a.meshes.len());
+            let b = load_mitsuba(&out, &opts()).unwrap().scene;
+            same_scene(&a, &b, &p);
+        }
+        n += 1;
+    }
+    assert!(n >= 5, "only {n} shipped scenes");
+}
+
+fn close(a: Vec3, b: Vec3) -> bool {
+    (a - b).norm() <= 1e-9 * a.norm().max(b.norm()).max(1e-300)
+}
+
+fn same_scene(a: &Scene, b: &Scene, p: &Path) {
+    assert_eq!(a.triangles.len(), b.triangles.len(), "{p:?}");
+    for (s, t) in a.triangles.iter().zip(&b.triangles) {
+        for i in 0..3 {
+            assert!(
+                close(s.p[i], t.p[i]) && close(s.n[i], t.n[i]),
+                "{p:?}: {s:?} vs {t:?}"
+            );
+        }
+        assert_eq!(
+            a.material_names[s.material as usize],
+            b.material_names[t.material as usize]
+        );
+    }
+    assert_eq!(a.materials, b.materials, "{p:?}");
+    assert_eq!(a.material_names, b.material_names, "{p:?}");
+    let names = |s: &Scene| s.meshes.iter().map(|m| m.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(a), names(b));
+    assert_eq!(a.lights, b.lights, "{p:?}");
+    assert_eq!(a.render.spp, b.render.spp);
+    let (ca, cb) = (&a.camera, &b.camera);
+    assert_eq!(
+        (ca.width, ca.height, ca.fov, ca.fov_axis),
+        (cb.width, cb.height, cb.fov, cb.fov_axis)
+    );
+    for (x, y) in [
+        (0.0, 0.0),
+        (0.5, 0.5),
+        (ca.width as f64, 0.0),
+        (17.25, ca.height as f64 - 3.5),
+    ] {
+        let (ra, rb) = (ca.ray(x, y), cb.ray(x, y));
+        assert!(
+            close(ra.origin, rb.origin) && (ra.dir - rb.dir).norm() < 1e-12,
+            "{p:?} ({x}, {y})"
+        );
+    }
+}
+
+/// The camera's rays against Mitsuba 3's perspective camera written out
+/// from its definition (perspective.cpp): sample `(sx, sy)` in `[0,1]^2`
+/// maps to camera-space `(-(2 sx - 1) tx, -(2 sy - 1) ty, 1)` (camera +x is
+/// the image's left, +y its top), then to the world by the lookat matrix
+/// with columns `(up x dir, dir x (up x dir), dir)`.
+#[test]
+fn camera_matches_mitsubas_convention() {
+    let body = r#"<sensor type="perspective">
+    <float name="fov" value="50"/>
+    <string name="fov_axis" value="y"/>
+    <transform name="to_world"><lookat origin="1, 2, 3" target="-1, 0.5, 0" up="0.1, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="80"/><integer name="height" value="40"/></film>
+  </sensor>"#;
+    let d = dir_with(&[("s.xml", &format!("<scene version=\"3.0.0\">{body}</scene>"))]);
+    let s = load_mitsuba(&d.path().join("s.xml"), &opts())
+        .unwrap()
+        .scene;
+    let (o, t, up) = (
+        Vec3::new(1.0, 2.0, 3.0),
+        Vec3::new(-1.0, 0.5, 0.0),
+        Vec3::new(0.1, 1.0, 0.0),
+    );
+    let dir = (t - o).normalize();
+    let left = up.cross(&dir).normalize();
+    let new_up = dir.cross(&left);
+    let ty = (25f64).to_radians().tan();
+    let tx = ty * 2.0;
+    for (sx, sy) in [(0.0, 0.0), (0.25, 0.8), (1.0, 1.0), (0.5, 0.5)] {
+        let c = Vec3::new(-(2.0 * sx - 1.0) * tx, -(2.0 * sy - 1.0) * ty, 1.0);
+        let want = (left * c.x + new_up * c.y + dir * c.z).normalize();
+        let r = s.camera.ray(sx * 80.0, sy * 40.0);
+        assert!(
+            (r.dir - want).norm() < 1e-12,
+            "({sx}, {sy}): {:?} vs {want:?}",
+            r.dir
+        );
+        assert!(close(r.origin, o));
+    }
+    assert_eq!(s.render.spp, 4, "Mitsuba's default sample count");
+}
+
+#[test]
+fn shapes_transforms_and_materials() {
+    let body = r#"
+  <bsdf type="dielectric" id="glass"><string name="intIOR" value="water"/><float name="extIOR" value="1.0"/></bsdf>
+  <bsdf type="conductor" id="cu"><rgb name="eta" value="0.2, 0.9, 1.1"/><spectrum name="k" value="3"/></bsdf>
+  <shape type="rectangle">
+    <transform name="toWorld"><scale x="2" y="3"/><rotate x="1" angle="90"/><translate value="0 1 0"/></transform>
+    <boolean name="flipNormals" value="true"/>
+    <ref id="glass"/>
+  </shape>
+  <shape type="cube"><bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.4, 0.6"/></bsdf></bsdf></shape>
+  <shape type="sphere"><point name="center" x="5" y="0" z="0"/><float name="radius" value="2"/><ref id="cu"/></shape>
+  <shape type="disk"><bsdf type="roughconductor"><string name="material" value="Ag"/><float name="alpha" value="0.1"/></bsdf></shape>
+  <shape type="rectangle"><bsdf type="plastic"><srgb name="diffuse_reflectance" value="1, 1, 1"/></bsdf></shape>
+  <shape type="rectangle"><bsdf type="conductor"/></shape>
+  <emitter type="point"><point name="position" value="1, 2, 3"/><rgb name="intensity" value="4, 5, 6"/></emitter>
+  <emitter type="point"><transform name="to_world"><translate x="7"/></transform></emitter>
+  <integrator type="path"><integer name="max_depth" value="3"/></integrator>"#;
+    let (_d, r) = load_str(body, &opts());
+    let l = r.unwrap();
+    let s = &l.scene;
+    assert_eq!(
+        s.materials[0],
+        Material::Dielectric {
+            int_ior: 1.333,
+            ext_ior: 1.0
+        }
+    );
+    assert_eq!(
+        s.materials[1],
+        Material::Conductor {
+            eta: Rgb::new(0.2, 0.9, 1.1),
+            k: Rgb::splat(3.0)
+        }
+    );
+    // The rectangle: (x, y) scaled by (2, 3), rotated +90 about x (y -> z),
+    // translated up by 1; its +z normal goes to -y, then flipped to +y.
+    let m0 = &s.meshes[0];
+    let t = &s.triangles[m0.first_triangle as usize];
+    for p in t.p {
+        assert!(
+            (p.y - 1.0).abs() < 1e-12
+                && (p.x.abs() - 2.0).abs() < 1e-12
+                && (p.z.abs() - 3.0).abs() < 1e-12,
+            "{p:?}"
+        );
+    }
+    assert!(
+        (t.geometric_normal() - Vec3::y()).norm() < 1e-12,
+        "{:?}",
+        t.geometric_normal()
+    );
+    assert!((t.n[0] - Vec3::y()).norm() < 1e-12);
+    assert_eq!(s.meshes[1].triangle_count, 12);
+    assert_eq!(
+        *s.material_of(s.meshes[1].first_triangle),
+        Material::Diffuse {
+            albedo: Rgb::new(0.2, 0.4, 0.6)
+        }
+    );
+    // The sphere: every vertex at distance 2 from (5, 0, 0), normals radial.
+    let m2 = &s.meshes[2];
+    for t in
+        &s.triangles[m2.first_triangle as usize..(m2.first_triangle + m2.triangle_count) as usize]
+    {
+        for i in 0..3 {
+            let r = t.p[i] - Vec3::new(5.0, 0.0, 0.0);
+            assert!((r.norm() - 2.0).abs() < 1e-12 && (r / 2.0 - t.n[i]).norm() < 1e-12);
+        }
+    }
+    assert!(matches!(
+        s.material_of(s.meshes[3].first_triangle),
+        Material::Conductor { .. }
+    ));
+    // plastic: its diffuse part; srgb 1 decodes to 1.
+    let Material::Diffuse { albedo } = s.material_of(s.meshes[4].first_triangle) else {
+        panic!()
+    };
+    assert!((albedo.0[0] - 1.0).abs() < 1e-12);
+    // Mitsuba 3's default conductor is a perfect mirror.
+    assert_eq!(*s.material_of(s.meshes[5].first_triangle), Material::Mirror);
+    assert_eq!(s.lights[0].position, Vec3::new(1.0, 2.0, 3.0));
+    assert_eq!(s.lights[0].intensity, Rgb::new(4.0, 5.0, 6.0));
+    assert_eq!(s.lights[1].position, Vec3::new(7.0, 0.0, 0.0));
+    assert_eq!(s.lights[1].intensity, Rgb::ONE);
+    let w = l.warnings.join("\n");
+    assert!(
+        w.contains("roughconductor is read as a smooth conductor"),
+        "{w}"
+    );
+    assert!(w.contains("plastic is read as diffuse"), "{w}");
+    assert!(
+        w.contains("parameter 'alpha'") && w.contains("<integrator> is ignored"),
+        "{w}"
+    );
+}
+
+#[test]
+fn mesh_files_and_bitmap_textures() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let d = dir_with(&[
+        ("m/tri.obj", obj),
+        (
+            "s.xml",
+            &scene3(
+                r#"<shape type="obj"><string name="filename" value="m/tri.obj"/><boolean name="face_normals" value="true"/>
+  <bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="t.png"/></texture></bsdf></shape>"#,
+            ),
+        ),
+    ]);
+    // A 2x1 image: sRGB 255 and 0 (mean linear 0.5), red channel only.
+    let img = image::RgbImage::from_fn(2, 1, |x, _| {
+        image::Rgb([if x == 0 { 255 } else { 0 }, 0, 0])
+    });
+    img.save(d.path().join("t.png")).unwrap();
+    let l = load_mitsuba(&d.path().join("s.xml"), &opts()).unwrap();
+    assert_eq!(l.scene.meshes[0].name, "tri");
+    let Material::Diffuse { albedo } = l.scene.material_of(0) else {
+        panic!()
+    };
+    assert!(
+        (albedo.0[0] - 0.5).abs() < 1e-6 && albedo.0[1] == 0.0,
+        "{albedo:?}"
+    );
+    assert!(
+        l.warnings.join("\n").contains("mean colour"),
+        "{:?}",
+        l.warnings
+    );
+}
+
+#[test]
+fn errors_name_file_and_line() {
+    // Unknown attribute on a parameter (line 7: the scene, 5 sensor lines, the shape).
+    let (_d, r) = load_str(
+        r#"<shape type="cube"><boolean name="flip_normals" value="true" colour="red"/></shape>"#,
+        &opts(),
+    );
+    let e = err_text(r);
+    assert!(
+        e.contains("s.xml:7") && e.contains("unknown attribute 'colour'"),
+        "{e}"
+    );
+    // Unknown parameter of a supported plugin.
+    let (_d, r) = load_str(
+        "<shape type=\"cube\">\n<float name=\"wobble\" value=\"1\"/></shape>",
+        &opts(),
+    );
+    let e = err_text(r);
+    assert!(
+        e.contains("s.xml:8") && e.contains("unknown parameter 'wobble'"),
+        "{e}"
+    );
+    // ... a warning when lenient.
+    let (_d, r) = load_str(
+        "<shape type=\"cube\">\n<float name=\"wobble\" value=\"1\"/></shape>",
+        &lenient(),
+    );
+    assert!(r.unwrap().warnings.iter().any(|w| w.contains("wobble")));
+    // Unknown plugin types and elements.
+    let (_d, r) = load_str(r#"<shape type="hair"/>"#, &opts());
+    assert!(err_text(r).contains("unsupported shape type 'hair'"));
+    let (_d, r) = load_str(r#"<bsdf type="blendbsdf" id="b"/>"#, &opts());
+    assert!(err_text(r).contains("unsupported bsdf type 'blendbsdf'"));
+    let (_d, r) = load_str(r#"<emitter type="constant"/>"#, &opts());
+    assert!(err_text(r).contains("unsupported emitter type 'constant'"));
+    let (_d, r) = load_str(r#"<thing/>"#, &opts());
+    assert!(err_text(r).contains("s.xml:7: unknown element <thing>"));
+    let (_d, r) = load_str(r#"<thing/>"#, &lenient());
+    assert!(r.is_ok());
+    // A missing mesh file: named, with its line.
+    let (_d, r) = load_str(
+        "\n<shape type=\"ply\"><string name=\"filename\" value=\"gone.ply\"/></shape>",
+        &opts(),
+    );
+    let e = err_text(r);
+    assert!(e.contains("s.xml:8") && e.contains("gone.ply"), "{e}");
+    // A bad value, an unknown IOR name and an unknown metal.
+    let (_d, r) = load_str(
+        r#"<shape type="sphere"><float name="radius" value="big"/></shape>"#,
+        &opts(),
+    );
+    assert!(err_text(r).contains("'big' is not a finite number"));
+    let (_d, r) = load_str(
+        r#"<bsdf type="dielectric"><string name="int_ior" value="unobtainium"/></bsdf>"#,
+        &opts(),
+    );
+    assert!(err_text(r).contains("unknown IOR name 'unobtainium'"));
+    let (_d, r) = load_str(
+        r#"<bsdf type="conductor"><string name="material" value="Xx"/></bsdf>"#,
+        &opts(),
+    );
+    assert!(err_text(r).contains("unknown conductor material 'Xx'"));
+    // A ref to nothing, a malformed XML file.
+    let (_d, r) = load_str(r#"<shape type="cube"><ref id="nope"/></shape>"#, &opts());
+    assert!(err_text(r).contains("<ref id=\"nope\"> names no element"));
+    let (_d, r) = load_str(r#"<shape type="cube">"#, &opts());
+    assert!(err_text(r).contains("malformed XML"));
+}
+
+#[test]
+fn parameters_defaults_defines_and_includes() {
+    // $name without a value.
+    let (_d, r) = load_str(
+        "\n<shape type=\"sphere\"><float name=\"radius\" value=\"$r\"/></shape>",
+        &opts(),
+    );
+    let e = err_text(r);
+    assert!(
+        e.contains("s.xml:8") && e.contains("$r has no value"),
+        "{e}"
+    );
+    // A default, and -D overriding it.
+    let body = "<default name=\"r\" value=\"2\"/>\n<shape type=\"sphere\"><float name=\"radius\" value=\"$r\"/></shape>";
+    let radius = |o: &MitsubaOptions| {
+        let (_d, r) = load_str(body, o);
+        r.unwrap().scene.triangles[0].p[0].norm()
+    };
+    assert!((radius(&opts()) - 2.0).abs() < 1e-12);
+    let o = MitsubaOptions {
+        defines: vec![("r".into(), "3".into())],
+        ..opts()
+    };
+    assert!((radius(&o) - 3.0).abs() < 1e-12);
+    // Includes are relative to the including file; the includer's default wins.
+    let d = dir_with(&[
+        (
+            "main.xml",
+            &format!(
+                "<scene version=\"0.6.0\"><default name=\"r\" value=\"4\"/>{SENSOR}<include filename=\"sub/a.xml\"/></scene>"
+            ),
+        ),
+        (
+            "sub/a.xml",
+            "<scene version=\"0.6.0\"><default name=\"r\" value=\"1\"/><include filename=\"b.xml\"/></scene>",
+        ),
+        (
+            "sub/b.xml",
+            "<scene version=\"0.6.0\"><shape type=\"sphere\"><float name=\"radius\" value=\"$r\"/></shape></scene>",
+        ),
+    ]);
+    let s = load_mitsuba(&d.path().join("main.xml"), &opts())
+        .unwrap()
+        .scene;
+    assert!((s.triangles[0].p[0].norm() - 4.0).abs() < 1e-12);
+    // An include cycle names the chain.
+    let d = dir_with(&[
+        (
+            "a.xml",
+            &format!("<scene version=\"3.0.0\">{SENSOR}<include filename=\"b.xml\"/></scene>"),
+        ),
+        (
+            "b.xml",
+            "<scene version=\"3.0.0\">\n<include filename=\"a.xml\"/></scene>",
+        ),
+    ]);
+    let e = err_text(load_mitsuba(&d.path().join("a.xml"), &opts()));
+    assert!(e.contains("include cycle") && e.contains("b.xml:2"), "{e}");
+    // A missing include.
+    let d = dir_with(&[(
+        "a.xml",
+        "<scene version=\"3.0.0\"><include filename=\"none.xml\"/></scene>",
+    )]);
+    let e = err_text(load_mitsuba(&d.path().join("a.xml"), &opts()));
+    assert!(e.contains("a.xml:1") && e.contains("none.xml"), "{e}");
+}
+
+#[test]
+fn export_writes_transmission_only_and_max_depth() {
+    let scenes = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/pool.toml"));
+    let a = load(scenes).unwrap().scene;
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("pool.xml");
+    let eo = ExportOptions {
+        transmission_only: true,
+        max_depth: Some(3),
+        spp: Some(64),
+        ..Default::default()
+    };
+    export_mitsuba(&a, &out, &eo).unwrap();
+    let x = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        x.contains("<integrator type=\"ptracer\">") && x.contains("name=\"max_depth\" value=\"3\"")
+    );
+    assert!(x.contains("name=\"specular_reflectance\" value=\"0\""));
+    assert!(
+        x.contains("name=\"sample_count\" value=\"64\"") && x.contains("<rfilter type=\"box\"/>")
+    );
+    let l = load_mitsuba(&out, &opts()).unwrap();
+    assert_eq!(l.scene.render.spp, 64);
+    assert!(
+        l.warnings
+            .iter()
+            .any(|w| w.contains("specular_reflectance"))
+    );
+}
+
+/// Not a check: exports `$PATHCUTS_EXPORT_IN` (any scene) to
+/// `$PATHCUTS_EXPORT_OUT` (Mitsuba 3 XML) with `$PATHCUTS_EXPORT_MAX_DEPTH`,
+/// for bench/mitsuba until `pathcuts export --mitsuba` is wired:
+/// `cargo test --release --test mitsuba export_from_env -- --ignored`.
+#[test]
+#[ignore]
+fn export_from_env() {
+    let (Ok(input), Ok(out)) = (
+        std::env::var("PATHCUTS_EXPORT_IN"),
+        std::env::var("PATHCUTS_EXPORT_OUT"),
+    ) else {
+        println!("skipped: set PATHCUTS_EXPORT_IN and PATHCUTS_EXPORT_OUT");
+        return;
+    };
+    let max_depth = std::env::var("PATHCUTS_EXPORT_MAX_DEPTH")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    let scene = pathcuts::scene::mitsuba::load_scene(Path::new(&input), &opts())
+        .unwrap()
+        .scene;
+    let eo = ExportOptions {
+        max_depth,
+        ..Default::default()
+    };
+    for f in export_mitsuba(&scene, Path::new(&out), &eo).unwrap() {
+        println!("wrote {}", f.display());
+    }
+}

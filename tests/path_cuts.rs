@@ -1,0 +1,130 @@
+//! Path cuts never lose a tuple that holds a solution: on small meshes,
+//! brute force over all triangle tuples with the solver's seed grid is the
+//! oracle, and every tuple in which it finds an accepted solution is
+//! admitted by every variant (recall 1.0). False positives are printed.
+
+use std::collections::BTreeSet;
+
+use pathcuts::interval::Variant;
+use pathcuts::math::{Pcg32, Vec3};
+use pathcuts::render::World;
+use pathcuts::render::caustics::{CausticSettings, CausticStats, Caustics, TupleFinder};
+use pathcuts::scene::{self, ChainType, Scene};
+use pathcuts::solve::{Problem, SolveOptions, SolveStats};
+
+fn coarse(name: &str, res: u32) -> (Scene, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let g = scene::generate::generate(name, Some(res)).unwrap();
+    scene::generate::write(&g, dir.path()).unwrap();
+    let s = scene::load(&dir.path().join(format!("{name}.toml")))
+        .unwrap()
+        .scene;
+    (s, dir)
+}
+
+fn finder<'w, 's>(
+    world: &'w World<'s>,
+    chain: &ChainType,
+    tuples: TupleFinder,
+) -> Caustics<'w, 's> {
+    let settings = CausticSettings {
+        chains: vec![chain.clone()],
+        solve: SolveOptions {
+            seed_grid: 3,
+            ..SolveOptions::default()
+        },
+        tuples,
+    };
+    Caustics::new(world, settings)
+}
+
+fn solved_and_admitted(
+    c: &Caustics,
+    chain: &ChainType,
+    light: Vec3,
+    x: Vec3,
+) -> (BTreeSet<Vec<u32>>, BTreeSet<Vec<u32>>) {
+    let mut stats = CausticStats::default();
+    let mut admitted = BTreeSet::new();
+    let mut solved = BTreeSet::new();
+    let mut problem = Problem::default();
+    let mut materials = Vec::new();
+    let mut ss = SolveStats::default();
+    for (ids, start) in c.tuples_at(0, chain, x, &mut stats) {
+        c.build_problem(chain, &ids, light, x, &mut problem, &mut materials);
+        if !c
+            .solve_tuple(&problem, start.as_deref(), &mut ss)
+            .is_empty()
+        {
+            solved.insert(ids.clone());
+        }
+        admitted.insert(ids);
+    }
+    (solved, admitted)
+}
+
+fn check_recall(name: &str, res: u32, points: usize) {
+    let (scene, _dir) = coarse(name, res);
+    let world = World::new(&scene);
+    let chain = scene.render.chains[0].clone();
+    let light = scene.lights[0].position;
+    let brute = finder(&world, &chain, TupleFinder::Brute);
+    let variants: Vec<(Variant, Caustics)> = Variant::ALL
+        .iter()
+        .map(|&v| (v, finder(&world, &chain, TupleFinder::PathCuts(v))))
+        .collect();
+    // Shading points: seeded random points on the floor (y = 0) within 2 units.
+    let mut rng = Pcg32::new(99, name.len() as u64);
+    let mut total_solved = 0;
+    let mut admitted_per_variant = vec![0usize; variants.len()];
+    let mut brute_admitted = 0;
+    for _ in 0..points {
+        let x = Vec3::new(4.0 * rng.uniform() - 2.0, 0.0, 4.0 * rng.uniform() - 2.0);
+        let (truth, all) = solved_and_admitted(&brute, &chain, light, x);
+        brute_admitted += all.len();
+        total_solved += truth.len();
+        for (vi, (v, c)) in variants.iter().enumerate() {
+            let (_, admitted) = solved_and_admitted(c, &chain, light, x);
+            admitted_per_variant[vi] += admitted.len();
+            for t in &truth {
+                assert!(
+                    admitted.contains(t),
+                    "{name}: {v:?} cut tuple {t:?} that has a solution at {x:?}"
+                );
+            }
+        }
+    }
+    eprintln!(
+        "{name} ({chain}): {total_solved} solved tuples over {points} points; admitted: brute {brute_admitted}, {}",
+        variants
+            .iter()
+            .zip(&admitted_per_variant)
+            .map(|((v, _), n)| format!("{v:?} {n}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    assert!(
+        total_solved > 0,
+        "{name}: no solution found at all: the test is vacuous"
+    );
+}
+
+#[test]
+fn recall_slab_tt() {
+    check_recall("slab", 3, 12);
+}
+
+#[test]
+fn recall_pool_t() {
+    check_recall("pool", 6, 24);
+}
+
+#[test]
+fn recall_ring_r() {
+    check_recall("ring", 16, 24);
+}
+
+#[test]
+fn recall_sphere_tt() {
+    check_recall("sphere", 8, 12);
+}

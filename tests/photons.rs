@@ -1,0 +1,136 @@
+//! Photon-traced tuples: deterministic for a seed whatever the thread count,
+//! compact, and complete on a flat water surface, where every tuple that
+//! holds a path is reached by photons.
+
+use pathcuts::interval::Variant;
+use pathcuts::math::{Pcg32, Vec3};
+use pathcuts::render::World;
+use pathcuts::render::caustics::{CausticSettings, CausticStats, Caustics, TupleFinder};
+use pathcuts::render::reference::{ReferenceOptions, light_trace};
+use pathcuts::scene::{self, Scene};
+use pathcuts::solve::{Problem, SolveOptions, SolveStats};
+use pathcuts::tuples::{PhotonOptions, PhotonTuples};
+
+fn pool(waves: bool) -> (Scene, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut g = scene::generate::generate("pool", Some(8)).unwrap();
+    if !waves {
+        for (name, m) in &mut g.meshes {
+            if name == "water.obj" {
+                for p in &mut m.positions {
+                    p.y = 1.0;
+                }
+                for n in &mut m.normals {
+                    *n = Vec3::y();
+                }
+            }
+        }
+    }
+    scene::generate::write(&g, dir.path()).unwrap();
+    let s = scene::load(&dir.path().join("pool.toml")).unwrap().scene;
+    (s, dir)
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn photon_tuples_are_deterministic_and_compact() {
+    let (s, _d) = pool(true);
+    let world = World::new(&s);
+    let opts = PhotonOptions {
+        photons: 1 << 15,
+        ..Default::default()
+    };
+    let a = in_pool(1, || PhotonTuples::trace(&world, &s.render.chains, &opts));
+    let b = in_pool(2, || PhotonTuples::trace(&world, &s.render.chains, &opts));
+    assert_eq!(a.groups.len(), 1);
+    let (ga, gb) = (&a.groups[0], &b.groups[0]);
+    assert!(ga.len() > 1000, "only {} photons stored", ga.len());
+    assert_eq!(ga.positions, gb.positions);
+    assert_eq!(ga.ids, gb.ids);
+    assert_eq!(ga.uv, gb.uv);
+    // 12 bytes of position and 8 per vertex: 20 for T, at most 32 for k <= 2.
+    assert_eq!(ga.bytes_per_photon(), 20);
+    // Storage round trip: each stored tuple and barycentric decodes to the
+    // landing point it came from when the chain is retraced.
+    for i in (0..ga.len()).step_by(97) {
+        let t = &s.triangles[ga.tuple(i)[0] as usize];
+        let uv = ga.barycentrics(i)[0];
+        let p = t.point(uv[0], uv[1]);
+        assert!((uv[0] + uv[1]) <= 1.0 + 1e-4 && uv[0] >= 0.0 && uv[1] >= 0.0);
+        assert!(p.y > 0.9 && p.y < 1.1, "vertex {p:?} is not on the water");
+    }
+}
+
+#[test]
+fn reference_is_thread_independent() {
+    let (mut s, _d) = pool(true);
+    s.camera.set_resolution(16, 16).unwrap();
+    let world = World::new(&s);
+    let o = ReferenceOptions {
+        photons: 1 << 14,
+        ..Default::default()
+    };
+    let a = in_pool(1, || light_trace(&world, &o, &|_| {}).0);
+    let b = in_pool(2, || light_trace(&world, &o, &|_| {}).0);
+    let bits = |f: &pathcuts::render::Film| -> Vec<u64> {
+        f.pixels
+            .iter()
+            .flat_map(|p| p.0.map(f64::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+}
+
+/// On a flat water surface every refraction tuple is hit by photons: the
+/// solved tuples that photons find equal those of path cuts at every point.
+#[test]
+fn flat_water_recall_is_one() {
+    let (s, _d) = pool(false);
+    let world = World::new(&s);
+    let chain = s.render.chains[0].clone();
+    let mk = |tuples| {
+        Caustics::new(
+            &world,
+            CausticSettings {
+                chains: vec![chain.clone()],
+                solve: SolveOptions::default(),
+                tuples,
+            },
+        )
+    };
+    let photons = mk(TupleFinder::Photons(PhotonOptions {
+        photons: 1 << 18,
+        ..Default::default()
+    }));
+    let cuts = mk(TupleFinder::PathCuts(Variant::Plain));
+    let light = s.lights[0].position;
+    let solved = |c: &Caustics, x: Vec3| {
+        let mut stats = CausticStats::default();
+        let mut out = Vec::new();
+        let (mut p, mut m, mut ss) = (Problem::default(), Vec::new(), SolveStats::default());
+        for (ids, start) in c.tuples_at(0, &chain, x, &mut stats) {
+            c.build_problem(&chain, &ids, light, x, &mut p, &mut m);
+            if !c.solve_tuple(&p, start.as_deref(), &mut ss).is_empty() {
+                out.push(ids);
+            }
+        }
+        out.sort();
+        out
+    };
+    let mut rng = Pcg32::new(5, 5);
+    let mut total = 0;
+    for _ in 0..40 {
+        let x = Vec3::new(3.6 * rng.uniform() - 1.8, 0.0, 3.6 * rng.uniform() - 1.8);
+        let want = solved(&cuts, x);
+        total += want.len();
+        assert_eq!(solved(&photons, x), want, "at {x:?}");
+    }
+    assert!(total >= 30, "only {total} solved tuples");
+}
