@@ -177,7 +177,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         1e6 * stats.seconds / (w as f64 * h as f64)
     );
     let c = &stats.caustics;
-    let admitted = c.tuples.admitted + c.path_cuts.admissible;
+    let admitted = c.tuples.admitted + c.path_cuts.admissible + c.photons.tuples;
     if admitted > 0 {
         eprintln!(
             "caustics: {} tuples admitted, {} solutions, {} accepted, {} occluded",
@@ -191,6 +191,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "tuples_visited": c.tuples.visited,
             "tuples_admitted": admitted,
             "path_cuts": c.path_cuts,
+            "photons": c.photons,
             "solutions": c.solutions,
             "accepted": c.accepted,
             "occluded": c.occluded,

@@ -161,7 +161,7 @@ pub struct PhotonOptions {
     /// Photons per light and chain (rounded up to whole batches of 4096).
     pub photons: u64,
     /// Gather radius in scene units; `None`: chosen so that a shading point
-    /// sees about 16 photons on average.
+    /// sees about 64 photons on average.
     pub radius: Option<Float>,
     /// Seed of the emission jitter.
     pub seed: u64,
@@ -232,7 +232,7 @@ impl PhotonTuples {
         let stored: usize = groups.iter().map(|g| g.len()).sum();
         let radius = options
             .radius
-            .unwrap_or_else(|| default_radius(&groups, 16.0));
+            .unwrap_or_else(|| default_radius(&groups, 64.0));
         for g in &mut groups {
             g.index(radius);
         }
