@@ -122,6 +122,9 @@ fn bad_inputs_exit_2_without_output() {
     assert_rejected(&[&good, "--spp", "0"], d, "spp");
     assert_rejected(&[&good, "--threads", "0"], d, "threads");
     assert_rejected(&[&good, "--exposure", "nan"], d, "exposure");
+    assert_rejected(&[&good, "--radius=-1"], d, "radius");
+    assert_rejected(&[&good, "--photons", "0"], d, "photon count");
+    assert_rejected(&[&good, "--chains", "TQ"], d, "chain");
 }
 
 #[test]

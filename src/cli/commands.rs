@@ -30,6 +30,48 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
     Ok(loaded.scene)
 }
 
+/// Loads a scene and applies a `--size WxH` override.
+pub fn load_scene_sized(path: &Path, size: Option<(u32, u32)>) -> Result<Scene> {
+    let mut scene = load_scene(path)?;
+    if let Some((w, h)) = size {
+        scene
+            .camera
+            .set_resolution(w, h)
+            .map_err(|e| Error::Invalid(e.to_string()))?;
+    }
+    Ok(scene)
+}
+
+/// The tuple finder named on the command line, with its photon options checked.
+pub fn tuple_finder(
+    method: TupleMethod,
+    variant: super::args::VariantArg,
+    photons: u64,
+    radius: Option<f64>,
+) -> Result<render::caustics::TupleFinder> {
+    Ok(match method {
+        TupleMethod::Brute => render::caustics::TupleFinder::Brute,
+        TupleMethod::Pathcuts => render::caustics::TupleFinder::PathCuts(variant.variant()),
+        TupleMethod::Photons => {
+            if photons == 0 || photons > 1 << 32 {
+                return Err(Error::Invalid(format!(
+                    "photon count {photons} is outside 1..=2^32"
+                )));
+            }
+            if let Some(r) = radius
+                && !(r.is_finite() && r > 0.0)
+            {
+                return Err(Error::Invalid(format!("--radius {r} must be positive")));
+            }
+            render::caustics::TupleFinder::Photons(crate::tuples::PhotonOptions {
+                photons,
+                radius,
+                ..Default::default()
+            })
+        }
+    })
+}
+
 /// Fails unless `path`'s folder exists and its extension is `ext`, so that
 /// bad output paths are found before any work is done.
 fn check_output(path: &Path, ext: &str) -> Result<()> {
@@ -92,13 +134,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
     if let Some(p) = &a.exr {
         check_output(p, "exr")?;
     }
-    let mut scene = load_scene(&a.scene)?;
-    if let Some((w, h)) = a.size {
-        scene
-            .camera
-            .set_resolution(w, h)
-            .map_err(|e| Error::Invalid(e.to_string()))?;
-    }
+    let scene = load_scene_sized(&a.scene, a.size)?;
     let chains = match a.chains.as_deref() {
         Some([one]) if one == "none" => Vec::new(),
         Some(list) => parse_chains(list)?,
@@ -117,28 +153,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         },
         ..Default::default()
     };
-    let tuples = match a.tuples {
-        TupleMethod::Brute => render::caustics::TupleFinder::Brute,
-        TupleMethod::Pathcuts => render::caustics::TupleFinder::PathCuts(a.variant.variant()),
-        TupleMethod::Photons => {
-            if a.photons == 0 || a.photons > 1 << 32 {
-                return Err(Error::Invalid(format!(
-                    "photon count {} is outside 1..=2^32",
-                    a.photons
-                )));
-            }
-            if let Some(r) = a.radius
-                && !(r.is_finite() && r > 0.0)
-            {
-                return Err(Error::Invalid(format!("--radius {r} must be positive")));
-            }
-            render::caustics::TupleFinder::Photons(crate::tuples::PhotonOptions {
-                photons: a.photons,
-                radius: a.radius,
-                ..Default::default()
-            })
-        }
-    };
+    let tuples = tuple_finder(a.tuples, a.variant, a.photons, a.radius)?;
     let mut options = RenderOptions {
         spp: a.spp.unwrap_or(scene.render.spp),
         caustics: Some(render::caustics::CausticSettings {
@@ -329,13 +344,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         return Err(Error::Invalid(format!("--seconds {s} must be positive")));
     }
     let chains = a.chains.as_deref().map(parse_chains).transpose()?;
-    let mut scene = load_scene(&a.scene)?;
-    if let Some((w, h)) = a.size {
-        scene
-            .camera
-            .set_resolution(w, h)
-            .map_err(|e| Error::Invalid(e.to_string()))?;
-    }
+    let scene = load_scene_sized(&a.scene, a.size)?;
     let options = render::reference::ReferenceOptions {
         photons: a.photons,
         seed: a.seed,

@@ -4,13 +4,13 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::math::Vec3;
-use crate::render::caustics::{CausticSettings, CausticStats, Caustics, TupleFinder};
+use crate::render::caustics::{CausticSettings, CausticStats, Caustics};
 use crate::render::{World, integrator};
 use crate::scene::ChainType;
 use crate::solve::{Problem, SolveOptions, SolveStats};
 
-use super::args::{TupleMethod, TuplesArgs};
-use super::commands::load_scene;
+use super::args::TuplesArgs;
+use super::commands::{load_scene_sized, tuple_finder};
 
 /// Parses `i,j` or `x,y,z` into numbers.
 fn numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>> {
@@ -34,13 +34,7 @@ fn numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>> {
 /// `pathcuts tuples`.
 pub fn tuples(a: TuplesArgs) -> Result<()> {
     let chain: ChainType = a.chain.parse().map_err(Error::Invalid)?;
-    let mut scene = load_scene(&a.scene)?;
-    if let Some((w, h)) = a.size {
-        scene
-            .camera
-            .set_resolution(w, h)
-            .map_err(|e| Error::Invalid(e.to_string()))?;
-    }
+    let scene = load_scene_sized(&a.scene, a.size)?;
     let world = World::new(&scene);
     // The shading point: given, or the diffuse point a pixel's centre sees.
     let x: Vec3 = match (&a.at, &a.pixel) {
@@ -85,15 +79,7 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
             scene.lights.len()
         )));
     }
-    let finder = match a.method {
-        TupleMethod::Brute => TupleFinder::Brute,
-        TupleMethod::Pathcuts => TupleFinder::PathCuts(a.variant.variant()),
-        TupleMethod::Photons => TupleFinder::Photons(crate::tuples::PhotonOptions {
-            photons: a.photons,
-            radius: a.radius,
-            ..Default::default()
-        }),
-    };
+    let finder = tuple_finder(a.method, a.variant, a.photons, a.radius)?;
     let caustics = Caustics::new(
         &world,
         CausticSettings {
