@@ -20,7 +20,7 @@
 //! `E = I cos theta_x / |x - y'|^2` with `y'` the light mirrored in the plane.
 
 use pathcuts::contribution::{fresnel, geometric, implicit};
-use pathcuts::math::{Float, Rgb, Vec3};
+use pathcuts::math::{Float, Pcg32, Rgb, Vec3};
 use pathcuts::render::caustics::{CausticSettings, CausticStats, Caustics, TupleFinder};
 use pathcuts::render::integrator::DiffusePoint;
 use pathcuts::render::world::{SurfaceHit, World};
@@ -209,30 +209,29 @@ fn plane_mirror_r() {
     }
 }
 
-/// A seeded xorshift64* generator.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> Float {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as Float / (1u64 << 53) as Float
-    }
-    fn sym(&mut self, a: Float) -> Float {
-        a * (2.0 * self.uniform() - 1.0)
-    }
+/// A uniform number in `[-a, a)`.
+fn sym(rng: &mut Pcg32, a: Float) -> Float {
+    a * (2.0 * rng.uniform() - 1.0)
 }
 
 /// A curved triangle near the plane `y = y0` (facing up), with perturbed normals.
-fn curved(rng: &mut Rng, y0: Float, up: bool) -> SpecularVertex {
+fn curved(rng: &mut Pcg32, y0: Float, up: bool) -> SpecularVertex {
     let s = if up { 1.0 } else { -1.0 };
     let p = [
-        Vec3::new(-0.6 + rng.sym(0.1), y0 + rng.sym(0.05), -0.5 + rng.sym(0.1)),
-        Vec3::new(0.6 + rng.sym(0.1), y0 + rng.sym(0.05), -0.4 + rng.sym(0.1)),
-        Vec3::new(rng.sym(0.1), y0 + rng.sym(0.05), 0.7 + rng.sym(0.1)),
+        Vec3::new(
+            -0.6 + sym(rng, 0.1),
+            y0 + sym(rng, 0.05),
+            -0.5 + sym(rng, 0.1),
+        ),
+        Vec3::new(
+            0.6 + sym(rng, 0.1),
+            y0 + sym(rng, 0.05),
+            -0.4 + sym(rng, 0.1),
+        ),
+        Vec3::new(sym(rng, 0.1), y0 + sym(rng, 0.05), 0.7 + sym(rng, 0.1)),
     ];
     let p = if up { [p[0], p[2], p[1]] } else { p };
-    let n = [0, 1, 2].map(|_| Vec3::new(rng.sym(0.25), s, rng.sym(0.25)).normalize());
+    let n = [0, 1, 2].map(|_| Vec3::new(sym(rng, 0.25), s, sym(rng, 0.25)).normalize());
     SpecularVertex {
         kind: pathcuts::scene::Interaction::Refract,
         eta: 1.5,
@@ -243,7 +242,7 @@ fn curved(rng: &mut Rng, y0: Float, up: bool) -> SpecularVertex {
 
 #[test]
 fn geometric_term_methods_agree_on_curved_paths() {
-    let mut rng = Rng(0x5EED_0001);
+    let mut rng = Pcg32::new(0x5EED_0001, 0);
     let mut checked = 0;
     for case in 0..400 {
         let k = 1 + case % 3;
@@ -257,13 +256,13 @@ fn geometric_term_methods_agree_on_curved_paths() {
         }
         // Reflections bounce back up: put the receiver on the light's side then.
         let reflect = case % 4 == 3;
-        let start = Vec3::new(rng.sym(0.3), 1.5, rng.sym(0.3));
+        let start = Vec3::new(sym(&mut rng, 0.3), 1.5, sym(&mut rng, 0.3));
         let end_y = if reflect {
             1.2
         } else {
             -0.4 * k as Float - 1.0
         };
-        let end = Vec3::new(rng.sym(0.4), end_y, rng.sym(0.4));
+        let end = Vec3::new(sym(&mut rng, 0.4), end_y, sym(&mut rng, 0.4));
         let problem = Problem::new(start, end, vertices.clone());
         let mut stats = SolveStats::default();
         let options = SolveOptions {

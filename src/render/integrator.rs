@@ -69,7 +69,7 @@ fn trace(
         return;
     };
     let fc = hit.facing(ray.dir);
-    let (d, front, ng, ns, cos_i) = (fc.d, fc.front, fc.ng, fc.ns, fc.cos_i);
+    let (d, ng, ns, cos_i) = (fc.d, fc.ng, fc.ns, fc.cos_i);
     let wo = -d;
     let mut follow = |dir: Vec3, weight: Rgb, sum: &mut Rgb| {
         let t = throughput * weight;
@@ -105,12 +105,7 @@ fn trace(
             }
         }
         Material::Dielectric { int_ior, ext_ior } => {
-            // Incident side index over transmitted side index.
-            let (n_i, n_t) = if front {
-                (*ext_ior, *int_ior)
-            } else {
-                (*int_ior, *ext_ior)
-            };
+            let (n_i, n_t) = fc.indices(*int_ior, *ext_ior);
             let eta = n_t / n_i;
             let f = fresnel::dielectric_reflectance(cos_i, eta);
             if reflected.dot(&ng) > 0.0 {

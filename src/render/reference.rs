@@ -222,7 +222,7 @@ fn trace_photon(
             return;
         };
         let fc = hit.facing(ray.dir);
-        let (front, ng, ns, cos_i) = (fc.front, fc.ng, fc.ns, fc.cos_i);
+        let (ng, ns, cos_i) = (fc.ng, fc.ns, fc.cos_i);
         let wi = -fc.d;
         let material = world.material(&hit);
         if let Material::Diffuse { albedo } = material {
@@ -247,11 +247,7 @@ fn trace_photon(
                 (reflected, Interaction::Reflect)
             }
             Material::Dielectric { int_ior, ext_ior } => {
-                let (n_i, n_t) = if front {
-                    (*ext_ior, *int_ior)
-                } else {
-                    (*int_ior, *ext_ior)
-                };
+                let (n_i, n_t) = fc.indices(*int_ior, *ext_ior);
                 let eta = n_t / n_i;
                 let r = fresnel::dielectric_reflectance(cos_i, eta);
                 match fc.refracted(eta) {

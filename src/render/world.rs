@@ -43,6 +43,16 @@ pub struct Facing {
 }
 
 impl Facing {
+    /// The indices `(n_i, n_t)` of the incident and transmitted sides of a
+    /// dielectric (outside is the geometric normal's side).
+    pub fn indices(&self, int_ior: Float, ext_ior: Float) -> (Float, Float) {
+        if self.front {
+            (ext_ior, int_ior)
+        } else {
+            (int_ior, ext_ior)
+        }
+    }
+
     /// The mirror direction of `d` about `ns`.
     pub fn reflected(&self) -> Vec3 {
         self.d + self.ns * (2.0 * self.cos_i)

@@ -357,12 +357,8 @@ fn follow(
                 let Material::Dielectric { int_ior, ext_ior } = m else {
                     return None;
                 };
-                let eta = if f.front {
-                    int_ior / ext_ior
-                } else {
-                    ext_ior / int_ior
-                };
-                f.refracted(eta)?
+                let (n_i, n_t) = f.indices(*int_ior, *ext_ior);
+                f.refracted(n_t / n_i)?
             }
         };
         let crosses = dir.dot(&ng) < 0.0;

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::error::{Error, Result};
-use crate::math::{Float, Vec3};
+use crate::math::{Float, Pcg32, Vec3};
 
 use super::mesh::{MeshData, Waves, annulus, cylinder, heightfield, sphere};
 
@@ -282,20 +282,9 @@ fn ball(n: u32) -> GeneratedScene {
     }
 }
 
-/// A seeded xorshift64* generator for reproducible geometry.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> Float {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as Float / (1u64 << 53) as Float
-    }
-
-    fn symmetric(&mut self, a: Float) -> Float {
-        a * (2.0 * self.uniform() - 1.0)
-    }
+/// A uniform number in `[-a, a)` from the project's seeded generator.
+fn symmetric(rng: &mut Pcg32, a: Float) -> Float {
+    a * (2.0 * rng.uniform() - 1.0)
 }
 
 /// Rotation of `v` about unit `axis` by `angle` radians (Rodrigues).
@@ -308,14 +297,14 @@ fn rotate(v: Vec3, axis: Vec3, angle: Float) -> Vec3 {
 /// face `n x n` quads with slightly perturbed smooth vertex normals: a light
 /// path straight down crosses 30 interfaces (the talk's experiment).
 pub fn plates_mesh(n: u32) -> MeshData {
-    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let mut rng = Pcg32::new(0x9E37_79B9_7F4A_7C15, 0);
     let mut m = MeshData::default();
     for i in 0..15 {
         let center = Vec3::new(0.0, 1.0 + 0.1 * i as Float, 0.0);
-        let axis = Vec3::new(rng.symmetric(1.0), 0.0, rng.symmetric(1.0)).normalize();
-        let tilt = rng.symmetric(4.0).to_radians();
+        let axis = Vec3::new(symmetric(&mut rng, 1.0), 0.0, symmetric(&mut rng, 1.0)).normalize();
+        let tilt = symmetric(&mut rng, 4.0).to_radians();
         let half = 0.01;
-        let bend = [rng.symmetric(0.02), rng.symmetric(0.02)];
+        let bend = [symmetric(&mut rng, 0.02), symmetric(&mut rng, 0.02)];
         let place = |p: Vec3| center + rotate(p, axis, tilt);
         // Perturbed normals vary smoothly: n = normalize(+-y + bend * (x, z)).
         for (side, flip) in [(1.0, true), (-1.0, false)] {
