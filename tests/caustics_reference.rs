@@ -10,7 +10,7 @@
 
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::compare::compare;
-use pathcuts::render::reference::{ReferenceOptions, light_trace};
+use pathcuts::render::reference::{ReferenceOptions, light_trace, light_trace_halves};
 use pathcuts::render::{self, Film, RenderOptions, World};
 use pathcuts::scene::{self, Scene};
 use pathcuts::solve::SolveOptions;
@@ -50,35 +50,30 @@ fn deterministic(scene: &Scene, spp: u32) -> Film {
     render::render(&world, &options, &|_| {}).0
 }
 
-fn reference(scene: &Scene, photons: u64, seed: u64) -> Film {
-    let world = World::new(scene);
-    let options = ReferenceOptions {
+fn reference_options(scene: &Scene, photons: u64, seed: u64) -> ReferenceOptions {
+    ReferenceOptions {
         photons,
         seed,
         chains: Some(scene.render.chains.clone()),
         ..ReferenceOptions::default()
-    };
-    light_trace(&world, &options, &|_| {}).0
+    }
 }
 
-fn mean(a: &Film, b: &Film) -> Film {
-    let mut m = a.clone();
-    for (p, q) in m.pixels.iter_mut().zip(&b.pixels) {
-        *p = (*p + *q) * 0.5;
-    }
-    m
+/// The mean of two independent halves of `photons` and its noise estimate.
+fn reference(scene: &Scene, photons: u64, seed: u64) -> (Film, f64) {
+    let world = World::new(scene);
+    let (film, stats) =
+        light_trace_halves(&world, &reference_options(scene, photons, seed), &|_| {});
+    (film, stats.noise.unwrap())
 }
 
 fn check(name: &str, scene: &Scene, spp: u32, photons: u64) {
     let det = deterministic(scene, spp);
     assert!(det.is_valid(), "{name}: invalid pixel");
-    let a = reference(scene, photons, 11);
-    let b = reference(scene, photons, 12);
-    let r = mean(&a, &b);
+    let (r, noise) = reference(scene, 2 * photons, 11);
     let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
     assert!(max > 0.0, "{name}: the reference has no caustic");
     let threshold = 0.01 * max;
-    let noise = compare(&a, &b, threshold).unwrap().relmse / 4.0;
     let m = compare(&det, &r, threshold).unwrap();
     eprintln!(
         "{name}: relmse {:.3e}, reference noise {:.3e}, bias {:+.3}% over {} px",
@@ -132,4 +127,22 @@ fn slab_matches_light_tracer() {
 fn sphere_matches_light_tracer() {
     let (s, _d) = coarse("sphere", 16, 48);
     check("sphere", &s, 256, 1 << 21);
+}
+
+/// The halves' noise estimate predicts the mean's actual relMSE against an
+/// independent reference of 16x the photons (whose own noise, 1/16 of it,
+/// adds to the expectation).
+#[test]
+fn halves_noise_predicts_the_error() {
+    let (s, _d) = coarse("ring", 48, 16);
+    let (mean, noise) = reference(&s, 1 << 19, 3);
+    let world = World::new(&s);
+    let big = light_trace(&world, &reference_options(&s, 1 << 23, 4), &|_| {}).0;
+    let actual = compare(&mean, &big, 0.0).unwrap().relmse;
+    let expected = noise * (1.0 + 1.0 / 16.0);
+    eprintln!("ring 16x16: relMSE {actual:.3e}, predicted {expected:.3e}");
+    assert!(
+        (0.7..1.4).contains(&(actual / expected)),
+        "relMSE {actual} against predicted {expected}"
+    );
 }

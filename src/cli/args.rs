@@ -277,6 +277,14 @@ pub struct ReferenceArgs {
     /// The most specular interactions a photon may take.
     #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(0..=64))]
     pub max_depth: u32,
+    /// Trace the photons as two independent halves, write their mean, and
+    /// report the mean's noise, relMSE(A, B) / 4 (also in the EXR comment).
+    #[arg(long)]
+    pub halves: bool,
+    /// Print the run's statistics as one JSON object on stdout
+    /// (`photons`, `splats`, `seconds`, and `noise` with `--halves`).
+    #[arg(long)]
+    pub json: bool,
     /// Override the scene's resolution, WxH.
     #[arg(long, value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,

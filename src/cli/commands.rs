@@ -354,20 +354,32 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
     };
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
-        let total = a.photons.div_ceil(render::reference::BATCH)
-            * render::reference::BATCH
-            * scene.lights.len().max(1) as u64;
+        let batch = render::reference::BATCH;
+        let per_light = if a.halves {
+            2 * a.photons.div_ceil(2).div_ceil(batch) * batch
+        } else {
+            a.photons.div_ceil(batch) * batch
+        };
+        let total = per_light * scene.lights.len().max(1) as u64;
         let pb = progress_bar(total, "photons");
-        let r = render::reference::light_trace(&world, &options, &|n| pb.inc(n));
+        let r = if a.halves {
+            render::reference::light_trace_halves(&world, &options, &|n| pb.inc(n))
+        } else {
+            render::reference::light_trace(&world, &options, &|n| pb.inc(n))
+        };
         pb.finish_and_clear();
         r
     })?;
     let info = output::ImageInfo {
         comment: format!(
-            "pathcuts reference {} --photons {} --seed {}",
+            "pathcuts reference {} --photons {} --seed {}{}",
             a.scene.display(),
             stats.photons,
-            a.seed
+            a.seed,
+            match stats.noise {
+                Some(n) => format!(" --halves (noise {n:.3e})"),
+                None => String::new(),
+            }
         ),
         passes: (stats.photons / render::reference::BATCH) as u32,
     };
@@ -382,6 +394,20 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         stats.photons as f64 * scene.lights.len() as f64 / stats.seconds / 1e6,
         stats.splats
     );
+    if let Some(n) = stats.noise {
+        eprintln!("noise of the mean of two halves: relMSE {n:.3e}");
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "photons": stats.photons,
+                "splats": stats.splats,
+                "seconds": stats.seconds,
+                "noise": stats.noise,
+            })
+        );
+    }
     Ok(())
 }
 

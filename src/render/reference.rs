@@ -73,6 +73,11 @@ pub struct ReferenceStats {
     pub splats: u64,
     /// Wall time, seconds.
     pub seconds: Float,
+    /// With [`light_trace_halves`]: the estimated relMSE of the image
+    /// against its own expectation, `relMSE(A, B) / 4` for two independent
+    /// halves `A`, `B` whose mean is the image (`A - B` has twice the
+    /// variance of either half, the mean half of it).
+    pub noise: Option<Float>,
 }
 
 /// The cone of emission directions worth sampling from `light`: towards
@@ -166,6 +171,45 @@ pub fn light_trace(
         photons: done * BATCH,
         splats,
         seconds: start.elapsed().as_secs_f64(),
+        noise: None,
+    };
+    (film, stats)
+}
+
+/// Traces two independent halves of `options.photons` photons (the second
+/// from a seed derived from `options.seed`) and returns their mean with
+/// the mean's noise estimate in [`ReferenceStats::noise`]. A time budget is
+/// split evenly between the halves.
+pub fn light_trace_halves(
+    world: &World,
+    options: &ReferenceOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Film, ReferenceStats) {
+    let half = ReferenceOptions {
+        photons: options.photons.div_ceil(2),
+        seconds: options.seconds.map(|s| 0.5 * s),
+        ..options.clone()
+    };
+    let (a, sa) = light_trace(world, &half, progress);
+    let other = ReferenceOptions {
+        seed: options.seed ^ 0x9e37_79b9_7f4a_7c15,
+        ..half
+    };
+    let (b, sb) = light_trace(world, &other, progress);
+    let noise = super::compare::compare(&a, &b, 0.0)
+        .map(|m| 0.25 * m.relmse)
+        .ok();
+    // Halves of unequal length (a time budget) are weighted by photons.
+    let (wa, wb) = (sa.photons as Float, sb.photons as Float);
+    let mut film = a;
+    for (p, q) in film.pixels.iter_mut().zip(&b.pixels) {
+        *p = (*p * wa + *q * wb) * (1.0 / (wa + wb));
+    }
+    let stats = ReferenceStats {
+        photons: sa.photons + sb.photons,
+        splats: sa.splats + sb.splats,
+        seconds: sa.seconds + sb.seconds,
+        noise,
     };
     (film, stats)
 }
