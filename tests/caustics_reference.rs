@@ -146,3 +146,36 @@ fn halves_noise_predicts_the_error() {
         "relMSE {actual} against predicted {expected}"
     );
 }
+
+/// Direct light: the deterministic term against photons splatted with no
+/// specular interaction (the empty chain, `reference --chains .. --direct`),
+/// which must then be emitted over the whole sphere.
+#[test]
+fn direct_light_matches_the_light_tracer() {
+    let (s, _d) = coarse("ring", 48, 32);
+    let world = World::new(&s);
+    let options = RenderOptions {
+        spp: 64,
+        caustics: None,
+        direct_light: true,
+        path: render::integrator::PathSettings {
+            max_depth: 0,
+            ..Default::default()
+        },
+        ..RenderOptions::default()
+    };
+    let det = render::render(&world, &options, &|_| {}).0;
+    let mut o = reference_options(&s, 1 << 21, 5);
+    o.chains = Some(vec![scene::ChainType(Vec::new())]);
+    let (r, stats) = light_trace_halves(&world, &o, &|_| {});
+    let noise = stats.noise.unwrap();
+    let m = compare(&det, &r, 0.01).unwrap();
+    eprintln!(
+        "ring direct: relmse {:.3e}, noise {noise:.3e}, bias {:+.3}%",
+        m.relmse,
+        100.0 * m.bias
+    );
+    assert!(m.pixels_above > 500, "the floor is lit");
+    assert!(m.relmse <= 2.0 * noise, "relmse {} > 2 x {noise}", m.relmse);
+    assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
+}

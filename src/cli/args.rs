@@ -271,6 +271,11 @@ pub struct ReferenceArgs {
     /// (comma-separated, e.g. `TT,T`); default: every photon, direct light included.
     #[arg(long, value_delimiter = ',')]
     pub chains: Option<Vec<String>>,
+    /// With `--chains`: also splat photons that land with no specular
+    /// interaction (direct light), as a renderer without the restriction
+    /// does (e.g. Mitsuba's `ptracer`).
+    #[arg(long, requires = "chains")]
+    pub direct: bool,
     /// Seed of the random streams.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

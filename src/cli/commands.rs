@@ -343,7 +343,12 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
     {
         return Err(Error::Invalid(format!("--seconds {s} must be positive")));
     }
-    let chains = a.chains.as_deref().map(parse_chains).transpose()?;
+    let mut chains = a.chains.as_deref().map(parse_chains).transpose()?;
+    if a.direct
+        && let Some(cs) = &mut chains
+    {
+        cs.push(crate::scene::ChainType(Vec::new()));
+    }
     let scene = load_scene_sized(&a.scene, a.size)?;
     let options = render::reference::ReferenceOptions {
         photons: a.photons,

@@ -43,8 +43,8 @@ pub struct ReferenceOptions {
     pub photons: u64,
     /// Seed of every random stream.
     pub seed: u64,
-    /// Splat only photons whose specular history is one of these; `None`:
-    /// every photon (direct light included).
+    /// Splat only photons whose specular history is one of these (the empty
+    /// chain is direct light); `None`: every photon, direct light included.
     pub chains: Option<Vec<ChainType>>,
     /// The most specular interactions a photon may take.
     pub max_depth: u32,
@@ -109,7 +109,13 @@ pub fn light_trace(
     let cam = &scene.camera;
     let mut film = Film::new(cam.width, cam.height);
     let batches = options.photons.div_ceil(BATCH).max(1);
-    let specular_box = options.chains.as_ref().map(|_| {
+    // Photons that can only count after a specular interaction are aimed at
+    // the specular objects; direct light (the empty chain) needs the sphere.
+    let aimed = options
+        .chains
+        .as_ref()
+        .filter(|cs| cs.iter().all(|c| !c.0.is_empty()));
+    let specular_box = aimed.map(|_| {
         scene
             .triangles
             .iter()
