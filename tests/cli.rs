@@ -125,6 +125,64 @@ fn bad_inputs_exit_2_without_output() {
     assert_rejected(&[&good, "--radius=-1"], d, "radius");
     assert_rejected(&[&good, "--photons", "0"], d, "photon count");
     assert_rejected(&[&good, "--chains", "TQ"], d, "chain");
+    assert_rejected(&[&good, "--seconds", "0"], d, "seconds");
+    assert_rejected(&[&good, "--seconds", "nan"], d, "seconds");
+    assert_rejected(&[&good, "--passes", "0"], d, "passes");
+    assert_rejected(&[&good, "--max-specular", "0"], d, "max-specular");
+    assert_rejected(
+        &[&good, "--max-specular", "2", "--chains", "R"],
+        d,
+        "chains",
+    );
+}
+
+/// `--max-specular 2` on a scene whose only specular material is a
+/// conductor renders exactly the chains R and RR.
+#[test]
+fn max_specular_enumerates_the_chains_the_materials_allow() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = |n: &str| dir.path().join(n).display().to_string();
+    let common = ["--size", "24x24", "--photons", "65536", "--max-depth", "0"];
+    for (flags, out) in [
+        (["--max-specular", "2"], "a.exr"),
+        (["--chains", "R,RR"], "b.exr"),
+    ] {
+        let (ring, path) = (scene("ring"), exr(out));
+        let mut args = vec!["render", &ring, "--exr", &path];
+        args.extend(flags);
+        args.extend(common);
+        let o = pathcuts(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let a = pathcuts::render::output::read_exr(std::path::Path::new(&exr("a.exr"))).unwrap();
+    let b = pathcuts::render::output::read_exr(std::path::Path::new(&exr("b.exr"))).unwrap();
+    assert_eq!(a, b);
+}
+
+/// `--seconds` writes whole passes, and says how many in the stats.
+#[test]
+fn a_time_budget_writes_whole_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("t.exr");
+    let stats = dir.path().join("t.json");
+    let o = pathcuts(&[
+        "render",
+        &scene("ring"),
+        "--size",
+        "16x16",
+        "--seconds",
+        "0.5",
+        "--exr",
+        exr.to_str().unwrap(),
+        "--stats",
+        stats.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+    let passes = s["passes"].as_u64().unwrap();
+    assert!(passes >= 1);
+    assert_eq!(s["samples"].as_u64().unwrap(), 16 * 16 * passes);
+    assert!(pathcuts::render::output::read_exr(&exr).unwrap().is_valid());
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! Every shipped scene renders at 64x64, caustics included, with finite,
 //! non-negative pixels,
-//! bit for bit the same with 1 and 2 threads, and the shipped meshes are
+//! bit for bit the same with 1, 2 and 7 threads, and the shipped meshes are
 //! what `pathcuts generate` makes.
 
 use std::path::Path;
@@ -43,6 +43,7 @@ fn shipped_scenes_render_finite_and_thread_independent() {
         loaded.scene.camera.set_resolution(64, 64).unwrap();
         let one = render_with_threads(&loaded.scene, 1);
         let two = render_with_threads(&loaded.scene, 2);
+        let seven = render_with_threads(&loaded.scene, 7);
         assert!(one.is_valid(), "{name}: NaN, Inf or negative pixel");
         let lit = one.pixels.iter().filter(|p| p.max_channel() > 0.0).count();
         assert!(lit > 64 * 64 / 10, "{name}: only {lit} lit pixels");
@@ -52,7 +53,8 @@ fn shipped_scenes_render_finite_and_thread_independent() {
                 .flat_map(|p| p.0.map(f64::to_bits))
                 .collect()
         };
-        assert_eq!(bits(&one), bits(&two), "{name}: image depends on threads");
+        assert_eq!(bits(&one), bits(&two), "{name}: 1 and 2 threads differ");
+        assert_eq!(bits(&one), bits(&seven), "{name}: 1 and 7 threads differ");
     }
 }
 

@@ -128,9 +128,28 @@ pub struct RenderArgs {
     /// Samples per pixel (a fixed stratified pattern).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub spp: Option<u32>,
-    /// Depth limit of the camera's own specular bounces.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
+    /// Depth limit of the camera's own specular bounces (0: diffuse points
+    /// seen directly only, as Mitsuba's `ptracer` renders them).
+    #[arg(long, alias = "camera-specular-depth", value_parser = clap::value_parser!(u32).range(0..=64))]
     pub max_depth: Option<u32>,
+    /// Progressive passes of `--spp` samples per pixel each (the pattern
+    /// shifts per pass); the image is their mean.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub passes: u32,
+    /// Stop after the pass during which this many seconds have passed and
+    /// write the passes done (at least one); with `--seconds`, `--passes`
+    /// defaults to unlimited.
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// Write a false-colour image of Newton iterations or accepted solutions
+    /// per camera sample instead of the radiance (`--exr` holds the counts).
+    #[arg(long, value_enum)]
+    pub false_color: Option<FalseColorArg>,
+    /// Render every chain type over R and T of 1..=k specular vertices that
+    /// the scene's materials allow (a dielectric reflects and refracts, a
+    /// conductor or mirror only reflects), instead of `--chains`.
+    #[arg(long, conflicts_with = "chains", value_parser = clap::value_parser!(u32).range(1..=12))]
+    pub max_specular: Option<u32>,
     /// PNG exposure in stops: pixels are scaled by 2^exposure before tone mapping.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f64,
@@ -166,6 +185,15 @@ pub struct RenderArgs {
     /// Leave out direct light (caustics only, as `reference --chains` renders).
     #[arg(long)]
     pub no_direct_light: bool,
+}
+
+/// What `render --false-color` shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum FalseColorArg {
+    /// Newton trial steps per camera sample.
+    Iterations,
+    /// Accepted solutions per camera sample.
+    Solutions,
 }
 
 /// Tuple finders.

@@ -9,8 +9,8 @@ use crate::render::{self, RenderOptions, World, output};
 use crate::scene::{self, ChainType, Scene};
 
 use super::args::{
-    CompareArgs, CostArg, ExportArgs, GenerateArgs, InfoArgs, ReferenceArgs, RenderArgs, SolveArgs,
-    SolverArg, TupleMethod,
+    CompareArgs, CostArg, ExportArgs, FalseColorArg, GenerateArgs, InfoArgs, ReferenceArgs,
+    RenderArgs, SolveArgs, SolverArg, TupleMethod,
 };
 
 static SCENE_OPTIONS: std::sync::OnceLock<scene::mitsuba::MitsubaOptions> =
@@ -101,11 +101,46 @@ fn check_output(path: &Path, ext: &str) -> Result<()> {
 pub fn progress_bar(total: u64, what: &str) -> ProgressBar {
     let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
     if let Ok(style) = ProgressStyle::with_template(&format!(
-        "{what} [{{elapsed_precise}}] {{wide_bar}} {{percent}}% (eta {{eta}})"
+        "{what} [{{elapsed_precise}}] {{wide_bar}} {{percent}}% (eta {{eta}}) {{msg}}"
     )) {
         pb.set_style(style);
     }
     pb
+}
+
+/// A spinner (no known total) with the elapsed time and a message.
+pub fn progress_spinner(what: &str) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(&format!(
+        "{what} [{{elapsed_precise}}] {{pos}} pixels {{msg}}"
+    )) {
+        pb.set_style(style);
+    }
+    pb
+}
+
+/// The process's Ctrl-C flag: the first SIGINT sets it (a render or
+/// reference finishes its current pass and writes what it has); a second
+/// one exits at once with status 130, leaving no partial output (images
+/// are written to a temporary file and renamed).
+pub fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::{Arc, OnceLock};
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let f = flag.clone();
+        // Failing to install the handler (another one exists) only loses the
+        // graceful stop: Ctrl-C then ends the process as usual.
+        let _ = ctrlc::set_handler(move || {
+            if f.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("\ninterrupted: finishing the current pass (Ctrl-C again to quit)");
+        });
+        flag
+    })
+    .clone()
 }
 
 /// Runs `f` on a pool of `threads` workers (all cores when `None`).
@@ -134,11 +169,22 @@ pub fn render(a: RenderArgs) -> Result<()> {
     if let Some(p) = &a.exr {
         check_output(p, "exr")?;
     }
+    if let Some(t) = a.seconds
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(Error::Invalid(format!("--seconds {t} must be positive")));
+    }
     let scene = load_scene_sized(&a.scene, a.size)?;
-    let chains = match a.chains.as_deref() {
-        Some([one]) if one == "none" => Vec::new(),
-        Some(list) => parse_chains(list)?,
-        None => scene.render.chains.clone(),
+    let chains = match (a.chains.as_deref(), a.max_specular) {
+        (_, Some(k)) => {
+            let mats = &scene.materials;
+            let reflect = mats.iter().any(|m| m.can_reflect());
+            let refract = mats.iter().any(|m| m.can_refract());
+            crate::scene::chain::all_chains(k as usize, reflect, refract)
+        }
+        (Some([one]), None) if one == "none" => Vec::new(),
+        (Some(list), None) => parse_chains(list)?,
+        (None, None) => scene.render.chains.clone(),
     };
     let solve = crate::solve::SolveOptions {
         cost: match a.cost {
@@ -154,8 +200,20 @@ pub fn render(a: RenderArgs) -> Result<()> {
         ..Default::default()
     };
     let tuples = tuple_finder(a.tuples, a.variant, a.photons, a.radius)?;
+    let stop = interrupt_flag();
     let mut options = RenderOptions {
         spp: a.spp.unwrap_or(scene.render.spp),
+        passes: if a.seconds.is_some() && a.passes == 1 {
+            u32::MAX
+        } else {
+            a.passes
+        },
+        seconds: a.seconds,
+        stop: Some(stop),
+        count: a.false_color.map(|f| match f {
+            FalseColorArg::Iterations => render::FalseColor::Iterations,
+            FalseColorArg::Solutions => render::FalseColor::Solutions,
+        }),
         caustics: Some(render::caustics::CausticSettings {
             chains,
             solve,
@@ -168,14 +226,49 @@ pub fn render(a: RenderArgs) -> Result<()> {
     let (w, h) = (scene.camera.width, scene.camera.height);
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
-        let pb = progress_bar(w as u64 * h as u64, "render");
-        let r = render::render(&world, &options, &|n| pb.inc(n));
+        let per_pass = w as u64 * h as u64;
+        let bar_len = per_pass * (options.passes.min(1 << 20) as u64);
+        let pb = if a.seconds.is_some() {
+            progress_spinner("render")
+        } else {
+            progress_bar(bar_len, "render")
+        };
+        let start = std::time::Instant::now();
+        let tuples = std::sync::atomic::AtomicU64::new(0);
+        let solutions = std::sync::atomic::AtomicU64::new(0);
+        let r = render::render(&world, &options, &|t: &render::TileDone| {
+            use std::sync::atomic::Ordering::Relaxed;
+            let n = tuples.fetch_add(t.tuples, Relaxed) + t.tuples;
+            let m = solutions.fetch_add(t.solutions, Relaxed) + t.solutions;
+            let s = start.elapsed().as_secs_f64().max(1e-9);
+            pb.set_message(format!(
+                "{:.0} tuples/s, {:.0} solutions/s",
+                n as f64 / s,
+                m as f64 / s
+            ));
+            pb.inc(t.pixels);
+        });
         pb.finish_and_clear();
         r
     })?;
+    let film = match &stats.counts {
+        Some(c) => {
+            eprintln!(
+                "false colour: brightest = {:.1} {} per sample (99th percentile; largest {:.1})",
+                c.robust_max(),
+                match a.false_color {
+                    Some(FalseColorArg::Iterations) => "Newton iterations",
+                    _ => "accepted solutions",
+                },
+                c.max()
+            );
+            c.to_film(None)
+        }
+        None => film,
+    };
     let info = output::ImageInfo {
         comment: format!("pathcuts render {}", a.scene.display()),
-        passes: 1,
+        passes: stats.passes,
     };
     if let Some(p) = &a.exr {
         output::write_exr(p, &film, &info)?;
@@ -184,12 +277,14 @@ pub fn render(a: RenderArgs) -> Result<()> {
         output::write_png(p, &film, a.exposure)?;
     }
     eprintln!(
-        "rendered {}x{} at {} spp in {:.2} s ({:.2} us/pixel)",
+        "rendered {}x{}, {} pass(es) of {} spp in {:.2} s ({:.2} us/pixel; setup {:.2} s)",
         w,
         h,
+        stats.passes,
         options.spp,
         stats.seconds,
-        1e6 * stats.seconds / (w as f64 * h as f64)
+        1e6 * stats.seconds / (w as f64 * h as f64),
+        stats.setup_seconds
     );
     let c = &stats.caustics;
     let admitted = c.tuples.admitted + c.path_cuts.admissible + c.photons.tuples;
@@ -202,6 +297,8 @@ pub fn render(a: RenderArgs) -> Result<()> {
     if let Some(p) = &a.stats {
         let json = serde_json::json!({
             "seconds": stats.seconds,
+            "setup_seconds": stats.setup_seconds,
+            "passes": stats.passes,
             "samples": stats.samples,
             "tuples_visited": c.tuples.visited,
             "tuples_admitted": admitted,
@@ -356,6 +453,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         chains,
         max_depth: a.max_depth,
         seconds: a.seconds,
+        stop: Some(interrupt_flag()),
     };
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);

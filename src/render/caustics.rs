@@ -67,6 +67,11 @@ pub struct CausticStats {
 }
 
 impl CausticStats {
+    /// Tuples admitted by whichever finder ran.
+    pub fn admitted(&self) -> u64 {
+        self.tuples.admitted + self.path_cuts.admissible + self.photons.tuples
+    }
+
     /// Adds `o` into `self`.
     pub fn merge(&mut self, o: &CausticStats) {
         self.tuples.visited += o.tuples.visited;

@@ -6,6 +6,7 @@
 
 pub mod caustics;
 pub mod compare;
+pub mod false_color;
 pub mod film;
 pub mod integrator;
 pub mod output;
@@ -16,16 +17,29 @@ pub mod world;
 pub use film::Film;
 pub use world::World;
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use crate::math::{Float, Rgb};
+pub use false_color::{CountImage, FalseColor};
 use integrator::PathSettings;
 
 /// Options of one render.
 #[derive(Clone, Debug)]
 pub struct RenderOptions {
-    /// Samples per pixel (the fixed stratified pattern of [`sampling::pixel_sample`]).
+    /// Samples per pixel and pass (the fixed stratified pattern of
+    /// [`sampling::pixel_sample`]).
     pub spp: u32,
+    /// Progressive passes over the image, each with `spp` samples per pixel
+    /// in a pattern shifted per pass ([`sampling::pass_offset`]); the image
+    /// is the mean of the passes done.
+    pub passes: u32,
+    /// Stop after the pass during which this many seconds have passed.
+    pub seconds: Option<Float>,
+    /// Stop after the current pass once this flag is set (Ctrl-C).
+    pub stop: Option<Arc<AtomicBool>>,
     /// Camera path settings.
     pub path: PathSettings,
     /// Tile side in pixels.
@@ -35,16 +49,23 @@ pub struct RenderOptions {
     /// Add direct light at diffuse points (off: caustics only, to compare
     /// with a light tracer restricted to the same chains).
     pub direct_light: bool,
+    /// Also count, per pixel, this caustic work per camera sample
+    /// ([`RenderStats::counts`]).
+    pub count: Option<FalseColor>,
 }
 
 impl Default for RenderOptions {
     fn default() -> Self {
         RenderOptions {
             spp: 1,
+            passes: 1,
+            seconds: None,
+            stop: None,
             path: PathSettings::default(),
             tile: 16,
             caustics: None,
             direct_light: true,
+            count: None,
         }
     }
 }
@@ -54,18 +75,40 @@ impl Default for RenderOptions {
 pub struct RenderStats {
     /// Pixel samples traced.
     pub samples: u64,
+    /// Passes completed.
+    pub passes: u32,
     /// Wall time in seconds.
     pub seconds: Float,
-    /// Caustic work, summed over tiles.
+    /// Seconds spent preparing the caustics (building hierarchies, tracing
+    /// photon tuples) before the first pass.
+    pub setup_seconds: Float,
+    /// Caustic work, summed over tiles and passes.
     pub caustics: caustics::CausticStats,
+    /// With [`RenderOptions::count`]: the counted work per pixel and sample.
+    pub counts: Option<CountImage>,
 }
 
-/// Renders the scene's camera image with direct light at diffuse points.
-/// `progress` is called once per finished tile with the number of its pixels.
+/// What a finished tile reports to the progress callback.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TileDone {
+    /// Pixels in the tile.
+    pub pixels: u64,
+    /// Tuples admitted by the tuple finder in the tile.
+    pub tuples: u64,
+    /// Solutions accepted in the tile.
+    pub solutions: u64,
+}
+
+/// One tile's result: its origin, pixel values, counts and caustic work.
+type TileResult = ((u32, u32), Vec<Rgb>, Vec<Float>, caustics::CausticStats);
+
+/// Renders the scene's camera image: direct light and caustics at the
+/// diffuse points that camera paths reach, in progressive passes.
+/// `progress` is called once per finished tile of each pass.
 pub fn render(
     world: &World,
     options: &RenderOptions,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &(dyn Fn(&TileDone) + Sync),
 ) -> (Film, RenderStats) {
     let start = std::time::Instant::now();
     let cam = &world.scene.camera;
@@ -80,56 +123,116 @@ pub fn render(
         .clone()
         .filter(|c| !c.chains.is_empty())
         .map(|c| caustics::Caustics::new(world, c));
-    let results: Vec<((u32, u32), Vec<Rgb>, caustics::CausticStats)> = tiles
-        .par_iter()
-        .map(|&(x0, y0)| {
+    let setup_seconds = start.elapsed().as_secs_f64();
+    let mut sum = Film::new(w, h);
+    let mut counts = vec![0.0; w as usize * h as usize];
+    let mut cstats = caustics::CausticStats::default();
+    let mut passes = 0;
+    while passes < options.passes.max(1) {
+        let offset = sampling::pass_offset(passes);
+        let results: Vec<TileResult> = tiles
+            .par_iter()
+            .map(|&(x0, y0)| {
+                let r = render_tile(world, options, caustics.as_ref(), (x0, y0), spp, offset);
+                progress(&TileDone {
+                    pixels: r.1.len() as u64,
+                    tuples: r.3.admitted(),
+                    solutions: r.3.accepted,
+                });
+                r
+            })
+            .collect();
+        // Tiles are added in a fixed order: the sum does not depend on threads.
+        for ((x0, y0), px, cn, cs) in results {
+            cstats.merge(&cs);
             let x1 = (x0 + ts).min(w);
-            let y1 = (y0 + ts).min(h);
-            let mut cstats = caustics::CausticStats::default();
-            let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
-            for y in y0..y1 {
+            let mut i = 0;
+            for y in y0..(y0 + ts).min(h) {
                 for x in x0..x1 {
-                    let mut sum = Rgb::ZERO;
-                    for s in 0..spp {
-                        let (dx, dy) = sampling::pixel_sample(s, spp);
-                        let ray = cam.ray(x as Float + dx, y as Float + dy);
-                        let mut shade = |dp: &integrator::DiffusePoint| {
-                            let mut l = if options.direct_light {
-                                integrator::direct_light(world, dp)
-                            } else {
-                                Rgb::ZERO
-                            };
-                            if let Some(c) = &caustics {
-                                l += c.radiance(dp, &mut cstats);
-                            }
-                            l
-                        };
-                        sum += integrator::radiance(world, &ray, &options.path, &mut shade);
-                    }
-                    out.push(sum / spp as Float);
+                    *sum.get_mut(x, y) += px[i];
+                    counts[(y * w + x) as usize] += cn[i];
+                    i += 1;
                 }
             }
-            progress(out.len() as u64);
-            ((x0, y0), out, cstats)
-        })
-        .collect();
-    let mut film = Film::new(w, h);
-    let mut cstats = caustics::CausticStats::default();
-    for ((x0, y0), px, cs) in results {
-        cstats.merge(&cs);
-        let x1 = (x0 + ts).min(w);
-        let mut i = 0;
-        for y in y0..(y0 + ts).min(h) {
-            for x in x0..x1 {
-                *film.get_mut(x, y) = px[i];
-                i += 1;
-            }
+        }
+        passes += 1;
+        let out_of_time = options
+            .seconds
+            .is_some_and(|s| start.elapsed().as_secs_f64() >= s);
+        let stopped = options
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst));
+        if out_of_time || stopped {
+            break;
         }
     }
+    let inv = 1.0 / passes as Float;
+    for p in &mut sum.pixels {
+        *p *= inv;
+    }
     let stats = RenderStats {
-        samples: w as u64 * h as u64 * spp as u64,
+        samples: w as u64 * h as u64 * spp as u64 * passes as u64,
+        passes,
         seconds: start.elapsed().as_secs_f64(),
+        setup_seconds,
         caustics: cstats,
+        counts: options.count.map(|_| CountImage {
+            width: w,
+            height: h,
+            counts: counts.iter().map(|c| c * inv).collect(),
+        }),
     };
-    (film, stats)
+    (sum, stats)
+}
+
+/// One pass over one tile: the mean radiance of `spp` samples per pixel and
+/// the counted work per sample.
+fn render_tile(
+    world: &World,
+    options: &RenderOptions,
+    caustics: Option<&caustics::Caustics>,
+    (x0, y0): (u32, u32),
+    spp: u32,
+    offset: (Float, Float),
+) -> TileResult {
+    let cam = &world.scene.camera;
+    let ts = options.tile.max(1);
+    let x1 = (x0 + ts).min(cam.width);
+    let y1 = (y0 + ts).min(cam.height);
+    let mut cstats = caustics::CausticStats::default();
+    let n = ((x1 - x0) * (y1 - y0)) as usize;
+    let mut out = Vec::with_capacity(n);
+    let mut counts = Vec::with_capacity(n);
+    let count = |s: &caustics::CausticStats| match options.count {
+        Some(FalseColor::Iterations) => s.solve.iterations,
+        Some(FalseColor::Solutions) => s.accepted,
+        None => 0,
+    };
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let before = count(&cstats);
+            let mut sum = Rgb::ZERO;
+            for s in 0..spp {
+                let (dx, dy) = sampling::pixel_sample(s, spp);
+                let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
+                let ray = cam.ray(x as Float + dx, y as Float + dy);
+                let mut shade = |dp: &integrator::DiffusePoint| {
+                    let mut l = if options.direct_light {
+                        integrator::direct_light(world, dp)
+                    } else {
+                        Rgb::ZERO
+                    };
+                    if let Some(c) = caustics {
+                        l += c.radiance(dp, &mut cstats);
+                    }
+                    l
+                };
+                sum += integrator::radiance(world, &ray, &options.path, &mut shade);
+            }
+            out.push(sum / spp as Float);
+            counts.push((count(&cstats) - before) as Float / spp as Float);
+        }
+    }
+    ((x0, y0), out, counts, cstats)
 }

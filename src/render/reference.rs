@@ -24,6 +24,9 @@
 //! random stream; each batch's splats are added in batch order, so the
 //! image depends on the seed and photon count only, never on threads.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use crate::contribution::fresnel;
@@ -50,6 +53,9 @@ pub struct ReferenceOptions {
     pub max_depth: u32,
     /// Stop after this many seconds (at a batch boundary), if given.
     pub seconds: Option<Float>,
+    /// Stop at the next round of batches once this flag is set (Ctrl-C);
+    /// the image is rescaled to the photons traced, like `seconds`.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 impl Default for ReferenceOptions {
@@ -60,6 +66,7 @@ impl Default for ReferenceOptions {
             chains: None,
             max_depth: 16,
             seconds: None,
+            stop: None,
         }
     }
 }
@@ -159,9 +166,14 @@ pub fn light_trace(
         }
         done = b1;
         b0 = b1;
-        if let Some(s) = options.seconds
-            && start.elapsed().as_secs_f64() >= s
-        {
+        let out_of_time = options
+            .seconds
+            .is_some_and(|s| start.elapsed().as_secs_f64() >= s);
+        let stopped = options
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst));
+        if out_of_time || stopped {
             break;
         }
     }

@@ -19,6 +19,16 @@ pub fn pixel_sample(i: u32, n: u32) -> (Float, Float) {
     (x, y.fract())
 }
 
+/// The shift of pass `p`'s sample pattern (modulo the pixel): 0 for the
+/// first pass, then the R2 low-discrepancy sequence (Roberts 2018, the
+/// generalized golden ratio `phi_2 = 1.32471795724...`), so that the
+/// passes' patterns interleave instead of repeating.
+pub fn pass_offset(p: u32) -> (Float, Float) {
+    const A1: Float = 0.754_877_666_246_692_8; // 1 / phi_2
+    const A2: Float = 0.569_840_290_998_053_3; // 1 / phi_2^2
+    ((p as Float * A1).fract(), (p as Float * A2).fract())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -41,5 +51,20 @@ mod tests {
             assert_eq!(ys, want, "n = {n}");
         }
         assert_eq!(pixel_sample(0, 1), (0.5, 0.5));
+    }
+
+    #[test]
+    fn pass_offsets_fill_the_pixel() {
+        assert_eq!(pass_offset(0), (0.0, 0.0));
+        // 64 passes over an 8 x 8 grid of cells: R2 fills 54, where 64
+        // independent uniform shifts fill about 40.6 (sd 2.6).
+        let mut cells = [false; 64];
+        for p in 0..64 {
+            let (x, y) = pass_offset(p);
+            assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+            cells[(y * 8.0) as usize * 8 + (x * 8.0) as usize] = true;
+        }
+        let filled = cells.iter().filter(|&&c| c).count();
+        assert!(filled >= 50, "{filled} of 64 cells");
     }
 }

@@ -43,6 +43,36 @@ impl fmt::Display for ChainType {
     }
 }
 
+/// Every chain type of 1 to `k` specular vertices over the interactions
+/// the materials allow (`reflect`: some specular material; `refract`: some
+/// dielectric), shortest first, `R` before `T` at each position. A scene
+/// with both gives `2^(k+1) - 2` chains.
+pub fn all_chains(k: usize, reflect: bool, refract: bool) -> Vec<ChainType> {
+    let letters: Vec<Interaction> = [
+        (reflect, Interaction::Reflect),
+        (refract, Interaction::Refract),
+    ]
+    .into_iter()
+    .filter_map(|(on, i)| on.then_some(i))
+    .collect();
+    let mut out = Vec::new();
+    let mut level = vec![ChainType::default()];
+    for _ in 0..k {
+        level = level
+            .iter()
+            .flat_map(|c| {
+                letters.iter().map(move |&i| {
+                    let mut v = c.0.clone();
+                    v.push(i);
+                    ChainType(v)
+                })
+            })
+            .collect();
+        out.extend(level.iter().cloned());
+    }
+    out
+}
+
 /// Longest chain accepted anywhere (the talk's longest experiment is 30).
 pub const MAX_CHAIN_LEN: usize = 64;
 
@@ -103,5 +133,21 @@ mod tests {
         assert!("".parse::<ChainType>().is_err());
         assert!("T^0".parse::<ChainType>().is_err());
         assert!("T^65".parse::<ChainType>().is_err());
+    }
+
+    #[test]
+    fn enumerates_all_chains_the_materials_allow() {
+        let names = |cs: Vec<ChainType>| cs.iter().map(|c| c.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            names(all_chains(2, true, true)),
+            ["R", "T", "RR", "RT", "TR", "TT"]
+        );
+        assert_eq!(names(all_chains(3, true, false)), ["R", "RR", "RRR"]);
+        assert_eq!(all_chains(5, true, true).len(), (1 << 6) - 2);
+        assert!(all_chains(3, false, false).is_empty());
+        // Distinct, and each of its own length.
+        let all = all_chains(4, true, true);
+        let set: std::collections::HashSet<_> = all.iter().collect();
+        assert_eq!(set.len(), all.len());
     }
 }
