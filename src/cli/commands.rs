@@ -287,11 +287,22 @@ pub fn render(a: RenderArgs) -> Result<()> {
         stats.setup_seconds
     );
     let c = &stats.caustics;
-    let admitted = c.tuples.admitted + c.path_cuts.admissible + c.photons.tuples;
+    let admitted = c.admitted();
     if admitted > 0 {
         eprintln!(
             "caustics: {} tuples admitted, {} solutions, {} accepted, {} occluded",
             admitted, c.solutions, c.accepted, c.occluded
+        );
+    }
+    let shares = stage_shares(&stats);
+    if admitted > 0 {
+        eprintln!(
+            "time: setup {:.0}%, tuples {:.0}%, solve {:.0}%, contribution {:.0}%, camera paths and direct light {:.0}%",
+            100.0 * shares[0].1,
+            100.0 * shares[1].1,
+            100.0 * shares[2].1,
+            100.0 * shares[3].1,
+            100.0 * shares[4].1
         );
     }
     if let Some(p) = &a.stats {
@@ -300,6 +311,13 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "setup_seconds": stats.setup_seconds,
             "passes": stats.passes,
             "samples": stats.samples,
+            "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+            "stage_thread_seconds": {
+                "tiles": stats.tile_ns as f64 * 1e-9,
+                "tuples": c.time.tuples_ns as f64 * 1e-9,
+                "solve": c.time.solve_ns as f64 * 1e-9,
+                "contribution": c.time.contribution_ns as f64 * 1e-9,
+            },
             "tuples_visited": c.tuples.visited,
             "tuples_admitted": admitted,
             "path_cuts": c.path_cuts,
@@ -316,6 +334,29 @@ pub fn render(a: RenderArgs) -> Result<()> {
         })?;
     }
     Ok(())
+}
+
+/// The share of the render's wall time per stage: setup (hierarchies,
+/// photon tracing) by wall time, and the passes split by the stages'
+/// shares of thread time (tuples, solve, contribution, and the rest of the
+/// tiles: camera paths and direct light).
+fn stage_shares(stats: &render::RenderStats) -> [(&'static str, f64); 5] {
+    let total = stats.seconds.max(1e-12);
+    let setup = stats.setup_seconds / total;
+    let t = &stats.caustics.time;
+    let tiles = (stats.tile_ns as f64).max(1.0);
+    let part = |ns: u64| (1.0 - setup) * ns as f64 / tiles;
+    let caustic = t.tuples_ns + t.solve_ns + t.contribution_ns;
+    [
+        ("setup", setup),
+        ("tuples", part(t.tuples_ns)),
+        ("solve", part(t.solve_ns)),
+        ("contribution", part(t.contribution_ns)),
+        (
+            "camera_and_direct",
+            part(stats.tile_ns.saturating_sub(caustic)),
+        ),
+    ]
 }
 
 /// `pathcuts info`.

@@ -64,6 +64,36 @@ pub struct CausticStats {
     pub trace_failed: u64,
     /// Solutions that contributed.
     pub accepted: u64,
+    /// Thread time per stage, summed over threads.
+    pub time: StageTimes,
+}
+
+/// Thread time spent in each caustic stage, in nanoseconds summed over
+/// worker threads (so a share of the total, not wall time).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct StageTimes {
+    /// Finding candidate tuples (enumeration, traversal or photon gather).
+    pub tuples_ns: u64,
+    /// Newton's method on each tuple.
+    pub solve_ns: u64,
+    /// Visibility and the contribution (Fresnel, geometric term) of each solution.
+    pub contribution_ns: u64,
+}
+
+impl StageTimes {
+    /// Adds `o` into `self`.
+    pub fn merge(&mut self, o: &StageTimes) {
+        self.tuples_ns += o.tuples_ns;
+        self.solve_ns += o.solve_ns;
+        self.contribution_ns += o.contribution_ns;
+    }
+}
+
+/// Nanoseconds since `t`, added to `acc`; returns now.
+fn lap(t: std::time::Instant, acc: &mut u64) -> std::time::Instant {
+    let now = std::time::Instant::now();
+    *acc += (now - t).as_nanos() as u64;
+    now
 }
 
 impl CausticStats {
@@ -86,6 +116,7 @@ impl CausticStats {
         self.wrong_side += o.wrong_side;
         self.trace_failed += o.trace_failed;
         self.accepted += o.accepted;
+        self.time.merge(&o.time);
     }
 }
 
@@ -139,7 +170,10 @@ impl<'w, 's> Caustics<'w, 's> {
         let mut materials: Vec<&Material> = Vec::new();
         for (li, light) in scene.lights.iter().enumerate() {
             for chain in &self.settings.chains {
-                for (ids, start) in self.tuples_at(li, chain, x, stats) {
+                let t = std::time::Instant::now();
+                let tuples = self.tuples_at(li, chain, x, stats);
+                lap(t, &mut stats.time.tuples_ns);
+                for (ids, start) in tuples {
                     self.build_problem(
                         chain,
                         &ids,
@@ -148,7 +182,10 @@ impl<'w, 's> Caustics<'w, 's> {
                         &mut problem,
                         &mut materials,
                     );
-                    for s in self.solve_tuple(&problem, start.as_deref(), &mut stats.solve) {
+                    let t = std::time::Instant::now();
+                    let solutions = self.solve_tuple(&problem, start.as_deref(), &mut stats.solve);
+                    let t = lap(t, &mut stats.time.solve_ns);
+                    for s in solutions {
                         stats.solutions += 1;
                         e += self.contribution(
                             light.position,
@@ -160,6 +197,7 @@ impl<'w, 's> Caustics<'w, 's> {
                             stats,
                         );
                     }
+                    lap(t, &mut stats.time.contribution_ns);
                 }
             }
         }

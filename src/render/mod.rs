@@ -86,6 +86,10 @@ pub struct RenderStats {
     pub caustics: caustics::CausticStats,
     /// With [`RenderOptions::count`]: the counted work per pixel and sample.
     pub counts: Option<CountImage>,
+    /// Thread time in tiles (camera paths, direct light and caustics),
+    /// nanoseconds summed over threads; the caustic stages' share is in
+    /// [`caustics::CausticStats::time`].
+    pub tile_ns: u64,
 }
 
 /// What a finished tile reports to the progress callback.
@@ -128,23 +132,27 @@ pub fn render(
     let mut counts = vec![0.0; w as usize * h as usize];
     let mut cstats = caustics::CausticStats::default();
     let mut passes = 0;
+    let mut tile_ns = 0;
     while passes < options.passes.max(1) {
         let offset = sampling::pass_offset(passes);
-        let results: Vec<TileResult> = tiles
+        let results: Vec<(TileResult, u64)> = tiles
             .par_iter()
             .map(|&(x0, y0)| {
+                let t = std::time::Instant::now();
                 let r = render_tile(world, options, caustics.as_ref(), (x0, y0), spp, offset);
+                let ns = t.elapsed().as_nanos() as u64;
                 progress(&TileDone {
                     pixels: r.1.len() as u64,
                     tuples: r.3.admitted(),
                     solutions: r.3.accepted,
                 });
-                r
+                (r, ns)
             })
             .collect();
         // Tiles are added in a fixed order: the sum does not depend on threads.
-        for ((x0, y0), px, cn, cs) in results {
+        for (((x0, y0), px, cn, cs), ns) in results {
             cstats.merge(&cs);
+            tile_ns += ns;
             let x1 = (x0 + ts).min(w);
             let mut i = 0;
             for y in y0..(y0 + ts).min(h) {
@@ -182,6 +190,7 @@ pub fn render(
             height: h,
             counts: counts.iter().map(|c| c * inv).collect(),
         }),
+        tile_ns,
     };
     (sum, stats)
 }
