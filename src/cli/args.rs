@@ -22,6 +22,10 @@ pub struct Cli {
     #[arg(long, global = true, default_value_t = crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS,
           value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub area_light_points: u32,
+    /// Refuse runs estimated to need more memory than this (e.g. `8G`);
+    /// default: the memory the machine has available.
+    #[arg(long, global = true, value_parser = super::limits::parse_memory)]
+    pub max_memory: Option<u64>,
 }
 
 /// The subcommands.

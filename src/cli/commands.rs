@@ -72,6 +72,17 @@ pub fn tuple_finder(
     })
 }
 
+static MAX_MEMORY: std::sync::OnceLock<Option<u64>> = std::sync::OnceLock::new();
+
+/// Sets the memory cap of this process's runs (`--max-memory`).
+pub fn set_max_memory(cap: Option<u64>) {
+    let _ = MAX_MEMORY.set(cap);
+}
+
+fn max_memory() -> Option<u64> {
+    MAX_MEMORY.get().copied().flatten()
+}
+
 /// Fails unless `path`'s folder exists and its extension is `ext`, so that
 /// bad output paths are found before any work is done.
 fn check_output(path: &Path, ext: &str) -> Result<()> {
@@ -200,6 +211,17 @@ pub fn render(a: RenderArgs) -> Result<()> {
         ..Default::default()
     };
     let tuples = tuple_finder(a.tuples, a.variant, a.photons, a.radius)?;
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let mut need = super::limits::Estimate::default();
+    need.add("scene", super::limits::scene_bytes(&scene))
+        .add("images", super::limits::image_bytes(w, h, 3));
+    if let render::caustics::TupleFinder::Photons(o) = &tuples {
+        need.add(
+            "photon tuples",
+            super::limits::photon_bytes(o.photons, scene.lights.len(), &chains),
+        );
+    }
+    need.check(max_memory())?;
     let stop = interrupt_flag();
     let mut options = RenderOptions {
         spp: a.spp.unwrap_or(scene.render.spp),
@@ -223,7 +245,6 @@ pub fn render(a: RenderArgs) -> Result<()> {
         ..RenderOptions::default()
     };
     options.path.max_depth = a.max_depth.unwrap_or(scene.render.max_depth);
-    let (w, h) = (scene.camera.width, scene.camera.height);
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
         let per_pass = w as u64 * h as u64;
@@ -488,6 +509,13 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         cs.push(crate::scene::ChainType(Vec::new()));
     }
     let scene = load_scene_sized(&a.scene, a.size)?;
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let mut need = super::limits::Estimate::default();
+    need.add("scene", super::limits::scene_bytes(&scene)).add(
+        "images",
+        super::limits::image_bytes(w, h, if a.halves { 3 } else { 1 }),
+    );
+    need.check(max_memory())?;
     let options = render::reference::ReferenceOptions {
         photons: a.photons,
         seed: a.seed,

@@ -4,6 +4,7 @@
 
 mod args;
 mod commands;
+pub mod limits;
 mod tuples;
 
 pub use args::{Cli, Command};
@@ -40,6 +41,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         area_light_points: cli.area_light_points,
         ..Default::default()
     });
+    commands::set_max_memory(cli.max_memory);
     match cli.command {
         Command::Render(a) => commands::render(a),
         Command::Info(a) => commands::info(a),
