@@ -57,8 +57,8 @@ fn perturb(s: &mut Scene, rng: &mut Pcg32) -> String {
             // along the floor.
             let eye = Vec3::new(b.min.x - 0.3 * d, b.min.y + 1e-3 * d, c.z);
             let target = Vec3::new(b.max.x, b.min.y, c.z + 0.1 * d * (rng.uniform() - 0.5));
-            s.camera = Camera::look_at(eye, target, Vec3::y(), 60.0, s.camera.fov_axis, 12, 12)
-                .unwrap();
+            s.camera =
+                Camera::look_at(eye, target, Vec3::y(), 60.0, s.camera.fov_axis, 12, 12).unwrap();
             "grazing camera".into()
         }
         3 => {
@@ -69,7 +69,8 @@ fn perturb(s: &mut Scene, rng: &mut Pcg32) -> String {
                 .iter()
                 .filter(|t| s.materials[t.material as usize].is_specular())
                 .fold(pathcuts::math::Aabb::EMPTY, |a, t| a.union(&t.bounds()));
-            let p = sb.min + (sb.max - sb.min).component_mul(&(0.25 * Vec3::repeat(1.0) + 0.5 * u(rng)));
+            let p = sb.min
+                + (sb.max - sb.min).component_mul(&(0.25 * Vec3::repeat(1.0) + 0.5 * u(rng)));
             s.lights[0].position = p;
             format!("light inside the specular box at {p:?}")
         }
@@ -85,8 +86,7 @@ fn perturb(s: &mut Scene, rng: &mut Pcg32) -> String {
             let vs = specular_vertices(s);
             let p = vs[(rng.uniform() * vs.len() as Float) as usize % vs.len()];
             let eye = p + Vec3::new(0.3, 1.0, 0.2) * d;
-            s.camera =
-                Camera::look_at(eye, p, Vec3::y(), 30.0, s.camera.fov_axis, 12, 12).unwrap();
+            s.camera = Camera::look_at(eye, p, Vec3::y(), 30.0, s.camera.fov_axis, 12, 12).unwrap();
             format!("camera centred on vertex {p:?}")
         }
     }
@@ -138,10 +138,45 @@ fn perturbed_scenes_render_finite_non_negative_pixels() {
             // small scenes: every tuple, so every degenerate one too.
             if s.render.chains.iter().all(|c| c.len() <= 2) && s.triangles.len() < 400 {
                 let film = render_with(&s, TupleFinder::Brute);
-                assert!(film.is_valid(), "{name}, round {round}, {what}: brute force");
+                assert!(
+                    film.is_valid(),
+                    "{name}, round {round}, {what}: brute force"
+                );
             }
             cases += 1;
         }
     }
     assert_eq!(cases, 30);
+}
+
+/// A non-finite value is caught where it arises and named: a NaN light
+/// intensity reaches the caustic contribution (stage, tuple) and the pixel.
+#[test]
+fn the_first_non_finite_value_is_reported() {
+    let mut s = coarse("ring", 16);
+    s.lights[0].intensity = pathcuts::math::Rgb([Float::NAN, 1.0, 1.0]);
+    let world = World::new(&s);
+    let mut options = RenderOptions {
+        caustics: Some(CausticSettings {
+            chains: s.render.chains.clone(),
+            solve: SolveOptions::default(),
+            tuples: TupleFinder::Photons(PhotonOptions {
+                photons: 1 << 14,
+                ..Default::default()
+            }),
+        }),
+        ..RenderOptions::default()
+    };
+    let (_, stats) = render::render(&world, &options, &|_| {});
+    let what = stats.first_invalid.expect("the NaN went unnoticed");
+    assert!(what.contains("stage contribution"), "{what}");
+    assert!(what.contains("tuple"), "{what}");
+    options.caustics = None;
+    let (_, stats) = render::render(&world, &options, &|_| {});
+    let what = stats.first_invalid.expect("the NaN pixel went unnoticed");
+    assert!(what.starts_with("pixel ("), "{what}");
+    // A clean scene reports nothing.
+    let clean = coarse("ring", 16);
+    let (_, stats) = render::render(&World::new(&clean), &options, &|_| {});
+    assert_eq!(stats.first_invalid, None);
 }

@@ -272,6 +272,12 @@ pub fn render(a: RenderArgs) -> Result<()> {
         pb.finish_and_clear();
         r
     })?;
+    if let Some(what) = &stats.first_invalid {
+        return Err(Error::Invalid(format!(
+            "{}: numerical failure, nothing written: {what}",
+            a.scene.display()
+        )));
+    }
     let film = match &stats.counts {
         Some(c) => {
             eprintln!(

@@ -66,6 +66,10 @@ pub struct CausticStats {
     pub accepted: u64,
     /// Thread time per stage, summed over threads.
     pub time: StageTimes,
+    /// The first non-finite solution or non-finite or negative contribution
+    /// (stage, tuple, shading point, value), checked in every build (a few
+    /// comparisons per solution).
+    pub first_invalid: Option<String>,
 }
 
 /// Thread time spent in each caustic stage, in nanoseconds summed over
@@ -117,6 +121,9 @@ impl CausticStats {
         self.trace_failed += o.trace_failed;
         self.accepted += o.accepted;
         self.time.merge(&o.time);
+        if self.first_invalid.is_none() {
+            self.first_invalid.clone_from(&o.first_invalid);
+        }
     }
 }
 
@@ -187,7 +194,15 @@ impl<'w, 's> Caustics<'w, 's> {
                     let t = lap(t, &mut stats.time.solve_ns);
                     for s in solutions {
                         stats.solutions += 1;
-                        e += self.contribution(
+                        if stats.first_invalid.is_none()
+                            && !s.points.iter().all(|p| p.iter().all(|c| c.is_finite()))
+                        {
+                            stats.first_invalid = Some(format!(
+                                "stage solve: tuple {ids:?} ({chain}) at {x:?}: vertices {:?}",
+                                s.points
+                            ));
+                        }
+                        let c = self.contribution(
                             light.position,
                             light.intensity,
                             &problem,
@@ -196,6 +211,14 @@ impl<'w, 's> Caustics<'w, 's> {
                             dp,
                             stats,
                         );
+                        if stats.first_invalid.is_none()
+                            && !(c.is_finite() && c.0.iter().all(|&v| v >= 0.0))
+                        {
+                            stats.first_invalid = Some(format!(
+                                "stage contribution: tuple {ids:?} ({chain}) at {x:?}: irradiance {c:?}"
+                            ));
+                        }
+                        e += c;
                     }
                     lap(t, &mut stats.time.contribution_ns);
                 }

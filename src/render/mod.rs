@@ -90,6 +90,11 @@ pub struct RenderStats {
     /// nanoseconds summed over threads; the caustic stages' share is in
     /// [`caustics::CausticStats::time`].
     pub tile_ns: u64,
+    /// The first caustic solution or contribution that is not finite (or
+    /// negative), else the first pixel (tiles in order, then pixels) that is
+    /// not: what and where. A render with one
+    /// is not written out (`pathcuts render` fails naming it).
+    pub first_invalid: Option<String>,
 }
 
 /// What a finished tile reports to the progress callback.
@@ -133,6 +138,7 @@ pub fn render(
     let mut cstats = caustics::CausticStats::default();
     let mut passes = 0;
     let mut tile_ns = 0;
+    let mut first_invalid = None;
     while passes < options.passes.max(1) {
         let offset = sampling::pass_offset(passes);
         let results: Vec<(TileResult, u64)> = tiles
@@ -157,6 +163,11 @@ pub fn render(
             let mut i = 0;
             for y in y0..(y0 + ts).min(h) {
                 for x in x0..x1 {
+                    let v = px[i];
+                    if first_invalid.is_none() && !(v.is_finite() && v.0.iter().all(|&c| c >= 0.0))
+                    {
+                        first_invalid = Some(format!("pixel ({x}, {y}) of pass {passes} is {v:?}"));
+                    }
                     *sum.get_mut(x, y) += px[i];
                     counts[(y * w + x) as usize] += cn[i];
                     i += 1;
@@ -184,13 +195,14 @@ pub fn render(
         passes,
         seconds: start.elapsed().as_secs_f64(),
         setup_seconds,
-        caustics: cstats,
         counts: options.count.map(|_| CountImage {
             width: w,
             height: h,
             counts: counts.iter().map(|c| c * inv).collect(),
         }),
         tile_ns,
+        first_invalid: cstats.first_invalid.clone().or(first_invalid),
+        caustics: cstats,
     };
     (sum, stats)
 }
