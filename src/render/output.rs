@@ -140,6 +140,21 @@ pub fn read_exr(path: &Path) -> Result<Film> {
     Ok(image.layer_data.channel_data.pixels)
 }
 
+/// The `passes` attribute of an EXR file that pathcuts wrote (the
+/// progressive passes the image holds), or `None` when it has none.
+pub fn read_exr_passes(path: &Path) -> Result<Option<u32>> {
+    use exr::meta::attribute::{AttributeValue, Text};
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| Error::parse(path, None, format!("not a readable EXR image: {e}")))?;
+    let passes = meta.headers.first().and_then(|h| {
+        match h.own_attributes.other.get(&Text::from("passes")) {
+            Some(AttributeValue::I32(n)) => u32::try_from(*n).ok(),
+            _ => None,
+        }
+    });
+    Ok(passes)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,7 +173,12 @@ mod tests {
         let mut film = Film::new(3, 2);
         *film.get_mut(2, 1) = Rgb::new(1.5, 0.25, 1e-3);
         let p = dir.path().join("a.exr");
-        write_exr(&p, &film, &ImageInfo::default()).unwrap();
+        let info = ImageInfo {
+            passes: 7,
+            ..Default::default()
+        };
+        write_exr(&p, &film, &info).unwrap();
+        assert_eq!(read_exr_passes(&p).unwrap(), Some(7));
         let back = read_exr(&p).unwrap();
         assert_eq!(back.width, 3);
         for (a, b) in film.pixels.iter().zip(&back.pixels) {
