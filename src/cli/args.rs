@@ -90,10 +90,10 @@ pub struct TuplesArgs {
     /// Bounding arithmetic of path cuts.
     #[arg(long, value_enum, default_value_t = VariantArg::Plain)]
     pub variant: VariantArg,
-    /// Photons per light and chain for `--method photons`.
+    /// Photons per light and chain for `--method photons|hybrid|seeded`.
     #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..=1 << 32))]
     pub photons: u64,
-    /// Gather radius for `--method photons`.
+    /// Gather radius for `--method photons|hybrid|seeded`.
     #[arg(long)]
     pub radius: Option<f64>,
     /// Index of the light.
@@ -147,11 +147,11 @@ pub struct RenderArgs {
     /// The bounding arithmetic of path cuts.
     #[arg(long, value_enum, default_value_t = VariantArg::Plain)]
     pub variant: VariantArg,
-    /// Photons per light and chain for `--tuples photons`.
+    /// Photons per light and chain for `--tuples photons|hybrid|seeded`.
     #[arg(long, default_value_t = 1 << 20)]
     pub photons: u64,
-    /// Gather radius for `--tuples photons` (scene units; default: about 16
-    /// photons per gather).
+    /// Gather radius for `--tuples photons|hybrid|seeded` (scene units;
+    /// default: about 64 photons per gather).
     #[arg(long)]
     pub radius: Option<f64>,
     /// The cost function Newton drives to zero.
@@ -177,6 +177,12 @@ pub enum TupleMethod {
     Pathcuts,
     /// Photon-traced tuples, solved from each photon's barycentrics.
     Photons,
+    /// The union of photon tuples and path cuts (photon tuples solved from
+    /// their photon's barycentrics, the others from the seed grid).
+    Hybrid,
+    /// Path cuts, with the tuples photons also reached solved first and from
+    /// the photon's barycentrics.
+    Seeded,
 }
 
 /// Bounding arithmetic of path cuts (see `interval::Variant`).

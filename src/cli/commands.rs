@@ -52,7 +52,7 @@ pub fn tuple_finder(
     Ok(match method {
         TupleMethod::Brute => render::caustics::TupleFinder::Brute,
         TupleMethod::Pathcuts => render::caustics::TupleFinder::PathCuts(variant.variant()),
-        TupleMethod::Photons => {
+        TupleMethod::Photons | TupleMethod::Hybrid | TupleMethod::Seeded => {
             if photons == 0 || photons > 1 << 32 {
                 return Err(Error::Invalid(format!(
                     "photon count {photons} is outside 1..=2^32"
@@ -63,11 +63,23 @@ pub fn tuple_finder(
             {
                 return Err(Error::Invalid(format!("--radius {r} must be positive")));
             }
-            render::caustics::TupleFinder::Photons(crate::tuples::PhotonOptions {
+            let photons = crate::tuples::PhotonOptions {
                 photons,
                 radius,
                 ..Default::default()
-            })
+            };
+            let hybrid = |mode| {
+                render::caustics::TupleFinder::Hybrid(render::caustics::HybridOptions {
+                    photons: photons.clone(),
+                    variant: variant.variant(),
+                    mode,
+                })
+            };
+            match method {
+                TupleMethod::Hybrid => hybrid(crate::tuples::HybridMode::Union),
+                TupleMethod::Seeded => hybrid(crate::tuples::HybridMode::Seeded),
+                _ => render::caustics::TupleFinder::Photons(photons.clone()),
+            }
         }
     })
 }
@@ -192,7 +204,11 @@ pub fn render(a: RenderArgs) -> Result<()> {
         1e6 * stats.seconds / (w as f64 * h as f64)
     );
     let c = &stats.caustics;
-    let admitted = c.tuples.admitted + c.path_cuts.admissible + c.photons.tuples;
+    let admitted = if c.hybrid.queries > 0 {
+        c.hybrid.handed_out
+    } else {
+        c.tuples.admitted + c.path_cuts.admissible + c.photons.tuples
+    };
     if admitted > 0 {
         eprintln!(
             "caustics: {} tuples admitted, {} solutions, {} accepted, {} occluded",
@@ -206,7 +222,9 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "tuples_visited": c.tuples.visited,
             "tuples_admitted": admitted,
             "path_cuts": c.path_cuts,
+            "shading_points": c.shading_points,
             "photons": c.photons,
+            "hybrid": c.hybrid,
             "solutions": c.solutions,
             "accepted": c.accepted,
             "occluded": c.occluded,

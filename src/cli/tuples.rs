@@ -7,7 +7,7 @@ use crate::math::Vec3;
 use crate::render::caustics::{CausticSettings, CausticStats, Caustics};
 use crate::render::{World, integrator};
 use crate::scene::ChainType;
-use crate::solve::{Problem, SolveOptions, SolveStats};
+use crate::solve::{Problem, SolveOptions};
 
 use super::args::TuplesArgs;
 use super::commands::{load_scene_sized, tuple_finder};
@@ -98,12 +98,11 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
     let light = scene.lights[a.light].position;
     let mut problem = Problem::default();
     let mut materials = Vec::new();
-    let mut solve_stats = SolveStats::default();
     let mut solved = Vec::new();
     let mut solutions = Vec::new();
     for (ids, start) in &found {
         caustics.build_problem(&chain, ids, light, x, &mut problem, &mut materials);
-        let s = caustics.solve_tuple(&problem, start.as_deref(), &mut solve_stats);
+        let s = caustics.solve_candidate(&problem, start.as_deref(), &mut stats);
         if !s.is_empty() {
             solved.push(ids.clone());
         }
@@ -118,6 +117,8 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
     }
     let method = format!("{:?}", a.method).to_lowercase();
     let nodes = stats.path_cuts.nodes_visited + stats.tuples.visited + stats.photons.gathered;
+    // The tracing counts with this query's gathering counts.
+    stats.photons.merge(caustics.photon_stats());
     let json = serde_json::json!({
         "chain": chain.to_string(),
         "method": method,
@@ -129,7 +130,8 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
         "nodes_visited": nodes,
         "microseconds": micros,
         "path_cuts": stats.path_cuts,
-        "photons": caustics.photon_stats(),
+        "photons": stats.photons,
+        "hybrid": stats.hybrid,
         "tuples": found.iter().map(|(t, _)| t.clone()).collect::<Vec<_>>(),
         "solved": solved,
         "solution_points": solutions,

@@ -10,8 +10,8 @@ use crate::scene::{ChainType, Material};
 use crate::solve::{self, Problem, SolveOptions, SolveStats, SpecularVertex};
 use crate::tuples::brute::BruteStats;
 use crate::tuples::{
-    BruteForce, Candidates, PathCutStats, PathCuts, PhotonOptions, PhotonStats, PhotonTuples,
-    SpecularHierarchy,
+    BruteForce, Candidates, HybridCounters, HybridMode, HybridStats, HybridTuples, PathCutStats,
+    PathCuts, PhotonOptions, PhotonStats, PhotonTuples, SpecularHierarchy,
 };
 
 use super::integrator::DiffusePoint;
@@ -30,6 +30,30 @@ pub enum TupleFinder {
     PathCuts(Variant),
     /// Photon-traced tuples, each solved from its photon's barycentrics.
     Photons(PhotonOptions),
+    /// Photon tuples and path cuts together ([`crate::tuples::hybrid`]).
+    Hybrid(HybridOptions),
+}
+
+/// Options of the hybrid finder.
+#[derive(Clone, Debug)]
+pub struct HybridOptions {
+    /// The photons.
+    pub photons: PhotonOptions,
+    /// The bounding arithmetic of path cuts.
+    pub variant: Variant,
+    /// Union of both finders, or path cuts seeded by photons.
+    pub mode: HybridMode,
+}
+
+impl Default for HybridOptions {
+    /// The default photons, plain intervals, the union.
+    fn default() -> Self {
+        HybridOptions {
+            photons: PhotonOptions::default(),
+            variant: Variant::Plain,
+            mode: HybridMode::Union,
+        }
+    }
 }
 
 /// How caustics are found.
@@ -50,8 +74,12 @@ pub struct CausticStats {
     pub tuples: BruteStats,
     /// Path-cuts traversal.
     pub path_cuts: PathCutStats,
-    /// Photon gathering.
+    /// Photon tracing (largest over merges) and gathering (summed).
     pub photons: PhotonStats,
+    /// Hybrid finding.
+    pub hybrid: HybridStats,
+    /// Shading points at which caustics were evaluated.
+    pub shading_points: u64,
     /// Solver counts (rejections by reason).
     pub solve: SolveStats,
     /// Solutions found by the solver.
@@ -72,9 +100,9 @@ impl CausticStats {
         self.tuples.visited += o.tuples.visited;
         self.tuples.admitted += o.tuples.admitted;
         self.path_cuts.merge(&o.path_cuts);
-        self.photons.gathered += o.photons.gathered;
-        self.photons.tuples += o.photons.tuples;
-        self.photons.duplicates += o.photons.duplicates;
+        self.photons.merge(&o.photons);
+        self.hybrid.merge(&o.hybrid);
+        self.shading_points += o.shading_points;
         self.solve.merge(&o.solve);
         self.solutions += o.solutions;
         self.occluded += o.occluded;
@@ -98,11 +126,14 @@ impl<'w, 's> Caustics<'w, 's> {
     pub fn new(world: &'w World<'s>, mut settings: CausticSettings) -> Self {
         settings.solve.length_scale = world.scene.bounds().diagonal().max(1e-300);
         let hierarchy = match settings.tuples {
-            TupleFinder::PathCuts(_) => SpecularHierarchy::build(world.scene),
+            TupleFinder::PathCuts(_) | TupleFinder::Hybrid(_) => {
+                SpecularHierarchy::build(world.scene)
+            }
             _ => SpecularHierarchy::default(),
         };
         let photons = match &settings.tuples {
             TupleFinder::Photons(o) => PhotonTuples::trace(world, &settings.chains, o),
+            TupleFinder::Hybrid(o) => PhotonTuples::trace(world, &settings.chains, &o.photons),
             _ => PhotonTuples::default(),
         };
         Caustics {
@@ -114,7 +145,8 @@ impl<'w, 's> Caustics<'w, 's> {
         }
     }
 
-    /// Counts of the photon tracing (zero unless photons find the tuples).
+    /// Counts of the photon tracing (zero unless photons find the tuples,
+    /// alone or in the hybrid).
     pub fn photon_stats(&self) -> &PhotonStats {
         &self.photons.stats
     }
@@ -132,6 +164,9 @@ impl<'w, 's> Caustics<'w, 's> {
         let mut e = Rgb::ZERO;
         let mut problem = Problem::default();
         let mut materials: Vec<&Material> = Vec::new();
+        stats.shading_points += 1;
+        // The per-scene tracing counts travel with every tile's counts.
+        stats.photons.merge(&self.photons.stats);
         for (li, light) in scene.lights.iter().enumerate() {
             for chain in &self.settings.chains {
                 for (ids, start) in self.tuples_at(li, chain, x, stats) {
@@ -143,7 +178,7 @@ impl<'w, 's> Caustics<'w, 's> {
                         &mut problem,
                         &mut materials,
                     );
-                    for s in self.solve_tuple(&problem, start.as_deref(), &mut stats.solve) {
+                    for s in self.solve_candidate(&problem, start.as_deref(), stats) {
                         stats.solutions += 1;
                         e += self.contribution(
                             light.position,
@@ -198,6 +233,23 @@ impl<'w, 's> Caustics<'w, 's> {
                     &mut push,
                 )
             }
+            TupleFinder::Hybrid(o) => HybridTuples::new(
+                &self.photons,
+                PathCuts::new(&self.hierarchy, &scene.triangles, o.variant),
+                o.mode,
+            )
+            .for_each(
+                light as u32,
+                position,
+                chain,
+                x,
+                HybridCounters {
+                    hybrid: &mut stats.hybrid,
+                    photons: &mut stats.photons,
+                    path_cuts: &mut stats.path_cuts,
+                },
+                &mut |ids, start| out.push((ids.to_vec(), start.map(<[_]>::to_vec))),
+            ),
         }
         out
     }
@@ -240,8 +292,29 @@ impl<'w, 's> Caustics<'w, 's> {
         start: Option<&[[Float; 2]]>,
         stats: &mut SolveStats,
     ) -> Vec<solve::Solution> {
+        self.solve_counted(problem, start, stats, &mut PhotonStats::default())
+    }
+
+    /// [`Caustics::solve_tuple`] counting into `stats`: the solver's counts
+    /// and whether a photon's start converged.
+    pub fn solve_candidate(
+        &self,
+        problem: &Problem,
+        start: Option<&[[Float; 2]]>,
+        stats: &mut CausticStats,
+    ) -> Vec<solve::Solution> {
+        self.solve_counted(problem, start, &mut stats.solve, &mut stats.photons)
+    }
+
+    fn solve_counted(
+        &self,
+        problem: &Problem,
+        start: Option<&[[Float; 2]]>,
+        stats: &mut SolveStats,
+        photons: &mut PhotonStats,
+    ) -> Vec<solve::Solution> {
         match start {
-            Some(start) => self.solve_seeded(problem, start, stats),
+            Some(start) => self.solve_seeded(problem, start, stats, photons),
             None => solve::solve(problem, &self.settings.solve, stats),
         }
     }
@@ -252,16 +325,19 @@ impl<'w, 's> Caustics<'w, 's> {
         problem: &Problem,
         start: &[[Float; 2]],
         stats: &mut SolveStats,
+        photons: &mut PhotonStats,
     ) -> Vec<solve::Solution> {
         stats.starts += 1;
         match solve::solve_from(problem, start, &self.settings.solve) {
             Ok(s) => {
                 stats.iterations += s.iterations as u64;
                 stats.solutions += 1;
+                photons.converged += 1;
                 vec![s]
             }
             Err(r) => {
                 stats.reject(r);
+                photons.fallbacks += 1;
                 solve::solve(problem, &self.settings.solve, stats)
             }
         }

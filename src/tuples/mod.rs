@@ -5,15 +5,20 @@
 //! one per specular vertex of the chain type:
 //! - [`brute`]: every tuple that survives exact plane-side tests (the oracle);
 //! - [`path_cuts`]: a traversal of [`hierarchy`] pruned by interval and
-//!   affine bounds.
+//!   affine bounds;
+//! - [`photons`]: the tuples of photons landing near the point;
+//! - [`hybrid`]: photons and path cuts together (their union, or path cuts
+//!   seeded by photons).
 
 pub mod brute;
 pub mod hierarchy;
+pub mod hybrid;
 pub mod path_cuts;
 pub mod photons;
 
 pub use brute::BruteForce;
 pub use hierarchy::SpecularHierarchy;
+pub use hybrid::{HybridCounters, HybridMode, HybridStats, HybridTuples};
 pub use path_cuts::{PathCutStats, PathCuts};
 pub use photons::{PhotonOptions, PhotonStats, PhotonTuples};
 

@@ -46,18 +46,54 @@ pub struct PhotonGroup {
 }
 
 /// Counts of photon tracing and gathering.
-#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+///
+/// The tracing fields (`emitted` to `trace_seconds`) describe the one
+/// photon map of a scene; [`PhotonStats::merge`] keeps their largest value
+/// and sums the gathering fields.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct PhotonStats {
     /// Photons emitted (all lights, all chains).
     pub emitted: u64,
     /// Photons stored.
     pub stored: u64,
+    /// Bytes of the stored photons (`12 + 8k` each).
+    pub bytes: u64,
+    /// Bytes of the hashed grids (cell table and photon order).
+    pub index_bytes: u64,
+    /// The gather radius (scene units).
+    pub radius: Float,
+    /// Wall time of tracing and indexing, in seconds.
+    pub trace_seconds: Float,
+    /// Gathers: one per (shading point, light, chain).
+    pub gathers: u64,
     /// Photons found within the radius, over all gathers.
     pub gathered: u64,
     /// Distinct tuples handed out.
     pub tuples: u64,
     /// Photons whose tuple was already handed out at the same gather.
     pub duplicates: u64,
+    /// Newton solves started at a photon's barycentrics that converged.
+    pub converged: u64,
+    /// Photon starts that failed (the default starts were tried next).
+    pub fallbacks: u64,
+}
+
+impl PhotonStats {
+    /// Adds `o`'s gathering counts into `self`; keeps the larger tracing counts.
+    pub fn merge(&mut self, o: &PhotonStats) {
+        self.emitted = self.emitted.max(o.emitted);
+        self.stored = self.stored.max(o.stored);
+        self.bytes = self.bytes.max(o.bytes);
+        self.index_bytes = self.index_bytes.max(o.index_bytes);
+        self.radius = self.radius.max(o.radius);
+        self.trace_seconds = self.trace_seconds.max(o.trace_seconds);
+        self.gathers += o.gathers;
+        self.gathered += o.gathered;
+        self.tuples += o.tuples;
+        self.duplicates += o.duplicates;
+        self.converged += o.converged;
+        self.fallbacks += o.fallbacks;
+    }
 }
 
 fn quantize(x: Float) -> u16 {
@@ -83,6 +119,12 @@ impl PhotonGroup {
     /// Bytes per stored photon.
     pub fn bytes_per_photon(&self) -> usize {
         12 + 8 * self.chain.len()
+    }
+
+    /// Bytes of the hashed grid: its table (12-byte key, 8-byte range and a
+    /// control byte per slot) and the 4-byte photon order.
+    pub fn index_bytes(&self) -> usize {
+        self.grid.capacity() * 21 + self.order.len() * 4
     }
 
     /// The triangle ids of photon `i`.
@@ -193,6 +235,7 @@ impl PhotonTuples {
     /// Deterministic for a seed: batches have their own random streams and
     /// are concatenated in order.
     pub fn trace(world: &World, chains: &[ChainType], options: &PhotonOptions) -> Self {
+        let clock = std::time::Instant::now();
         let scene = world.scene;
         let specular = scene
             .triangles
@@ -236,12 +279,21 @@ impl PhotonTuples {
         for g in &mut groups {
             g.index(radius);
         }
+        let bytes = groups
+            .iter()
+            .map(|g| g.len() * g.bytes_per_photon())
+            .sum::<usize>();
+        let index_bytes = groups.iter().map(|g| g.index_bytes()).sum::<usize>();
         PhotonTuples {
             groups,
             radius,
             stats: PhotonStats {
                 emitted,
                 stored: stored as u64,
+                bytes: bytes as u64,
+                index_bytes: index_bytes as u64,
+                radius,
+                trace_seconds: clock.elapsed().as_secs_f64(),
                 ..Default::default()
             },
         }
@@ -265,6 +317,7 @@ impl PhotonTuples {
         {
             let mut found: Vec<usize> = Vec::new();
             g.gather(x, self.radius, &mut |i| found.push(i));
+            stats.gathers += 1;
             stats.gathered += found.len() as u64;
             found.sort_by(|a, b| g.tuple(*a).cmp(g.tuple(*b)).then(a.cmp(b)));
             let mut last: Option<&[u32]> = None;
