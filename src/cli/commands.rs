@@ -52,7 +52,7 @@ pub fn tuple_finder(
     Ok(match method {
         TupleMethod::Brute => render::caustics::TupleFinder::Brute,
         TupleMethod::Pathcuts => render::caustics::TupleFinder::PathCuts(variant.variant()),
-        TupleMethod::Photons => {
+        TupleMethod::Photons | TupleMethod::Hybrid | TupleMethod::Seeded => {
             if photons == 0 || photons > 1 << 32 {
                 return Err(Error::Invalid(format!(
                     "photon count {photons} is outside 1..=2^32"
@@ -63,11 +63,23 @@ pub fn tuple_finder(
             {
                 return Err(Error::Invalid(format!("--radius {r} must be positive")));
             }
-            render::caustics::TupleFinder::Photons(crate::tuples::PhotonOptions {
+            let photons = crate::tuples::PhotonOptions {
                 photons,
                 radius,
                 ..Default::default()
-            })
+            };
+            let hybrid = |mode| {
+                render::caustics::TupleFinder::Hybrid(render::caustics::HybridOptions {
+                    photons: photons.clone(),
+                    variant: variant.variant(),
+                    mode,
+                })
+            };
+            match method {
+                TupleMethod::Hybrid => hybrid(crate::tuples::HybridMode::Union),
+                TupleMethod::Seeded => hybrid(crate::tuples::HybridMode::Seeded),
+                _ => render::caustics::TupleFinder::Photons(photons.clone()),
+            }
         }
     })
 }
@@ -215,7 +227,12 @@ pub fn render(a: RenderArgs) -> Result<()> {
     let mut need = super::limits::Estimate::default();
     need.add("scene", super::limits::scene_bytes(&scene))
         .add("images", super::limits::image_bytes(w, h, 3));
-    if let render::caustics::TupleFinder::Photons(o) = &tuples {
+    let photon_options = match &tuples {
+        render::caustics::TupleFinder::Photons(o) => Some(o),
+        render::caustics::TupleFinder::Hybrid(h) => Some(&h.photons),
+        _ => None,
+    };
+    if let Some(o) = photon_options {
         need.add(
             "photon tuples",
             super::limits::photon_bytes(o.photons, scene.lights.len(), &chains),
@@ -348,7 +365,9 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "tuples_visited": c.tuples.visited,
             "tuples_admitted": admitted,
             "path_cuts": c.path_cuts,
+            "shading_points": c.shading_points,
             "photons": c.photons,
+            "hybrid": c.hybrid,
             "solutions": c.solutions,
             "accepted": c.accepted,
             "occluded": c.occluded,
