@@ -190,6 +190,8 @@ pub enum VariantArg {
     Affine,
     /// Cut when any of the three cuts.
     Combined,
+    /// Specialised intervals plus barycentric subdivision of leaf tuples.
+    Refined,
 }
 
 impl VariantArg {
@@ -200,6 +202,7 @@ impl VariantArg {
             VariantArg::Specialized => crate::interval::Variant::Specialized,
             VariantArg::Affine => crate::interval::Variant::Affine,
             VariantArg::Combined => crate::interval::Variant::Combined,
+            VariantArg::Refined => crate::interval::Variant::Refined,
         }
     }
 }

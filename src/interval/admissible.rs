@@ -23,15 +23,24 @@ pub enum Variant {
     /// Cut when any of the other three cuts (each is an enclosure, so their
     /// conjunction is one too).
     Combined,
+    /// Specialised intervals on hierarchy nodes, and at tuples of single
+    /// triangles a branch and bound over the triangles' barycentric domains
+    /// (`crate::tuples::refine`): each triangle is split into sub-triangles
+    /// whose position and Phong-normal boxes are much smaller than the
+    /// triangle's, and the tuple is admitted only when some tuple of pieces
+    /// survives every check. The checks themselves run in
+    /// [`Variant::Specialized`] arithmetic.
+    Refined,
 }
 
 impl Variant {
     /// All variants, in the order of their cost.
-    pub const ALL: [Variant; 4] = [
+    pub const ALL: [Variant; 5] = [
         Variant::Plain,
         Variant::Specialized,
         Variant::Affine,
         Variant::Combined,
+        Variant::Refined,
     ];
 }
 
@@ -122,7 +131,7 @@ fn run(
 ) -> Verdict {
     Verdict::from(match variant {
         Variant::Plain => plain(&Plain, q),
-        Variant::Specialized => special(&Special, q),
+        Variant::Specialized | Variant::Refined => special(&Special, q),
         Variant::Affine => affine(&Aff, q),
         Variant::Combined => plain(&Plain, q)
             .or_else(|| special(&Special, q))
@@ -205,4 +214,47 @@ pub fn admissible_vertex(
         next,
     }
     .check(variant)
+}
+
+/// Can a specular path of interaction `kind` scatter, with a shading normal
+/// in `n`, from an incident direction in `wi` into an outgoing direction in
+/// `wo`? `wi` and `wo` need not be unit or differences of positions: each
+/// must hold a positive multiple of every possible direction (towards the
+/// previous and towards the next vertex), since every check is positively
+/// homogeneous in each of them (sidedness and the along-test take signs,
+/// the half vector normalizes, and the normalization-free direction is of
+/// degree 1 in `w_i`, its TIR discriminant of degree 2). This is how a cone
+/// of directions between two triangles (`crate::tuples::refine`) is
+/// checked. The same checks as [`Vertex::check`], in `variant`'s arithmetic.
+pub fn admissible_directions(
+    variant: Variant,
+    kind: Interaction,
+    ior: Ior,
+    wi: &super::IVec3,
+    n: &Aabb,
+    wo: &super::IVec3,
+) -> Verdict {
+    let plain = || {
+        checks::all_of(
+            &Plain,
+            kind,
+            ior,
+            &checks::load_directions(&Plain, wi, n, wo),
+        )
+    };
+    let special = || {
+        checks::all_of(
+            &Special,
+            kind,
+            ior,
+            &checks::load_directions(&Special, wi, n, wo),
+        )
+    };
+    let affine = || checks::all_of(&Aff, kind, ior, &checks::load_directions(&Aff, wi, n, wo));
+    Verdict::from(match variant {
+        Variant::Plain => plain(),
+        Variant::Specialized | Variant::Refined => special(),
+        Variant::Affine => affine(),
+        Variant::Combined => plain().or_else(special).or_else(affine),
+    })
 }

@@ -145,11 +145,21 @@ impl Domain for Aff {
     }
 }
 
-/// The loaded inputs of one vertex: `w_i = A - X`, `w_o = B - X`, `N`.
-struct Loaded<V> {
+/// The loaded inputs of one vertex: `w_i = A - X`, `w_o = B - X`, `N`
+/// (or boxes holding a positive multiple of each direction: every check
+/// is positively homogeneous in `w_i` and in `w_o`).
+pub(crate) struct Loaded<V> {
     wi: V,
     wo: V,
     n: V,
+}
+
+/// One vertex to check from its loaded inputs: the interaction, the
+/// media and `w_i`, `w_o`, `N`.
+pub(crate) struct Loaded2<'a, V> {
+    kind: Interaction,
+    ior: Ior,
+    l: &'a Loaded<V>,
 }
 
 fn load<D: Domain>(d: &D, q: &Vertex<'_>) -> Loaded<D::V> {
@@ -163,12 +173,25 @@ fn load<D: Domain>(d: &D, q: &Vertex<'_>) -> Loaded<D::V> {
     }
 }
 
+/// Loads boxes of directions `w_i`, `w_o` (each holding a positive
+/// multiple of every direction) and the normal box `N`.
+pub(crate) fn load_directions<D: Domain>(d: &D, wi: &IVec3, n: &Aabb, wo: &IVec3) -> Loaded<D::V> {
+    let aabb = |v: &IVec3| Aabb {
+        min: crate::math::Vec3::new(v.0[0].inf(), v.0[1].inf(), v.0[2].inf()),
+        max: crate::math::Vec3::new(v.0[0].sup(), v.0[1].sup(), v.0[2].sup()),
+    };
+    Loaded {
+        wi: d.load_box(&aabb(wi), SymbolBlock::Prev),
+        wo: d.load_box(&aabb(wo), SymbolBlock::Next),
+        n: d.load_box(n, SymbolBlock::Normal),
+    }
+}
+
 /// The side of the surface (relative to the normal box, which points
-/// outside) that `w_i` may lie on, from the exact interval range of
-/// `(A - X) . N`: `[outside possible, inside possible]`.
-pub(crate) fn incident_sides(q: &Vertex<'_>) -> [bool; 2] {
-    let l = load(&Plain, q);
-    let s = l.wi.dot(&l.n);
+/// outside) that `w_i` may lie on, from the plain interval range of
+/// `w_i . N`: `[outside possible, inside possible]`.
+fn sides_of<D: Domain>(d: &D, l: &Loaded<D::V>) -> [bool; 2] {
+    let s = d.range_v(&l.wi).dot(&d.range_v(&l.n));
     if s.is_empty() {
         return [false, false];
     }
@@ -189,6 +212,19 @@ fn etas(ior: Ior, side: usize) -> (Float, Float) {
 /// certain (a grazing `w . n = 0` is never cut).
 pub(crate) fn sidedness<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
     let l = load(d, q);
+    sidedness_of(
+        d,
+        &Loaded2 {
+            kind: q.kind,
+            ior: q.ior,
+            l: &l,
+        },
+    )
+}
+
+/// [`sidedness`] on loaded inputs.
+pub(crate) fn sidedness_of<D: Domain>(d: &D, q: &Loaded2<'_, D::V>) -> Option<CutReason> {
+    let l = q.l;
     let si = d.range(&d.dot(&l.wi, &l.n));
     let so = d.range(&d.dot(&l.wo, &l.n));
     let neg = |s: Interval| s.is_empty() || s.sup() < 0.0;
@@ -209,6 +245,19 @@ pub(crate) fn sidedness<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
 /// indices put no constraint on `n` (never cut).
 pub(crate) fn half_vector<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
     let l = load(d, q);
+    half_vector_of(
+        d,
+        &Loaded2 {
+            kind: q.kind,
+            ior: q.ior,
+            l: &l,
+        },
+    )
+}
+
+/// [`half_vector`] on loaded inputs.
+pub(crate) fn half_vector_of<D: Domain>(d: &D, q: &Loaded2<'_, D::V>) -> Option<CutReason> {
+    let l = q.l;
     let ui = d.normalize(&l.wi);
     let uo = d.normalize(&l.wo);
     let nh = d.range_v(&d.normalize(&l.n));
@@ -220,7 +269,7 @@ pub(crate) fn half_vector<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason>
             if orient == 0.0 || orient.is_nan() {
                 return None;
             }
-            let sides = incident_sides(q);
+            let sides = sides_of(d, l);
             if !sides.iter().any(|&s| s) {
                 return None;
             }
@@ -240,6 +289,19 @@ pub(crate) fn half_vector<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason>
 /// refraction of `w_i`; refraction with certain TIR is cut as [`CutReason::Tir`].
 pub(crate) fn norm_free<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
     let l = load(d, q);
+    norm_free_of(
+        d,
+        &Loaded2 {
+            kind: q.kind,
+            ior: q.ior,
+            l: &l,
+        },
+    )
+}
+
+/// [`norm_free`] on loaded inputs.
+pub(crate) fn norm_free_of<D: Domain>(d: &D, q: &Loaded2<'_, D::V>) -> Option<CutReason> {
+    let l = q.l;
     let misses = |w: &D::V| {
         let c = d.range_v(&d.cross(w, &l.wo));
         let along = d.range(&d.dot(w, &l.wo));
@@ -248,7 +310,7 @@ pub(crate) fn norm_free<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
     match q.kind {
         Interaction::Reflect => misses(&d.reflect(&l.wi, &l.n)).then_some(CutReason::NormFreeCost),
         Interaction::Refract => {
-            let sides = incident_sides(q);
+            let sides = sides_of(d, l);
             if !sides.iter().any(|&s| s) {
                 return None;
             }
@@ -273,4 +335,17 @@ pub(crate) fn norm_free<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
             })
         }
     }
+}
+
+/// All three checks on loaded inputs, cheapest first; the first cut.
+pub(crate) fn all_of<D: Domain>(
+    d: &D,
+    kind: Interaction,
+    ior: Ior,
+    l: &Loaded<D::V>,
+) -> Option<CutReason> {
+    let q = Loaded2 { kind, ior, l };
+    sidedness_of(d, &q)
+        .or_else(|| norm_free_of(d, &q))
+        .or_else(|| half_vector_of(d, &q))
 }

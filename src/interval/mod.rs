@@ -30,7 +30,9 @@ mod checks;
 pub mod specialized;
 pub mod vec3;
 
-pub use admissible::{CutReason, Ior, Region, Variant, Verdict, Vertex, admissible_vertex};
+pub use admissible::{
+    CutReason, Ior, Region, Variant, Verdict, Vertex, admissible_directions, admissible_vertex,
+};
 pub use affine::Affine;
 pub use affine_vec::{AVec3, SymbolBlock};
 pub use vec3::{IVec3, Refracted, Tir};

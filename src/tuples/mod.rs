@@ -11,6 +11,8 @@ pub mod brute;
 pub mod hierarchy;
 pub mod path_cuts;
 pub mod photons;
+pub mod refine;
+pub mod tile;
 
 pub use brute::BruteForce;
 pub use hierarchy::SpecularHierarchy;

@@ -37,6 +37,15 @@ pub struct PathCutStats {
     pub cut_per_depth: Vec<u64>,
     /// Admissible triangle tuples handed out.
     pub admissible: u64,
+    /// Tuples of triangle pieces checked by the barycentric refinement
+    /// ([`Variant::Refined`]).
+    pub refine_checks: u64,
+    /// Triangle tuples that passed every check on whole triangles but were
+    /// cut by the refinement (no tuple of pieces survived).
+    pub cut_refined: u64,
+    /// Triangle tuples re-tested at an exact point after a per-tile
+    /// traversal ([`super::tile`]).
+    pub retested: u64,
 }
 
 impl PathCutStats {
@@ -48,6 +57,9 @@ impl PathCutStats {
         self.cut_half_vector += o.cut_half_vector;
         self.cut_norm_free += o.cut_norm_free;
         self.admissible += o.admissible;
+        self.refine_checks += o.refine_checks;
+        self.cut_refined += o.cut_refined;
+        self.retested += o.retested;
         if self.cut_per_depth.len() < o.cut_per_depth.len() {
             self.cut_per_depth.resize(o.cut_per_depth.len(), 0);
         }
@@ -56,7 +68,7 @@ impl PathCutStats {
         }
     }
 
-    fn count_cut(&mut self, reason: CutReason, depth: usize) {
+    pub(super) fn count_cut(&mut self, reason: CutReason, depth: usize) {
         match reason {
             CutReason::Sidedness => self.cut_sidedness += 1,
             CutReason::Tir => self.cut_tir += 1,
@@ -80,9 +92,11 @@ struct Slot {
 
 /// The bounds of one vertex: positions and normals.
 #[derive(Clone, Copy, Debug)]
-struct Bounds {
-    x: Aabb,
-    n: Aabb,
+pub(super) struct Bounds {
+    /// The box of positions.
+    pub(super) x: Aabb,
+    /// The box of (unnormalized) shading normals.
+    pub(super) n: Aabb,
 }
 
 fn negate(b: &Aabb) -> Aabb {
@@ -94,8 +108,8 @@ fn negate(b: &Aabb) -> Aabb {
 
 /// The path-cuts tuple finder over a scene's specular hierarchy.
 pub struct PathCuts<'a> {
-    hierarchy: &'a SpecularHierarchy,
-    triangles: &'a [Triangle],
+    pub(super) hierarchy: &'a SpecularHierarchy,
+    pub(super) triangles: &'a [Triangle],
     /// The arithmetic of the checks.
     pub variant: Variant,
 }
@@ -146,7 +160,7 @@ impl<'a> PathCuts<'a> {
     }
 
     /// Checks every vertex of a tuple of bounds; the first cut found.
-    fn check_all(
+    pub(super) fn check_all(
         &self,
         chain: &ChainType,
         trees: &[u16],
@@ -173,24 +187,9 @@ impl<'a> PathCuts<'a> {
         Verdict::Admissible
     }
 
-    /// Calls `f` with every admissible tuple (global triangle ids, light
-    /// side first) of `chain` between the point `light` and `end` (a
-    /// shading point, or a box of shading points for a whole tile).
-    pub fn for_each(
-        &self,
-        chain: &ChainType,
-        light: Vec3,
-        end: &Region,
-        stats: &mut PathCutStats,
-        f: &mut dyn FnMut(&[u32]),
-    ) {
-        let k = chain.len();
-        if k == 0 {
-            return;
-        }
-        let light = Region::Point(light);
-        // Root tuples: one tree per vertex among those that allow its kind.
-        let mut stack: Vec<Vec<Slot>> = Vec::new();
+    /// The tuples of root nodes of `chain`: one tree per vertex among those
+    /// that allow its kind, flattened with stride `chain.len()`.
+    fn roots(&self, chain: &ChainType) -> Vec<Slot> {
         let mut roots: Vec<Vec<Slot>> = vec![Vec::new()];
         for &kind in &chain.0 {
             let mut next = Vec::new();
@@ -209,10 +208,34 @@ impl<'a> PathCuts<'a> {
             }
             roots = next;
         }
-        stack.extend(roots);
+        roots.concat()
+    }
+
+    /// Calls `f` with every admissible tuple (global triangle ids, light
+    /// side first) of `chain` between the point `light` and `end` (a
+    /// shading point, or a box of shading points for a whole tile).
+    pub fn for_each(
+        &self,
+        chain: &ChainType,
+        light: Vec3,
+        end: &Region,
+        stats: &mut PathCutStats,
+        f: &mut dyn FnMut(&[u32]),
+    ) {
+        let k = chain.len();
+        if k == 0 {
+            return;
+        }
+        let light = Region::Point(light);
+        // A stack of node tuples, flattened with stride k.
+        let mut stack: Vec<Slot> = self.roots(chain);
+        let mut tuple: Vec<Slot> = Vec::with_capacity(k);
         let mut bounds: Vec<Bounds> = Vec::with_capacity(k);
         let mut trees: Vec<u16> = Vec::with_capacity(k);
-        while let Some(tuple) = stack.pop() {
+        while stack.len() >= k {
+            tuple.clear();
+            tuple.extend_from_slice(&stack[stack.len() - k..]);
+            stack.truncate(stack.len() - k);
             stats.nodes_visited += 1;
             bounds.clear();
             bounds.extend(tuple.iter().map(|s| self.bounds(s)));
@@ -242,13 +265,13 @@ impl<'a> PathCuts<'a> {
                     let t = &self.hierarchy.trees[s.tree as usize];
                     if let Some(children) = t.bvh.children(s.node as usize) {
                         for c in children {
-                            let mut t2 = tuple.clone();
-                            t2[i] = Slot {
+                            let at = stack.len();
+                            stack.extend_from_slice(&tuple);
+                            stack[at + i] = Slot {
                                 tree: s.tree,
                                 node: c as u32,
                                 depth: s.depth + 1,
                             };
-                            stack.push(t2);
                         }
                     }
                 }
@@ -257,36 +280,85 @@ impl<'a> PathCuts<'a> {
         }
     }
 
-    /// The exact plane-side test of [`super::brute`] on a triangle tuple
-    /// (neighbours as corner sets; a box end point passes).
-    fn plane_sides_ok(&self, chain: &ChainType, ids: &[u32], light: &Region, end: &Region) -> bool {
-        let Region::Point(l) = light else {
-            return true;
+    /// The exact plane-side test of [`super::brute`] on a triangle tuple,
+    /// each neighbour a convex set given by its corners: the light, a
+    /// triangle, the shading point or the 8 corners of a box of shading
+    /// points.
+    pub(super) fn plane_sides_ok(
+        &self,
+        chain: &ChainType,
+        pieces: &[[Vec3; 3]],
+        ids: &[u32],
+        light: &Region,
+        end: &Region,
+    ) -> bool {
+        let corners = |r: &Region| -> Vec<Vec3> {
+            match r {
+                Region::Point(p) => vec![*p],
+                Region::Box(b) => (0..8)
+                    .map(|c| {
+                        Vec3::new(
+                            if c & 1 == 0 { b.min.x } else { b.max.x },
+                            if c & 2 == 0 { b.min.y } else { b.max.y },
+                            if c & 4 == 0 { b.min.z } else { b.max.z },
+                        )
+                    })
+                    .collect(),
+            }
         };
-        let l = [*l];
-        let e = match end {
-            Region::Point(p) => [*p],
-            Region::Box(_) => return true,
-        };
+        let (l, e) = (corners(light), corners(end));
         let k = ids.len();
         (0..k).all(|i| {
             let t = &self.triangles[ids[i] as usize];
-            let prev: &[Vec3] = if i == 0 {
-                &l
-            } else {
-                &self.triangles[ids[i - 1] as usize].p
-            };
-            let next: &[Vec3] = if i + 1 == k {
-                &e
-            } else {
-                &self.triangles[ids[i + 1] as usize].p
-            };
+            let prev: &[Vec3] = if i == 0 { &l } else { &pieces[i - 1] };
+            let next: &[Vec3] = if i + 1 == k { &e } else { &pieces[i + 1] };
             super::brute::side_ok(chain.0[i], t, prev, next)
         })
     }
 
-    /// Enumerates the triangle tuples of a tuple of leaves, each triangle
-    /// checked with its own bounds.
+    /// The test of one tuple of triangles (of trees `trees`) between `light`
+    /// and `end`: the plane-side tests, every check on the triangles' own
+    /// bounds and, for [`Variant::Refined`], the barycentric refinement.
+    pub(super) fn test_triangles(
+        &self,
+        chain: &ChainType,
+        trees: &[u16],
+        ids: &[u32],
+        light: &Region,
+        end: &Region,
+        stats: &mut PathCutStats,
+    ) -> Verdict {
+        let corners: Vec<[Vec3; 3]> = ids
+            .iter()
+            .map(|&id| self.triangles[id as usize].p)
+            .collect();
+        if !self.plane_sides_ok(chain, &corners, ids, light, end) {
+            return Verdict::Cut(CutReason::Sidedness);
+        }
+        let bounds: Vec<Bounds> = ids
+            .iter()
+            .map(|&id| {
+                let t = &self.triangles[id as usize];
+                Bounds {
+                    x: t.bounds(),
+                    n: t.normal_bounds(),
+                }
+            })
+            .collect();
+        let v = self.check_all(chain, trees, &bounds, light, end);
+        if v.is_cut() || self.variant != Variant::Refined {
+            return v;
+        }
+        if self.refine_admits(chain, trees, ids, light, end, stats) {
+            Verdict::Admissible
+        } else {
+            stats.cut_refined += 1;
+            Verdict::Cut(CutReason::NormFreeCost)
+        }
+    }
+
+    /// Enumerates the triangle tuples of a tuple of leaves, each tested by
+    /// [`PathCuts::test_triangles`].
     fn leaves(
         &self,
         chain: &ChainType,
@@ -308,28 +380,14 @@ impl<'a> PathCuts<'a> {
         let trees: Vec<u16> = tuple.iter().map(|s| s.tree).collect();
         let mut idx = vec![0usize; k];
         let mut ids = vec![0u32; k];
-        let mut bounds = Vec::with_capacity(k);
         loop {
             for i in 0..k {
                 ids[i] = lists[i][idx[i]];
             }
             let repeated = ids.windows(2).any(|w| w[0] == w[1]);
             if !repeated {
-                bounds.clear();
-                bounds.extend(ids.iter().map(|&id| {
-                    let t = &self.triangles[id as usize];
-                    Bounds {
-                        x: t.bounds(),
-                        n: t.normal_bounds(),
-                    }
-                }));
                 stats.nodes_visited += 1;
-                let verdict = if self.plane_sides_ok(chain, &ids, light, end) {
-                    self.check_all(chain, &trees, &bounds, light, end)
-                } else {
-                    Verdict::Cut(CutReason::Sidedness)
-                };
-                match verdict {
+                match self.test_triangles(chain, &trees, &ids, light, end, stats) {
                     Verdict::Admissible => {
                         stats.admissible += 1;
                         f(&ids);
