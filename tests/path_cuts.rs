@@ -128,3 +128,64 @@ fn recall_ring_r() {
 fn recall_sphere_tt() {
     check_recall("sphere", 8, 12);
 }
+
+/// Per-tile traversal (one traversal to the box of a tile's points, then a
+/// re-test per point) finds, at every point of the tile, every tuple that
+/// point's own traversal admits (the interval variants, whose bounds are
+/// inclusion-monotone) and every tuple with a solution (every variant).
+fn check_tile(name: &str, res: u32, tiles: usize) {
+    let (scene, _dir) = coarse(name, res);
+    let world = World::new(&scene);
+    let chain = scene.render.chains[0].clone();
+    let light = scene.lights[0].position;
+    let mut rng = Pcg32::new(5, name.len() as u64);
+    let mut solved_total = 0;
+    for v in Variant::ALL {
+        let c = finder(&world, &chain, TupleFinder::PathCuts(v));
+        for _ in 0..tiles {
+            // A tile: 3 x 3 points on the floor within 0.3 units.
+            let (cx, cz) = (3.0 * rng.uniform() - 1.5, 3.0 * rng.uniform() - 1.5);
+            let points: Vec<Vec3> = (0..9)
+                .map(|i| Vec3::new(cx + 0.15 * (i % 3) as f64, 0.0, cz + 0.15 * (i / 3) as f64))
+                .collect();
+            let mut stats = CausticStats::default();
+            let tile = c
+                .tile_tuples(0, &chain, &points, &mut stats)
+                .expect("path cuts make tiles");
+            for &x in &points {
+                let in_tile: BTreeSet<Vec<u32>> = c
+                    .tuples_in_tile(&tile, x, &mut stats)
+                    .into_iter()
+                    .map(|(ids, _)| ids)
+                    .collect();
+                let (solved, admitted) = solved_and_admitted(&c, &chain, light, x);
+                solved_total += solved.len();
+                for t in &solved {
+                    assert!(
+                        in_tile.contains(t),
+                        "{name} {v:?}: tile lost solved {t:?} at {x:?}"
+                    );
+                }
+                if matches!(v, Variant::Plain | Variant::Specialized | Variant::Refined) {
+                    for t in &admitted {
+                        assert!(
+                            in_tile.contains(t),
+                            "{name} {v:?}: tile lost {t:?} at {x:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(solved_total > 0, "{name}: no solution in any tile: vacuous");
+}
+
+#[test]
+fn tile_superset_slab_tt() {
+    check_tile("slab", 3, 3);
+}
+
+#[test]
+fn tile_superset_ring_r() {
+    check_tile("ring", 16, 3);
+}

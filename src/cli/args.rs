@@ -102,6 +102,12 @@ pub struct TuplesArgs {
     /// Newton starts per tuple: the n(n+1)/2 points of a barycentric grid.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub seed_grid: u32,
+    /// Per-tile path cuts: the N x N pixel tile whose first pixel is
+    /// `--pixel`, found per pixel and per tile (one traversal to the box of
+    /// the tile's shading points, then a re-test per pixel); prints the
+    /// counts and times of both.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub tile: Option<u32>,
 }
 
 /// `pathcuts solve`.

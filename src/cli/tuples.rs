@@ -31,6 +31,147 @@ fn numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>> {
     Ok(v)
 }
 
+/// The diffuse point that pixel `(i, j)`'s centre sees directly.
+fn diffuse_point(world: &World, i: u32, j: u32) -> Option<Vec3> {
+    let ray = world.scene.camera.ray(i as f64 + 0.5, j as f64 + 0.5);
+    let mut seen = None;
+    let settings = integrator::PathSettings {
+        max_depth: 0,
+        ..Default::default()
+    };
+    integrator::radiance(world, &ray, &settings, &mut |dp| {
+        seen = Some(dp.hit.p);
+        crate::math::Rgb::ZERO
+    });
+    seen
+}
+
+/// The tuples of each pixel's shading point, as a set per pixel, and the
+/// number of them that hold a solution.
+fn solved_count(
+    caustics: &Caustics,
+    chain: &ChainType,
+    light: Vec3,
+    x: Vec3,
+    found: &[crate::render::caustics::Candidate],
+) -> usize {
+    let mut problem = Problem::default();
+    let mut materials = Vec::new();
+    let mut ss = SolveStats::default();
+    found
+        .iter()
+        .filter(|(ids, start)| {
+            caustics.build_problem(chain, ids, light, x, &mut problem, &mut materials);
+            !caustics
+                .solve_tuple(&problem, start.as_deref(), &mut ss)
+                .is_empty()
+        })
+        .count()
+}
+
+/// `pathcuts tuples --tile N`: per-pixel against per-tile path cuts on the
+/// N x N tile from pixel `first`, as one JSON object.
+fn tile(
+    a: &TuplesArgs,
+    scene: &crate::scene::Scene,
+    world: &World,
+    chain: &ChainType,
+    first: (u32, u32),
+    n: u32,
+) -> Result<()> {
+    if a.light >= scene.lights.len() {
+        return Err(Error::Invalid(format!(
+            "{}: light {} does not exist (the scene has {})",
+            a.scene.display(),
+            a.light,
+            scene.lights.len()
+        )));
+    }
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let points: Vec<Vec3> = (first.1..(first.1 + n).min(h))
+        .flat_map(|j| (first.0..(first.0 + n).min(w)).map(move |i| (i, j)))
+        .filter_map(|(i, j)| diffuse_point(world, i, j))
+        .collect();
+    let finder = tuple_finder(a.method, a.variant, a.photons, a.radius)?;
+    let caustics = Caustics::new(
+        world,
+        CausticSettings {
+            chains: vec![chain.clone()],
+            solve: SolveOptions {
+                seed_grid: a.seed_grid,
+                ..SolveOptions::default()
+            },
+            tuples: finder,
+        },
+    );
+    let light = scene.lights[a.light].position;
+    // Per pixel: one traversal each.
+    let mut pixel_stats = CausticStats::default();
+    let start = Instant::now();
+    let per_pixel: Vec<_> = points
+        .iter()
+        .map(|&x| caustics.tuples_at(a.light, chain, x, &mut pixel_stats))
+        .collect();
+    let pixel_us = start.elapsed().as_secs_f64() * 1e6;
+    // Per tile: one traversal, then a re-test per pixel.
+    let mut tile_stats = CausticStats::default();
+    let start = Instant::now();
+    let tile = caustics.tile_tuples(a.light, chain, &points, &mut tile_stats);
+    let traversal_us = start.elapsed().as_secs_f64() * 1e6;
+    let traversal_nodes = tile_stats.path_cuts.nodes_visited;
+    let per_tile: Vec<_> = points
+        .iter()
+        .map(|&x| match &tile {
+            Some(t) => caustics.tuples_in_tile(t, x, &mut tile_stats),
+            None => Vec::new(),
+        })
+        .collect();
+    let tile_us = start.elapsed().as_secs_f64() * 1e6;
+    let superset = per_pixel.iter().zip(&per_tile).all(|(p, t)| {
+        let t: std::collections::BTreeSet<&Vec<u32>> = t.iter().map(|(ids, _)| ids).collect();
+        p.iter().all(|(ids, _)| t.contains(ids))
+    });
+    let count = |v: &[Vec<crate::render::caustics::Candidate>]| -> usize {
+        v.iter().map(|c| c.len()).sum()
+    };
+    let solved = |v: &[Vec<crate::render::caustics::Candidate>]| -> usize {
+        points
+            .iter()
+            .zip(v)
+            .map(|(&x, c)| solved_count(&caustics, chain, light, x, c))
+            .sum()
+    };
+    let json = serde_json::json!({
+        "chain": chain.to_string(),
+        "variant": format!("{:?}", a.variant).to_lowercase(),
+        "tile": n,
+        "first_pixel": [first.0, first.1],
+        "pixels": points.len(),
+        "per_pixel": {
+            "admissible": count(&per_pixel),
+            "with_solution": solved(&per_pixel),
+            "tested": pixel_stats.path_cuts.nodes_visited,
+            "microseconds": pixel_us,
+        },
+        "per_tile": {
+            "tile_tuples": tile.as_ref().map_or(0, |t| t.len()),
+            "traversal_nodes": traversal_nodes,
+            "traversal_microseconds": traversal_us,
+            "retested": tile_stats.path_cuts.retested,
+            "admissible": count(&per_tile),
+            "with_solution": solved(&per_tile),
+            "tested": tile_stats.path_cuts.nodes_visited + tile_stats.path_cuts.retested,
+            "microseconds": tile_us,
+        },
+        "superset": superset,
+    });
+    println!(
+        "{}",
+        serde_json::to_string(&json).map_err(|e| Error::Invalid(e.to_string()))?
+    );
+    Ok(())
+}
+
 /// `pathcuts tuples`.
 pub fn tuples(a: TuplesArgs) -> Result<()> {
     let chain: ChainType = a.chain.parse().map_err(Error::Invalid)?;
@@ -51,17 +192,10 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
                     "--pixel {px} is outside the {w}x{h} image"
                 )));
             }
-            let ray = scene.camera.ray(i + 0.5, j + 0.5);
-            let mut seen = None;
-            let settings = integrator::PathSettings {
-                max_depth: 0,
-                ..Default::default()
-            };
-            integrator::radiance(&world, &ray, &settings, &mut |dp| {
-                seen = Some(dp.hit.p);
-                crate::math::Rgb::ZERO
-            });
-            seen.ok_or_else(|| {
+            if let Some(n) = a.tile {
+                return tile(&a, &scene, &world, &chain, (i as u32, j as u32), n);
+            }
+            diffuse_point(&world, i as u32, j as u32).ok_or_else(|| {
                 Error::Invalid(format!("pixel {px} sees no diffuse surface directly"))
             })?
         }

@@ -11,7 +11,7 @@ use crate::solve::{self, Problem, SolveOptions, SolveStats, SpecularVertex};
 use crate::tuples::brute::BruteStats;
 use crate::tuples::{
     BruteForce, Candidates, PathCutStats, PathCuts, PhotonOptions, PhotonStats, PhotonTuples,
-    SpecularHierarchy,
+    SpecularHierarchy, TileTuples,
 };
 
 use super::integrator::DiffusePoint;
@@ -199,6 +199,51 @@ impl<'w, 's> Caustics<'w, 's> {
                 )
             }
         }
+        out
+    }
+
+    /// Per-tile path cuts: one traversal of `chain` from light `light` to
+    /// the box of a tile's shading points `points` (`None` unless the finder
+    /// is path cuts, or without points). Each point then takes its tuples
+    /// from [`Caustics::tuples_in_tile`].
+    pub fn tile_tuples(
+        &self,
+        light: usize,
+        chain: &ChainType,
+        points: &[Vec3],
+        stats: &mut CausticStats,
+    ) -> Option<TileTuples> {
+        let TupleFinder::PathCuts(variant) = self.settings.tuples else {
+            return None;
+        };
+        let scene = self.world.scene;
+        PathCuts::new(&self.hierarchy, &scene.triangles, variant).tile(
+            chain,
+            scene.lights[light].position,
+            points,
+            &mut stats.path_cuts,
+        )
+    }
+
+    /// The candidate tuples at the shading point `x` of a tile: those of
+    /// `tile` that pass the exact-point test (see [`crate::tuples::tile`]).
+    pub fn tuples_in_tile(
+        &self,
+        tile: &TileTuples,
+        x: Vec3,
+        stats: &mut CausticStats,
+    ) -> Vec<Candidate> {
+        let variant = match self.settings.tuples {
+            TupleFinder::PathCuts(v) => v,
+            _ => Variant::Plain,
+        };
+        let mut out: Vec<Candidate> = Vec::new();
+        PathCuts::new(&self.hierarchy, &self.world.scene.triangles, variant).for_each_in_tile(
+            tile,
+            x,
+            &mut stats.path_cuts,
+            &mut |ids| out.push((ids.to_vec(), None)),
+        );
         out
     }
 

@@ -18,6 +18,7 @@ pub use brute::BruteForce;
 pub use hierarchy::SpecularHierarchy;
 pub use path_cuts::{PathCutStats, PathCuts};
 pub use photons::{PhotonOptions, PhotonStats, PhotonTuples};
+pub use tile::TileTuples;
 
 use crate::scene::{Interaction, Scene};
 
