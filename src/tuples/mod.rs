@@ -5,7 +5,9 @@
 //! one per specular vertex of the chain type:
 //! - [`brute`]: every tuple that survives exact plane-side tests (the oracle);
 //! - [`path_cuts`]: a traversal of [`hierarchy`] pruned by interval and
-//!   affine bounds.
+//!   affine bounds, with [`refine`] (barycentric branch and bound at leaf
+//!   tuples, the `refined` variant) and [`tile`] (one traversal per pixel
+//!   tile, a re-test per pixel).
 
 pub mod brute;
 pub mod hierarchy;
