@@ -108,7 +108,7 @@ impl Piece {
     /// Boxes holding every position and every unnormalized Phong normal of
     /// the piece on `t`, padded by the rounding of the corner evaluation
     /// (a few ulps of the largest magnitude involved) and by a barycentric
-    /// margin of [`BARY_PAD`] times the triangle's extent.
+    /// margin of `BARY_PAD` (4e-9) times the triangle's extent.
     pub fn bounds(&self, t: &Triangle) -> (Aabb, Aabb) {
         let (e1, e2) = (t.p[1] - t.p[0], t.p[2] - t.p[0]);
         let (d1, d2) = (t.n[1] - t.n[0], t.n[2] - t.n[0]);

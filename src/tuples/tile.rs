@@ -6,7 +6,7 @@
 //! Every check of the traversal is an enclosure over all points of the end
 //! box, so a tuple that holds a path to some receiver point of the tile is
 //! never cut by the tile traversal; the re-test with the exact point is the
-//! leaf test of a per-pixel traversal ([`PathCuts::test_triangles`]). For
+//! leaf test of a per-pixel traversal (`PathCuts::test_triangles`). For
 //! the interval variants (plain, specialised, refined), whose bounds are
 //! inclusion-monotone (a point's bound lies inside its box's bound), a node
 //! the tile traversal keeps is kept for each of its points, so per tile a
