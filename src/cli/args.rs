@@ -106,6 +106,12 @@ pub struct TuplesArgs {
     /// Newton starts per tuple: the n(n+1)/2 points of a barycentric grid.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub seed_grid: u32,
+    /// Per-tile path cuts: the N x N pixel tile whose first pixel is
+    /// `--pixel`, found per pixel and per tile (one traversal to the box of
+    /// the tile's shading points, then a re-test per pixel); prints the
+    /// counts and times of both.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub tile: Option<u32>,
 }
 
 /// `pathcuts solve`.
@@ -228,6 +234,8 @@ pub enum VariantArg {
     Affine,
     /// Cut when any of the three cuts.
     Combined,
+    /// Specialised intervals plus barycentric subdivision of leaf tuples.
+    Refined,
 }
 
 impl VariantArg {
@@ -238,6 +246,7 @@ impl VariantArg {
             VariantArg::Specialized => crate::interval::Variant::Specialized,
             VariantArg::Affine => crate::interval::Variant::Affine,
             VariantArg::Combined => crate::interval::Variant::Combined,
+            VariantArg::Refined => crate::interval::Variant::Refined,
         }
     }
 }

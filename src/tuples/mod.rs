@@ -5,7 +5,9 @@
 //! one per specular vertex of the chain type:
 //! - [`brute`]: every tuple that survives exact plane-side tests (the oracle);
 //! - [`path_cuts`]: a traversal of [`hierarchy`] pruned by interval and
-//!   affine bounds;
+//!   affine bounds, with [`refine`] (barycentric branch and bound at leaf
+//!   tuples, the `refined` variant) and [`tile`] (one traversal per pixel
+//!   tile, a re-test per pixel);
 //! - [`photons`]: the tuples of photons landing near the point;
 //! - [`hybrid`]: photons and path cuts together (their union, or path cuts
 //!   seeded by photons).
@@ -15,12 +17,15 @@ pub mod hierarchy;
 pub mod hybrid;
 pub mod path_cuts;
 pub mod photons;
+pub mod refine;
+pub mod tile;
 
 pub use brute::BruteForce;
 pub use hierarchy::SpecularHierarchy;
 pub use hybrid::{HybridCounters, HybridMode, HybridStats, HybridTuples};
 pub use path_cuts::{PathCutStats, PathCuts};
 pub use photons::{PhotonOptions, PhotonStats, PhotonTuples};
+pub use tile::TileTuples;
 
 use crate::scene::{Interaction, Scene};
 
