@@ -41,6 +41,7 @@ fn sparse() -> PhotonOptions {
         photons: 4096,
         radius: Some(0.01),
         seed: 11,
+        ..Default::default()
     }
 }
 

@@ -189,12 +189,26 @@ pub struct RenderArgs {
     /// The least-squares solver of each Newton step.
     #[arg(long, value_enum, default_value_t = SolverArg::Qr)]
     pub solver: SolverArg,
+    /// Where Newton starts on a photon-found tuple: at the photon's
+    /// barycentrics, or at the solver's seed grid (the centroid (1/3, 1/3)),
+    /// the talk's start for comparing the costs.
+    #[arg(long, value_enum, default_value_t = StartArg::Photon)]
+    pub newton_start: StartArg,
     /// Write per-stage counts and times as JSON here.
     #[arg(long)]
     pub stats: Option<PathBuf>,
     /// Leave out direct light (caustics only, as `reference --chains` renders).
     #[arg(long)]
     pub no_direct_light: bool,
+}
+
+/// Newton's start on photon-found tuples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StartArg {
+    /// The photon's barycentrics (hybrid finders fall back to the grid).
+    Photon,
+    /// The solver's seed grid (the centroid).
+    Grid,
 }
 
 /// What `render --false-color` shows.

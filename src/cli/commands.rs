@@ -48,6 +48,7 @@ pub fn tuple_finder(
     variant: super::args::VariantArg,
     photons: u64,
     radius: Option<f64>,
+    start: crate::tuples::NewtonStart,
 ) -> Result<render::caustics::TupleFinder> {
     Ok(match method {
         TupleMethod::Brute => render::caustics::TupleFinder::Brute,
@@ -66,6 +67,7 @@ pub fn tuple_finder(
             let photons = crate::tuples::PhotonOptions {
                 photons,
                 radius,
+                start,
                 ..Default::default()
             };
             let hybrid = |mode| {
@@ -222,7 +224,11 @@ pub fn render(a: RenderArgs) -> Result<()> {
         },
         ..Default::default()
     };
-    let tuples = tuple_finder(a.tuples, a.variant, a.photons, a.radius)?;
+    let start = match a.newton_start {
+        super::args::StartArg::Photon => crate::tuples::NewtonStart::Photon,
+        super::args::StartArg::Grid => crate::tuples::NewtonStart::Grid,
+    };
+    let tuples = tuple_finder(a.tuples, a.variant, a.photons, a.radius, start)?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut need = super::limits::Estimate::default();
     need.add("scene", super::limits::scene_bytes(&scene))

@@ -92,7 +92,13 @@ fn tile(
         .flat_map(|j| (first.0..(first.0 + n).min(w)).map(move |i| (i, j)))
         .filter_map(|(i, j)| diffuse_point(world, i, j))
         .collect();
-    let finder = tuple_finder(a.method, a.variant, a.photons, a.radius)?;
+    let finder = tuple_finder(
+        a.method,
+        a.variant,
+        a.photons,
+        a.radius,
+        crate::tuples::NewtonStart::Photon,
+    )?;
     let caustics = Caustics::new(
         world,
         CausticSettings {
@@ -213,7 +219,13 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
             scene.lights.len()
         )));
     }
-    let finder = tuple_finder(a.method, a.variant, a.photons, a.radius)?;
+    let finder = tuple_finder(
+        a.method,
+        a.variant,
+        a.photons,
+        a.radius,
+        crate::tuples::NewtonStart::Photon,
+    )?;
     let caustics = Caustics::new(
         &world,
         CausticSettings {

@@ -10,8 +10,9 @@ use crate::scene::{ChainType, Material};
 use crate::solve::{self, Problem, SolveOptions, SolveStats, SpecularVertex};
 use crate::tuples::brute::BruteStats;
 use crate::tuples::{
-    BruteForce, Candidates, HybridCounters, HybridMode, HybridStats, HybridTuples, PathCutStats,
-    PathCuts, PhotonOptions, PhotonStats, PhotonTuples, SpecularHierarchy, TileTuples,
+    BruteForce, Candidates, HybridCounters, HybridMode, HybridStats, HybridTuples, NewtonStart,
+    PathCutStats, PathCuts, PhotonOptions, PhotonStats, PhotonTuples, SpecularHierarchy,
+    TileTuples,
 };
 
 use super::integrator::DiffusePoint;
@@ -434,7 +435,8 @@ impl<'w, 's> Caustics<'w, 's> {
         }
     }
 
-    /// Solves from a photon's barycentrics; falls back to the default starts.
+    /// Solves from a photon's barycentrics, and as [`NewtonStart`] says,
+    /// from the default starts instead or after a failure.
     fn solve_seeded(
         &self,
         problem: &Problem,
@@ -442,6 +444,14 @@ impl<'w, 's> Caustics<'w, 's> {
         stats: &mut SolveStats,
         photons: &mut PhotonStats,
     ) -> Vec<solve::Solution> {
+        let mode = match &self.settings.tuples {
+            TupleFinder::Photons(o) => o.start,
+            TupleFinder::Hybrid(h) if h.photons.start == NewtonStart::Grid => NewtonStart::Grid,
+            _ => NewtonStart::PhotonThenGrid,
+        };
+        if mode == NewtonStart::Grid {
+            return solve::solve(problem, &self.settings.solve, stats);
+        }
         stats.starts += 1;
         match solve::solve_from(problem, start, &self.settings.solve) {
             Ok(s) => {
@@ -452,6 +462,9 @@ impl<'w, 's> Caustics<'w, 's> {
             }
             Err(r) => {
                 stats.reject(r);
+                if mode == NewtonStart::Photon {
+                    return Vec::new();
+                }
                 photons.fallbacks += 1;
                 solve::solve(problem, &self.settings.solve, stats)
             }

@@ -24,7 +24,7 @@ pub use brute::BruteForce;
 pub use hierarchy::SpecularHierarchy;
 pub use hybrid::{HybridCounters, HybridMode, HybridStats, HybridTuples};
 pub use path_cuts::{PathCutStats, PathCuts};
-pub use photons::{PhotonOptions, PhotonStats, PhotonTuples};
+pub use photons::{NewtonStart, PhotonOptions, PhotonStats, PhotonTuples};
 pub use tile::TileTuples;
 
 use crate::scene::{Interaction, Scene};
