@@ -189,3 +189,49 @@ fn tile_superset_slab_tt() {
 fn tile_superset_ring_r() {
     check_tile("ring", 16, 3);
 }
+
+/// The renderer's per-tile path cuts (one traversal per tile, light and
+/// chain) give the image brute force gives: every tuple with a solution
+/// survives the tile's traversal and each pixel's re-test.
+#[test]
+fn per_tile_render_matches_brute_force() {
+    use pathcuts::render::caustics::{CausticSettings, TupleFinder};
+    use pathcuts::render::{self, RenderOptions, World};
+    let dir = tempfile::tempdir().unwrap();
+    let g = pathcuts::scene::generate::generate("slab", Some(4)).unwrap();
+    pathcuts::scene::generate::write(&g, dir.path()).unwrap();
+    let mut s = pathcuts::scene::load(&dir.path().join("slab.toml"))
+        .unwrap()
+        .scene;
+    s.camera.set_resolution(16, 16).unwrap();
+    let world = World::new(&s);
+    let image = |tuples| {
+        let options = RenderOptions {
+            tile: 8,
+            caustics: Some(CausticSettings {
+                chains: s.render.chains.clone(),
+                solve: pathcuts::solve::SolveOptions::default(),
+                tuples,
+            }),
+            direct_light: false,
+            ..RenderOptions::default()
+        };
+        render::render(&world, &options, &|_| {})
+    };
+    let (tiled, ts) = image(TupleFinder::PathCuts(pathcuts::interval::Variant::Plain));
+    let (brute, bs) = image(TupleFinder::Brute);
+    assert!(ts.caustics.accepted > 20, "too few paths to judge");
+    assert!(
+        ts.caustics.path_cuts.retested > 0,
+        "the tiles were not shared"
+    );
+    assert_eq!(ts.caustics.accepted, bs.caustics.accepted);
+    for (a, b) in tiled.pixels.iter().zip(&brute.pixels) {
+        for c in 0..3 {
+            assert!(
+                (a.0[c] - b.0[c]).abs() <= 1e-9 * b.0[c].abs().max(1e-12),
+                "{a:?} vs {b:?}"
+            );
+        }
+    }
+}

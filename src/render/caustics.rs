@@ -160,6 +160,11 @@ impl CausticStats {
     }
 }
 
+/// Where [`Caustics`] takes a shading point's candidate tuples from:
+/// `(light, chain index, chain, point, stats) -> candidates`.
+type TupleSource<'a> =
+    &'a mut dyn FnMut(usize, usize, &ChainType, Vec3, &mut CausticStats) -> Vec<Candidate>;
+
 /// The caustic estimator of one scene.
 pub struct Caustics<'w, 's> {
     world: &'w World<'s>,
@@ -207,6 +212,45 @@ impl<'w, 's> Caustics<'w, 's> {
     /// Diffuse radiance at `dp` towards the camera from every caustic path:
     /// `albedo / pi * sum E` over lights, chains, tuples and solutions.
     pub fn radiance(&self, dp: &DiffusePoint, stats: &mut CausticStats) -> Rgb {
+        self.radiance_with(dp, stats, &mut |li, _, chain, x, stats| {
+            self.tuples_at(li, chain, x, stats)
+        })
+    }
+
+    /// True when the finder is path cuts, whose traversal pays to share
+    /// over a pixel tile ([`Caustics::tile_tuples`]): the renderer then
+    /// traverses once per tile, light and chain.
+    pub fn per_tile(&self) -> bool {
+        matches!(self.settings.tuples, TupleFinder::PathCuts(_))
+    }
+
+    /// [`Caustics::radiance`] with the tuples of a tile's traversals:
+    /// `tiles[light * chains + chain]` from [`Caustics::tile_tuples`].
+    pub fn radiance_in_tile(
+        &self,
+        dp: &DiffusePoint,
+        tiles: &[Option<TileTuples>],
+        stats: &mut CausticStats,
+    ) -> Rgb {
+        let n = self.settings.chains.len();
+        self.radiance_with(
+            dp,
+            stats,
+            &mut |li, ci, _, x, stats| match tiles.get(li * n + ci) {
+                Some(Some(t)) => self.tuples_in_tile(t, x, stats),
+                _ => Vec::new(),
+            },
+        )
+    }
+
+    /// The caustic radiance at `dp` with the candidate tuples of light `li`,
+    /// chain `ci` at the point `x` from `tuples`.
+    fn radiance_with(
+        &self,
+        dp: &DiffusePoint,
+        stats: &mut CausticStats,
+        tuples: TupleSource<'_>,
+    ) -> Rgb {
         let scene = self.world.scene;
         let x = dp.hit.p;
         let mut e = Rgb::ZERO;
@@ -216,11 +260,11 @@ impl<'w, 's> Caustics<'w, 's> {
         // The per-scene tracing counts travel with every tile's counts.
         stats.photons.merge(&self.photons.stats);
         for (li, light) in scene.lights.iter().enumerate() {
-            for chain in &self.settings.chains {
+            for (ci, chain) in self.settings.chains.iter().enumerate() {
                 let t = std::time::Instant::now();
-                let tuples = self.tuples_at(li, chain, x, stats);
+                let found = tuples(li, ci, chain, x, stats);
                 lap(t, &mut stats.time.tuples_ns);
-                for (ids, start) in tuples {
+                for (ids, start) in found {
                     self.build_problem(
                         chain,
                         &ids,

@@ -51,6 +51,18 @@ pub fn radiance(
     settings: &PathSettings,
     shade: &mut dyn FnMut(&DiffusePoint) -> Rgb,
 ) -> Rgb {
+    radiance_with_throughput(world, ray, settings, &mut |dp, _| shade(dp))
+}
+
+/// [`radiance`] with each diffuse point's path throughput passed to
+/// `shade` too (for callers that add more radiance at the point later, as
+/// per-tile caustics do).
+pub fn radiance_with_throughput(
+    world: &World,
+    ray: &Ray,
+    settings: &PathSettings,
+    shade: &mut dyn FnMut(&DiffusePoint, Rgb) -> Rgb,
+) -> Rgb {
     let mut sum = Rgb::ZERO;
     trace(world, ray, Rgb::ONE, 0, settings, shade, &mut sum);
     sum
@@ -62,7 +74,7 @@ fn trace(
     throughput: Rgb,
     depth: u32,
     settings: &PathSettings,
-    shade: &mut dyn FnMut(&DiffusePoint) -> Rgb,
+    shade: &mut dyn FnMut(&DiffusePoint, Rgb) -> Rgb,
     sum: &mut Rgb,
 ) {
     let Some(hit) = world.intersect(ray) else {
@@ -88,7 +100,7 @@ fn trace(
                 ns,
                 albedo: *albedo,
             };
-            *sum += throughput * shade(&dp);
+            *sum += throughput * shade(&dp, throughput);
         }
         Material::Mirror => {
             if reflected.dot(&ng) > 0.0 {

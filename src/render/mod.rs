@@ -230,6 +230,9 @@ fn render_tile(
         Some(FalseColor::Solutions) => s.accepted,
         None => 0,
     };
+    if let Some(c) = caustics.filter(|c| c.per_tile()) {
+        return render_tile_shared(world, options, c, (x0, y0), spp, offset, &count);
+    }
     for y in y0..y1 {
         for x in x0..x1 {
             let before = count(&cstats);
@@ -254,6 +257,69 @@ fn render_tile(
             out.push(sum / spp as Float);
             counts.push((count(&cstats) - before) as Float / spp as Float);
         }
+    }
+    ((x0, y0), out, counts, cstats)
+}
+
+/// [`render_tile`] with one tuple traversal per light and chain for the
+/// whole tile (path cuts, issue 5's "shading points in bulk"): the camera
+/// paths run first and keep each diffuse point with its throughput, then
+/// the traversal takes the box of all those points as its end vertex, and
+/// each point re-tests only the tile's tuples. The image is the same as
+/// per-pixel traversal gives (`tests/path_cuts.rs`: a tile's tuples hold
+/// every tuple with a solution at each of its points).
+fn render_tile_shared(
+    world: &World,
+    options: &RenderOptions,
+    caustics: &caustics::Caustics,
+    (x0, y0): (u32, u32),
+    spp: u32,
+    offset: (Float, Float),
+    count: &dyn Fn(&caustics::CausticStats) -> u64,
+) -> TileResult {
+    let cam = &world.scene.camera;
+    let ts = options.tile.max(1);
+    let x1 = (x0 + ts).min(cam.width);
+    let y1 = (y0 + ts).min(cam.height);
+    let mut cstats = caustics::CausticStats::default();
+    let n = ((x1 - x0) * (y1 - y0)) as usize;
+    let mut out = Vec::with_capacity(n);
+    let mut points: Vec<(usize, Rgb, integrator::DiffusePoint)> = Vec::new();
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let i = out.len();
+            let mut sum = Rgb::ZERO;
+            for s in 0..spp {
+                let (dx, dy) = sampling::pixel_sample(s, spp);
+                let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
+                let ray = cam.ray(x as Float + dx, y as Float + dy);
+                let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
+                    points.push((i, t, *dp));
+                    if options.direct_light {
+                        integrator::direct_light(world, dp)
+                    } else {
+                        Rgb::ZERO
+                    }
+                };
+                sum += integrator::radiance_with_throughput(world, &ray, &options.path, &mut shade);
+            }
+            out.push(sum / spp as Float);
+        }
+    }
+    let t = std::time::Instant::now();
+    let xs: Vec<_> = points.iter().map(|p| p.2.hit.p).collect();
+    let lights = world.scene.lights.len();
+    let tiles: Vec<_> = (0..lights)
+        .flat_map(|li| caustics.chains().iter().map(move |c| (li, c)))
+        .map(|(li, chain)| caustics.tile_tuples(li, chain, &xs, &mut cstats))
+        .collect();
+    cstats.time.tuples_ns += t.elapsed().as_nanos() as u64;
+    let mut counts = vec![0.0; n];
+    for (i, t, dp) in &points {
+        let before = count(&cstats);
+        let l = caustics.radiance_in_tile(dp, &tiles, &mut cstats);
+        out[*i] += *t * l / spp as Float;
+        counts[*i] += (count(&cstats) - before) as Float / spp as Float;
     }
     ((x0, y0), out, counts, cstats)
 }
