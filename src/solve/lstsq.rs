@@ -80,6 +80,13 @@ impl LeastSquares {
             LeastSquares::Banded => ws.banded.solve(jac, b, x),
             LeastSquares::Qr => {
                 jac.write_dense(&mut ws.dense);
+                // One and two vertices (most caustics) on the stack: the same
+                // Householder QR with fixed sizes, without heap allocations.
+                match k {
+                    1 => return qr_fixed::<3, 2>(ws.dense.as_slice(), b, x),
+                    2 => return qr_fixed::<6, 4>(ws.dense.as_slice(), b, x),
+                    _ => {}
+                }
                 let qr = ws.dense.clone().qr();
                 let mut rhs = DVector::from_column_slice(b);
                 qr.q_tr_mul(&mut rhs);
@@ -136,6 +143,37 @@ impl LeastSquares {
             }
         }
     }
+}
+
+/// Dense Householder QR of the `R x C` column-major matrix `a` (`R >= C`),
+/// then `R x = (Q^T b)[..C]`: [`LeastSquares::Qr`] with sizes known at
+/// compile time, so nalgebra keeps everything on the stack.
+fn qr_fixed<const R: usize, const C: usize>(
+    a: &[Float],
+    b: &[Float],
+    x: &mut [Float],
+) -> Result<(), SingularMatrix>
+where
+    nalgebra::Const<R>: nalgebra::DimMin<nalgebra::Const<C>, Output = nalgebra::Const<C>>,
+{
+    let m = nalgebra::SMatrix::<Float, R, C>::from_column_slice(a);
+    let qr = m.qr();
+    let mut rhs = nalgebra::SVector::<Float, R>::from_column_slice(b);
+    qr.q_tr_mul(&mut rhs);
+    let r = qr.r();
+    let max = r.diagonal().amax();
+    if max.is_nan()
+        || max <= 0.0
+        || r.diagonal()
+            .iter()
+            .any(|d| d.abs() <= SINGULAR_RELATIVE * max)
+    {
+        return Err(SingularMatrix);
+    }
+    let y = nalgebra::SVector::<Float, C>::from_column_slice(&rhs.as_slice()[..C]);
+    let sol = r.solve_upper_triangular(&y).ok_or(SingularMatrix)?;
+    x.copy_from_slice(sol.as_slice());
+    Ok(())
 }
 
 /// The Jacobian is (numerically) rank deficient: no unique step.
