@@ -95,6 +95,27 @@ pub fn load_scene(path: &Path, options: &MitsubaOptions) -> Result<Loaded, Error
 /// Loads the Mitsuba 0.6 or 3 scene file at `path`.
 pub fn load_mitsuba(path: &Path, options: &MitsubaOptions) -> Result<Loaded, Error> {
     let doc = parse::parse_document(path, &options.defines)?;
+    load_document(&doc, path, options)
+}
+
+/// Loads the Mitsuba 0.6 or 3 scene file content `text`; `path` names the
+/// file in messages, and included and mesh files are relative to its
+/// directory (as for [`load_mitsuba`] of a file at `path`).
+pub fn load_mitsuba_str(
+    text: &str,
+    path: &Path,
+    options: &MitsubaOptions,
+) -> Result<Loaded, Error> {
+    let doc = parse::parse_document_str(text, path, &options.defines)?;
+    load_document(&doc, path, options)
+}
+
+/// The scene of the parsed document `doc` of the file at `path`.
+fn load_document(
+    doc: &parse::Document,
+    path: &Path,
+    options: &MitsubaOptions,
+) -> Result<Loaded, Error> {
     let scene_dir = path.parent().unwrap_or(Path::new(""));
     let mut cx = Ctx::new(options, doc.version, scene_dir);
     let mut ids: Ids<'_> = HashMap::new();

@@ -100,11 +100,23 @@ pub struct Document {
 /// Parses `path` with command-line `defines` (`-D name=value`, which
 /// override `<default>`s).
 pub fn parse_document(path: &Path, defines: &[(String, String)]) -> Result<Document, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse_document_str(&text, path, defines)
+}
+
+/// Parses the scene file content `text` with command-line `defines`;
+/// `path` names the file in messages and `<include>`s are relative to its
+/// directory.
+pub fn parse_document_str(
+    text: &str,
+    path: &Path,
+    defines: &[(String, String)],
+) -> Result<Document, Error> {
     let mut p = Parser {
         params: defines.iter().cloned().collect(),
         stack: Vec::new(),
     };
-    let (version, elements) = p.file(path, None)?;
+    let (version, elements) = p.text(text, path, None)?;
     Ok(Document {
         path: path.to_path_buf(),
         version,
@@ -144,6 +156,16 @@ impl Parser {
             )),
             None => Error::io(path, e),
         })?;
+        self.text(&text, path, included_from)
+    }
+
+    /// The root's version and children of the file content `text` of `path`.
+    fn text(
+        &mut self,
+        text: &str,
+        path: &Path,
+        included_from: Option<&Element>,
+    ) -> Result<(Version, Vec<Element>), Error> {
         let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         if let Some(first) = self.stack.iter().position(|p| *p == canonical) {
             let chain: Vec<String> = self.stack[first..]
@@ -161,7 +183,7 @@ impl Parser {
             allow_dtd: true,
             ..Default::default()
         };
-        let doc = roxmltree::Document::parse_with_options(&text, opts).map_err(|e| {
+        let doc = roxmltree::Document::parse_with_options(text, opts).map_err(|e| {
             Error::parse(
                 path,
                 Some(e.pos().row as usize),
