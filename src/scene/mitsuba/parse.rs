@@ -15,13 +15,19 @@
 //! - `<include filename="f"/>` is replaced by the children of `f`'s own
 //!   `<scene>` root; `f` is relative to the directory of the file that
 //!   includes it; a file that includes itself (directly or not) is an error
-//!   naming the chain.
+//!   naming the chain;
+//! - elements nest at most [`MAX_DEPTH`] deep (an error naming the file and
+//!   line of the first element past it, instead of a stack overflow).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::error::Error;
+
+/// The deepest element nesting accepted (the root `<scene>` is depth 0;
+/// real scenes nest fewer than 10 levels).
+pub const MAX_DEPTH: usize = 128;
 
 /// One attribute after `$name` substitution.
 #[derive(Clone, Debug, PartialEq)]
@@ -192,7 +198,8 @@ impl Parser {
         })?;
         let file: Arc<Path> = Arc::from(path);
         let root = doc.root_element();
-        let line = |n: &roxmltree::Node<'_, '_>| doc.text_pos_at(n.range().start).row as usize;
+        let lines = LineIndex::new(text);
+        let line = |n: &roxmltree::Node<'_, '_>| lines.line(n.range().start);
         if root.tag_name().name() != "scene" {
             return Err(Error::parse(
                 path,
@@ -220,7 +227,7 @@ impl Parser {
         let res = root
             .children()
             .filter(|c| c.is_element())
-            .try_for_each(|c| self.node(&doc, &c, &file, &mut out));
+            .try_for_each(|c| self.node(&lines, &c, &file, 1, &mut out));
         self.stack.pop();
         res?;
         Ok((version, out))
@@ -228,12 +235,20 @@ impl Parser {
 
     fn node(
         &mut self,
-        doc: &roxmltree::Document<'_>,
+        lines: &LineIndex,
         n: &roxmltree::Node<'_, '_>,
         file: &Arc<Path>,
+        depth: usize,
         out: &mut Vec<Element>,
     ) -> Result<(), Error> {
-        let line = doc.text_pos_at(n.range().start).row as usize;
+        let line = lines.line(n.range().start);
+        if depth > MAX_DEPTH {
+            return Err(Error::parse(
+                &**file,
+                Some(line),
+                format!("elements nested deeper than {MAX_DEPTH} levels"),
+            ));
+        }
         let tag = n.tag_name().name().to_string();
         let mut attrs = Vec::new();
         for a in n.attributes() {
@@ -275,7 +290,7 @@ impl Parser {
             }
             _ => {
                 for c in n.children().filter(|c| c.is_element()) {
-                    self.node(doc, &c, file, &mut el.children)?;
+                    self.node(lines, &c, file, depth + 1, &mut el.children)?;
                 }
                 out.push(el);
                 Ok(())
@@ -312,6 +327,27 @@ impl Parser {
         }
         out.push_str(rest);
         Ok(out)
+    }
+}
+
+/// The byte offset of each line's start, to turn offsets into 1-based lines
+/// in `O(log lines)` (roxmltree's `text_pos_at` scans from the start of the
+/// text: quadratic over a file's elements).
+struct LineIndex {
+    starts: Vec<usize>,
+}
+
+impl LineIndex {
+    fn new(text: &str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        LineIndex { starts }
+    }
+
+    /// The 1-based line of byte `offset`.
+    fn line(&self, offset: usize) -> usize {
+        self.starts.partition_point(|&s| s <= offset)
     }
 }
 
