@@ -189,3 +189,36 @@ fn tile_superset_slab_tt() {
 fn tile_superset_ring_r() {
     check_tile("ring", 16, 3);
 }
+
+/// The critical cone of refraction matters on the slab's wavy top (pairs
+/// of top triangles, whose directions between them are nearly tangent):
+/// it cuts tuples in the specialised, combined and refined variants, and
+/// recall against brute force stays 1.0 on a finer slab.
+#[test]
+fn critical_cone_cuts_slab_tt() {
+    check_recall("slab", 6, 6);
+    let (scene, _dir) = coarse("slab", 6);
+    let world = World::new(&scene);
+    let chain = scene.render.chains[0].clone();
+    let mut rng = Pcg32::new(17, 6);
+    for v in [Variant::Specialized, Variant::Combined, Variant::Refined] {
+        let c = finder(&world, &chain, TupleFinder::PathCuts(v));
+        let mut stats = CausticStats::default();
+        for _ in 0..4 {
+            let x = Vec3::new(2.0 * rng.uniform() - 1.0, 0.0, 2.0 * rng.uniform() - 1.0);
+            c.tuples_at(0, &chain, x, &mut stats);
+        }
+        let pc = &stats.path_cuts;
+        assert!(
+            pc.cut_critical > 0,
+            "{v:?}: the critical cone cut nothing ({pc:?})"
+        );
+    }
+    let c = finder(&world, &chain, TupleFinder::PathCuts(Variant::Plain));
+    let mut stats = CausticStats::default();
+    c.tuples_at(0, &chain, Vec3::new(0.1, 0.0, 0.2), &mut stats);
+    assert_eq!(
+        stats.path_cuts.cut_critical, 0,
+        "plain uses no critical cone"
+    );
+}

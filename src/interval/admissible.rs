@@ -77,6 +77,9 @@ pub enum CutReason {
     /// The normalization-free cost `w_t x (B - X)` cannot be 0, or `w_t`
     /// points away from `B`.
     NormFreeCost,
+    /// The direction on the dense side of a refraction lies outside the
+    /// critical cone of Snell's law ([`super::critical`]).
+    CriticalCone,
 }
 
 /// The answer of a check.

@@ -20,6 +20,9 @@
 //!   keep track of which inputs a quantity depends on, so that `x - x` is 0
 //!   and a direction and its own length are not bounded independently.
 //!
+//! [`critical`] adds the critical-cone cut for refraction (Snell's law
+//! bounds the direction on the dense side of an interface).
+//!
 //! [`admissible`] is the API the traversal calls: one function per check
 //! and [`admissible_vertex`] for all of them, in any [`Variant`].
 
@@ -27,6 +30,7 @@ pub mod admissible;
 pub mod affine;
 pub mod affine_vec;
 mod checks;
+pub mod critical;
 pub mod specialized;
 pub mod vec3;
 
@@ -35,6 +39,7 @@ pub use admissible::{
 };
 pub use affine::Affine;
 pub use affine_vec::{AVec3, SymbolBlock};
+pub use critical::{CriticalCone, critical_cut, misses_cone};
 pub use vec3::{IVec3, Refracted, Tir};
 
 use crate::math::Float;

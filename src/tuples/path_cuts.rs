@@ -33,6 +33,10 @@ pub struct PathCutStats {
     pub cut_half_vector: u64,
     /// Cut by the normalization-free cost.
     pub cut_norm_free: u64,
+    /// Triangle tuples cut by the critical cone of refraction on whole
+    /// triangles ([`crate::interval::critical`]; specialised, combined and
+    /// refined variants), after every other check passed.
+    pub cut_critical: u64,
     /// Tuples cut at each split depth (sum of the node depths in the tuple).
     pub cut_per_depth: Vec<u64>,
     /// Admissible triangle tuples handed out.
@@ -43,6 +47,9 @@ pub struct PathCutStats {
     /// Triangle tuples that passed every check on whole triangles but were
     /// cut by the refinement (no tuple of pieces survived).
     pub cut_refined: u64,
+    /// Tuples of triangle pieces in the refinement cut by the critical cone
+    /// after every other check passed.
+    pub refine_cut_critical: u64,
     /// Triangle tuples re-tested at an exact point after a per-tile
     /// traversal ([`super::tile`]).
     pub retested: u64,
@@ -59,6 +66,8 @@ impl PathCutStats {
         self.admissible += o.admissible;
         self.refine_checks += o.refine_checks;
         self.cut_refined += o.cut_refined;
+        self.cut_critical += o.cut_critical;
+        self.refine_cut_critical += o.refine_cut_critical;
         self.retested += o.retested;
         if self.cut_per_depth.len() < o.cut_per_depth.len() {
             self.cut_per_depth.resize(o.cut_per_depth.len(), 0);
@@ -74,6 +83,7 @@ impl PathCutStats {
             CutReason::Tir => self.cut_tir += 1,
             CutReason::HalfVector => self.cut_half_vector += 1,
             CutReason::NormFreeCost => self.cut_norm_free += 1,
+            CutReason::CriticalCone => self.cut_critical += 1,
         }
         if self.cut_per_depth.len() <= depth {
             self.cut_per_depth.resize(depth + 1, 0);
@@ -318,7 +328,9 @@ impl<'a> PathCuts<'a> {
 
     /// The test of one tuple of triangles (of trees `trees`) between `light`
     /// and `end`: the plane-side tests, every check on the triangles' own
-    /// bounds and, for [`Variant::Refined`], the barycentric refinement.
+    /// bounds, for [`Variant::Specialized`], [`Variant::Combined`] and
+    /// [`Variant::Refined`] the critical cone of refraction on the whole
+    /// triangles and, for [`Variant::Refined`], the barycentric refinement.
     pub(super) fn test_triangles(
         &self,
         chain: &ChainType,
@@ -346,7 +358,13 @@ impl<'a> PathCuts<'a> {
             })
             .collect();
         let v = self.check_all(chain, trees, &bounds, light, end);
-        if v.is_cut() || self.variant != Variant::Refined {
+        if v.is_cut() || matches!(self.variant, Variant::Plain | Variant::Affine) {
+            return v;
+        }
+        if self.critical_cuts_triangles(chain, trees, ids, light, end) {
+            return Verdict::Cut(CutReason::CriticalCone);
+        }
+        if self.variant != Variant::Refined {
             return v;
         }
         if self.refine_admits(chain, trees, ids, light, end, stats) {

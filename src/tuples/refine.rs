@@ -24,7 +24,7 @@
 
 #[cfg(doc)]
 use crate::interval::Variant;
-use crate::interval::{IVec3, Interval, Region, admissible_directions};
+use crate::interval::{CriticalCone, IVec3, Interval, Region, admissible_directions, critical_cut};
 use crate::math::{Aabb, Float, Vec3};
 use crate::scene::{ChainType, Interaction, Triangle};
 
@@ -214,7 +214,96 @@ fn region_box(r: &Region) -> IVec3 {
     }
 }
 
+/// The generators `q - p` of the directions from the corners `here` to the
+/// corners `other` (see [`crate::interval::misses_cone`]).
+fn generators(here: &[IVec3], other: &[IVec3]) -> Vec<IVec3> {
+    let mut g = Vec::with_capacity(here.len() * other.len());
+    for p in here {
+        for q in other {
+            g.push(*q - *p);
+        }
+    }
+    g
+}
+
+/// A length below the solver's shortest accepted segment,
+/// `1e-12 * length_scale` with `length_scale` the scene's diagonal
+/// (`solve::accept`): half of `1e-12` times the diagonal of the tuple's
+/// triangles, which lie in the scene.
+fn min_segment(tris: &[&Triangle]) -> Float {
+    let b = tris.iter().fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()));
+    0.5e-12 * b.diagonal()
+}
+
+/// The exact geometric normal `(p1 - p0) x (p2 - p0)` of `t` as a box.
+fn geometric_normal(t: &Triangle) -> IVec3 {
+    let p = t.p.map(|q| IVec3::from_point(&q));
+    (p[1] - p[0]).cross(&(p[2] - p[0]))
+}
+
 impl PathCuts<'_> {
+    /// The critical-cone test ([`crate::interval::critical`]) of every
+    /// refraction vertex of a tuple of pieces, given by their exact corner
+    /// boxes `corners`, Phong-normal boxes `normals` and their triangles'
+    /// geometric normals `ng`, between the corners of the light and of the
+    /// end region. True when some vertex is cut.
+    #[allow(clippy::too_many_arguments)]
+    fn critical_pieces(
+        &self,
+        chain: &ChainType,
+        trees: &[u16],
+        corners: &[[IVec3; 3]],
+        normals: &[Aabb],
+        ng: &[IVec3],
+        ends: [&[IVec3]; 2],
+        min_len: Float,
+    ) -> bool {
+        let k = corners.len();
+        (0..k).any(|i| {
+            if chain.0[i] != Interaction::Refract {
+                return false;
+            }
+            let Some(cone) = CriticalCone::new(self.hierarchy.trees[trees[i] as usize].ior) else {
+                return false;
+            };
+            let prev: &[IVec3] = if i == 0 { ends[0] } else { &corners[i - 1] };
+            let next: &[IVec3] = if i + 1 == k { ends[1] } else { &corners[i + 1] };
+            let wi = generators(&corners[i], prev);
+            let wo = generators(&corners[i], next);
+            critical_cut(&cone, &wi, &wo, &normals[i], Some(&ng[i]), min_len)
+        })
+    }
+
+    /// The critical-cone test on a tuple of whole triangles `ids` (of
+    /// trees `trees`) between `light` and `end`; true when some vertex is
+    /// cut. Normal boxes padded as in [`Piece::bounds`].
+    pub(super) fn critical_cuts_triangles(
+        &self,
+        chain: &ChainType,
+        trees: &[u16],
+        ids: &[u32],
+        light: &Region,
+        end: &Region,
+    ) -> bool {
+        if !chain.0.contains(&Interaction::Refract) {
+            return false;
+        }
+        let tris: Vec<&Triangle> = ids.iter().map(|&i| &self.triangles[i as usize]).collect();
+        let corners: Vec<[IVec3; 3]> = tris.iter().map(|t| Piece::WHOLE.corner_boxes(t)).collect();
+        let normals: Vec<Aabb> = tris.iter().map(|t| Piece::WHOLE.bounds(t).1).collect();
+        let ng: Vec<IVec3> = tris.iter().map(|t| geometric_normal(t)).collect();
+        let (lc, ec) = (region_corners(light), region_corners(end));
+        self.critical_pieces(
+            chain,
+            trees,
+            &corners,
+            &normals,
+            &ng,
+            [&lc, &ec],
+            min_segment(&tris),
+        )
+    }
+
     /// The checks of a tuple of pieces: for each vertex the directions to
     /// its neighbours as [`cone_box`]es (falling back to the difference of
     /// boxes), its Phong-normal box, and [`admissible_directions`]; an R
@@ -274,6 +363,10 @@ impl PathCuts<'_> {
         let k = ids.len();
         let tris: Vec<&Triangle> = ids.iter().map(|&i| &self.triangles[i as usize]).collect();
         let (lc, ec) = (region_corners(light), region_corners(end));
+        let ng: Vec<IVec3> = tris.iter().map(|t| geometric_normal(t)).collect();
+        let min_len = min_segment(&tris);
+        let has_refraction = chain.0.contains(&Interaction::Refract);
+        let mut normals: Vec<Aabb> = Vec::with_capacity(k);
         // A stack of piece tuples, flattened with stride k.
         let mut stack: Vec<Piece> = vec![Piece::WHOLE; k];
         let mut tuple: Vec<Piece> = Vec::with_capacity(k);
@@ -303,6 +396,14 @@ impl PathCuts<'_> {
             }
             if !self.pieces_pass(chain, trees, &exact, &boxes, [(light, &lc), (end, &ec)]) {
                 continue;
+            }
+            if has_refraction {
+                normals.clear();
+                normals.extend(boxes.iter().map(|b| b.1));
+                if self.critical_pieces(chain, trees, &exact, &normals, &ng, [&lc, &ec], min_len) {
+                    stats.refine_cut_critical += 1;
+                    continue;
+                }
             }
             // Split the coarsest piece with the largest box.
             let mut pick: Option<usize> = None;
