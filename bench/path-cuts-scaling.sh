@@ -8,6 +8,13 @@
 # fewer pixels, or skipped, on the big meshes (see the tables).
 #
 #   bash bench/path-cuts-scaling.sh > bench/results/path-cuts-raw.md
+#
+# With `critical [BASE]` only the rows of the critical-cone comparison are
+# run (TT slab 1k/4k/16k, pool T, TTT; the per-tile TT rows), each also with
+# the binary BASE (a build from before the cut) when given, and the columns
+# `cut_critical` and `refine_cut_critical` (per point) are added:
+#
+#   bash bench/path-cuts-scaling.sh critical /tmp/pathcuts-before
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q
@@ -58,6 +65,42 @@ file = "slab8/slab.obj"
 material = "glass"
 transform = [{ translate = [0.0, 0.6, 0.0] }]
 TOML
+if [ "${1:-}" = critical ]; then
+  BASE=${2:-}
+  crow() { # binary label scene-file chain variant pixels...
+    local b=$1 label=$2 f=$3 chain=$4 variant=$5; shift 5
+    for px in "$@"; do
+      $b tuples "$f" --chain "$chain" --pixel "$px" --size 64x64 --variant "$variant" 2>/dev/null; echo
+    done | python3 -c "
+import json, sys
+rows = [json.loads(l) for l in sys.stdin if l.strip()]
+n = len(rows); a = sum(r['admissible'] for r in rows) / n; w = sum(r['with_solution'] for r in rows) / n
+t = sum(r['microseconds'] for r in rows) / n
+cc = sum(r['path_cuts'].get('cut_critical', 0) for r in rows) / n
+rc = sum(r['path_cuts'].get('refine_cut_critical', 0) for r in rows) / n
+print(f'| $label | $chain | $variant | {n} | {a:,.1f} | {w:.2f} | {t:,.0f} | {cc:,.0f} | {rc:,.0f} |')"
+  }
+  both() { # label scene-file chain variant pixels...
+    local label=$1; shift
+    if [ -n "$BASE" ]; then crow "$BASE" "before: $label" "$@"; fi
+    crow "$P" "after: $label" "$@"
+  }
+  printf '| scene | chain | variant | pixels | admissible / point | with solution / point | us / point | cut_critical / point | refine_cut_critical / point |\n|---|---|---|---|---|---|---|---|---|\n'
+  for res in 21 42; do
+    for v in plain specialized refined; do both "slab res $res" "$D/slab$res/slab.toml" TT $v 32,45 36,48 40,40; done
+  done
+  f=bench/scenes/pool-underwater.toml
+  for v in plain specialized refined; do both pool "$f" T $v 32,32 20,40 44,28; done
+  for v in plain specialized refined; do crow "$P" "after: slab res 86" "$D/slab86/slab.toml" TT $v 32,45; done
+  for v in plain refined; do crow "$P" "after: slab res 8 over pool water" "$D/ttt/ttt.toml" TTT $v 32,32; done
+  echo
+  printf '| scene | chain | variant | tile | per pixel: tested / px | admissible / px | us / px | per tile: tile tuples | tested / px | admissible / px | us / px | speed-up | tile ⊇ pixel |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'
+  tile "slab res 21" "$D/slab21/slab.toml" TT refined 4 30,44
+  tile "slab res 42" "$D/slab42/slab.toml" TT refined 2 32,45
+  tile "slab res 21" "$D/slab21/slab.toml" TT specialized 4 30,44
+  tile "slab res 42" "$D/slab42/slab.toml" TT plain 4 30,44
+  exit 0
+fi
 echo "## Per shading point"
 echo
 printf '| scene (triangles) | chain | method | variant | pixels | admissible / point | with solution / point | admissible / solution | us / point |\n|---|---|---|---|---|---|---|---|---|\n'
