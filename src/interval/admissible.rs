@@ -16,7 +16,9 @@ use crate::scene::Interaction;
 pub enum Variant {
     /// Plain interval arithmetic ([`super::vec3`]), as in the original path cuts.
     Plain,
-    /// Specialised interval operations ([`super::specialized`]).
+    /// Specialised interval operations ([`super::specialized`]); at tuples
+    /// of single triangles also the critical cone of refraction
+    /// ([`super::critical`]).
     Specialized,
     /// Affine arithmetic with shared noise symbols ([`super::affine_vec`]).
     Affine,

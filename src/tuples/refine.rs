@@ -15,6 +15,10 @@
 //! tuple (the plane-side tests with the neighbours' piece corners, then the
 //! interval checks in specialised arithmetic), and the triangle tuple is
 //! admitted as soon as one tuple of pieces at the finest level survives.
+//! After those checks each piece tuple also goes through the critical cone
+//! of refraction ([`crate::interval::critical`]) on the generators between
+//! the pieces' exact corners, which, unlike [`cone_box`], also bounds the
+//! directions between pieces that share an edge.
 //!
 //! Conservative: the pieces of a triangle cover it (shared midpoints are the
 //! same floating-point numbers), each box is padded for the rounding of the
