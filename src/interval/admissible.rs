@@ -16,7 +16,9 @@ use crate::scene::Interaction;
 pub enum Variant {
     /// Plain interval arithmetic ([`super::vec3`]), as in the original path cuts.
     Plain,
-    /// Specialised interval operations ([`super::specialized`]).
+    /// Specialised interval operations ([`super::specialized`]); at tuples
+    /// of single triangles also the critical cone of refraction
+    /// ([`super::critical`]).
     Specialized,
     /// Affine arithmetic with shared noise symbols ([`super::affine_vec`]).
     Affine,
@@ -77,6 +79,9 @@ pub enum CutReason {
     /// The normalization-free cost `w_t x (B - X)` cannot be 0, or `w_t`
     /// points away from `B`.
     NormFreeCost,
+    /// The direction on the dense side of a refraction lies outside the
+    /// critical cone of Snell's law ([`super::critical`]).
+    CriticalCone,
 }
 
 /// The answer of a check.
