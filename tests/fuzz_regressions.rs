@@ -60,3 +60,30 @@ fn mitsuba_many_elements_took_quadratic_time_for_line_numbers() {
     assert!(e.contains(&format!("fuzz.xml:{}", n + 2)), "{e}");
     assert!(e.contains("bogus"), "{e}");
 }
+
+/// Found by `fuzz/run.sh` (target `ply`, an out-of-memory): a binary PLY of
+/// a few hundred bytes whose header declares 33,333,120 vertices made the
+/// reader reserve memory for all of them. Now a clear error naming the
+/// element, before anything is reserved.
+#[test]
+fn ply_header_declaring_millions_of_vertices_ran_out_of_memory() {
+    let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 33333120\n\
+property double x\nproperty double y\nproperty double z\nelement face 1\n\
+property list uchar uint vertex_indices\nend_header\n"
+        .to_vec();
+    bytes.extend_from_slice(&[0u8; 64]);
+    let path = std::path::Path::new("huge.ply");
+    let e = pathcuts::scene::load::ply::parse_ply(&bytes, path).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("huge.ply"), "{msg}");
+    assert!(msg.contains("'vertex' declares 33333120"), "{msg}");
+    // A well-formed small file still loads.
+    let mut ok = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n\
+property float y\nproperty float z\nelement face 1\n\
+property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+        .to_vec();
+    let m = pathcuts::scene::load::ply::parse_ply(&ok, path).unwrap();
+    assert_eq!(m.positions.len(), 3);
+    ok.truncate(ok.len() - 9);
+    assert!(pathcuts::scene::load::ply::parse_ply(&ok, path).is_err());
+}

@@ -20,6 +20,7 @@ use super::mesh::RawMesh;
 
 /// Parses the PLY `bytes` of the file `path` into a mesh.
 pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
+    check_counts(bytes).map_err(|msg| Error::parse(path, None, msg))?;
     let parser = Parser::<DefaultElement>::new();
     let mut src = bytes;
     let ply = parser.read_ply(&mut src).map_err(|e| {
@@ -124,6 +125,51 @@ fn header_lines(bytes: &[u8]) -> usize {
         .position(|w| w == b"end_header")
         .unwrap_or(bytes.len());
     bytes[..end].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+/// Refuses a header whose element counts cannot fit in the file: every
+/// property of every element takes at least one byte of payload, so a
+/// count beyond that is a corrupt or hostile header, and the PLY reader
+/// would reserve memory for it before reading (found by fuzzing: a 2 KB
+/// file declaring 33 million vertices ran out of memory).
+fn check_counts(bytes: &[u8]) -> Result<(), String> {
+    let Some(end) = bytes.windows(10).position(|w| w == b"end_header") else {
+        return Ok(()); // the reader reports the missing header end
+    };
+    let header = String::from_utf8_lossy(&bytes[..end]);
+    let payload = (bytes.len() - end) as u128;
+    let mut need: u128 = 0;
+    let mut current: Option<(String, u128, u128)> = None;
+    let close = |c: Option<(String, u128, u128)>, need: &mut u128| -> Result<(), String> {
+        if let Some((name, count, props)) = c {
+            *need = need.saturating_add(count.saturating_mul(props.max(1)));
+            if *need > payload {
+                return Err(format!(
+                    "malformed PLY: element '{name}' declares {count} entries, more than the \
+                     {payload} bytes of data after the header can hold"
+                ));
+            }
+        }
+        Ok(())
+    };
+    for line in header.lines() {
+        let mut w = line.split_whitespace();
+        match w.next() {
+            Some("element") => {
+                close(current.take(), &mut need)?;
+                let name = w.next().unwrap_or("").to_string();
+                let count = w.next().and_then(|c| c.parse::<u128>().ok()).unwrap_or(0);
+                current = Some((name, count, 0));
+            }
+            Some("property") => {
+                if let Some(c) = &mut current {
+                    c.2 += 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    close(current, &mut need)
 }
 
 /// True when the header declares `format ascii`.
