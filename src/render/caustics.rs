@@ -257,8 +257,6 @@ impl<'w, 's> Caustics<'w, 's> {
         let mut problem = Problem::default();
         let mut materials: Vec<&Material> = Vec::new();
         stats.shading_points += 1;
-        // The per-scene tracing counts travel with every tile's counts.
-        stats.photons.merge(&self.photons.stats);
         for (li, light) in scene.lights.iter().enumerate() {
             for (ci, chain) in self.settings.chains.iter().enumerate() {
                 let t = std::time::Instant::now();

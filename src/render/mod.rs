@@ -175,16 +175,13 @@ pub fn render(
             }
         }
         passes += 1;
-        let out_of_time = options
-            .seconds
-            .is_some_and(|s| start.elapsed().as_secs_f64() >= s);
-        let stopped = options
-            .stop
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::SeqCst));
-        if out_of_time || stopped {
+        if should_stop(start, options.seconds, options.stop.as_deref()) {
             break;
         }
+    }
+    if let Some(c) = &caustics {
+        // The one-off photon tracing counts (the gathers are counted per point).
+        cstats.photons.merge(c.photon_stats());
     }
     let inv = 1.0 / passes as Float;
     for p in &mut sum.pixels {
@@ -205,6 +202,32 @@ pub fn render(
         caustics: cstats,
     };
     (sum, stats)
+}
+
+/// True once `seconds` have passed since `start` or `stop` is raised: the
+/// end of a progressive render (checked between passes) or of a light
+/// trace (between rounds of batches).
+pub(crate) fn should_stop(
+    start: std::time::Instant,
+    seconds: Option<Float>,
+    stop: Option<&AtomicBool>,
+) -> bool {
+    seconds.is_some_and(|s| start.elapsed().as_secs_f64() >= s)
+        || stop.is_some_and(|f| f.load(Ordering::SeqCst))
+}
+
+/// The camera ray of sample `s` of `spp` in pixel `(x, y)`, the pattern
+/// shifted by the pass's `offset` (modulo the pixel).
+fn sample_ray(
+    cam: &crate::scene::Camera,
+    (x, y): (u32, u32),
+    s: u32,
+    spp: u32,
+    offset: (Float, Float),
+) -> crate::math::Ray {
+    let (dx, dy) = sampling::pixel_sample(s, spp);
+    let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
+    cam.ray(x as Float + dx, y as Float + dy)
 }
 
 /// One pass over one tile: the mean radiance of `spp` samples per pixel and
@@ -238,9 +261,7 @@ fn render_tile(
             let before = count(&cstats);
             let mut sum = Rgb::ZERO;
             for s in 0..spp {
-                let (dx, dy) = sampling::pixel_sample(s, spp);
-                let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
-                let ray = cam.ray(x as Float + dx, y as Float + dy);
+                let ray = sample_ray(cam, (x, y), s, spp, offset);
                 let mut shade = |dp: &integrator::DiffusePoint| {
                     let mut l = if options.direct_light {
                         integrator::direct_light(world, dp)
@@ -290,9 +311,7 @@ fn render_tile_shared(
             let i = out.len();
             let mut sum = Rgb::ZERO;
             for s in 0..spp {
-                let (dx, dy) = sampling::pixel_sample(s, spp);
-                let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
-                let ray = cam.ray(x as Float + dx, y as Float + dy);
+                let ray = sample_ray(cam, (x, y), s, spp, offset);
                 let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
                     points.push((i, t, *dp));
                     if options.direct_light {

@@ -25,7 +25,7 @@
 //! image depends on the seed and photon count only, never on threads.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use rayon::prelude::*;
 
@@ -166,14 +166,7 @@ pub fn light_trace(
         }
         done = b1;
         b0 = b1;
-        let out_of_time = options
-            .seconds
-            .is_some_and(|s| start.elapsed().as_secs_f64() >= s);
-        let stopped = options
-            .stop
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::SeqCst));
-        if out_of_time || stopped {
+        if super::should_stop(start, options.seconds, options.stop.as_deref()) {
             break;
         }
     }
