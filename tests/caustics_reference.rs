@@ -95,7 +95,10 @@ fn check(name: &str, scene: &Scene, spp: u32, photons: u64) {
 #[test]
 fn ring_matches_light_tracer() {
     let (s, _d) = coarse("ring", 48, 32);
-    check("ring", &s, 256, 1 << 21);
+    // 512 spp: the ring's caustic has folds, where the irradiance is
+    // singular and point samples alias; at 256 spp one fold sample alone
+    // carries relMSE 1e-4 (measured against a reference of 2^25 photons).
+    check("ring", &s, 512, 1 << 21);
 }
 
 #[test]

@@ -100,6 +100,11 @@ pub struct TuplesArgs {
     /// Gather radius for `--method photons|hybrid|seeded`.
     #[arg(long)]
     pub radius: Option<f64>,
+    /// Steps of the photon walk: where Newton, started at a photon,
+    /// converges with a vertex just outside its triangle, move it to the
+    /// triangle across that edge and solve again (0: off).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub photon_walk: u32,
     /// Index of the light.
     #[arg(long, default_value_t = 0)]
     pub light: usize,
@@ -183,6 +188,12 @@ pub struct RenderArgs {
     /// default: about 64 photons per gather).
     #[arg(long)]
     pub radius: Option<f64>,
+    /// Steps of the photon walk for `--tuples photons`: where Newton,
+    /// started at a photon, converges with a vertex just outside its
+    /// triangle, move it to the triangle across that edge and solve again
+    /// (0: off).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub photon_walk: u32,
     /// The cost function Newton drives to zero.
     #[arg(long, value_enum, default_value_t = CostArg::NormalizationFree)]
     pub cost: CostArg,

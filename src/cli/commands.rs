@@ -49,6 +49,7 @@ pub fn tuple_finder(
     photons: u64,
     radius: Option<f64>,
     start: crate::tuples::NewtonStart,
+    walk: u32,
 ) -> Result<render::caustics::TupleFinder> {
     Ok(match method {
         TupleMethod::Brute => render::caustics::TupleFinder::Brute,
@@ -68,6 +69,7 @@ pub fn tuple_finder(
                 photons,
                 radius,
                 start,
+                walk,
                 ..Default::default()
             };
             let hybrid = |mode| {
@@ -228,7 +230,14 @@ pub fn render(a: RenderArgs) -> Result<()> {
         super::args::StartArg::Photon => crate::tuples::NewtonStart::Photon,
         super::args::StartArg::Grid => crate::tuples::NewtonStart::Grid,
     };
-    let tuples = tuple_finder(a.tuples, a.variant, a.photons, a.radius, start)?;
+    let tuples = tuple_finder(
+        a.tuples,
+        a.variant,
+        a.photons,
+        a.radius,
+        start,
+        a.photon_walk,
+    )?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut need = super::limits::Estimate::default();
     need.add("scene", super::limits::scene_bytes(&scene))

@@ -98,6 +98,7 @@ fn tile(
         a.photons,
         a.radius,
         crate::tuples::NewtonStart::Photon,
+        a.photon_walk,
     )?;
     let caustics = Caustics::new(
         world,
@@ -225,6 +226,7 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
         a.photons,
         a.radius,
         crate::tuples::NewtonStart::Photon,
+        a.photon_walk,
     )?;
     let caustics = Caustics::new(
         &world,
@@ -242,16 +244,9 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
     let found = caustics.tuples_at(a.light, &chain, x, &mut stats);
     let micros = start.elapsed().as_secs_f64() * 1e6;
     let light = scene.lights[a.light].position;
-    let mut problem = Problem::default();
-    let mut materials = Vec::new();
     let mut solved = Vec::new();
     let mut solutions = Vec::new();
-    for (ids, start) in &found {
-        caustics.build_problem(&chain, ids, light, x, &mut problem, &mut materials);
-        let s = caustics.solve_candidate(&problem, start.as_deref(), &mut stats);
-        if !s.is_empty() {
-            solved.push(ids.clone());
-        }
+    for (ids, s) in caustics.solve_candidates(&chain, light, x, found.clone(), &mut stats) {
         for sol in s {
             solutions.push(serde_json::json!({
                 "tuple": ids,
@@ -260,6 +255,7 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
                 "iterations": sol.iterations,
             }));
         }
+        solved.push(ids);
     }
     let method = format!("{:?}", a.method).to_lowercase();
     let nodes = stats.path_cuts.nodes_visited + stats.tuples.visited + stats.photons.gathered;

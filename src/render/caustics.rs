@@ -7,12 +7,12 @@ use crate::interval::{Region, Variant};
 use crate::math::Float;
 use crate::math::{Rgb, Vec3};
 use crate::scene::{ChainType, Material};
-use crate::solve::{self, Problem, SolveOptions, SolveStats, SpecularVertex};
+use crate::solve::{self, Problem, RejectReason, SolveOptions, SolveStats, SpecularVertex};
 use crate::tuples::brute::BruteStats;
 use crate::tuples::{
-    BruteForce, Candidates, HybridCounters, HybridMode, HybridStats, HybridTuples, NewtonStart,
-    PathCutStats, PathCuts, PhotonOptions, PhotonStats, PhotonTuples, SpecularHierarchy,
-    TileTuples,
+    Adjacency, BruteForce, Candidates, HybridCounters, HybridMode, HybridStats, HybridTuples,
+    NewtonStart, PathCutStats, PathCuts, PhotonOptions, PhotonStats, PhotonTuples,
+    SpecularHierarchy, TileTuples,
 };
 
 use super::integrator::DiffusePoint;
@@ -172,6 +172,9 @@ pub struct Caustics<'w, 's> {
     candidates: Candidates,
     hierarchy: SpecularHierarchy,
     photons: PhotonTuples,
+    /// Edge-adjacency of the scene's triangles for the photon walk (empty
+    /// unless the finder is photons with `walk > 0`).
+    adjacency: Adjacency,
 }
 
 impl<'w, 's> Caustics<'w, 's> {
@@ -189,12 +192,19 @@ impl<'w, 's> Caustics<'w, 's> {
             TupleFinder::Hybrid(o) => PhotonTuples::trace(world, &settings.chains, &o.photons),
             _ => PhotonTuples::default(),
         };
+        let adjacency = match &settings.tuples {
+            TupleFinder::Photons(o) if o.walk > 0 && o.start == NewtonStart::Photon => {
+                Adjacency::build(&world.scene.triangles)
+            }
+            _ => Adjacency::default(),
+        };
         Caustics {
             world,
             settings,
             candidates: Candidates::of(world.scene),
             hierarchy,
             photons,
+            adjacency,
         }
     }
 
@@ -262,7 +272,10 @@ impl<'w, 's> Caustics<'w, 's> {
                 let t = std::time::Instant::now();
                 let found = tuples(li, ci, chain, x, stats);
                 lap(t, &mut stats.time.tuples_ns);
-                for (ids, start) in found {
+                let t = std::time::Instant::now();
+                let solved = self.solve_candidates(chain, light.position, x, found, stats);
+                let t = lap(t, &mut stats.time.solve_ns);
+                for (ids, solutions) in solved {
                     self.build_problem(
                         chain,
                         &ids,
@@ -271,9 +284,6 @@ impl<'w, 's> Caustics<'w, 's> {
                         &mut problem,
                         &mut materials,
                     );
-                    let t = std::time::Instant::now();
-                    let solutions = self.solve_candidate(&problem, start.as_deref(), stats);
-                    let t = lap(t, &mut stats.time.solve_ns);
                     for s in solutions {
                         stats.solutions += 1;
                         if stats.first_invalid.is_none()
@@ -302,8 +312,8 @@ impl<'w, 's> Caustics<'w, 's> {
                         }
                         e += c;
                     }
-                    lap(t, &mut stats.time.contribution_ns);
                 }
+                lap(t, &mut stats.time.contribution_ns);
             }
         }
         dp.albedo * e * std::f64::consts::FRAC_1_PI
@@ -477,7 +487,8 @@ impl<'w, 's> Caustics<'w, 's> {
         }
     }
 
-    /// Solves from a photon's barycentrics, and as [`NewtonStart`] says,
+    /// Solves from a photon's barycentrics (each of its starts, distinct
+    /// solutions kept), and as [`NewtonStart`] says,
     /// from the default starts instead or after a failure.
     fn solve_seeded(
         &self,
@@ -494,23 +505,141 @@ impl<'w, 's> Caustics<'w, 's> {
         if mode == NewtonStart::Grid {
             return solve::solve(problem, &self.settings.solve, stats);
         }
-        stats.starts += 1;
-        match solve::solve_from(problem, start, &self.settings.solve) {
-            Ok(s) => {
-                stats.iterations += s.iterations as u64;
-                stats.solutions += 1;
-                photons.converged += 1;
-                vec![s]
-            }
-            Err(r) => {
-                stats.reject(r);
-                if mode == NewtonStart::Photon {
-                    return Vec::new();
+        let found =
+            solve::Workspace::new().solve_starts(problem, start, &self.settings.solve, stats);
+        photons.converged += found.len() as u64;
+        if found.is_empty() && mode == NewtonStart::PhotonThenGrid {
+            photons.fallbacks += 1;
+            return solve::solve(problem, &self.settings.solve, stats);
+        }
+        found
+    }
+
+    /// Solves each candidate tuple of `chain` between `light` and `x`: the
+    /// tuples with at least one accepted solution, each with its solutions.
+    /// A photon's tuple may come back walked to a neighbouring tuple
+    /// ([`Caustics::solve_walking`]); every tuple is solved at most once.
+    pub fn solve_candidates(
+        &self,
+        chain: &ChainType,
+        light: Vec3,
+        x: Vec3,
+        found: Vec<Candidate>,
+        stats: &mut CausticStats,
+    ) -> Vec<(Vec<u32>, Vec<solve::Solution>)> {
+        let walk = self.walk_steps();
+        let mut seen: Vec<Vec<u32>> = Vec::new();
+        if walk > 0 {
+            seen.extend(found.iter().map(|(ids, _)| ids.clone()));
+        }
+        let mut problem = Problem::default();
+        let mut materials: Vec<&Material> = Vec::new();
+        let mut out = Vec::new();
+        for (ids, start) in found {
+            match start.as_deref() {
+                Some(starts) if walk > 0 && !ids.is_empty() => {
+                    // Each start walks on its own from the handed-out tuple.
+                    let mut here: Vec<(Vec<u32>, solve::Solution)> = Vec::new();
+                    for start in starts.chunks(ids.len()) {
+                        let mut walked = ids.clone();
+                        self.build_problem(chain, &walked, light, x, &mut problem, &mut materials);
+                        for s in self.solve_walking(
+                            &mut problem,
+                            &mut walked,
+                            start,
+                            walk,
+                            &mut seen,
+                            stats,
+                        ) {
+                            let tol = self.settings.solve.dedup_tolerance;
+                            if here.iter().any(|(t, o)| {
+                                *t == walked && solve::starts::same(&problem, o, &s, tol)
+                            }) {
+                                stats.solve.solutions -= 1;
+                                stats.photons.converged -= 1;
+                                stats.solve.reject(RejectReason::Duplicate);
+                            } else {
+                                here.push((walked.clone(), s));
+                            }
+                        }
+                    }
+                    out.extend(here.into_iter().map(|(t, s)| (t, vec![s])));
                 }
-                photons.fallbacks += 1;
-                solve::solve(problem, &self.settings.solve, stats)
+                start => {
+                    self.build_problem(chain, &ids, light, x, &mut problem, &mut materials);
+                    let solutions = self.solve_candidate(&problem, start, stats);
+                    if !solutions.is_empty() {
+                        out.push((ids, solutions));
+                    }
+                }
             }
         }
+        out
+    }
+
+    /// Steps of the photon walk: `walk` of the photon finder's options when
+    /// Newton starts at the photons alone, else 0.
+    fn walk_steps(&self) -> u32 {
+        match &self.settings.tuples {
+            TupleFinder::Photons(o) if o.start == NewtonStart::Photon => o.walk,
+            _ => 0,
+        }
+    }
+
+    /// Solves a photon's tuple from its barycentrics; when Newton converges
+    /// with vertices outside their triangles, walks them to the neighbours
+    /// ([`Adjacency::step`]) and solves again from where it ended, up to
+    /// `steps` times. `ids` and `problem` end on the last tuple tried; a
+    /// tuple already in `seen` (handed out at this point, or walked to
+    /// already) is not solved again, so no path is counted twice.
+    fn solve_walking(
+        &self,
+        problem: &mut Problem,
+        ids: &mut [u32],
+        start: &[[Float; 2]],
+        steps: u32,
+        seen: &mut Vec<Vec<u32>>,
+        stats: &mut CausticStats,
+    ) -> Vec<solve::Solution> {
+        let triangles = &self.world.scene.triangles;
+        let options = &self.settings.solve;
+        let mut uv = start.to_vec();
+        let mut ws = solve::Workspace::new();
+        for step in 0..=steps {
+            stats.solve.starts += 1;
+            match ws.solve_from_or_end(problem, &uv, options) {
+                Ok(s) => {
+                    stats.solve.iterations += s.iterations as u64;
+                    stats.solve.solutions += 1;
+                    stats.photons.converged += 1;
+                    if step > 0 {
+                        stats.photons.walked += 1;
+                    }
+                    return vec![s];
+                }
+                Err((r, end)) => {
+                    stats.solve.reject(r);
+                    if r != RejectReason::OutsideTriangle || step == steps {
+                        break;
+                    }
+                    uv = end;
+                    if !self
+                        .adjacency
+                        .step(triangles, ids, &mut uv, options.barycentric_tolerance)
+                        || seen.iter().any(|s| s[..] == ids[..])
+                    {
+                        break;
+                    }
+                    seen.push(ids.to_vec());
+                    stats.photons.walk_steps += 1;
+                    for (vx, &id) in problem.vertices.iter_mut().zip(ids.iter()) {
+                        *vx =
+                            SpecularVertex::from_triangle(&triangles[id as usize], vx.kind, vx.eta);
+                    }
+                }
+            }
+        }
+        Vec::new()
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -7,6 +7,33 @@ pub fn radical_inverse_2(i: u32) -> Float {
     i.reverse_bits() as Float * (1.0 / 4_294_967_296.0)
 }
 
+/// Point `i` of the 2-D Sobol' sequence with a digital shift (each
+/// coordinate's 32 bits XORed with `shift`): the first coordinate is the van
+/// der Corput radical inverse, the second Sobol's dimension 2 (primitive
+/// polynomial `x + 1`, direction numbers `v_1 = 2^31`, `v_j = v_{j-1} ^
+/// (v_{j-1} >> 1)`). It is a (0, 2)-sequence (Niederreiter 1992, ch. 4): every
+/// block of `2^m` consecutive points starting at a multiple of `2^m` puts
+/// exactly one point in each dyadic box of area `2^-m`, of *any* aspect ratio
+/// (`2^-a x 2^-(m-a)`), and a digital shift keeps that property. Stronger than
+/// a square jittered grid, which guarantees nothing for a thin region.
+pub fn sobol_02(i: u32, shift: (u32, u32)) -> (Float, Float) {
+    let mut y: u32 = 0;
+    let mut v: u32 = 1 << 31;
+    let mut bits = i;
+    while bits != 0 {
+        if bits & 1 == 1 {
+            y ^= v;
+        }
+        bits >>= 1;
+        v ^= v >> 1;
+    }
+    const SCALE: Float = 1.0 / 4_294_967_296.0;
+    (
+        (i.reverse_bits() ^ shift.0) as Float * SCALE,
+        (y ^ shift.1) as Float * SCALE,
+    )
+}
+
 /// Sample `i` of `n` inside the unit pixel: the Hammersley point
 /// `((i + 1/2) / n, radical_inverse_2(i))`, stratified in both axes; for
 /// `n = 1` it is the pixel centre `(1/2, 1/2)`.
@@ -51,6 +78,32 @@ mod tests {
             assert_eq!(ys, want, "n = {n}");
         }
         assert_eq!(pixel_sample(0, 1), (0.5, 0.5));
+    }
+
+    #[test]
+    fn sobol_is_a_0_2_sequence() {
+        // Every block of 2^m points (m = 8), at offsets 0 and 3 * 2^m, with
+        // and without a shift, has exactly one point in each dyadic box of
+        // area 2^-m, for every aspect ratio 2^-a x 2^-(m - a).
+        let m = 8u32;
+        let n = 1u32 << m;
+        for (start, shift) in [(0u32, (0u32, 0u32)), (3 * n, (0x9e37_79b9, 0x7f4a_7c15))] {
+            let points: Vec<(Float, Float)> =
+                (start..start + n).map(|i| sobol_02(i, shift)).collect();
+            for a in 0..=m {
+                let (nx, ny) = (1usize << a, 1usize << (m - a));
+                let mut count = vec![0u32; nx * ny];
+                for &(x, y) in &points {
+                    assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+                    count[(y * ny as Float) as usize * nx + (x * nx as Float) as usize] += 1;
+                }
+                assert!(count.iter().all(|&c| c == 1), "start {start}, a = {a}");
+            }
+        }
+        // The second coordinate is Sobol's dimension 2, not a copy of the first.
+        assert_eq!(sobol_02(1, (0, 0)), (0.5, 0.5));
+        assert_eq!(sobol_02(2, (0, 0)), (0.25, 0.75));
+        assert_eq!(sobol_02(3, (0, 0)), (0.75, 0.25));
     }
 
     #[test]

@@ -33,7 +33,7 @@ pub fn seed_grid(n: u32) -> Vec<[Float; 2]> {
 
 /// True when `a` and `b` put every vertex at the same place (relative to
 /// the triangle's size).
-fn same(problem: &Problem, a: &Solution, b: &Solution, tol: Float) -> bool {
+pub(crate) fn same(problem: &Problem, a: &Solution, b: &Solution, tol: Float) -> bool {
     problem
         .vertices
         .iter()

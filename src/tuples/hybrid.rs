@@ -210,7 +210,8 @@ impl<'a> HybridTuples<'a> {
         let mut raw: Vec<(Vec<u32>, Vec<[Float; 2]>)> = Vec::new();
         self.photons
             .for_each(light, chain, x, stats, &mut |ids, uv| {
-                raw.push((ids.to_vec(), uv.to_vec()))
+                // The first start only: the hybrid's path cuts complete it.
+                raw.push((ids.to_vec(), uv[..k].to_vec()))
             });
         // One group per (light, chain) hands out sorted, distinct tuples; a
         // stable sort and de-duplication keeps that true for repeated chains.

@@ -8,7 +8,9 @@
 //!   affine bounds, with [`refine`] (barycentric branch and bound at leaf
 //!   tuples, the `refined` variant) and [`tile`] (one traversal per pixel
 //!   tile, a re-test per pixel);
-//! - [`photons`]: the tuples of photons landing near the point;
+//! - [`photons`]: the tuples of photons landing near the point, with
+//!   [`walk`] moving a tuple's vertex across an edge where Newton converged
+//!   just outside its triangle;
 //! - [`hybrid`]: photons and path cuts together (their union, or path cuts
 //!   seeded by photons).
 
@@ -19,6 +21,7 @@ pub mod path_cuts;
 pub mod photons;
 pub mod refine;
 pub mod tile;
+pub mod walk;
 
 pub use brute::BruteForce;
 pub use hierarchy::SpecularHierarchy;
@@ -26,6 +29,7 @@ pub use hybrid::{HybridCounters, HybridMode, HybridStats, HybridTuples};
 pub use path_cuts::{PathCutStats, PathCuts};
 pub use photons::{NewtonStart, PhotonOptions, PhotonStats, PhotonTuples};
 pub use tile::TileTuples;
+pub use walk::Adjacency;
 
 use crate::scene::{Interaction, Scene};
 

@@ -18,13 +18,22 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
+use crate::render::sampling::sobol_02;
 use crate::render::world::World;
 use crate::scene::{ChainType, Interaction, Material};
 
-/// A callback receiving a tuple (triangle ids) and Newton's start for it.
+/// A callback receiving a tuple (triangle ids) and Newton's starts for it
+/// (one or more, `k` barycentric pairs each).
 pub type StartVisitor<'a> = dyn FnMut(&[u32], &[[Float; 2]]) + 'a;
 
-/// Photons per emission batch (a 64 x 64 stratified grid of directions).
+/// A tuple's second Newton start: a photon whose barycentrics differ from
+/// the first photon's by more than this (0.25, in units of 2^-16). Measured
+/// at 10^6 photons, 128x128, 4 spp: 0.25 finds every fold solution that 0.1
+/// finds on slab and ring (0.5 misses some of the ring's) with 1.7x fewer
+/// second starts on the sphere, where none finds a new solution.
+const SECOND_START: u16 = 16384;
+
+/// Photons per emission batch (consecutive points of the group's sequence).
 const BATCH: u64 = 4096;
 
 /// The photons of one (light, chain) pair.
@@ -76,6 +85,14 @@ pub struct PhotonStats {
     pub converged: u64,
     /// Photon starts that failed (the default starts were tried next).
     pub fallbacks: u64,
+    /// Tuples walked to a neighbour ([`super::walk`]) after Newton
+    /// converged outside a triangle: one per step.
+    pub walk_steps: u64,
+    /// Walked tuples that then gave an accepted solution.
+    pub walked: u64,
+    /// Tuples handed out with a second start (a photon far from the first
+    /// in barycentrics, as near a fold, where two solutions share a tuple).
+    pub second_starts: u64,
 }
 
 impl PhotonStats {
@@ -93,6 +110,9 @@ impl PhotonStats {
         self.duplicates += o.duplicates;
         self.converged += o.converged;
         self.fallbacks += o.fallbacks;
+        self.walk_steps += o.walk_steps;
+        self.walked += o.walked;
+        self.second_starts += o.second_starts;
     }
 }
 
@@ -131,6 +151,18 @@ impl PhotonGroup {
     pub fn tuple(&self, i: usize) -> &[u32] {
         let k = self.chain.len();
         &self.ids[i * k..(i + 1) * k]
+    }
+
+    /// The largest difference of a quantized barycentric coordinate
+    /// between photons `i` and `j` of the same tuple (units of 2^-16).
+    fn uv_distance(&self, i: usize, j: usize) -> u16 {
+        let k = self.chain.len();
+        self.uv[i * k..(i + 1) * k]
+            .iter()
+            .zip(&self.uv[j * k..(j + 1) * k])
+            .map(|(a, b)| a[0].abs_diff(b[0]).max(a[1].abs_diff(b[1])))
+            .max()
+            .unwrap_or(0)
     }
 
     /// The barycentrics of photon `i`.
@@ -205,10 +237,14 @@ pub struct PhotonOptions {
     /// Gather radius in scene units; `None`: chosen so that a shading point
     /// sees about 64 photons on average.
     pub radius: Option<Float>,
-    /// Seed of the emission jitter.
+    /// Seed of the digital shift of the emission sequence.
     pub seed: u64,
     /// Where Newton starts on a photon's tuple.
     pub start: NewtonStart,
+    /// Steps of the walk to neighbouring triangles ([`super::walk`]) after
+    /// Newton, started at a photon, converged outside the tuple's triangles
+    /// (0: none; only with [`NewtonStart::Photon`]).
+    pub walk: u32,
 }
 
 impl Default for PhotonOptions {
@@ -218,6 +254,7 @@ impl Default for PhotonOptions {
             radius: None,
             seed: 7,
             start: NewtonStart::Photon,
+            walk: 4,
         }
     }
 }
@@ -270,12 +307,12 @@ impl PhotonTuples {
                 if chain.is_empty() {
                     continue;
                 }
+                let group = (li * chains.len() + ci) as u64;
+                let mut rng = Pcg32::new(options.seed, group);
+                let shift = (rng.next_u32(), rng.next_u32());
                 let parts: Vec<PhotonGroup> = (0..batches)
                     .into_par_iter()
-                    .map(|b| {
-                        let stream = ((li * chains.len() + ci) as u64) * batches + b;
-                        trace_batch(world, chain, light.position, cone, options.seed, stream)
-                    })
+                    .map(|b| trace_batch(world, chain, light.position, cone, shift, b))
                     .collect();
                 let mut g = PhotonGroup {
                     light: li as u32,
@@ -318,9 +355,11 @@ impl PhotonTuples {
         }
     }
 
-    /// Calls `f(tuple, start)` once per distinct tuple among the photons of
-    /// `light`'s `chain` within the radius of `x`, with the first such
-    /// photon's barycentrics as Newton's start.
+    /// Calls `f(tuple, starts)` once per distinct tuple among the photons of
+    /// `light`'s `chain` within the radius of `x`, with Newton's starts (k
+    /// barycentric pairs each): the first such photon's barycentrics, then,
+    /// when one of the tuple's photons lies farther than 0.25 from them in
+    /// some barycentric coordinate, the farthest such photon's.
     pub fn for_each(
         &self,
         light: u32,
@@ -351,16 +390,31 @@ impl PhotonTuples {
             } else {
                 found.sort_by(|a, b| g.tuple(*a).cmp(g.tuple(*b)).then(a.cmp(b)));
             }
-            let mut last: Option<&[u32]> = None;
-            for &i in &found {
-                let t = g.tuple(i);
-                if last == Some(t) {
-                    stats.duplicates += 1;
-                    continue;
-                }
-                last = Some(t);
+            let mut run = 0;
+            while run < found.len() {
+                let first = found[run];
+                let t = g.tuple(first);
+                let end = run
+                    + found[run..]
+                        .iter()
+                        .take_while(|&&j| g.tuple(j) == t)
+                        .count();
                 stats.tuples += 1;
-                f(t, &g.barycentrics(i));
+                stats.duplicates += (end - run - 1) as u64;
+                let mut starts = g.barycentrics(first);
+                // Near a fold of the caustic two solutions share a tuple,
+                // and its photons come from both sheets: the photon farthest
+                // (in barycentrics) from the first starts Newton a second time.
+                if let Some(&far) = found[run + 1..end]
+                    .iter()
+                    .max_by_key(|&&j| (g.uv_distance(first, j), std::cmp::Reverse(j)))
+                    && g.uv_distance(first, far) > SECOND_START
+                {
+                    stats.second_starts += 1;
+                    starts.extend(g.barycentrics(far));
+                }
+                f(t, &starts);
+                run = end;
             }
         }
     }
@@ -383,23 +437,27 @@ fn default_radius(groups: &[PhotonGroup], per_point: Float) -> Float {
     if radius > 0.0 { radius } else { 1e-3 }
 }
 
+/// Traces batch `b` of a group: photons `b * BATCH ..` of one (0, 2)-sequence
+/// over the emission cone ([`sobol_02`], digitally shifted by `shift`), so
+/// that the group's whole emission, not each batch alone, is stratified: any
+/// region of the cone's directions holding a dyadic box of area `1/N`
+/// (thin ones included) gets a photon.
 fn trace_batch(
     world: &World,
     chain: &ChainType,
     light: Vec3,
     (axis, cos_max): (Vec3, Float),
-    seed: u64,
-    stream: u64,
+    shift: (u32, u32),
+    b: u64,
 ) -> PhotonGroup {
-    let mut rng = Pcg32::new(seed, stream);
     let frame = Frame::from_normal(axis);
-    let side = (BATCH as Float).sqrt() as u64;
     let mut out = PhotonGroup::default();
     let mut ids = Vec::with_capacity(chain.len());
     let mut uvs = Vec::with_capacity(chain.len());
     for i in 0..BATCH {
-        let u1 = ((i % side) as Float + rng.uniform()) / side as Float;
-        let u2 = ((i / side) as Float + rng.uniform()) / side as Float;
+        // Groups past 2^32 photons wrap around the sequence (the memory
+        // limit refuses such counts long before).
+        let (u1, u2) = sobol_02((b * BATCH + i) as u32, shift);
         let cos_t = 1.0 - u1 * (1.0 - cos_max);
         let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
         let phi = 2.0 * std::f64::consts::PI * u2;

@@ -1,0 +1,192 @@
+//! Walking a photon's tuple to its neighbours: when Newton, started from a
+//! photon's barycentrics, converges to a path with some vertex just outside
+//! its triangle, that vertex belongs on the triangle across the edge it left
+//! by. The photon landed near the shading point through a neighbouring cell
+//! of the caustic's tuple partition (a tuple's landing region is the
+//! intersection of its triangles' preimages, and long chains cut the floor
+//! into many small cells), and its tuple differs from the right one only
+//! where a vertex crossed an edge.
+//!
+//! [`Adjacency`] holds each triangle's neighbour across each edge (triangles
+//! of one mesh and material sharing both end points, bit for bit);
+//! [`Adjacency::step`] moves every vertex that lies outside its triangle to
+//! the neighbour across its most violated edge, with the barycentrics of the
+//! same point on the neighbour's plane as Newton's next start. The photon
+//! finder takes a few such steps (`--photon-walk`) before giving a tuple up.
+
+use std::collections::HashMap;
+
+use crate::math::{Float, Vec3};
+use crate::scene::Triangle;
+
+/// No neighbour across an edge (a boundary, or an edge of three or more
+/// triangles).
+const NONE: u32 = u32::MAX;
+
+/// Edge-adjacency of a triangle soup.
+#[derive(Clone, Debug, Default)]
+pub struct Adjacency {
+    /// `neighbours[t][e]`: the triangle across the edge opposite vertex `e`
+    /// of triangle `t`, or [`NONE`].
+    neighbours: Vec<[u32; 3]>,
+}
+
+/// An edge: its two end points (bit patterns, sorted), mesh and material.
+type EdgeKey = ([u64; 3], [u64; 3], u32, u32);
+
+/// The bit pattern of a position, for exact matching of shared vertices.
+fn key(p: &Vec3) -> [u64; 3] {
+    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+}
+
+impl Adjacency {
+    /// The adjacency of `triangles` (linear time, one hash map of edges).
+    pub fn build(triangles: &[Triangle]) -> Self {
+        let mut edges: HashMap<EdgeKey, Vec<(u32, u8)>> = HashMap::new();
+        for (t, tri) in triangles.iter().enumerate() {
+            for e in 0..3 {
+                let (a, b) = (key(&tri.p[(e + 1) % 3]), key(&tri.p[(e + 2) % 3]));
+                let (a, b) = if a <= b { (a, b) } else { (b, a) };
+                edges
+                    .entry((a, b, tri.mesh, tri.material))
+                    .or_default()
+                    .push((t as u32, e as u8));
+            }
+        }
+        let mut neighbours = vec![[NONE; 3]; triangles.len()];
+        for sides in edges.values() {
+            if let [(t0, e0), (t1, e1)] = sides[..] {
+                neighbours[t0 as usize][e0 as usize] = t1;
+                neighbours[t1 as usize][e1 as usize] = t0;
+            }
+        }
+        Adjacency { neighbours }
+    }
+
+    /// The triangle across the edge opposite vertex `edge` of `t`.
+    pub fn neighbour(&self, t: u32, edge: usize) -> Option<u32> {
+        let n = *self.neighbours.get(t as usize)?.get(edge)?;
+        (n != NONE).then_some(n)
+    }
+
+    /// One step of the walk: every vertex `i` whose barycentrics `uv[i]` lie
+    /// outside its triangle `ids[i]` by more than `tol` moves to the
+    /// neighbour across the edge of its most negative barycentric
+    /// coordinate, and `uv[i]` becomes the barycentrics there of the point's
+    /// projection onto the neighbour's plane. False (and nothing changed)
+    /// when no vertex was outside or one had no neighbour.
+    pub fn step(
+        &self,
+        triangles: &[Triangle],
+        ids: &mut [u32],
+        uv: &mut [[Float; 2]],
+        tol: Float,
+    ) -> bool {
+        let mut moves: Vec<(usize, u32, [Float; 2])> = Vec::new();
+        for (i, (&t, &[u, v])) in ids.iter().zip(uv.iter()).enumerate() {
+            let w = [1.0 - u - v, u, v];
+            let (edge, worst) = (0..3)
+                .map(|e| (e, w[e]))
+                .fold((0, Float::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+            if worst >= -tol || worst.is_nan() {
+                continue;
+            }
+            let Some(n) = self.neighbour(t, edge) else {
+                return false;
+            };
+            let x = triangles[t as usize].point(u, v);
+            moves.push((i, n, barycentrics(&triangles[n as usize], x)));
+        }
+        for &(i, n, b) in &moves {
+            ids[i] = n;
+            uv[i] = b;
+        }
+        !moves.is_empty()
+    }
+}
+
+/// The barycentrics `(u, v)` of the projection of `x` onto the plane of
+/// `t`: the least-squares solution of `p0 + u e1 + v e2 = x`.
+fn barycentrics(t: &Triangle, x: Vec3) -> [Float; 2] {
+    let (e1, e2, d) = (t.p[1] - t.p[0], t.p[2] - t.p[0], x - t.p[0]);
+    let (a, b, c) = (e1.dot(&e1), e1.dot(&e2), e2.dot(&e2));
+    let (r1, r2) = (e1.dot(&d), e2.dot(&d));
+    let det = a * c - b * b;
+    [(c * r1 - b * r2) / det, (a * r2 - b * r1) / det]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::generate::mesh::MeshData;
+
+    fn grid_triangles(n: u32) -> Vec<Triangle> {
+        let m = MeshData::grid(n, n, false, |s, t| {
+            (Vec3::new(s, 0.0, t), Vec3::new(0.0, 1.0, 0.0))
+        });
+        m.indices
+            .iter()
+            .map(|f| Triangle {
+                p: f.map(|i| m.positions[i as usize]),
+                n: f.map(|i| m.normals[i as usize]),
+                material: 0,
+                mesh: 0,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn neighbours_are_mutual_and_share_an_edge() {
+        let tris = grid_triangles(4);
+        let adj = Adjacency::build(&tris);
+        let mut interior = 0;
+        for (t, tri) in tris.iter().enumerate() {
+            for e in 0..3 {
+                let Some(n) = adj.neighbour(t as u32, e) else {
+                    continue;
+                };
+                interior += 1;
+                let other = &tris[n as usize];
+                // The shared edge's two end points are corners of both.
+                for p in [tri.p[(e + 1) % 3], tri.p[(e + 2) % 3]] {
+                    assert!(other.p.contains(&p));
+                }
+                assert!((0..3).any(|f| adj.neighbour(n, f) == Some(t as u32)));
+            }
+        }
+        // A 4 x 4 grid of quads has 2 * 16 triangles and 3 * 16 + ... interior
+        // edges: 16 diagonals + 2 * 4 * 3 grid lines = 40, each seen twice.
+        assert_eq!(interior, 80);
+    }
+
+    #[test]
+    fn a_step_lands_the_point_in_the_neighbour() {
+        let tris = grid_triangles(4);
+        let adj = Adjacency::build(&tris);
+        // A point of the plane, as barycentrics of triangle 5 (outside it
+        // but inside the grid), walks to the triangle that holds it.
+        let mut rng = crate::math::Pcg32::new(3, 0);
+        let mut arrived = 0;
+        for _ in 0..200 {
+            let mut ids = [5u32];
+            let mut uv = [[rng.uniform() * 2.0 - 0.5, rng.uniform() * 2.0 - 0.5]];
+            let x = tris[5].point(uv[0][0], uv[0][1]);
+            let inside = |t: u32, q: [Float; 2]| {
+                q[0] >= -1e-12 && q[1] >= -1e-12 && q[0] + q[1] <= 1.0 + 1e-12 && t < 32
+            };
+            for _ in 0..8 {
+                if !adj.step(&tris, &mut ids, &mut uv, 1e-12) {
+                    break;
+                }
+                // The step keeps the point: same position on the new triangle.
+                let y = tris[ids[0] as usize].point(uv[0][0], uv[0][1]);
+                assert!((y - x).norm() < 1e-12, "{y:?} vs {x:?}");
+            }
+            if inside(ids[0], uv[0]) {
+                arrived += 1;
+            }
+        }
+        // Points beyond the grid's boundary stop there; most arrive.
+        assert!(arrived > 100, "{arrived} of 200");
+    }
+}
