@@ -505,14 +505,64 @@ impl<'w, 's> Caustics<'w, 's> {
         if mode == NewtonStart::Grid {
             return solve::solve(problem, &self.settings.solve, stats);
         }
-        let found =
-            solve::Workspace::new().solve_starts(problem, start, &self.settings.solve, stats);
+        let k = problem.len().max(1);
+        let (first, rest) = start.split_at(k.min(start.len()));
+        let mut ws = solve::Workspace::new();
+        let mut found = ws.solve_starts(problem, first, &self.settings.solve, stats);
+        if !rest.is_empty() {
+            // The other starts (a fold's second sheet); distinct solutions
+            // only.
+            let mut more = ws.solve_starts(problem, rest, &self.settings.solve, stats);
+            more.retain(|s| {
+                let dup = found.iter().any(|f| {
+                    solve::starts::same(problem, f, s, self.settings.solve.dedup_tolerance)
+                });
+                if dup {
+                    stats.solutions -= 1;
+                    stats.reject(RejectReason::Duplicate);
+                }
+                !dup
+            });
+            found.extend(more);
+        }
         photons.converged += found.len() as u64;
         if found.is_empty() && mode == NewtonStart::PhotonThenGrid {
             photons.fallbacks += 1;
             return solve::solve(problem, &self.settings.solve, stats);
         }
         found
+    }
+
+    /// Newton from each of `starts` on `problem`, keeping in `found` the
+    /// solutions not already there (the others count as duplicates).
+    fn solve_more<'a>(
+        &self,
+        problem: &Problem,
+        starts: impl Iterator<Item = &'a [[Float; 2]]>,
+        found: &mut Vec<solve::Solution>,
+        stats: &mut CausticStats,
+    ) {
+        let options = &self.settings.solve;
+        let mut ws = solve::Workspace::new();
+        for start in starts {
+            stats.solve.starts += 1;
+            match ws.solve_from(problem, start, options) {
+                Ok(s)
+                    if found
+                        .iter()
+                        .any(|f| solve::starts::same(problem, f, &s, options.dedup_tolerance)) =>
+                {
+                    stats.solve.reject(RejectReason::Duplicate);
+                }
+                Ok(s) => {
+                    stats.solve.iterations += s.iterations as u64;
+                    stats.solve.solutions += 1;
+                    stats.photons.converged += 1;
+                    found.push(s);
+                }
+                Err(r) => stats.solve.reject(r),
+            }
+        }
     }
 
     /// Solves each candidate tuple of `chain` between `light` and `x`: the
@@ -538,32 +588,34 @@ impl<'w, 's> Caustics<'w, 's> {
         for (ids, start) in found {
             match start.as_deref() {
                 Some(starts) if walk > 0 && !ids.is_empty() => {
-                    // Each start walks on its own from the handed-out tuple.
-                    let mut here: Vec<(Vec<u32>, solve::Solution)> = Vec::new();
-                    for start in starts.chunks(ids.len()) {
-                        let mut walked = ids.clone();
-                        self.build_problem(chain, &walked, light, x, &mut problem, &mut materials);
-                        for s in self.solve_walking(
-                            &mut problem,
-                            &mut walked,
-                            start,
-                            walk,
-                            &mut seen,
-                            stats,
-                        ) {
-                            let tol = self.settings.solve.dedup_tolerance;
-                            if here.iter().any(|(t, o)| {
-                                *t == walked && solve::starts::same(&problem, o, &s, tol)
-                            }) {
-                                stats.solve.solutions -= 1;
-                                stats.photons.converged -= 1;
-                                stats.solve.reject(RejectReason::Duplicate);
-                            } else {
-                                here.push((walked.clone(), s));
+                    // The first start walks; the others (a fold's second
+                    // sheet, where Newton from the first may fail: the
+                    // Jacobian is singular at the fold) run on this tuple.
+                    let mut chunks = starts.chunks(ids.len());
+                    let first = chunks.next().unwrap_or_default();
+                    let mut walked = ids.clone();
+                    self.build_problem(chain, &walked, light, x, &mut problem, &mut materials);
+                    let mut here = self.solve_walking(
+                        &mut problem,
+                        &mut walked,
+                        first,
+                        walk,
+                        &mut seen,
+                        stats,
+                    );
+                    if chunks.len() > 0 {
+                        if walked != ids {
+                            if !here.is_empty() {
+                                out.push((walked, std::mem::take(&mut here)));
                             }
+                            walked = ids.clone();
+                            self.build_problem(chain, &ids, light, x, &mut problem, &mut materials);
                         }
+                        self.solve_more(&problem, chunks, &mut here, stats);
                     }
-                    out.extend(here.into_iter().map(|(t, s)| (t, vec![s])));
+                    if !here.is_empty() {
+                        out.push((walked, here));
+                    }
                 }
                 start => {
                     self.build_problem(chain, &ids, light, x, &mut problem, &mut materials);
