@@ -4,8 +4,11 @@
 # 10^4..10^7 photons and three gather radii (the default, about 64 photons
 # per gather at each count; r1 = the default radius at 10^6 photons; r2 =
 # 2 r1), against the image of a complete finder:
-#   pool (from under the water), ring: the hybrid (photons union path cuts),
-#     also rendered with plain path cuts for the time per shading point;
+#   pool (from under the water): the hybrid (photons union path cuts), also
+#     rendered with plain path cuts for the time per shading point;
+#   ring: photons at 10^7 with r2 (its folds put two solutions in one tuple,
+#     which path cuts' single start misses), with the hybrid and path cuts
+#     rendered as checks;
 #   slab, sphere: path cuts cost 0.5-1.4 s per shading point here, so the
 #     reference is photons at 10^7 with r2, itself checked against the hybrid
 #     and path cuts on a 12x12, 1 spp image;
@@ -67,7 +70,11 @@ for entry in $SCENES; do
     pool|ring)
       render "$name" "$scene" hybrid "$SIZE" "$SPP" --tuples hybrid --photons 1000000
       render "$name" "$scene" pathcuts "$SIZE" "$SPP" --tuples pathcuts
-      ref=hybrid; echo "$name pathcuts -" >> "$D/runs.txt" ;;
+      echo "$name pathcuts -" >> "$D/runs.txt"
+      # The ring's caustic has folds, where two solutions share a tuple: path
+      # cuts (one start per tuple) miss the second, photons' second starts
+      # find it; its reference is the largest photon run, the hybrid a check.
+      if [ "$name" = ring ]; then ref=n$LAST-r2; echo "$name hybrid -" >> "$D/runs.txt"; else ref=hybrid; fi ;;
     slab|sphere)
       ref=n$LAST-r2
       render "$name" "$scene" small-hybrid "$SMALL" 1 --tuples hybrid --photons 1000000
@@ -107,7 +114,7 @@ print("| scene | reference | photons | radius | stored | trace s | bytes (record
 print("|---|---|---|---|---|---|---|---|---|---|---|")
 oper = {}
 for name, tag, radius in runs:
-    if tag == "pathcuts": continue
+    if tag in ("pathcuts", "hybrid"): continue
     ref = refs[name]
     s, r = st(name, tag), st(name, ref)
     p = s["photons"]
@@ -150,6 +157,10 @@ for name in refs:
             a, h = st(name, t), st(name, "small-hybrid")
             print(f"- {name} {t}: energy {100*(1+json.load(open(f))['bias']):.3f}%, solutions {a['accepted']}/{h['accepted']}, "
                   f"{per_point_us(a):,.0f} us / point after tracing (hybrid {per_point_us(h):,.0f})")
+if os.path.exists(f"{d}/ring-hybrid.vs.{refs.get('ring')}.json"):
+    a, r = st("ring", "hybrid"), st("ring", refs["ring"])
+    print(f"- ring hybrid (photons union path cuts, one start per tuple) vs {refs['ring']}: energy "
+          f"{100*energy('ring', 'hybrid', refs['ring']):.4f}%, solutions {a['accepted']}/{r['accepted']}")
 for name in ["pool", "ring"]:
     if os.path.exists(f"{d}/{name}-pathcuts.vs.hybrid.json"):
         a, h = st(name, "pathcuts"), st(name, "hybrid")

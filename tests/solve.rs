@@ -388,6 +388,30 @@ fn least_squares_solvers_agree() {
     }
 }
 
+/// `Auto` is QR up to three vertices and the banded QR above: bit for bit
+/// the same step as the method it picks.
+#[test]
+fn auto_picks_qr_for_short_chains_and_banded_for_long() {
+    let mut rng = Rng::new(22);
+    let mut ws = LstsqWorkspace::default();
+    for k in [1usize, 2, 3, 4, 9, 30] {
+        let j = random_block_tridiagonal(&mut rng, k);
+        let b: Vec<Float> = (0..3 * k).map(|_| rng.range(-1.0, 1.0)).collect();
+        let picked = if k <= 3 {
+            LeastSquares::Qr
+        } else {
+            LeastSquares::Banded
+        };
+        assert_eq!(LeastSquares::Auto.resolve(k), picked);
+        let (mut x, mut y) = (vec![0.0; 2 * k], vec![0.0; 2 * k]);
+        LeastSquares::Auto.solve(&j, &b, &mut x, &mut ws).unwrap();
+        picked.solve(&j, &b, &mut y, &mut ws).unwrap();
+        assert_eq!(x, y, "k = {k}");
+    }
+    assert_eq!(LeastSquares::from_name("auto"), Some(LeastSquares::Auto));
+    assert_eq!(SolveOptions::default().solver, LeastSquares::Auto);
+}
+
 #[test]
 fn rank_deficient_systems_are_reported() {
     let mut j = BlockTridiagonal::default();

@@ -198,7 +198,7 @@ pub struct RenderArgs {
     #[arg(long, value_enum, default_value_t = CostArg::NormalizationFree)]
     pub cost: CostArg,
     /// The least-squares solver of each Newton step.
-    #[arg(long, value_enum, default_value_t = SolverArg::Qr)]
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
     pub solver: SolverArg,
     /// Where Newton starts on a photon-found tuple: at the photon's
     /// barycentrics, or at the solver's seed grid (the centroid (1/3, 1/3)),
@@ -288,6 +288,8 @@ pub enum CostArg {
 /// Least-squares solvers (see `solve::LeastSquares`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum SolverArg {
+    /// QR up to three vertices, banded above.
+    Auto,
     /// Householder QR.
     Qr,
     /// Normal equations with Cholesky.

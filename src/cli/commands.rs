@@ -219,6 +219,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             CostArg::PathCuts => crate::solve::Cost::PathCuts,
         },
         solver: match a.solver {
+            SolverArg::Auto => crate::solve::LeastSquares::Auto,
             SolverArg::Qr => crate::solve::LeastSquares::Qr,
             SolverArg::NormalEquations => crate::solve::LeastSquares::NormalEquations,
             SolverArg::Svd => crate::solve::LeastSquares::Svd,

@@ -3,7 +3,7 @@
 //! Input:
 //! `{"start": [x,y,z], "end": [x,y,z], "vertices": [{"kind": "R"|"T",
 //! "eta": 1.5, "positions": [[..],[..],[..]], "normals": [[..],[..],[..]]}, ..],
-//! "cost": "normalization-free"|"path-cuts", "solver": "qr"|"normal-equations"|"svd"|"banded",
+//! "cost": "normalization-free"|"path-cuts", "solver": "auto"|"qr"|"normal-equations"|"svd"|"banded",
 //! "init": [[u,v], ..], "seed_grid": n}` (the last four optional; normals used
 //! as given). Output: `{"solutions": [{"uv", "points", "iterations",
 //! "residual"}], "rejected": [{"reason", "start", "uv", "iterations", "vertex"}]}`.
@@ -146,7 +146,7 @@ pub fn parse_problem(text: &str) -> Result<ParsedProblem, String> {
             .and_then(LeastSquares::from_name)
             .ok_or_else(|| {
                 format!(
-                    "solver: expected \"qr\", \"normal-equations\", \"svd\" or \"banded\", got {s}"
+                    "solver: expected \"auto\", \"qr\", \"normal-equations\", \"svd\" or \"banded\", got {s}"
                 )
             })?;
     }

@@ -14,8 +14,11 @@ use crate::math::Float;
 /// The least-squares method of the Gauss-Newton step (a closed set).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum LeastSquares {
-    /// Dense Householder QR (nalgebra): stable, `O(k^3)`; the default for short chains.
+    /// [`LeastSquares::recommended`] for each problem's chain length: QR up
+    /// to three vertices, banded above (the default).
     #[default]
+    Auto,
+    /// Dense Householder QR (nalgebra): stable, `O(k^3)`; the choice for short chains.
     Qr,
     /// Dense normal equations `J^T J x = J^T b` with Cholesky (nalgebra).
     NormalEquations,
@@ -29,7 +32,8 @@ pub enum LeastSquares {
 pub(crate) const SINGULAR_RELATIVE: Float = 1e-13;
 
 impl LeastSquares {
-    /// Every method, for benchmarks and tests.
+    /// Every concrete method, for benchmarks and tests ([`LeastSquares::Auto`]
+    /// picks one of them).
     pub const ALL: [LeastSquares; 4] = [
         LeastSquares::Qr,
         LeastSquares::NormalEquations,
@@ -40,6 +44,7 @@ impl LeastSquares {
     /// The name used in JSON and on the command line.
     pub fn name(self) -> &'static str {
         match self {
+            LeastSquares::Auto => "auto",
             LeastSquares::Qr => "qr",
             LeastSquares::NormalEquations => "normal-equations",
             LeastSquares::Svd => "svd",
@@ -49,7 +54,17 @@ impl LeastSquares {
 
     /// The method named `name` (see [`LeastSquares::name`]).
     pub fn from_name(name: &str) -> Option<LeastSquares> {
-        LeastSquares::ALL.into_iter().find(|m| m.name() == name)
+        std::iter::once(LeastSquares::Auto)
+            .chain(LeastSquares::ALL)
+            .find(|m| m.name() == name)
+    }
+
+    /// The concrete method for a chain of `k` vertices.
+    pub fn resolve(self, k: usize) -> LeastSquares {
+        match self {
+            LeastSquares::Auto => LeastSquares::recommended(k),
+            m => m,
+        }
     }
 
     /// The fastest stable choice for a chain of `k` vertices (see BENCHMARKS.md):
@@ -76,9 +91,10 @@ impl LeastSquares {
         if k == 0 {
             return Ok(());
         }
-        match self {
+        match self.resolve(k) {
             LeastSquares::Banded => ws.banded.solve(jac, b, x),
-            LeastSquares::Qr => {
+            // (`resolve` never gives `Auto`.)
+            LeastSquares::Qr | LeastSquares::Auto => {
                 jac.write_dense(&mut ws.dense);
                 // One and two vertices (most caustics) on the stack: the same
                 // Householder QR with fixed sizes, without heap allocations.

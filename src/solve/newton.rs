@@ -46,7 +46,7 @@ impl Default for SolveOptions {
     fn default() -> Self {
         SolveOptions {
             cost: Cost::NormalizationFree,
-            solver: LeastSquares::Qr,
+            solver: LeastSquares::Auto,
             max_iterations: 50,
             tolerance: 1e-11,
             length_scale: 1.0,
@@ -192,7 +192,8 @@ impl Workspace {
                         && ws.dq.iter().all(|d| d.is_finite())
                 };
                 if !ok(options.solver, self)
-                    && (options.solver == LeastSquares::Svd || !ok(LeastSquares::Svd, self))
+                    && (options.solver.resolve(k) == LeastSquares::Svd
+                        || !ok(LeastSquares::Svd, self))
                 {
                     return (it, Err(RejectReason::Singular));
                 }

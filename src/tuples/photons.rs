@@ -50,8 +50,9 @@ pub struct PhotonGroup {
     /// `k` quantized barycentric pairs per photon (`u * 65535`).
     pub uv: Vec<[u16; 2]>,
     cell: Float,
+    /// Each grid cell's range of photons (the photons are stored in cell
+    /// order, so a gather reads contiguous memory).
     grid: HashMap<[i32; 3], (u32, u32)>,
-    order: Vec<u32>,
 }
 
 /// Counts of photon tracing and gathering.
@@ -67,7 +68,7 @@ pub struct PhotonStats {
     pub stored: u64,
     /// Bytes of the stored photons (`12 + 8k` each).
     pub bytes: u64,
-    /// Bytes of the hashed grids (cell table and photon order).
+    /// Bytes of the hashed grids (cell tables).
     pub index_bytes: u64,
     /// The gather radius (scene units).
     pub radius: Float,
@@ -142,9 +143,9 @@ impl PhotonGroup {
     }
 
     /// Bytes of the hashed grid: its table (12-byte key, 8-byte range and a
-    /// control byte per slot) and the 4-byte photon order.
+    /// control byte per slot); the photons themselves are reordered in place.
     pub fn index_bytes(&self) -> usize {
-        self.grid.capacity() * 21 + self.order.len() * 4
+        self.grid.capacity() * 21
     }
 
     /// The triangle ids of photon `i`.
@@ -178,7 +179,8 @@ impl PhotonGroup {
         p.map(|c| (c as Float / self.cell).floor() as i32)
     }
 
-    /// Builds the hashed grid with cells of side `radius`.
+    /// Builds the hashed grid with cells of side `radius`, reordering the
+    /// photons by cell (a fixed order: cells, then tracing order).
     fn index(&mut self, radius: Float) {
         self.cell = radius.max(1e-12);
         let mut keyed: Vec<([i32; 3], u32)> = self
@@ -188,16 +190,28 @@ impl PhotonGroup {
             .map(|(i, p)| (self.key(p), i as u32))
             .collect();
         keyed.sort_unstable();
+        let k = self.chain.len();
+        let (mut positions, mut ids, mut uv) = (
+            Vec::with_capacity(self.positions.len()),
+            Vec::with_capacity(self.ids.len()),
+            Vec::with_capacity(self.uv.len()),
+        );
+        for &(_, i) in &keyed {
+            let i = i as usize;
+            positions.push(self.positions[i]);
+            ids.extend_from_slice(&self.ids[i * k..(i + 1) * k]);
+            uv.extend_from_slice(&self.uv[i * k..(i + 1) * k]);
+        }
+        (self.positions, self.ids, self.uv) = (positions, ids, uv);
         self.grid.clear();
-        self.order = keyed.iter().map(|(_, i)| *i).collect();
         let mut start = 0;
         while start < keyed.len() {
-            let k = keyed[start].0;
+            let c = keyed[start].0;
             let mut end = start;
-            while end < keyed.len() && keyed[end].0 == k {
+            while end < keyed.len() && keyed[end].0 == c {
                 end += 1;
             }
-            self.grid.insert(k, (start as u32, end as u32));
+            self.grid.insert(c, (start as u32, end as u32));
             start = end;
         }
     }
@@ -216,11 +230,10 @@ impl PhotonGroup {
                     let Some(&(a, b)) = self.grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
                         continue;
                     };
-                    for &i in &self.order[a as usize..b as usize] {
-                        let p = self.positions[i as usize];
+                    for (i, p) in self.positions[a as usize..b as usize].iter().enumerate() {
                         let d = Vec3::new(p[0] as Float, p[1] as Float, p[2] as Float) - x;
                         if d.norm_squared() <= r * r {
-                            f(i as usize);
+                            f(a as usize + i);
                         }
                     }
                 }
