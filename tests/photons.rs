@@ -134,3 +134,42 @@ fn flat_water_recall_is_one() {
     }
     assert!(total >= 30, "only {total} solved tuples");
 }
+
+/// The cap keeps the k nearest photons: a capped gather hands out a subset
+/// of the uncapped gather's tuples, and only the gathers that found more than
+/// k photons are capped.
+#[test]
+fn capped_gathers_keep_a_subset_of_tuples() {
+    let (s, _d) = pool(true);
+    let world = World::new(&s);
+    let chain = s.render.chains[0].clone();
+    let trace = |k| {
+        PhotonTuples::trace(
+            &world,
+            &s.render.chains,
+            &PhotonOptions {
+                photons: 1 << 16,
+                radius: Some(0.4),
+                k,
+                ..Default::default()
+            },
+        )
+    };
+    let (all, capped) = (trace(0), trace(16));
+    let mut rng = Pcg32::new(9, 1);
+    let (mut sa, mut sc) = (Default::default(), Default::default());
+    for _ in 0..60 {
+        let x = Vec3::new(3.6 * rng.uniform() - 1.8, 0.0, 3.6 * rng.uniform() - 1.8);
+        let tuples = |p: &PhotonTuples, st: &mut pathcuts::tuples::PhotonStats| {
+            let mut out: Vec<Vec<u32>> = Vec::new();
+            p.for_each(0, &chain, x, st, &mut |ids, _| out.push(ids.to_vec()));
+            out
+        };
+        let (a, c) = (tuples(&all, &mut sa), tuples(&capped, &mut sc));
+        assert!(c.iter().all(|t| a.contains(t)), "at {x:?}");
+        assert!(c.len() <= a.len());
+    }
+    assert_eq!(sa.capped, 0);
+    assert!(sc.capped > 0, "no gather found more than 16 photons");
+    assert!(sc.tuples < sa.tuples, "{} vs {}", sc.tuples, sa.tuples);
+}

@@ -95,11 +95,14 @@ pub struct TuplesArgs {
     #[arg(long, value_enum, default_value_t = VariantArg::Plain)]
     pub variant: VariantArg,
     /// Photons per light and chain for `--method photons|hybrid|seeded`.
-    #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..=1 << 32))]
+    #[arg(long, default_value_t = 1 << 21, value_parser = clap::value_parser!(u64).range(1..=1 << 32))]
     pub photons: u64,
     /// Gather radius for `--method photons|hybrid|seeded`.
     #[arg(long)]
     pub radius: Option<f64>,
+    /// At most the k nearest photons within the radius per gather (0: no cap).
+    #[arg(long, default_value_t = 128)]
+    pub k: usize,
     /// Steps of the photon walk: where Newton, started at a photon,
     /// converges with a vertex just outside its triangle, move it to the
     /// triangle across that edge and solve again (0: off).
@@ -181,13 +184,18 @@ pub struct RenderArgs {
     /// The bounding arithmetic of path cuts.
     #[arg(long, value_enum, default_value_t = VariantArg::Plain)]
     pub variant: VariantArg,
-    /// Photons per light and chain for `--tuples photons|hybrid|seeded`.
-    #[arg(long, default_value_t = 1 << 20)]
+    /// Photons per light and chain for `--tuples photons|hybrid|seeded`
+    /// (2^21: at 512x512, 4 spp, 2^20 is 1.2x slower on the sphere, whose
+    /// larger gather radius hands out more tuples, for no more energy).
+    #[arg(long, default_value_t = 1 << 21)]
     pub photons: u64,
     /// Gather radius for `--tuples photons|hybrid|seeded` (scene units;
     /// default: about 64 photons per gather).
     #[arg(long)]
     pub radius: Option<f64>,
+    /// At most the k nearest photons within the radius per gather (0: no cap).
+    #[arg(long, default_value_t = 128)]
+    pub k: usize,
     /// Steps of the photon walk for `--tuples photons`: where Newton,
     /// started at a photon, converges with a vertex just outside its
     /// triangle, move it to the triangle across that edge and solve again

@@ -49,7 +49,7 @@ pub fn tuple_finder(
     photons: u64,
     radius: Option<f64>,
     start: crate::tuples::NewtonStart,
-    walk: u32,
+    (walk, k): (u32, usize),
 ) -> Result<render::caustics::TupleFinder> {
     Ok(match method {
         TupleMethod::Brute => render::caustics::TupleFinder::Brute,
@@ -70,6 +70,7 @@ pub fn tuple_finder(
                 radius,
                 start,
                 walk,
+                k,
                 ..Default::default()
             };
             let hybrid = |mode| {
@@ -237,7 +238,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         a.photons,
         a.radius,
         start,
-        a.photon_walk,
+        (a.photon_walk, a.k),
     )?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut need = super::limits::Estimate::default();

@@ -98,7 +98,7 @@ fn tile(
         a.photons,
         a.radius,
         crate::tuples::NewtonStart::Photon,
-        a.photon_walk,
+        (a.photon_walk, a.k),
     )?;
     let caustics = Caustics::new(
         world,
@@ -226,7 +226,7 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
         a.photons,
         a.radius,
         crate::tuples::NewtonStart::Photon,
-        a.photon_walk,
+        (a.photon_walk, a.k),
     )?;
     let caustics = Caustics::new(
         &world,
