@@ -173,3 +173,40 @@ fn capped_gathers_keep_a_subset_of_tuples() {
     assert!(sc.capped > 0, "no gather found more than 16 photons");
     assert!(sc.tuples < sa.tuples, "{} vs {}", sc.tuples, sa.tuples);
 }
+
+/// One trace serves every chain of only refractions: the photons a family
+/// {T^2, T^4} stores for each chain are exactly those of the chain traced
+/// alone with the same sequence (its first member's).
+#[test]
+fn a_refraction_family_shares_one_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = scene::generate::generate("plates", Some(2)).unwrap();
+    scene::generate::write(&g, dir.path()).unwrap();
+    let s = scene::load(&dir.path().join("plates.toml")).unwrap().scene;
+    let world = World::new(&s);
+    let chain = |c: &str| c.parse::<pathcuts::scene::ChainType>().unwrap();
+    let opts = PhotonOptions {
+        photons: 1 << 14,
+        ..Default::default()
+    };
+    for (first, second) in [("T^2", "T^4"), ("T^4", "T^2")] {
+        let both = PhotonTuples::trace(&world, &[chain(first), chain(second)], &opts);
+        let alone = PhotonTuples::trace(&world, &[chain(first)], &opts);
+        assert_eq!(both.groups.len(), 2);
+        let (a, b) = (&both.groups[0], &alone.groups[0]);
+        assert_eq!(a.chain, chain(first));
+        assert!(a.len() > 100, "{first}: only {} photons", a.len());
+        // Radii differ (both groups set it), so compare as sorted records.
+        let records = |g: &pathcuts::tuples::photons::PhotonGroup| {
+            let mut r: Vec<(Vec<u32>, [u32; 3])> = (0..g.len())
+                .map(|i| (g.tuple(i).to_vec(), g.positions[i].map(f32::to_bits)))
+                .collect();
+            r.sort();
+            r
+        };
+        assert_eq!(records(a), records(b), "{first} with {second}");
+        assert!(!both.groups[1].is_empty(), "{second}: no photons");
+        // One emission for the family.
+        assert_eq!(both.stats.emitted, alone.stats.emitted);
+    }
+}

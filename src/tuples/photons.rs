@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
 use crate::render::sampling::sobol_02;
-use crate::render::world::World;
+use crate::render::world::{SurfaceHit, World};
 use crate::scene::{ChainType, Interaction, Material};
 
 /// A callback receiving a tuple (triangle ids) and Newton's starts for it
@@ -62,7 +62,8 @@ pub struct PhotonGroup {
 /// and sums the gathering fields.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct PhotonStats {
-    /// Photons emitted (all lights, all chains).
+    /// Photons emitted (all lights; one emission serves a family of chains,
+    /// e.g. every `T^n`).
     pub emitted: u64,
     /// Photons stored.
     pub stored: u64,
@@ -332,30 +333,34 @@ impl PhotonTuples {
         let mut emitted = 0;
         for (li, light) in scene.lights.iter().enumerate() {
             let cone = crate::render::reference::emission_cone(light.position, Some(specular));
-            for (ci, chain) in chains.iter().enumerate() {
-                if chain.is_empty() {
-                    continue;
-                }
-                let group = (li * chains.len() + ci) as u64;
+            let mut by_chain: Vec<Option<PhotonGroup>> = vec![None; chains.len()];
+            for family in families(chains) {
+                // The family's sequence is that of its first chain, so a
+                // chain traced alone gets the same photons as before.
+                let group = (li * chains.len() + family[0]) as u64;
                 let mut rng = Pcg32::new(options.seed, group);
                 let shift = (rng.next_u32(), rng.next_u32());
-                let parts: Vec<PhotonGroup> = (0..batches)
+                let members: Vec<&ChainType> = family.iter().map(|&ci| &chains[ci]).collect();
+                let parts: Vec<Vec<PhotonGroup>> = (0..batches)
                     .into_par_iter()
-                    .map(|b| trace_batch(world, chain, light.position, cone, shift, b))
+                    .map(|b| trace_batch(world, &members, light.position, cone, shift, b))
                     .collect();
-                let mut g = PhotonGroup {
-                    light: li as u32,
-                    chain: chain.clone(),
-                    ..Default::default()
-                };
-                for p in parts {
-                    g.positions.extend(p.positions);
-                    g.ids.extend(p.ids);
-                    g.uv.extend(p.uv);
+                for (j, &ci) in family.iter().enumerate() {
+                    let mut g = PhotonGroup {
+                        light: li as u32,
+                        chain: chains[ci].clone(),
+                        ..Default::default()
+                    };
+                    for p in &parts {
+                        g.positions.extend_from_slice(&p[j].positions);
+                        g.ids.extend_from_slice(&p[j].ids);
+                        g.uv.extend_from_slice(&p[j].uv);
+                    }
+                    by_chain[ci] = Some(g);
                 }
                 emitted += batches * BATCH;
-                groups.push(g);
             }
+            groups.extend(by_chain.into_iter().flatten());
         }
         let stored: usize = groups.iter().map(|g| g.len()).sum();
         let radius = options
@@ -483,23 +488,57 @@ fn default_radius(groups: &[PhotonGroup], per_point: Float) -> Float {
     if radius > 0.0 { radius } else { 1e-3 }
 }
 
-/// Traces batch `b` of a group: photons `b * BATCH ..` of one (0, 2)-sequence
-/// over the emission cone ([`sobol_02`], digitally shifted by `shift`), so
-/// that the group's whole emission, not each batch alone, is stratified: any
-/// region of the cone's directions holding a dyadic box of area `1/N`
-/// (thin ones included) gets a photon.
+/// The chains that one photon trace serves together: all chains of only
+/// refractions (`T^n`: a photon that refracts at every specular hit lands
+/// after exactly one such chain, the one of its number of hits), all chains
+/// of only reflections, and every other chain alone; chain indices in order,
+/// empty chains left out.
+fn families(chains: &[ChainType]) -> Vec<Vec<usize>> {
+    let uniform = |c: &ChainType, k: Interaction| c.0.iter().all(|&i| i == k);
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    let (mut t, mut r): (Vec<usize>, Vec<usize>) = (Vec::new(), Vec::new());
+    for (ci, c) in chains.iter().enumerate() {
+        if c.is_empty() {
+            continue;
+        }
+        if uniform(c, Interaction::Refract) {
+            t.push(ci);
+        } else if uniform(c, Interaction::Reflect) {
+            r.push(ci);
+        } else {
+            out.push(vec![ci]);
+        }
+    }
+    out.extend([t, r].into_iter().filter(|f| !f.is_empty()));
+    out.sort();
+    out
+}
+
+/// Traces batch `b` of a family of chains ([`families`]): photons
+/// `b * BATCH ..` of one (0, 2)-sequence over the emission cone
+/// ([`sobol_02`], digitally shifted by `shift`), so that the whole emission,
+/// not each batch alone, is stratified: any region of the cone's directions
+/// holding a dyadic box of area `1/N` (thin ones included) gets a photon.
+/// One group per member chain, in order.
 fn trace_batch(
     world: &World,
-    chain: &ChainType,
+    members: &[&ChainType],
     light: Vec3,
     (axis, cos_max): (Vec3, Float),
     shift: (u32, u32),
     b: u64,
-) -> PhotonGroup {
+) -> Vec<PhotonGroup> {
     let frame = Frame::from_normal(axis);
-    let mut out = PhotonGroup::default();
-    let mut ids = Vec::with_capacity(chain.len());
-    let mut uvs = Vec::with_capacity(chain.len());
+    let mut out = vec![PhotonGroup::default(); members.len()];
+    let longest = members.iter().map(|c| c.len()).max().unwrap_or(0);
+    // A family of more than one chain has one kind of interaction; the
+    // member of each length.
+    let mut by_len: Vec<Option<usize>> = vec![None; longest + 1];
+    for (j, c) in members.iter().enumerate() {
+        by_len[c.len()] = Some(j);
+    }
+    let mut ids = Vec::with_capacity(longest);
+    let mut uvs = Vec::with_capacity(longest);
     for i in 0..BATCH {
         // Groups past 2^32 photons wrap around the sequence (the memory
         // limit refuses such counts long before).
@@ -510,53 +549,100 @@ fn trace_batch(
         let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
         ids.clear();
         uvs.clear();
-        if let Some(p) = follow(world, chain, Ray::new(light, dir), &mut ids, &mut uvs) {
-            out.positions.push([p.x as f32, p.y as f32, p.z as f32]);
-            out.ids.extend_from_slice(&ids);
-            out.uv.extend_from_slice(&uvs);
+        let ray = Ray::new(light, dir);
+        let landed = if members.len() == 1 {
+            follow(world, &members[0].0, ray, &mut ids, &mut uvs).map(|p| (p, 0))
+        } else {
+            let kind = members[0].0[0];
+            follow_repeated(world, kind, longest, ray, &mut ids, &mut uvs)
+                .and_then(|p| Some((p, by_len[ids.len()]?)))
+        };
+        if let Some((p, j)) = landed {
+            out[j].positions.push([p.x as f32, p.y as f32, p.z as f32]);
+            out[j].ids.extend_from_slice(&ids);
+            out[j].uv.extend_from_slice(&uvs);
         }
     }
     out
 }
 
-/// Follows exactly the interactions of `chain`; the diffuse landing point.
-fn follow(
+/// Follows `kind` at every specular hit, at most `longest` times; the
+/// diffuse landing point (after at least one interaction). The photon lands
+/// after `ids.len()` interactions exactly when [`follow`] of that many
+/// `kind`s would land it.
+fn follow_repeated(
     world: &World,
-    chain: &ChainType,
+    kind: Interaction,
+    longest: usize,
     mut ray: Ray,
     ids: &mut Vec<u32>,
     uvs: &mut Vec<[u16; 2]>,
 ) -> Option<Vec3> {
-    for &kind in &chain.0 {
+    loop {
         let hit = world.intersect(&ray)?;
-        let m = world.material(&hit);
-        let ok = match kind {
-            Interaction::Reflect => m.can_reflect(),
-            Interaction::Refract => m.can_refract(),
-        };
-        if !ok {
+        if world.material(&hit).is_diffuse() {
+            return (!ids.is_empty()).then_some(hit.p);
+        }
+        if ids.len() == longest {
             return None;
         }
-        let f = hit.facing(ray.dir);
-        let ng = f.ng;
-        let dir = match kind {
-            Interaction::Reflect => f.reflected(),
-            Interaction::Refract => {
-                let Material::Dielectric { int_ior, ext_ior } = m else {
-                    return None;
-                };
-                let (n_i, n_t) = f.indices(*int_ior, *ext_ior);
-                f.refracted(n_t / n_i)?
-            }
-        };
-        let crosses = dir.dot(&ng) < 0.0;
-        if crosses != (kind == Interaction::Refract) {
-            return None;
-        }
-        ids.push(hit.tri);
-        uvs.push([quantize(hit.u), quantize(hit.v)]);
-        ray = world.spawn(hit.p, hit.ng, dir);
+        ray = scatter(world, kind, &ray, &hit, ids, uvs)?;
+    }
+}
+
+/// Follows exactly the interactions `kinds`; the diffuse landing point.
+fn follow(
+    world: &World,
+    kinds: &[Interaction],
+    mut ray: Ray,
+    ids: &mut Vec<u32>,
+    uvs: &mut Vec<[u16; 2]>,
+) -> Option<Vec3> {
+    for &kind in kinds {
+        let hit = world.intersect(&ray)?;
+        ray = scatter(world, kind, &ray, &hit, ids, uvs)?;
     }
     let hit = world.intersect(&ray)?;
     world.material(&hit).is_diffuse().then_some(hit.p)
+}
+
+/// Scatters `ray` at `hit` by `kind` when the material allows it and the
+/// new direction lies on the right side (reflection: the same side of the
+/// geometric normal; refraction: across it), recording the triangle and
+/// barycentrics; the continuing ray.
+fn scatter(
+    world: &World,
+    kind: Interaction,
+    ray: &Ray,
+    hit: &SurfaceHit,
+    ids: &mut Vec<u32>,
+    uvs: &mut Vec<[u16; 2]>,
+) -> Option<Ray> {
+    let m = world.material(hit);
+    let ok = match kind {
+        Interaction::Reflect => m.can_reflect(),
+        Interaction::Refract => m.can_refract(),
+    };
+    if !ok {
+        return None;
+    }
+    let f = hit.facing(ray.dir);
+    let ng = f.ng;
+    let dir = match kind {
+        Interaction::Reflect => f.reflected(),
+        Interaction::Refract => {
+            let Material::Dielectric { int_ior, ext_ior } = m else {
+                return None;
+            };
+            let (n_i, n_t) = f.indices(*int_ior, *ext_ior);
+            f.refracted(n_t / n_i)?
+        }
+    };
+    let crosses = dir.dot(&ng) < 0.0;
+    if crosses != (kind == Interaction::Refract) {
+        return None;
+    }
+    ids.push(hit.tri);
+    uvs.push([quantize(hit.u), quantize(hit.v)]);
+    Some(world.spawn(hit.p, hit.ng, dir))
 }
