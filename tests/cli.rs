@@ -129,6 +129,9 @@ fn bad_inputs_exit_2_without_output() {
     assert_rejected(&[&good, "--seconds", "nan"], d, "seconds");
     assert_rejected(&[&good, "--passes", "0"], d, "passes");
     assert_rejected(&[&good, "--max-specular", "0"], d, "max-specular");
+    assert_rejected(&[&good, "--photon-walk", "65"], d, "photon-walk");
+    assert_rejected(&[&good, "--k=-1"], d, "k");
+    assert_rejected(&[&good, "--solver", "lu"], d, "solver");
     assert_rejected(
         &[&good, "--max-specular", "2", "--chains", "R"],
         d,
