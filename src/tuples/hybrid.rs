@@ -86,12 +86,14 @@ pub struct HybridTuples<'a> {
     pub mode: HybridMode,
 }
 
-/// The distinct photon tuples of one gather, sorted by tuple: flat ids and
-/// starts, `k` per tuple.
+/// The distinct photon tuples of one gather, sorted by tuple: flat ids (`k`
+/// per tuple) and starts (one or two chunks of `k` per tuple, tuple `i`'s at
+/// `ends[i - 1]..ends[i]`).
 struct Gathered {
     k: usize,
     ids: Vec<u32>,
     starts: Vec<[Float; 2]>,
+    ends: Vec<usize>,
 }
 
 impl Gathered {
@@ -104,7 +106,8 @@ impl Gathered {
     }
 
     fn start(&self, i: usize) -> &[[Float; 2]] {
-        &self.starts[i * self.k..(i + 1) * self.k]
+        let from = if i == 0 { 0 } else { self.ends[i - 1] };
+        &self.starts[from..self.ends[i]]
     }
 
     /// The index of `t`, by binary search.
@@ -203,15 +206,15 @@ impl<'a> HybridTuples<'a> {
         }
     }
 
-    /// The distinct photon tuples near `x`, sorted, each with the start of
-    /// the first photon that [`PhotonTuples::for_each`] handed out for it.
+    /// The distinct photon tuples near `x`, sorted, each with the starts
+    /// that [`PhotonTuples::for_each`] handed out for it (its first photon's,
+    /// and a second for a fold's other sheet where it has one).
     fn gather(&self, light: u32, chain: &ChainType, x: Vec3, stats: &mut PhotonStats) -> Gathered {
         let k = chain.len();
         let mut raw: Vec<(Vec<u32>, Vec<[Float; 2]>)> = Vec::new();
         self.photons
             .for_each(light, chain, x, stats, &mut |ids, uv| {
-                // The first start only: the hybrid's path cuts complete it.
-                raw.push((ids.to_vec(), uv[..k].to_vec()))
+                raw.push((ids.to_vec(), uv.to_vec()))
             });
         // One group per (light, chain) hands out sorted, distinct tuples; a
         // stable sort and de-duplication keeps that true for repeated chains.
@@ -221,10 +224,12 @@ impl<'a> HybridTuples<'a> {
             k,
             ids: Vec::with_capacity(raw.len() * k),
             starts: Vec::with_capacity(raw.len() * k),
+            ends: Vec::with_capacity(raw.len()),
         };
         for (ids, uv) in raw {
             g.ids.extend_from_slice(&ids);
             g.starts.extend_from_slice(&uv);
+            g.ends.push(g.starts.len());
         }
         g
     }
