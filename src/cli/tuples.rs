@@ -71,6 +71,34 @@ fn solved_count(
 
 /// `pathcuts tuples --tile N`: per-pixel against per-tile path cuts on the
 /// N x N tile from pixel `first`, as one JSON object.
+/// The caustic estimator of `chain` with the finder and solver options of
+/// the command line.
+fn caustics_for<'w, 's>(
+    a: &TuplesArgs,
+    world: &'w World<'s>,
+    chain: &ChainType,
+) -> Result<Caustics<'w, 's>> {
+    let finder = tuple_finder(
+        a.method,
+        a.variant,
+        a.photons,
+        a.radius,
+        crate::tuples::NewtonStart::Photon,
+        (a.photon_walk, a.k),
+    )?;
+    Ok(Caustics::new(
+        world,
+        CausticSettings {
+            chains: vec![chain.clone()],
+            solve: SolveOptions {
+                seed_grid: a.seed_grid,
+                ..SolveOptions::default()
+            },
+            tuples: finder,
+        },
+    ))
+}
+
 fn tile(
     a: &TuplesArgs,
     scene: &crate::scene::Scene,
@@ -92,25 +120,7 @@ fn tile(
         .flat_map(|j| (first.0..(first.0 + n).min(w)).map(move |i| (i, j)))
         .filter_map(|(i, j)| diffuse_point(world, i, j))
         .collect();
-    let finder = tuple_finder(
-        a.method,
-        a.variant,
-        a.photons,
-        a.radius,
-        crate::tuples::NewtonStart::Photon,
-        (a.photon_walk, a.k),
-    )?;
-    let caustics = Caustics::new(
-        world,
-        CausticSettings {
-            chains: vec![chain.clone()],
-            solve: SolveOptions {
-                seed_grid: a.seed_grid,
-                ..SolveOptions::default()
-            },
-            tuples: finder,
-        },
-    );
+    let caustics = caustics_for(a, world, chain)?;
     let light = scene.lights[a.light].position;
     // Per pixel: one traversal each.
     let mut pixel_stats = CausticStats::default();
@@ -220,25 +230,7 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
             scene.lights.len()
         )));
     }
-    let finder = tuple_finder(
-        a.method,
-        a.variant,
-        a.photons,
-        a.radius,
-        crate::tuples::NewtonStart::Photon,
-        (a.photon_walk, a.k),
-    )?;
-    let caustics = Caustics::new(
-        &world,
-        CausticSettings {
-            chains: vec![chain.clone()],
-            solve: SolveOptions {
-                seed_grid: a.seed_grid,
-                ..SolveOptions::default()
-            },
-            tuples: finder,
-        },
-    );
+    let caustics = caustics_for(&a, &world, &chain)?;
     let mut stats = CausticStats::default();
     let start = Instant::now();
     let found = caustics.tuples_at(a.light, &chain, x, &mut stats);

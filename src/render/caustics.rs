@@ -518,37 +518,16 @@ impl<'w, 's> Caustics<'w, 's> {
         if mode == NewtonStart::Grid {
             return solve::solve(problem, &self.settings.solve, stats);
         }
-        let k = problem.len().max(1);
-        let (first, rest) = start.split_at(k.min(start.len()));
-        let mut ws = solve::Workspace::new();
-        let mut found = ws.solve_starts(problem, first, &self.settings.solve, stats);
-        if !rest.is_empty() {
-            // The other starts (a fold's second sheet) that no solution
-            // found so far explains; distinct solutions only.
-            let rest: Vec<[Float; 2]> = rest
-                .chunks(k)
-                .filter(|r| {
-                    let keep = unexplained(&found, r);
-                    photons.second_skipped += u64::from(!keep);
-                    keep
-                })
-                .flatten()
-                .copied()
-                .collect();
-            let mut more = ws.solve_starts(problem, &rest, &self.settings.solve, stats);
-            more.retain(|s| {
-                let dup = found.iter().any(|f| {
-                    solve::starts::same(problem, f, s, self.settings.solve.dedup_tolerance)
-                });
-                if dup {
-                    stats.solutions -= 1;
-                    stats.reject(RejectReason::Duplicate);
-                }
-                !dup
-            });
-            found.extend(more);
-        }
-        photons.converged += found.len() as u64;
+        // The first start, then the others (a fold's second sheet) that no
+        // solution found so far explains.
+        let mut found = Vec::new();
+        self.solve_more(
+            &mut solve::Workspace::new(),
+            problem,
+            start.chunks(problem.len().max(1)),
+            &mut found,
+            (stats, photons),
+        );
         if found.is_empty() && mode == NewtonStart::PhotonThenGrid {
             photons.fallbacks += 1;
             return solve::solve(problem, &self.settings.solve, stats);
@@ -556,38 +535,25 @@ impl<'w, 's> Caustics<'w, 's> {
         found
     }
 
-    /// Newton from each of `starts` on `problem`, keeping in `found` the
-    /// solutions not already there (the others count as duplicates).
+    /// Newton from each of `starts` on `problem` that no solution in `found`
+    /// explains ([`unexplained`]; the first always runs when `found` is
+    /// empty), keeping in `found` the solutions not already there.
     fn solve_more<'a>(
         &self,
+        ws: &mut solve::Workspace,
         problem: &Problem,
         starts: impl Iterator<Item = &'a [[Float; 2]]>,
         found: &mut Vec<solve::Solution>,
-        stats: &mut CausticStats,
+        (stats, photons): (&mut SolveStats, &mut PhotonStats),
     ) {
-        let options = &self.settings.solve;
-        let mut ws = solve::Workspace::new();
         for start in starts {
             if !unexplained(found, start) {
-                stats.photons.second_skipped += 1;
+                photons.second_skipped += 1;
                 continue;
             }
-            stats.solve.starts += 1;
-            match ws.solve_from(problem, start, options) {
-                Ok(s)
-                    if found
-                        .iter()
-                        .any(|f| solve::starts::same(problem, f, &s, options.dedup_tolerance)) =>
-                {
-                    stats.solve.reject(RejectReason::Duplicate);
-                }
-                Ok(s) => {
-                    stats.solve.iterations += s.iterations as u64;
-                    stats.solve.solutions += 1;
-                    stats.photons.converged += 1;
-                    found.push(s);
-                }
-                Err(r) => stats.solve.reject(r),
+            if let Ok(s) = ws.solve_one(problem, start, &self.settings.solve, stats, found) {
+                photons.converged += 1;
+                found.push(s);
             }
         }
     }
@@ -611,6 +577,7 @@ impl<'w, 's> Caustics<'w, 's> {
         }
         let mut problem = Problem::default();
         let mut materials: Vec<&Material> = Vec::new();
+        let mut ws = solve::Workspace::new();
         let mut out = Vec::new();
         for (ids, start) in found {
             match start.as_deref() {
@@ -623,6 +590,7 @@ impl<'w, 's> Caustics<'w, 's> {
                     let mut walked = ids.clone();
                     self.build_problem(chain, &walked, light, x, &mut problem, &mut materials);
                     let mut here = self.solve_walking(
+                        &mut ws,
                         &mut problem,
                         &mut walked,
                         first,
@@ -638,7 +606,13 @@ impl<'w, 's> Caustics<'w, 's> {
                             walked = ids.clone();
                             self.build_problem(chain, &ids, light, x, &mut problem, &mut materials);
                         }
-                        self.solve_more(&problem, chunks, &mut here, stats);
+                        self.solve_more(
+                            &mut ws,
+                            &problem,
+                            chunks,
+                            &mut here,
+                            (&mut stats.solve, &mut stats.photons),
+                        );
                     }
                     if !here.is_empty() {
                         out.push((walked, here));
@@ -671,8 +645,10 @@ impl<'w, 's> Caustics<'w, 's> {
     /// `steps` times. `ids` and `problem` end on the last tuple tried; a
     /// tuple already in `seen` (handed out at this point, or walked to
     /// already) is not solved again, so no path is counted twice.
+    #[allow(clippy::too_many_arguments)]
     fn solve_walking(
         &self,
+        ws: &mut solve::Workspace,
         problem: &mut Problem,
         ids: &mut [u32],
         start: &[[Float; 2]],
@@ -683,25 +659,20 @@ impl<'w, 's> Caustics<'w, 's> {
         let triangles = &self.world.scene.triangles;
         let options = &self.settings.solve;
         let mut uv = start.to_vec();
-        let mut ws = solve::Workspace::new();
         for step in 0..=steps {
-            stats.solve.starts += 1;
-            match ws.solve_from_or_end(problem, &uv, options) {
+            match ws.solve_one(problem, &uv, options, &mut stats.solve, &[]) {
                 Ok(s) => {
-                    stats.solve.iterations += s.iterations as u64;
-                    stats.solve.solutions += 1;
                     stats.photons.converged += 1;
                     if step > 0 {
                         stats.photons.walked += 1;
                     }
                     return vec![s];
                 }
-                Err((r, end)) => {
-                    stats.solve.reject(r);
-                    if r != RejectReason::OutsideTriangle || step == steps {
+                Err(a) => {
+                    if a.result != Err(RejectReason::OutsideTriangle) || step == steps {
                         break;
                     }
-                    uv = end;
+                    uv = a.uv;
                     if !self
                         .adjacency
                         .step(triangles, ids, &mut uv, options.barycentric_tolerance)

@@ -254,7 +254,7 @@ fn render_tile(
         None => 0,
     };
     if let Some(c) = caustics.filter(|c| c.per_tile()) {
-        return render_tile_shared(world, options, c, (x0, y0), spp, offset, &count);
+        return render_tile_shared(world, options, c, ((x0, y0), (x1, y1)), spp, offset, &count);
     }
     for y in y0..y1 {
         for x in x0..x1 {
@@ -293,15 +293,12 @@ fn render_tile_shared(
     world: &World,
     options: &RenderOptions,
     caustics: &caustics::Caustics,
-    (x0, y0): (u32, u32),
+    ((x0, y0), (x1, y1)): ((u32, u32), (u32, u32)),
     spp: u32,
     offset: (Float, Float),
     count: &dyn Fn(&caustics::CausticStats) -> u64,
 ) -> TileResult {
     let cam = &world.scene.camera;
-    let ts = options.tile.max(1);
-    let x1 = (x0 + ts).min(cam.width);
-    let y1 = (y0 + ts).min(cam.height);
     let mut cstats = caustics::CausticStats::default();
     let n = ((x1 - x0) * (y1 - y0)) as usize;
     let mut out = Vec::with_capacity(n);

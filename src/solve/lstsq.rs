@@ -107,13 +107,7 @@ impl LeastSquares {
                 let mut rhs = DVector::from_column_slice(b);
                 qr.q_tr_mul(&mut rhs);
                 let r = qr.r();
-                let max = r.diagonal().amax();
-                if max.is_nan()
-                    || max <= 0.0
-                    || r.diagonal()
-                        .iter()
-                        .any(|d| d.abs() <= SINGULAR_RELATIVE * max)
-                {
+                if rank_deficient(r.diagonal().as_slice()) {
                     return Err(SingularMatrix);
                 }
                 let y = rhs.rows(0, 2 * k).into_owned();
@@ -161,6 +155,18 @@ impl LeastSquares {
     }
 }
 
+/// True when the diagonal of a QR factor's `R` has a pivot at most
+/// [`SINGULAR_RELATIVE`] times the largest (or is zero or NaN): `R` and so
+/// `J` are numerically rank deficient.
+fn rank_deficient(r_diagonal: &[Float]) -> bool {
+    let max = r_diagonal.iter().fold(0.0, |m: Float, d| m.max(d.abs()));
+    r_diagonal.iter().any(|d| d.is_nan())
+        || max <= 0.0
+        || r_diagonal
+            .iter()
+            .any(|d| d.abs() <= SINGULAR_RELATIVE * max)
+}
+
 /// Dense Householder QR of the `R x C` column-major matrix `a` (`R >= C`),
 /// then `R x = (Q^T b)[..C]`: [`LeastSquares::Qr`] with sizes known at
 /// compile time, so nalgebra keeps everything on the stack.
@@ -177,13 +183,7 @@ where
     let mut rhs = nalgebra::SVector::<Float, R>::from_column_slice(b);
     qr.q_tr_mul(&mut rhs);
     let r = qr.r();
-    let max = r.diagonal().amax();
-    if max.is_nan()
-        || max <= 0.0
-        || r.diagonal()
-            .iter()
-            .any(|d| d.abs() <= SINGULAR_RELATIVE * max)
-    {
+    if rank_deficient(r.diagonal().as_slice()) {
         return Err(SingularMatrix);
     }
     let y = nalgebra::SVector::<Float, C>::from_column_slice(&rhs.as_slice()[..C]);

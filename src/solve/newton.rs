@@ -109,27 +109,6 @@ impl Workspace {
         })
     }
 
-    /// [`Workspace::solve_from`], and on a rejection where Newton ended
-    /// (its last barycentrics), e.g. to move a vertex that converged
-    /// outside its triangle onto the neighbour ([`crate::tuples::walk`]).
-    pub fn solve_from_or_end(
-        &mut self,
-        problem: &Problem,
-        init: &[[Float; 2]],
-        options: &SolveOptions,
-    ) -> Result<Solution, (RejectReason, Vec<[Float; 2]>)> {
-        let a = self.attempt(problem, init, options);
-        match a.result {
-            Ok(()) => Ok(Solution {
-                points: problem.points(&a.uv),
-                uv: a.uv,
-                iterations: a.iterations,
-                residual: a.residual,
-            }),
-            Err(r) => Err((r, a.uv)),
-        }
-    }
-
     /// The whole record of one start (also for rejections).
     pub(crate) fn attempt(
         &mut self,

@@ -33,7 +33,7 @@ pub fn seed_grid(n: u32) -> Vec<[Float; 2]> {
 
 /// True when `a` and `b` put every vertex at the same place (relative to
 /// the triangle's size).
-pub(crate) fn same(problem: &Problem, a: &Solution, b: &Solution, tol: Float) -> bool {
+fn same(problem: &Problem, a: &Solution, b: &Solution, tol: Float) -> bool {
     problem
         .vertices
         .iter()
@@ -90,32 +90,49 @@ impl Workspace {
             starts.chunks(k).collect()
         };
         for init in chunks {
-            stats.starts += 1;
-            let mut a = self.attempt(problem, init, options);
-            stats.iterations += u64::from(a.iterations);
-            if a.result.is_ok() {
-                let sol = Solution {
-                    points: problem.points(&a.uv),
-                    uv: a.uv.clone(),
-                    iterations: a.iterations,
-                    residual: a.residual,
-                };
-                if out
-                    .iter()
-                    .any(|s| same(problem, s, &sol, options.dedup_tolerance))
-                {
-                    a.result = Err(RejectReason::Duplicate);
-                } else {
-                    stats.solutions += 1;
-                    out.push(sol);
-                    continue;
-                }
+            match self.solve_one(problem, init, options, stats, out) {
+                Ok(sol) => out.push(sol),
+                Err(a) => rejected(init, &a),
             }
-            if let Err(r) = a.result {
-                stats.reject(r);
-            }
-            rejected(init, &a);
         }
+    }
+
+    /// One counted start: Newton from `init`, acceptance, and a check that
+    /// the solution is not one of `found`. The start, its trial steps and
+    /// its rejection (a duplicate included) are counted in `stats`; on a
+    /// rejection the attempt tells why and where Newton ended (the walk to a
+    /// neighbouring triangle starts there).
+    pub(crate) fn solve_one(
+        &mut self,
+        problem: &Problem,
+        init: &[[Float; 2]],
+        options: &SolveOptions,
+        stats: &mut SolveStats,
+        found: &[Solution],
+    ) -> Result<Solution, Attempt> {
+        stats.starts += 1;
+        let mut a = self.attempt(problem, init, options);
+        stats.iterations += u64::from(a.iterations);
+        if a.result.is_ok() {
+            let sol = Solution {
+                points: problem.points(&a.uv),
+                uv: a.uv.clone(),
+                iterations: a.iterations,
+                residual: a.residual,
+            };
+            if !found
+                .iter()
+                .any(|s| same(problem, s, &sol, options.dedup_tolerance))
+            {
+                stats.solutions += 1;
+                return Ok(sol);
+            }
+            a.result = Err(RejectReason::Duplicate);
+        }
+        if let Err(r) = a.result {
+            stats.reject(r);
+        }
+        Err(a)
     }
 }
 
