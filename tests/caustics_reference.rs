@@ -8,6 +8,7 @@
 //! since `A - B` has twice the variance of each half and the mean of the
 //! halves half of it.
 
+use pathcuts::render::adaptive::Adaptive;
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::compare::compare;
 use pathcuts::render::reference::{ReferenceOptions, light_trace, light_trace_halves};
@@ -28,10 +29,11 @@ fn coarse(name: &str, res: u32, size: u32) -> (Scene, tempfile::TempDir) {
     (s, dir)
 }
 
-fn deterministic(scene: &Scene, spp: u32) -> Film {
+fn deterministic(scene: &Scene, spp: u32, adaptive: Option<Adaptive>) -> Film {
     let world = World::new(scene);
     let options = RenderOptions {
         spp,
+        adaptive,
         caustics: Some(CausticSettings {
             chains: scene.render.chains.clone(),
             solve: SolveOptions::default(),
@@ -67,8 +69,8 @@ fn reference(scene: &Scene, photons: u64, seed: u64) -> (Film, f64) {
     (film, stats.noise.unwrap())
 }
 
-fn check(name: &str, scene: &Scene, spp: u32, photons: u64) {
-    let det = deterministic(scene, spp);
+fn check(name: &str, scene: &Scene, spp: u32, adaptive: Option<Adaptive>, photons: u64) {
+    let det = deterministic(scene, spp, adaptive);
     assert!(det.is_valid(), "{name}: invalid pixel");
     let (r, noise) = reference(scene, 2 * photons, 11);
     let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
@@ -95,10 +97,11 @@ fn check(name: &str, scene: &Scene, spp: u32, photons: u64) {
 #[test]
 fn ring_matches_light_tracer() {
     let (s, _d) = coarse("ring", 48, 32);
-    // 512 spp: the ring's caustic has folds, where the irradiance is
-    // singular and point samples alias; at 256 spp one fold sample alone
-    // carries relMSE 1e-4 (measured against a reference of 2^25 photons).
-    check("ring", &s, 512, 1 << 21);
+    // The ring's caustic has folds, where the irradiance is singular and a
+    // fixed pattern aliases: it took 512 spp (at 256 spp one fold sample
+    // alone carried relMSE 1e-4, against a reference of 2^25 photons).
+    // Adaptive refinement from 1 spp takes about 24 samples per pixel.
+    check("ring", &s, 1, Some(Adaptive::default()), 1 << 21);
 }
 
 #[test]
@@ -117,19 +120,19 @@ fn pool_matches_light_tracer_from_under_water() {
         c.height,
     )
     .unwrap();
-    check("pool", &s, 256, 1 << 21);
+    check("pool", &s, 256, None, 1 << 21);
 }
 
 #[test]
 fn slab_matches_light_tracer() {
     let (s, _d) = coarse("slab", 4, 32);
-    check("slab", &s, 256, 1 << 21);
+    check("slab", &s, 256, None, 1 << 21);
 }
 
 #[test]
 fn sphere_matches_light_tracer() {
     let (s, _d) = coarse("sphere", 16, 48);
-    check("sphere", &s, 256, 1 << 21);
+    check("sphere", &s, 256, None, 1 << 21);
 }
 
 /// The halves' noise estimate predicts the mean's actual relMSE against an

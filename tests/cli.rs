@@ -132,6 +132,17 @@ fn bad_inputs_exit_2_without_output() {
     assert_rejected(&[&good, "--photon-walk", "65"], d, "photon-walk");
     assert_rejected(&[&good, "--k=-1"], d, "k");
     assert_rejected(&[&good, "--solver", "lu"], d, "solver");
+    assert_rejected(&[&good, "--adaptive", "9"], d, "adaptive");
+    assert_rejected(
+        &[&good, "--adaptive-threshold", "0"],
+        d,
+        "adaptive-threshold",
+    );
+    assert_rejected(
+        &[&good, "--adaptive-threshold", "nan"],
+        d,
+        "adaptive-threshold",
+    );
     assert_rejected(
         &[&good, "--max-specular", "2", "--chains", "R"],
         d,
@@ -185,6 +196,41 @@ fn a_time_budget_writes_whole_passes() {
     let passes = s["passes"].as_u64().unwrap();
     assert!(passes >= 1);
     assert_eq!(s["samples"].as_u64().unwrap(), 16 * 16 * passes);
+    assert!(pathcuts::render::output::read_exr(&exr).unwrap().is_valid());
+}
+
+/// `--adaptive` counts the refined pixels and their samples in the stats,
+/// and the samples add up: the pass's plus the quadtrees'.
+#[test]
+fn adaptive_refinement_is_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("a.exr");
+    let stats = dir.path().join("a.json");
+    let o = pathcuts(&[
+        "render",
+        &scene("ring"),
+        "--size",
+        "24x24",
+        "--max-depth",
+        "0",
+        "--adaptive",
+        "3",
+        "--photons",
+        "65536",
+        "--exr",
+        exr.to_str().unwrap(),
+        "--stats",
+        stats.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+    let refined = s["adaptive"]["samples"].as_u64().unwrap();
+    assert!(s["adaptive"]["pixels"].as_u64().unwrap() > 0, "{s}");
+    assert!(
+        refined >= 4 * s["adaptive"]["pixels"].as_u64().unwrap(),
+        "{s}"
+    );
+    assert_eq!(s["samples"].as_u64().unwrap(), 24 * 24 + refined);
     assert!(pathcuts::render::output::read_exr(&exr).unwrap().is_valid());
 }
 

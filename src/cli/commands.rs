@@ -276,6 +276,10 @@ pub fn render(a: RenderArgs) -> Result<()> {
             tuples,
         }),
         direct_light: !a.no_direct_light,
+        adaptive: (a.adaptive > 0).then_some(render::adaptive::Adaptive {
+            levels: a.adaptive,
+            threshold: a.adaptive_threshold,
+        }),
         ..RenderOptions::default()
     };
     options.path.max_depth = a.max_depth.unwrap_or(scene.render.max_depth);
@@ -372,6 +376,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "setup_seconds": stats.setup_seconds,
             "passes": stats.passes,
             "samples": stats.samples,
+            "adaptive": stats.adaptive,
             "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
             "stage_thread_seconds": {
                 "tiles": stats.tile_ns as f64 * 1e-9,

@@ -4,6 +4,7 @@
 //! identical for any thread count: tiles are scheduled in parallel but each
 //! pixel's value depends on nothing but its own samples.
 
+pub mod adaptive;
 pub mod caustics;
 pub mod compare;
 pub mod false_color;
@@ -52,6 +53,10 @@ pub struct RenderOptions {
     /// Also count, per pixel, this caustic work per camera sample
     /// ([`RenderStats::counts`]).
     pub count: Option<FalseColor>,
+    /// Re-integrate, after each pass, the pixels that differ from a
+    /// neighbour over a quadtree of cells ([`adaptive`]); `None`: the fixed
+    /// pattern only.
+    pub adaptive: Option<adaptive::Adaptive>,
 }
 
 impl Default for RenderOptions {
@@ -66,6 +71,7 @@ impl Default for RenderOptions {
             caustics: None,
             direct_light: true,
             count: None,
+            adaptive: None,
         }
     }
 }
@@ -95,6 +101,8 @@ pub struct RenderStats {
     /// not: what and where. A render with one
     /// is not written out (`pathcuts render` fails naming it).
     pub first_invalid: Option<String>,
+    /// Adaptive refinement's work (zero without it).
+    pub adaptive: adaptive::AdaptiveStats,
 }
 
 /// What a finished tile reports to the progress callback.
@@ -139,6 +147,7 @@ pub fn render(
     let mut passes = 0;
     let mut tile_ns = 0;
     let mut first_invalid = None;
+    let mut astats = adaptive::AdaptiveStats::default();
     while passes < options.passes.max(1) {
         let offset = sampling::pass_offset(passes);
         let results: Vec<(TileResult, u64)> = tiles
@@ -156,6 +165,7 @@ pub fn render(
             })
             .collect();
         // Tiles are added in a fixed order: the sum does not depend on threads.
+        let mut pass = Film::new(w, h);
         for (((x0, y0), px, cn, cs), ns) in results {
             cstats.merge(&cs);
             tile_ns += ns;
@@ -163,15 +173,51 @@ pub fn render(
             let mut i = 0;
             for y in y0..(y0 + ts).min(h) {
                 for x in x0..x1 {
-                    let v = px[i];
-                    if first_invalid.is_none() && !(v.is_finite() && v.0.iter().all(|&c| c >= 0.0))
-                    {
-                        first_invalid = Some(format!("pixel ({x}, {y}) of pass {passes} is {v:?}"));
-                    }
-                    *sum.get_mut(x, y) += px[i];
+                    *pass.get_mut(x, y) = px[i];
                     counts[(y * w + x) as usize] += cn[i];
                     i += 1;
                 }
+            }
+        }
+        if let Some(a) = &options.adaptive {
+            let flags = adaptive::flag(&pass, a.threshold, adaptive::floor_of(&pass));
+            let refined: Vec<_> = tiles
+                .par_iter()
+                .map(|&(x0, y0)| {
+                    let t = std::time::Instant::now();
+                    let mut cs = caustics::CausticStats::default();
+                    let mut st = adaptive::AdaptiveStats::default();
+                    let r = adaptive::refine_tile(
+                        world,
+                        options,
+                        caustics.as_ref(),
+                        a,
+                        &pass,
+                        &flags,
+                        ((x0, y0), ((x0 + ts).min(w), (y0 + ts).min(h))),
+                        offset,
+                        &mut cs,
+                        &mut st,
+                    );
+                    (r, cs, st, t.elapsed().as_nanos() as u64)
+                })
+                .collect();
+            for (r, cs, st, ns) in refined {
+                cstats.merge(&cs);
+                tile_ns += ns;
+                astats.merge(&st);
+                for ((x, y), v) in r {
+                    *pass.get_mut(x, y) = v;
+                }
+            }
+        }
+        for y in 0..h {
+            for x in 0..w {
+                let v = pass.get(x, y);
+                if first_invalid.is_none() && !(v.is_finite() && v.0.iter().all(|&c| c >= 0.0)) {
+                    first_invalid = Some(format!("pixel ({x}, {y}) of pass {passes} is {v:?}"));
+                }
+                *sum.get_mut(x, y) += v;
             }
         }
         passes += 1;
@@ -188,7 +234,7 @@ pub fn render(
         *p *= inv;
     }
     let stats = RenderStats {
-        samples: w as u64 * h as u64 * spp as u64 * passes as u64,
+        samples: w as u64 * h as u64 * spp as u64 * passes as u64 + astats.samples,
         passes,
         seconds: start.elapsed().as_secs_f64(),
         setup_seconds,
@@ -200,6 +246,7 @@ pub fn render(
         tile_ns,
         first_invalid: cstats.first_invalid.clone().or(first_invalid),
         caustics: cstats,
+        adaptive: astats,
     };
     (sum, stats)
 }
