@@ -62,6 +62,8 @@ pub struct AdaptiveStats {
     pub samples: u64,
     /// Cells split.
     pub splits: u64,
+    /// Rounds of flagging done ([`ROUNDS`] at most per pass).
+    pub rounds: u64,
 }
 
 impl AdaptiveStats {
@@ -70,6 +72,7 @@ impl AdaptiveStats {
         self.pixels += o.pixels;
         self.samples += o.samples;
         self.splits += o.splits;
+        self.rounds += o.rounds;
     }
 }
 
@@ -80,11 +83,13 @@ pub fn differs(a: Rgb, b: Rgb, threshold: Float, floor: Float) -> bool {
     (0..3).any(|c| (a.0[c] - b.0[c]).abs() > threshold * (a.0[c].max(b.0[c]) + floor))
 }
 
-/// The floor of [`differs`] for an image: its mean luminance (at least a
-/// tiny positive value, so that a black image refines nothing).
+/// The floor of [`differs`] and [`off_line`] for an image: a tenth of its
+/// mean luminance (as relMSE's `b^2 + 0.01` is for an image of mean about
+/// 1), at least a tiny positive value, so that a black image refines
+/// nothing.
 pub fn floor_of(film: &Film) -> Float {
     let n = film.pixels.len().max(1) as Float;
-    (film.pixels.iter().map(|p| p.luminance()).sum::<Float>() / n).max(1e-12)
+    (0.1 * film.pixels.iter().map(|p| p.luminance()).sum::<Float>() / n).max(1e-12)
 }
 
 /// True when `v` at `x` is off the line through `(xa, a)` and `(xb, b)`
@@ -220,6 +225,81 @@ impl Tree {
     }
 }
 
+/// Rounds of flagging and refinement per pass: a refined pixel's new value
+/// can put its neighbour off the line (a thin feature that the pass's one
+/// sample per pixel saw only in part), so flagging repeats on the updated
+/// image, for pixels not refined yet, until none is flagged or this many
+/// rounds are done.
+pub const ROUNDS: u32 = 4;
+
+/// Refines one pass's image `pass` in place: [`ROUNDS`] rounds of
+/// [`flag`] and, per tile in parallel, [`refine_tile`] (the pass's tiles of
+/// `options.tile` pixels). Returns the caustic work, the refinement counts
+/// and the thread time in nanoseconds.
+pub(crate) fn refine_pass(
+    world: &World,
+    options: &RenderOptions,
+    caustics: Option<&Caustics>,
+    adaptive: &Adaptive,
+    pass: &mut Film,
+    offset: (Float, Float),
+) -> (CausticStats, AdaptiveStats, u64) {
+    use rayon::prelude::*;
+    let (w, h) = (pass.width, pass.height);
+    let ts = options.tile.max(1);
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(ts))
+        .flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts)))
+        .collect();
+    let floor = floor_of(pass);
+    let mut done = vec![false; pass.pixels.len()];
+    let (mut cstats, mut astats, mut ns) = (CausticStats::default(), AdaptiveStats::default(), 0);
+    for _ in 0..ROUNDS {
+        let flags: Vec<bool> = flag(pass, adaptive.threshold, floor)
+            .into_iter()
+            .zip(&done)
+            .map(|(f, d)| f && !d)
+            .collect();
+        if !flags.iter().any(|f| *f) {
+            break;
+        }
+        astats.rounds += 1;
+        let now: &Film = pass;
+        let refined: Vec<_> = tiles
+            .par_iter()
+            .map(|&(x0, y0)| {
+                let t = std::time::Instant::now();
+                let mut cs = CausticStats::default();
+                let mut st = AdaptiveStats::default();
+                let r = refine_tile(
+                    world,
+                    options,
+                    caustics,
+                    adaptive,
+                    (now, floor),
+                    &flags,
+                    ((x0, y0), ((x0 + ts).min(w), (y0 + ts).min(h))),
+                    offset,
+                    &mut cs,
+                    &mut st,
+                );
+                (r, cs, st, t.elapsed().as_nanos() as u64)
+            })
+            .collect();
+        // Applied in tile order after all tiles of the round: no tile sees
+        // another's new values within a round.
+        for (r, cs, st, t) in refined {
+            cstats.merge(&cs);
+            astats.merge(&st);
+            ns += t;
+            for ((x, y), v) in r {
+                *pass.get_mut(x, y) = v;
+                done[(y * w + x) as usize] = true;
+            }
+        }
+    }
+    (cstats, astats, ns)
+}
+
 /// Re-integrates the flagged pixels (`flags`, row-major over `pass`) of
 /// the tile `(x0, y0)..(x1, y1)` over their quadtrees; returns each refined
 /// pixel with its new value. `offset` is the pass's shift of the sample
@@ -231,14 +311,13 @@ pub(crate) fn refine_tile(
     options: &RenderOptions,
     caustics: Option<&Caustics>,
     adaptive: &Adaptive,
-    pass: &Film,
+    (pass, floor): (&Film, Float),
     flags: &[bool],
     ((x0, y0), (x1, y1)): ((u32, u32), (u32, u32)),
     offset: (Float, Float),
     cstats: &mut CausticStats,
     astats: &mut AdaptiveStats,
 ) -> Vec<((u32, u32), Rgb)> {
-    let floor = floor_of(pass);
     let mut trees = trees(pass, flags, ((x0, y0), (x1, y1)));
     refine(
         &mut trees,

@@ -180,36 +180,12 @@ pub fn render(
             }
         }
         if let Some(a) = &options.adaptive {
-            let flags = adaptive::flag(&pass, a.threshold, adaptive::floor_of(&pass));
-            let refined: Vec<_> = tiles
-                .par_iter()
-                .map(|&(x0, y0)| {
-                    let t = std::time::Instant::now();
-                    let mut cs = caustics::CausticStats::default();
-                    let mut st = adaptive::AdaptiveStats::default();
-                    let r = adaptive::refine_tile(
-                        world,
-                        options,
-                        caustics.as_ref(),
-                        a,
-                        &pass,
-                        &flags,
-                        ((x0, y0), ((x0 + ts).min(w), (y0 + ts).min(h))),
-                        offset,
-                        &mut cs,
-                        &mut st,
-                    );
-                    (r, cs, st, t.elapsed().as_nanos() as u64)
-                })
-                .collect();
-            for (r, cs, st, ns) in refined {
-                cstats.merge(&cs);
-                tile_ns += ns;
-                astats.merge(&st);
-                for ((x, y), v) in r {
-                    *pass.get_mut(x, y) = v;
-                }
-            }
+            let caustics = caustics.as_ref();
+            let (cs, st, ns) =
+                adaptive::refine_pass(world, options, caustics, a, &mut pass, offset);
+            cstats.merge(&cs);
+            astats.merge(&st);
+            tile_ns += ns;
         }
         for y in 0..h {
             for x in 0..w {
