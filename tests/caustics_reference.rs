@@ -153,6 +153,25 @@ fn halves_noise_predicts_the_error() {
     );
 }
 
+/// The noise estimate's standard error describes how two independent
+/// estimates of the same photon count differ.
+#[test]
+fn noise_error_bounds_the_spread_of_noise_estimates() {
+    let (s, _d) = coarse("ring", 48, 16);
+    let world = World::new(&s);
+    let est = |seed| {
+        let st = light_trace_halves(&world, &reference_options(&s, 1 << 18, seed), &|_| {}).1;
+        (st.noise.unwrap(), st.noise_error.unwrap())
+    };
+    let ((n1, e1), (n2, e2)) = (est(21), est(22));
+    eprintln!("noise {n1:.3e} +- {e1:.1e}, {n2:.3e} +- {e2:.1e}");
+    assert!(e1 > 0.0 && e1 < 0.5 * n1 && e2 > 0.0 && e2 < 0.5 * n2);
+    assert!(
+        (n1 - n2).abs() < 4.0 * (e1 * e1 + e2 * e2).sqrt(),
+        "{n1} vs {n2} (errors {e1}, {e2})"
+    );
+}
+
 /// Direct light: the deterministic term against photons splatted with no
 /// specular interaction (the empty chain, `reference --chains .. --direct`),
 /// which must then be emitted over the whole sphere.

@@ -614,7 +614,10 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         stats.splats
     );
     if let Some(n) = stats.noise {
-        eprintln!("noise of the mean of two halves: relMSE {n:.3e}");
+        eprintln!(
+            "noise of the mean of two halves: relMSE {n:.3e} (standard error {:.1e})",
+            stats.noise_error.unwrap_or(0.0)
+        );
     }
     if a.json {
         println!(
@@ -624,6 +627,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
                 "splats": stats.splats,
                 "seconds": stats.seconds,
                 "noise": stats.noise,
+                "noise_error": stats.noise_error,
             })
         );
     }

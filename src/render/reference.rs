@@ -85,6 +85,12 @@ pub struct ReferenceStats {
     /// halves `A`, `B` whose mean is the image (`A - B` has twice the
     /// variance of either half, the mean half of it).
     pub noise: Option<Float>,
+    /// With [`light_trace_halves`]: the standard error of `noise`, from the
+    /// spread of its per-pixel, per-channel terms (`1/4` of their standard
+    /// deviation over the square root of their count): an image whose
+    /// relMSE against this reference lies within a few of these of `noise`
+    /// is as close to the truth as this reference can tell.
+    pub noise_error: Option<Float>,
 }
 
 /// The cone of emission directions worth sampling from `light`: towards
@@ -183,6 +189,7 @@ pub fn light_trace(
         splats,
         seconds: start.elapsed().as_secs_f64(),
         noise: None,
+        noise_error: None,
     };
     (film, stats)
 }
@@ -210,6 +217,21 @@ pub fn light_trace_halves(
     let noise = super::compare::compare(&a, &b, 0.0)
         .map(|m| 0.25 * m.relmse)
         .ok();
+    // The terms of compare's relMSE: (a - b)^2 / (b^2 + 0.01).
+    let terms: Vec<Float> = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .flat_map(|(p, q)| {
+            (0..3).map(move |c| (p.0[c] - q.0[c]).powi(2) / (q.0[c] * q.0[c] + 0.01))
+        })
+        .collect();
+    let noise_error = (terms.len() > 1).then(|| {
+        let n = terms.len() as Float;
+        let mean = terms.iter().sum::<Float>() / n;
+        let var = terms.iter().map(|t| (t - mean).powi(2)).sum::<Float>() / (n - 1.0);
+        0.25 * (var / n).sqrt()
+    });
     // Halves of unequal length (a time budget) are weighted by photons.
     let (wa, wb) = (sa.photons as Float, sb.photons as Float);
     let mut film = a;
@@ -221,6 +243,7 @@ pub fn light_trace_halves(
         splats: sa.splats + sb.splats,
         seconds: sa.seconds + sb.seconds,
         noise,
+        noise_error,
     };
     (film, stats)
 }
