@@ -37,50 +37,73 @@ impl MaterialTree {
 /// The per-material hierarchies of a scene's specular triangles.
 #[derive(Clone, Debug, Default)]
 pub struct SpecularHierarchy {
-    /// One tree per specular material that has triangles.
+    /// One tree per specular material and facing that has triangles.
     pub trees: Vec<MaterialTree>,
+    /// The tree of each triangle (global id).
+    pub tree_of: std::collections::HashMap<u32, u16>,
+}
+
+/// The triangles `ids` split by the facing of their geometric normal: the
+/// axis and sign of its largest component (six classes, empty ones left
+/// out). A tree per facing keeps a slab's top and bottom apart from the
+/// root: a node of a tree over both is a column through the slab, and no
+/// check cuts a pair of columns, each holding both surfaces.
+fn facing_classes(scene: &Scene, ids: &[u32]) -> Vec<Vec<u32>> {
+    let mut classes: Vec<Vec<u32>> = vec![Vec::new(); 6];
+    for &id in ids {
+        let n = scene.triangles[id as usize].geometric_normal_unnormalized();
+        let k = (0..3)
+            .max_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()))
+            .unwrap_or(0);
+        classes[2 * k + usize::from(n[k] < 0.0)].push(id);
+    }
+    classes.retain(|c| !c.is_empty());
+    classes
 }
 
 impl SpecularHierarchy {
     /// Builds the trees of `scene` (once per scene).
     pub fn build(scene: &Scene) -> Self {
         let mut trees = Vec::new();
+        let mut tree_of = std::collections::HashMap::new();
         for (mi, m) in scene.materials.iter().enumerate() {
             if !m.is_specular() {
                 continue;
             }
-            let ids: Vec<u32> = scene
+            let all: Vec<u32> = scene
                 .triangles
                 .iter()
                 .enumerate()
                 .filter(|(_, t)| t.material as usize == mi)
                 .map(|(i, _)| i as u32)
                 .collect();
-            if ids.is_empty() {
-                continue;
+            for ids in facing_classes(scene, &all) {
+                let bvh = Bvh::build_subset(&scene.triangles, &ids);
+                let normal_boxes = bvh.normal_bounds(&scene.triangles);
+                let ior = match m {
+                    Material::Dielectric { int_ior, ext_ior } => Ior {
+                        outside: *ext_ior,
+                        inside: *int_ior,
+                    },
+                    _ => Ior {
+                        outside: 1.0,
+                        inside: 1.0,
+                    },
+                };
+                for &id in &ids {
+                    tree_of.insert(id, trees.len() as u16);
+                }
+                trees.push(MaterialTree {
+                    material: mi as u32,
+                    bvh,
+                    normal_boxes,
+                    ior,
+                    reflects: m.can_reflect(),
+                    refracts: m.can_refract(),
+                });
             }
-            let bvh = Bvh::build_subset(&scene.triangles, &ids);
-            let normal_boxes = bvh.normal_bounds(&scene.triangles);
-            let ior = match m {
-                Material::Dielectric { int_ior, ext_ior } => Ior {
-                    outside: *ext_ior,
-                    inside: *int_ior,
-                },
-                _ => Ior {
-                    outside: 1.0,
-                    inside: 1.0,
-                },
-            };
-            trees.push(MaterialTree {
-                material: mi as u32,
-                bvh,
-                normal_boxes,
-                ior,
-                reflects: m.can_reflect(),
-                refracts: m.can_refract(),
-            });
         }
-        SpecularHierarchy { trees }
+        SpecularHierarchy { trees, tree_of }
     }
 
     /// The number of triangles held.

@@ -100,13 +100,8 @@ impl PathCuts<'_> {
         }
     }
 
-    /// The tree holding triangle `id` (by its material).
+    /// The tree holding triangle `id`.
     fn tree_of(&self, id: u32) -> u16 {
-        let m = self.triangles[id as usize].material;
-        self.hierarchy
-            .trees
-            .iter()
-            .position(|t| t.material == m)
-            .unwrap_or(0) as u16
+        self.hierarchy.tree_of.get(&id).copied().unwrap_or(0)
     }
 }
