@@ -1,13 +1,15 @@
-//! The hierarchies that path cuts traverse: one BVH per specular material,
-//! over that material's triangles only, with a box of positions and a box of
-//! vertex normals per node (Wang et al. 2020, sec. 4).
+//! The hierarchies that path cuts traverse: one BVH per specular material
+//! and facing (the axis and sign of the geometric normal's largest
+//! component, [`facing_classes`]), over those triangles only, with a box of
+//! positions and a box of vertex normals per node (Wang et al. 2020, sec.
+//! 4; the split by facing is this project's).
 
 use crate::bvh::Bvh;
 use crate::interval::Ior;
 use crate::math::Aabb;
 use crate::scene::{Interaction, Material, Scene};
 
-/// One material's triangles and their hierarchy.
+/// One material's triangles of one facing and their hierarchy.
 #[derive(Clone, Debug)]
 pub struct MaterialTree {
     /// The material's index in the scene.
