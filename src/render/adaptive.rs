@@ -189,6 +189,8 @@ struct Tree {
     sample: (Float, Float),
     /// The pass's values of the pixels left, right, above and below.
     around: [Option<Rgb>; 4],
+    /// The pass's value of the pixel itself.
+    base: Rgb,
     levels: Vec<Vec<Option<Rgb>>>,
 }
 
@@ -252,12 +254,16 @@ pub(crate) fn refine_pass(
         .collect();
     let floor = floor_of(pass);
     let mut done = vec![false; pass.pixels.len()];
+    // Pixels next to a refined pixel whose quadtree split cells on their
+    // shared side: a feature the quadtree followed runs on into them.
+    let mut across = vec![false; pass.pixels.len()];
     let (mut cstats, mut astats, mut ns) = (CausticStats::default(), AdaptiveStats::default(), 0);
     for _ in 0..ROUNDS {
         let flags: Vec<bool> = flag(pass, adaptive.threshold, floor)
             .into_iter()
             .zip(&done)
-            .map(|(f, d)| f && !d)
+            .zip(&across)
+            .map(|((f, d), a)| (f || *a) && !d)
             .collect();
         if !flags.iter().any(|f| *f) {
             break;
@@ -291,9 +297,16 @@ pub(crate) fn refine_pass(
             cstats.merge(&cs);
             astats.merge(&st);
             ns += t;
-            for ((x, y), v) in r {
+            for ((x, y), v, sides) in r {
                 *pass.get_mut(x, y) = v;
                 done[(y * w + x) as usize] = true;
+                let (x, y) = (x as i64, y as i64);
+                for (k, (dx, dy)) in [(-1, 0), (1, 0), (0, -1), (0, 1)].into_iter().enumerate() {
+                    let (u, t) = (x + dx, y + dy);
+                    if sides[k] && (0..w as i64).contains(&u) && (0..h as i64).contains(&t) {
+                        across[(t * w as i64 + u) as usize] = true;
+                    }
+                }
             }
         }
     }
@@ -302,7 +315,8 @@ pub(crate) fn refine_pass(
 
 /// Re-integrates the flagged pixels (`flags`, row-major over `pass`) of
 /// the tile `(x0, y0)..(x1, y1)` over their quadtrees; returns each refined
-/// pixel with its new value. `offset` is the pass's shift of the sample
+/// pixel with its new value and, per side (left, right, top, bottom),
+/// whether a cell on that side was split. `offset` is the pass's shift of the sample
 /// positions. The cells of one level of every pixel of the tile are
 /// evaluated together, so that path cuts traverse once per level and tile.
 #[allow(clippy::too_many_arguments)]
@@ -317,7 +331,7 @@ pub(crate) fn refine_tile(
     offset: (Float, Float),
     cstats: &mut CausticStats,
     astats: &mut AdaptiveStats,
-) -> Vec<((u32, u32), Rgb)> {
+) -> Vec<((u32, u32), Rgb, [bool; 4])> {
     let mut trees = trees(pass, flags, ((x0, y0), (x1, y1)));
     refine(
         &mut trees,
@@ -328,7 +342,10 @@ pub(crate) fn refine_tile(
         astats,
         &mut |p| evaluate(world, options, caustics, p, cstats),
     );
-    trees.iter().map(|t| (t.pixel, estimate(t))).collect()
+    trees
+        .iter()
+        .map(|t| (t.pixel, estimate(t), split_sides(t)))
+        .collect()
 }
 
 /// The quadtrees (each only its root so far) of the flagged pixels of the
@@ -342,6 +359,7 @@ fn trees(pass: &Film, flags: &[bool], ((x0, y0), (x1, y1)): ((u32, u32), (u32, u
             pixel: (x, y),
             start: 0,
             sample: (0.5, 0.5),
+            base: pass.get(x, y),
             around: [
                 (x > 0).then(|| pass.get(x - 1, y)),
                 (x + 1 < w).then(|| pass.get(x + 1, y)),
@@ -419,26 +437,38 @@ fn refine(
         for (ti, t) in trees.iter().enumerate() {
             let cells = t.levels.last().expect("level pushed");
             let mut split = vec![false; side * side];
+            // At the first level, the pass's own value of the pixel is one
+            // more sample (or mean of samples): where the cells' mean
+            // differs from it, the cells missed something between their
+            // samples (a fold's bright sliver near the pass's sample), and
+            // all of them split.
+            let missed = level == start && {
+                let mean = cells.iter().flatten().fold(Rgb::ZERO, |a, v| a + *v)
+                    * (1.0 / (side * side) as Float);
+                differs(mean, t.base, adaptive.threshold, floor)
+            };
             for (c, s) in split.iter_mut().enumerate() {
                 let Some(val) = cells[c] else { continue };
                 let (i, j) = ((c % side) as i64, (c / side) as i64);
                 let (x, y) = ((i as Float + u) * inv, (j as Float + v) * inv);
                 let n = |di: i64, dj: i64, axis| t.neighbour(level, (i + di, j + dj), axis, base);
-                *s = bends(
-                    val,
-                    x,
-                    (n(-1, 0, 0), n(-2, 0, 0)),
-                    (n(1, 0, 0), n(2, 0, 0)),
-                    adaptive.threshold,
-                    floor,
-                ) || bends(
-                    val,
-                    y,
-                    (n(0, -1, 1), n(0, -2, 1)),
-                    (n(0, 1, 1), n(0, 2, 1)),
-                    adaptive.threshold,
-                    floor,
-                );
+                *s = missed
+                    || bends(
+                        val,
+                        x,
+                        (n(-1, 0, 0), n(-2, 0, 0)),
+                        (n(1, 0, 0), n(2, 0, 0)),
+                        adaptive.threshold,
+                        floor,
+                    )
+                    || bends(
+                        val,
+                        y,
+                        (n(0, -1, 1), n(0, -2, 1)),
+                        (n(0, 1, 1), n(0, 2, 1)),
+                        adaptive.threshold,
+                        floor,
+                    );
             }
             for (c, _) in split.iter().enumerate().filter(|(_, s)| **s) {
                 astats.splits += 1;
@@ -453,6 +483,25 @@ fn refine(
         }
         todo = next;
     }
+}
+
+/// Per side of the pixel (left, right, top, bottom), whether a cell on it
+/// was split: whether some evaluated cell below the first level touches it.
+fn split_sides(t: &Tree) -> [bool; 4] {
+    let mut out = [false; 4];
+    for cells in t.levels.iter().skip(1) {
+        let side = (cells.len() as Float).sqrt() as usize;
+        for (c, v) in cells.iter().enumerate() {
+            if v.is_some() {
+                let (i, j) = (c % side, c / side);
+                out[0] |= i == 0;
+                out[1] |= i + 1 == side;
+                out[2] |= j == 0;
+                out[3] |= j + 1 == side;
+            }
+        }
+    }
+    out
 }
 
 /// The pixel's value: the sum over leaf cells (evaluated cells whose
@@ -660,6 +709,48 @@ mod tests {
     }
 
     #[test]
+    fn a_sliver_seen_only_by_the_pass_is_found() {
+        // A bright band of width 0.3 down the middle of pixel (3, 1) only:
+        // the pass's centre sample sees it, the first level's samples (at
+        // 1/4 and 3/4 of the pixel) do not, nor do the neighbours; the pass's value makes the cells
+        // split, and the next level finds the band.
+        let f = |x: Float, y: Float| {
+            Rgb::splat(if (x - 3.5).abs() < 0.15 && (1.0..2.0).contains(&y) {
+                1.0
+            } else {
+                0.0
+            })
+        };
+        let mut pass = Film::new(7, 3);
+        for y in 0..3 {
+            for x in 0..7 {
+                *pass.get_mut(x, y) = f(x as Float + 0.5, y as Float + 0.5);
+            }
+        }
+        let adaptive = Adaptive {
+            levels: 5,
+            threshold: 0.05,
+        };
+        let floor = floor_of(&pass);
+        let flags = flag(&pass, adaptive.threshold, floor);
+        assert!(flags[3 + 7]);
+        let mut trees = trees(&pass, &flags, ((0, 0), (7, 3)));
+        let mut stats = AdaptiveStats::default();
+        refine(
+            &mut trees,
+            &adaptive,
+            floor,
+            1,
+            (0.0, 0.0),
+            &mut stats,
+            &mut |p| p.iter().map(|&(x, y)| f(x, y)).collect(),
+        );
+        let t = trees.iter().find(|t| t.pixel == (3, 1)).unwrap();
+        let e = estimate(t).0[0];
+        assert!((e - 0.3).abs() < 0.04, "{e}");
+    }
+
+    #[test]
     fn the_estimate_sums_leaves_by_area() {
         // Level 1: four cells of 1; the first split into four of 2 at level 2.
         let mut l2 = vec![None; 16];
@@ -670,6 +761,7 @@ mod tests {
             pixel: (0, 0),
             start: 1,
             sample: (0.5, 0.5),
+            base: Rgb::ZERO,
             around: [None; 4],
             levels: vec![vec![Some(Rgb::splat(1.0)); 4], l2],
         };
