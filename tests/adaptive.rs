@@ -2,23 +2,18 @@
 //! image of the same renderer (the brute-force oracle of a pixel's
 //! integral), across thread counts, and with path cuts' per-tile traversal.
 
+mod common;
+
+use common::{in_pool, ring};
+
 use pathcuts::interval::Variant;
 use pathcuts::render::adaptive::Adaptive;
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::compare::compare;
 use pathcuts::render::{self, Film, RenderOptions, RenderStats, World};
-use pathcuts::scene::{self, Scene};
+use pathcuts::scene::Scene;
 use pathcuts::solve::SolveOptions;
 use pathcuts::tuples::PhotonOptions;
-
-fn ring(size: u32) -> (Scene, tempfile::TempDir) {
-    let dir = tempfile::tempdir().unwrap();
-    let g = scene::generate::generate("ring", Some(32)).unwrap();
-    scene::generate::write(&g, dir.path()).unwrap();
-    let mut s = scene::load(&dir.path().join("ring.toml")).unwrap().scene;
-    s.camera.set_resolution(size, size).unwrap();
-    (s, dir)
-}
 
 fn run(scene: &Scene, options: &RenderOptions) -> (Film, RenderStats) {
     let world = World::new(scene);
@@ -45,14 +40,6 @@ fn options(scene: &Scene, spp: u32, adaptive: Option<Adaptive>) -> RenderOptions
         },
         ..RenderOptions::default()
     }
-}
-
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
 }
 
 /// One pass of 1 spp refined to cells of 1/16 pixel is at least 5x closer

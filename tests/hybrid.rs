@@ -4,6 +4,10 @@
 //! find exactly the solutions of path cuts; both are deterministic; the
 //! command line prints the same fields for every method.
 
+mod common;
+
+use common::in_pool;
+
 use std::collections::BTreeSet;
 use std::process::Command;
 
@@ -188,14 +192,6 @@ fn hybrid_recovers_what_sparse_photons_miss() {
         missed > 0,
         "sparse photons missed nothing: the test is vacuous"
     );
-}
-
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
 }
 
 /// The same image, bit for bit, and the same counts on 1 and 2 threads.

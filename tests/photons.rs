@@ -2,6 +2,10 @@
 //! compact, and complete on a flat water surface, where every tuple that
 //! holds a path is reached by photons.
 
+mod common;
+
+use common::in_pool;
+
 use pathcuts::interval::Variant;
 use pathcuts::math::{Pcg32, Vec3};
 use pathcuts::render::World;
@@ -29,14 +33,6 @@ fn pool(waves: bool) -> (Scene, tempfile::TempDir) {
     scene::generate::write(&g, dir.path()).unwrap();
     let s = scene::load(&dir.path().join("pool.toml")).unwrap().scene;
     (s, dir)
-}
-
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
 }
 
 #[test]

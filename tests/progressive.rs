@@ -1,24 +1,18 @@
 //! Progressive passes, time budgets, the stop flag and per-pixel counts of
 //! `render::render`.
 
+mod common;
+
+use common::ring;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::compare::compare;
 use pathcuts::render::{self, FalseColor, Film, RenderOptions, RenderStats, World};
-use pathcuts::scene::{self, Scene};
+use pathcuts::scene::Scene;
 use pathcuts::solve::SolveOptions;
 use pathcuts::tuples::PhotonOptions;
-
-fn ring(size: u32) -> (Scene, tempfile::TempDir) {
-    let dir = tempfile::tempdir().unwrap();
-    let g = scene::generate::generate("ring", Some(32)).unwrap();
-    scene::generate::write(&g, dir.path()).unwrap();
-    let mut s = scene::load(&dir.path().join("ring.toml")).unwrap().scene;
-    s.camera.set_resolution(size, size).unwrap();
-    (s, dir)
-}
 
 fn run(scene: &Scene, options: &RenderOptions) -> (Film, RenderStats) {
     let world = World::new(scene);

@@ -657,16 +657,15 @@ mod tests {
             / n as Float
     }
 
-    #[test]
-    fn an_edge_is_integrated_to_the_finest_cells() {
-        // A slanted edge over an 8x8 film: 1 right of it, 0 left. A pass of
-        // one centre sample per pixel is off by up to the whole pixel; the
-        // quadtree's error is at most the cells the edge crosses.
-        let (a, s) = (2.3, 0.37);
-        let f = |x: Float, y: Float| Rgb::splat(if x > a + s * y { 1.0 } else { 0.0 });
-        let mut pass = Film::new(8, 8);
-        for y in 0..8 {
-            for x in 0..8 {
+    /// A pass of one centre sample per pixel of `f` over a `w x h` film,
+    /// and the quadtrees (levels 5, threshold 0.05) of its flagged pixels.
+    fn quadtrees(
+        f: &dyn Fn(Float, Float) -> Rgb,
+        (w, h): (u32, u32),
+    ) -> (Film, Vec<Tree>, AdaptiveStats) {
+        let mut pass = Film::new(w, h);
+        for y in 0..h {
+            for x in 0..w {
                 *pass.get_mut(x, y) = f(x as Float + 0.5, y as Float + 0.5);
             }
         }
@@ -676,7 +675,7 @@ mod tests {
         };
         let floor = floor_of(&pass);
         let flags = flag(&pass, adaptive.threshold, floor);
-        let mut trees = trees(&pass, &flags, ((0, 0), (8, 8)));
+        let mut trees = trees(&pass, &flags, ((0, 0), (w, h)));
         let mut stats = AdaptiveStats::default();
         refine(
             &mut trees,
@@ -687,6 +686,17 @@ mod tests {
             &mut stats,
             &mut |p| p.iter().map(|&(x, y)| f(x, y)).collect(),
         );
+        (pass, trees, stats)
+    }
+
+    #[test]
+    fn an_edge_is_integrated_to_the_finest_cells() {
+        // A slanted edge over an 8x8 film: 1 right of it, 0 left. A pass of
+        // one centre sample per pixel is off by up to the whole pixel; the
+        // quadtree's error is at most the cells the edge crosses.
+        let (a, s) = (2.3, 0.37);
+        let f = |x: Float, y: Float| Rgb::splat(if x > a + s * y { 1.0 } else { 0.0 });
+        let (pass, trees, stats) = quadtrees(&f, (8, 8));
         let mut refined = pass.clone();
         for t in &trees {
             *refined.get_mut(t.pixel.0, t.pixel.1) = estimate(t);
@@ -721,30 +731,7 @@ mod tests {
                 0.0
             })
         };
-        let mut pass = Film::new(7, 3);
-        for y in 0..3 {
-            for x in 0..7 {
-                *pass.get_mut(x, y) = f(x as Float + 0.5, y as Float + 0.5);
-            }
-        }
-        let adaptive = Adaptive {
-            levels: 5,
-            threshold: 0.05,
-        };
-        let floor = floor_of(&pass);
-        let flags = flag(&pass, adaptive.threshold, floor);
-        assert!(flags[3 + 7]);
-        let mut trees = trees(&pass, &flags, ((0, 0), (7, 3)));
-        let mut stats = AdaptiveStats::default();
-        refine(
-            &mut trees,
-            &adaptive,
-            floor,
-            1,
-            (0.0, 0.0),
-            &mut stats,
-            &mut |p| p.iter().map(|&(x, y)| f(x, y)).collect(),
-        );
+        let (_, trees, _) = quadtrees(&f, (7, 3));
         let t = trees.iter().find(|t| t.pixel == (3, 1)).unwrap();
         let e = estimate(t).0[0];
         assert!((e - 0.3).abs() < 0.04, "{e}");

@@ -1,0 +1,27 @@
+//! Helpers shared by the integration tests (each test file that uses them
+//! declares `mod common;`).
+
+#![allow(dead_code)]
+
+use pathcuts::scene::{self, Scene};
+
+/// The shipped `ring` scene generated at tessellation 32, at `size`^2
+/// pixels; the directory holding its files lives as long as the scene is
+/// used.
+pub fn ring(size: u32) -> (Scene, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let g = scene::generate::generate("ring", Some(32)).unwrap();
+    scene::generate::write(&g, dir.path()).unwrap();
+    let mut s = scene::load(&dir.path().join("ring.toml")).unwrap().scene;
+    s.camera.set_resolution(size, size).unwrap();
+    (s, dir)
+}
+
+/// Runs `f` on a rayon pool of `threads` threads.
+pub fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
