@@ -29,7 +29,7 @@ use crate::math::{Float, Rgb};
 use super::caustics::{CausticStats, Caustics};
 use super::film::Film;
 use super::integrator::{self, DiffusePoint};
-use super::{RenderOptions, World};
+use super::{RenderOptions, TileDone, World};
 
 /// Settings of adaptive refinement (`pathcuts render --adaptive L`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -236,8 +236,9 @@ pub const ROUNDS: u32 = 4;
 
 /// Refines one pass's image `pass` in place: [`ROUNDS`] rounds of
 /// [`flag`] and, per tile in parallel, [`refine_tile`] (the pass's tiles of
-/// `options.tile` pixels). Returns the caustic work, the refinement counts
-/// and the thread time in nanoseconds.
+/// `options.tile` pixels), each tile's caustic work reported to `progress`
+/// (with no pixels: the pass counted them). Returns the caustic work, the
+/// refinement counts and the thread time in nanoseconds.
 pub(crate) fn refine_pass(
     world: &World,
     options: &RenderOptions,
@@ -245,6 +246,7 @@ pub(crate) fn refine_pass(
     adaptive: &Adaptive,
     pass: &mut Film,
     offset: (Float, Float),
+    progress: &(dyn Fn(&TileDone) + Sync),
 ) -> (CausticStats, AdaptiveStats, u64) {
     use rayon::prelude::*;
     let (w, h) = (pass.width, pass.height);
@@ -288,6 +290,11 @@ pub(crate) fn refine_pass(
                     &mut cs,
                     &mut st,
                 );
+                progress(&TileDone {
+                    pixels: 0,
+                    tuples: cs.admitted(),
+                    solutions: cs.accepted,
+                });
                 (r, cs, st, t.elapsed().as_nanos() as u64)
             })
             .collect();

@@ -182,7 +182,7 @@ pub fn render(
         if let Some(a) = &options.adaptive {
             let caustics = caustics.as_ref();
             let (cs, st, ns) =
-                adaptive::refine_pass(world, options, caustics, a, &mut pass, offset);
+                adaptive::refine_pass(world, options, caustics, a, &mut pass, offset, progress);
             cstats.merge(&cs);
             astats.merge(&st);
             tile_ns += ns;
