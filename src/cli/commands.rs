@@ -351,6 +351,17 @@ pub fn render(a: RenderArgs) -> Result<()> {
         1e6 * stats.seconds / (w as f64 * h as f64),
         stats.setup_seconds
     );
+    let ad = &stats.adaptive;
+    if ad.pixels > 0 {
+        eprintln!(
+            "adaptive: {} pixels refined in {} round(s), {} samples ({:.1} per refined pixel), {} cells split",
+            ad.pixels,
+            ad.rounds,
+            ad.samples,
+            ad.samples as f64 / ad.pixels as f64,
+            ad.splits
+        );
+    }
     let c = &stats.caustics;
     let admitted = c.admitted();
     if admitted > 0 {
