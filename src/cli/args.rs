@@ -219,18 +219,20 @@ pub struct RenderArgs {
     /// Leave out direct light (caustics only, as `reference --chains` renders).
     #[arg(long)]
     pub no_direct_light: bool,
-    /// Adaptive refinement: after each pass, re-integrate the pixels that
-    /// differ from a neighbour over a quadtree of cells down to 2^-L of a
-    /// pixel side, splitting where adjacent cells differ (0: off).
+    /// Adaptive refinement: after each pass, re-integrate the pixels off
+    /// the line through their neighbours (a second difference) over a
+    /// quadtree of cells down to 2^-L of a pixel side, splitting where a
+    /// cell is off the line through its neighbours (0: off).
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=8))]
     pub adaptive: u32,
-    /// The contrast that splits a cell with `--adaptive`: a channel differs
-    /// by more than this times the larger value plus the image's mean.
+    /// The threshold of `--adaptive`: a value is off the line when a
+    /// channel's distance from it exceeds this times the largest value
+    /// plus a tenth of the image's mean.
     #[arg(long, default_value_t = 0.05, value_parser = parse_threshold)]
     pub adaptive_threshold: f64,
 }
 
-/// A positive, finite contrast threshold.
+/// A positive, finite threshold.
 fn parse_threshold(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(t) if t.is_finite() && t > 0.0 => Ok(t),

@@ -122,7 +122,6 @@ type Evaluate<'a> = dyn FnMut(&[(Float, Float)]) -> Vec<Rgb> + 'a;
 /// are known; at a border, through the two on one side (`a` and `a2`, the
 /// next one out, or `b` and `b2`); [`differs`] from the one neighbour where
 /// only one is; false where none is.
-#[allow(clippy::too_many_arguments)]
 fn bends(
     v: Rgb,
     x: Float,
@@ -183,10 +182,6 @@ pub fn start_level(spp: u32, levels: u32) -> u32 {
 /// evaluated cell (row-major, `2^l x 2^l`).
 struct Tree {
     pixel: (u32, u32),
-    /// The level of `levels[0]`.
-    start: u32,
-    /// Where in each cell its sample lies (cell units).
-    sample: (Float, Float),
     /// The pass's values of the pixels left, right, above and below.
     around: [Option<Rgb>; 4],
     /// The pass's value of the pixel itself.
@@ -194,32 +189,36 @@ struct Tree {
     levels: Vec<Vec<Option<Rgb>>>,
 }
 
+/// What every quadtree of one refinement shares: the level of each tree's
+/// `levels[0]`, where in each cell its sample lies, and where in its pixel
+/// the pass's sample lies (all in cell or pixel units).
+#[derive(Clone, Copy, Debug)]
+struct Layout {
+    start: u32,
+    sample: (Float, Float),
+    base: (Float, Float),
+}
+
 impl Tree {
     /// The value next to cell `(i, j)` of `level` (which may lie outside
     /// the pixel) with its coordinate along `axis` (0: x, 1: y) in pixel
     /// units: the deepest evaluated cell covering it, or across the pixel's
-    /// border the pass's value of the pixel there, at `base` (its sample's
-    /// position in its pixel).
-    fn neighbour(
-        &self,
-        level: u32,
-        (i, j): (i64, i64),
-        axis: usize,
-        base: (Float, Float),
-    ) -> Known {
+    /// border the pass's value of the pixel there, at the pass's sample
+    /// position.
+    fn neighbour(&self, at: &Layout, level: u32, (i, j): (i64, i64), axis: usize) -> Known {
         let side = 1i64 << level;
-        let b = [base.0, base.1][axis];
+        let b = [at.base.0, at.base.1][axis];
         match (i, j) {
             _ if i < 0 => self.around[0].map(|v| (v, b - 1.0)),
             _ if i >= side => self.around[1].map(|v| (v, b + 1.0)),
             _ if j < 0 => self.around[2].map(|v| (v, b - 1.0)),
             _ if j >= side => self.around[3].map(|v| (v, b + 1.0)),
-            _ => (self.start..=level).rev().find_map(|k| {
+            _ => (at.start..=level).rev().find_map(|k| {
                 let (ii, jj) = (i >> (level - k), j >> (level - k));
-                let cells = &self.levels[(k - self.start) as usize];
+                let cells = &self.levels[(k - at.start) as usize];
                 let sk = 1i64 << k;
                 cells[(jj * sk + ii) as usize].map(|v| {
-                    let o = [self.sample.0, self.sample.1][axis];
+                    let o = [at.sample.0, at.sample.1][axis];
                     (v, ([ii, jj][axis] as Float + o) / sk as Float)
                 })
             }),
@@ -251,9 +250,7 @@ pub(crate) fn refine_pass(
     use rayon::prelude::*;
     let (w, h) = (pass.width, pass.height);
     let ts = options.tile.max(1);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(ts))
-        .flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts)))
-        .collect();
+    let tiles = super::tile_origins(w, h, ts);
     let floor = floor_of(pass);
     let mut done = vec![false; pass.pixels.len()];
     // Pixels next to a refined pixel whose quadtree split cells on their
@@ -323,8 +320,8 @@ pub(crate) fn refine_pass(
 /// Re-integrates the flagged pixels (`flags`, row-major over `pass`) of
 /// the tile `(x0, y0)..(x1, y1)` over their quadtrees; returns each refined
 /// pixel with its new value and, per side (left, right, top, bottom),
-/// whether a cell on that side was split. `offset` is the pass's shift of the sample
-/// positions. The cells of one level of every pixel of the tile are
+/// whether a cell on that side was split. `offset` is the pass's shift of
+/// the sample positions. The cells of one level of every pixel of the tile are
 /// evaluated together, so that path cuts traverse once per level and tile.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn refine_tile(
@@ -364,8 +361,6 @@ fn trees(pass: &Film, flags: &[bool], ((x0, y0), (x1, y1)): ((u32, u32), (u32, u
         .filter(|&(x, y)| flags[(y * w + x) as usize])
         .map(|(x, y)| Tree {
             pixel: (x, y),
-            start: 0,
-            sample: (0.5, 0.5),
             base: pass.get(x, y),
             around: [
                 (x > 0).then(|| pass.get(x - 1, y)),
@@ -398,11 +393,11 @@ fn refine(
     // The sample of a cell: its centre, shifted by the pass offset within it
     // (as the pass's one sample is in its pixel at 1 spp).
     let (u, v) = ((0.5 + offset.0).fract(), (0.5 + offset.1).fract());
-    let base = if spp == 1 { (u, v) } else { (0.5, 0.5) };
-    for t in trees.iter_mut() {
-        t.start = start;
-        t.sample = (u, v);
-    }
+    let at = Layout {
+        start,
+        sample: (u, v),
+        base: if spp == 1 { (u, v) } else { (0.5, 0.5) },
+    };
     // Cells to evaluate at the current level: (tree, cell index).
     let side = 1usize << start;
     let mut todo: Vec<(usize, usize)> = (0..trees.len())
@@ -458,7 +453,7 @@ fn refine(
                 let Some(val) = cells[c] else { continue };
                 let (i, j) = ((c % side) as i64, (c / side) as i64);
                 let (x, y) = ((i as Float + u) * inv, (j as Float + v) * inv);
-                let n = |di: i64, dj: i64, axis| t.neighbour(level, (i + di, j + dj), axis, base);
+                let n = |di: i64, dj: i64, axis| t.neighbour(&at, level, (i + di, j + dj), axis);
                 *s = missed
                     || bends(
                         val,
@@ -542,13 +537,7 @@ fn evaluate(
     cstats: &mut CausticStats,
 ) -> Vec<Rgb> {
     let cam = &world.scene.camera;
-    let direct = |dp: &DiffusePoint| {
-        if options.direct_light {
-            integrator::direct_light(world, dp)
-        } else {
-            Rgb::ZERO
-        }
-    };
+    let direct = |dp: &DiffusePoint| super::direct(world, options, dp);
     let Some(c) = caustics.filter(|c| c.per_tile()) else {
         return positions
             .iter()
@@ -578,13 +567,8 @@ fn evaluate(
             &mut shade,
         ));
     }
-    let t = std::time::Instant::now();
     let xs: Vec<_> = points.iter().map(|p| p.2.hit.p).collect();
-    let tiles: Vec<_> = (0..world.scene.lights.len())
-        .flat_map(|li| c.chains().iter().map(move |ch| (li, ch)))
-        .map(|(li, chain)| c.tile_tuples(li, chain, &xs, cstats))
-        .collect();
-    cstats.time.tuples_ns += t.elapsed().as_nanos() as u64;
+    let tiles = c.all_tile_tuples(&xs, cstats);
     for (i, t, dp) in &points {
         out[*i] += *t * c.radiance_in_tile(dp, &tiles, cstats);
     }
@@ -753,8 +737,6 @@ mod tests {
         }
         let t = Tree {
             pixel: (0, 0),
-            start: 1,
-            sample: (0.5, 0.5),
             base: Rgb::ZERO,
             around: [None; 4],
             levels: vec![vec![Some(Rgb::splat(1.0)); 4], l2],

@@ -390,6 +390,23 @@ impl<'w, 's> Caustics<'w, 's> {
         out
     }
 
+    /// [`Caustics::tile_tuples`] for every light and chain, in the layout
+    /// [`Caustics::radiance_in_tile`] takes (`light * chains + chain`), the
+    /// time counted as the tuple stage's.
+    pub fn all_tile_tuples(
+        &self,
+        points: &[Vec3],
+        stats: &mut CausticStats,
+    ) -> Vec<Option<TileTuples>> {
+        let t = std::time::Instant::now();
+        let tiles = (0..self.world.scene.lights.len())
+            .flat_map(|li| self.chains().iter().map(move |c| (li, c)))
+            .map(|(li, chain)| self.tile_tuples(li, chain, points, stats))
+            .collect();
+        stats.time.tuples_ns += t.elapsed().as_nanos() as u64;
+        tiles
+    }
+
     /// Per-tile path cuts: one traversal of `chain` from light `light` to
     /// the box of a tile's shading points `points` (`None` unless the finder
     /// is path cuts, or without points). Each point then takes its tuples

@@ -53,9 +53,9 @@ pub struct RenderOptions {
     /// Also count, per pixel, this caustic work per camera sample
     /// ([`RenderStats::counts`]).
     pub count: Option<FalseColor>,
-    /// Re-integrate, after each pass, the pixels that differ from a
-    /// neighbour over a quadtree of cells ([`adaptive`]); `None`: the fixed
-    /// pattern only.
+    /// Re-integrate, after each pass, the pixels off the line through
+    /// their neighbours over a quadtree of cells ([`adaptive`]); `None`: the
+    /// fixed pattern only.
     pub adaptive: Option<adaptive::Adaptive>,
 }
 
@@ -131,9 +131,7 @@ pub fn render(
     let cam = &world.scene.camera;
     let (w, h) = (cam.width, cam.height);
     let ts = options.tile.max(1);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(ts))
-        .flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts)))
-        .collect();
+    let tiles = tile_origins(w, h, ts);
     let spp = options.spp.max(1);
     let caustics = options
         .caustics
@@ -239,6 +237,22 @@ pub(crate) fn should_stop(
         || stop.is_some_and(|f| f.load(Ordering::SeqCst))
 }
 
+/// The top-left pixels of the `ts x ts` tiles of a `w x h` image, row by row.
+pub(crate) fn tile_origins(w: u32, h: u32, ts: u32) -> Vec<(u32, u32)> {
+    (0..h.div_ceil(ts))
+        .flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts)))
+        .collect()
+}
+
+/// Direct light at `dp`, or black when the options leave it out.
+pub(crate) fn direct(world: &World, options: &RenderOptions, dp: &integrator::DiffusePoint) -> Rgb {
+    if options.direct_light {
+        integrator::direct_light(world, dp)
+    } else {
+        Rgb::ZERO
+    }
+}
+
 /// The camera ray of sample `s` of `spp` in pixel `(x, y)`, the pattern
 /// shifted by the pass's `offset` (modulo the pixel).
 fn sample_ray(
@@ -286,11 +300,7 @@ fn render_tile(
             for s in 0..spp {
                 let ray = sample_ray(cam, (x, y), s, spp, offset);
                 let mut shade = |dp: &integrator::DiffusePoint| {
-                    let mut l = if options.direct_light {
-                        integrator::direct_light(world, dp)
-                    } else {
-                        Rgb::ZERO
-                    };
+                    let mut l = direct(world, options, dp);
                     if let Some(c) = caustics {
                         l += c.radiance(dp, &mut cstats);
                     }
@@ -334,25 +344,15 @@ fn render_tile_shared(
                 let ray = sample_ray(cam, (x, y), s, spp, offset);
                 let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
                     points.push((i, t, *dp));
-                    if options.direct_light {
-                        integrator::direct_light(world, dp)
-                    } else {
-                        Rgb::ZERO
-                    }
+                    direct(world, options, dp)
                 };
                 sum += integrator::radiance_with_throughput(world, &ray, &options.path, &mut shade);
             }
             out.push(sum / spp as Float);
         }
     }
-    let t = std::time::Instant::now();
     let xs: Vec<_> = points.iter().map(|p| p.2.hit.p).collect();
-    let lights = world.scene.lights.len();
-    let tiles: Vec<_> = (0..lights)
-        .flat_map(|li| caustics.chains().iter().map(move |c| (li, c)))
-        .map(|(li, chain)| caustics.tile_tuples(li, chain, &xs, &mut cstats))
-        .collect();
-    cstats.time.tuples_ns += t.elapsed().as_nanos() as u64;
+    let tiles = caustics.all_tile_tuples(&xs, &mut cstats);
     let mut counts = vec![0.0; n];
     for (i, t, dp) in &points {
         let before = count(&cstats);

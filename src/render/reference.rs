@@ -214,10 +214,9 @@ pub fn light_trace_halves(
         ..half
     };
     let (b, sb) = light_trace(world, &other, progress);
-    let noise = super::compare::compare(&a, &b, 0.0)
-        .map(|m| 0.25 * m.relmse)
-        .ok();
-    // The terms of compare's relMSE: (a - b)^2 / (b^2 + 0.01).
+    // The terms of `compare`'s relMSE of A against B, (a - b)^2 / (b^2 +
+    // 0.01): the noise is a quarter of their mean, its standard error a
+    // quarter of theirs.
     let terms: Vec<Float> = a
         .pixels
         .iter()
@@ -226,9 +225,10 @@ pub fn light_trace_halves(
             (0..3).map(move |c| (p.0[c] - q.0[c]).powi(2) / (q.0[c] * q.0[c] + 0.01))
         })
         .collect();
+    let n = terms.len() as Float;
+    let mean = terms.iter().sum::<Float>() / n.max(1.0);
+    let noise = (!terms.is_empty()).then_some(0.25 * mean);
     let noise_error = (terms.len() > 1).then(|| {
-        let n = terms.len() as Float;
-        let mean = terms.iter().sum::<Float>() / n;
         let var = terms.iter().map(|t| (t - mean).powi(2)).sum::<Float>() / (n - 1.0);
         0.25 * (var / n).sqrt()
     });

@@ -412,18 +412,20 @@ impl PhotonTuples {
             let mut found: Vec<usize> = Vec::new();
             g.gather(x, self.radius, &mut |i| found.push(i));
             if self.k > 0 && found.len() > self.k {
-                // The k nearest (ties by index, so the set is fixed).
-                let key = |i: usize| {
-                    let p = g.positions[i];
-                    let d = Vec3::new(p[0] as Float, p[1] as Float, p[2] as Float) - x;
-                    (d.norm_squared(), i)
-                };
-                found.select_nth_unstable_by(self.k, |&a, &b| {
-                    let (da, ia) = key(a);
-                    let (db, ib) = key(b);
-                    da.total_cmp(&db).then(ia.cmp(&ib))
-                });
-                found.truncate(self.k);
+                // The k nearest (ties by index, so the set is fixed), each
+                // distance computed once.
+                let mut keyed: Vec<(Float, usize)> = found
+                    .iter()
+                    .map(|&i| {
+                        let p = g.positions[i];
+                        let d = Vec3::new(p[0] as Float, p[1] as Float, p[2] as Float) - x;
+                        (d.norm_squared(), i)
+                    })
+                    .collect();
+                keyed
+                    .select_nth_unstable_by(self.k, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                found.clear();
+                found.extend(keyed[..self.k].iter().map(|&(_, i)| i));
                 stats.capped += 1;
             }
             stats.gathers += 1;

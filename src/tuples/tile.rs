@@ -100,8 +100,14 @@ impl PathCuts<'_> {
         }
     }
 
-    /// The tree holding triangle `id`.
+    /// The tree holding triangle `id` (by its material and facing).
     fn tree_of(&self, id: u32) -> u16 {
-        self.hierarchy.tree_of.get(&id).copied().unwrap_or(0)
+        let t = &self.triangles[id as usize];
+        let f = super::hierarchy::facing(t);
+        self.hierarchy
+            .trees
+            .iter()
+            .position(|tr| tr.material == t.material && tr.facing == f)
+            .unwrap_or(0) as u16
     }
 }
