@@ -143,6 +143,9 @@ fn bad_inputs_exit_2_without_output() {
         d,
         "adaptive-threshold",
     );
+    assert_rejected(&[&good, "--splat", "--splat-edge", "0"], d, "splat-edge");
+    assert_rejected(&[&good, "--splat", "--splat-edge", "nan"], d, "splat-edge");
+    assert_rejected(&[&good, "--splat", "--splat-depth", "17"], d, "splat-depth");
     assert_rejected(
         &[&good, "--max-specular", "2", "--chains", "R"],
         d,
@@ -231,6 +234,39 @@ fn adaptive_refinement_is_counted() {
         "{s}"
     );
     assert_eq!(s["samples"].as_u64().unwrap(), 24 * 24 + refined);
+    assert!(pathcuts::render::output::read_exr(&exr).unwrap().is_valid());
+}
+
+/// `--splat` reports its beams in the stats, and with `--max-depth 0` no
+/// camera sample gathers.
+#[test]
+fn splat_is_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("s.exr");
+    let stats = dir.path().join("s.json");
+    let o = pathcuts(&[
+        "render",
+        &scene("ring"),
+        "--size",
+        "24x24",
+        "--max-depth",
+        "0",
+        "--splat",
+        "--exr",
+        exr.to_str().unwrap(),
+        "--stats",
+        stats.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("splat: "), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+    let sp = &s["splat"];
+    assert!(sp["beams"].as_u64().unwrap() > 0, "{s}");
+    assert!(
+        sp["corners"].as_u64().unwrap() >= 3 * sp["roots"].as_u64().unwrap(),
+        "{s}"
+    );
+    assert_eq!(s["shading_points"].as_u64().unwrap(), 0, "{s}");
     assert!(pathcuts::render::output::read_exr(&exr).unwrap().is_valid());
 }
 

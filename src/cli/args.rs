@@ -230,6 +230,29 @@ pub struct RenderArgs {
     /// plus a tenth of the image's mean.
     #[arg(long, default_value_t = 0.05, value_parser = parse_threshold)]
     pub adaptive_threshold: f64,
+    /// Integrate the caustics that the camera sees directly over each
+    /// pixel from the light side (beams of light directions split until
+    /// their image is at most `--splat-edge` pixels across) instead of at
+    /// the camera's samples; points seen through the camera's own specular
+    /// bounces still gather with `--tuples`.
+    #[arg(long)]
+    pub splat: bool,
+    /// The widest image of a splatted beam, in pixels.
+    #[arg(long, default_value_t = 0.5, value_parser = parse_edge)]
+    pub splat_edge: f64,
+    /// The most times a splatted root triangle is split.
+    #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u32).range(0..=16))]
+    pub splat_depth: u32,
+}
+
+/// A beam width in pixels, in [1e-3, 1e3].
+fn parse_edge(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(t) if (1e-3..=1e3).contains(&t) => Ok(t),
+        _ => Err(format!(
+            "`{s}` is not a width in pixels between 0.001 and 1000"
+        )),
+    }
 }
 
 /// A positive, finite threshold.

@@ -280,6 +280,11 @@ pub fn render(a: RenderArgs) -> Result<()> {
             levels: a.adaptive,
             threshold: a.adaptive_threshold,
         }),
+        splat: a.splat.then_some(render::splat::SplatOptions {
+            max_edge: a.splat_edge,
+            max_depth: a.splat_depth,
+            ..render::splat::SplatOptions::default()
+        }),
         ..RenderOptions::default()
     };
     options.path.max_depth = a.max_depth.unwrap_or(scene.render.max_depth);
@@ -362,6 +367,13 @@ pub fn render(a: RenderArgs) -> Result<()> {
             ad.splits
         );
     }
+    let sp = &stats.splat;
+    if sp.roots > 0 {
+        eprintln!(
+            "splat: {} root triangles, {} corners traced, {} beams ({} seen in part), {} unresolved at the deepest level ({} point splats) in {:.2} s",
+            sp.roots, sp.corners, sp.beams, sp.partial, sp.unresolved, sp.points, sp.seconds
+        );
+    }
     let c = &stats.caustics;
     let admitted = c.admitted();
     if admitted > 0 {
@@ -388,6 +400,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "passes": stats.passes,
             "samples": stats.samples,
             "adaptive": stats.adaptive,
+            "splat": stats.splat,
             "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
             "stage_thread_seconds": {
                 "tiles": stats.tile_ns as f64 * 1e-9,

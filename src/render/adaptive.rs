@@ -544,7 +544,7 @@ fn evaluate(
             .map(|&(x, y)| {
                 let mut shade = |dp: &DiffusePoint| {
                     let mut l = direct(dp);
-                    if let Some(c) = caustics {
+                    if let Some(c) = caustics.filter(|_| options.gathers_at(dp)) {
                         l += c.radiance(dp, cstats);
                     }
                     l
@@ -557,7 +557,9 @@ fn evaluate(
     let mut points: Vec<(usize, Rgb, DiffusePoint)> = Vec::new();
     for (i, &(x, y)) in positions.iter().enumerate() {
         let mut shade = |dp: &DiffusePoint, t: Rgb| {
-            points.push((i, t, *dp));
+            if options.gathers_at(dp) {
+                points.push((i, t, *dp));
+            }
             direct(dp)
         };
         out.push(integrator::radiance_with_throughput(

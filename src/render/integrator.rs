@@ -41,6 +41,8 @@ pub struct DiffusePoint {
     pub ns: Vec3,
     /// Reflectance.
     pub albedo: Rgb,
+    /// Specular bounces of the camera path before it (0: seen directly).
+    pub depth: u32,
 }
 
 /// Radiance arriving along `ray`: sum over the specular tree of the camera
@@ -99,6 +101,7 @@ fn trace(
                 ng,
                 ns,
                 albedo: *albedo,
+                depth,
             };
             *sum += throughput * shade(&dp, throughput);
         }

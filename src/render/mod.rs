@@ -13,6 +13,7 @@ pub mod integrator;
 pub mod output;
 pub mod reference;
 pub mod sampling;
+pub mod splat;
 pub mod world;
 
 pub use film::Film;
@@ -57,6 +58,19 @@ pub struct RenderOptions {
     /// their neighbours over a quadtree of cells ([`adaptive`]); `None`: the
     /// fixed pattern only.
     pub adaptive: Option<adaptive::Adaptive>,
+    /// Integrate the caustics at the diffuse points the camera sees
+    /// directly from the light side over each pixel ([`splat`]) instead of
+    /// at the camera samples, which then gather caustics only behind the
+    /// camera's own specular bounces; `None`: gather everywhere.
+    pub splat: Option<splat::SplatOptions>,
+}
+
+impl RenderOptions {
+    /// True when the camera samples gather caustics at `dp`: everywhere
+    /// without [`RenderOptions::splat`], else only behind specular bounces.
+    pub(crate) fn gathers_at(&self, dp: &integrator::DiffusePoint) -> bool {
+        self.splat.is_none() || dp.depth > 0
+    }
 }
 
 impl Default for RenderOptions {
@@ -72,6 +86,7 @@ impl Default for RenderOptions {
             direct_light: true,
             count: None,
             adaptive: None,
+            splat: None,
         }
     }
 }
@@ -103,6 +118,8 @@ pub struct RenderStats {
     pub first_invalid: Option<String>,
     /// Adaptive refinement's work (zero without it).
     pub adaptive: adaptive::AdaptiveStats,
+    /// Light-side splatting's work (zero without it).
+    pub splat: splat::SplatStats,
 }
 
 /// What a finished tile reports to the progress callback.
@@ -133,12 +150,21 @@ pub fn render(
     let ts = options.tile.max(1);
     let tiles = tile_origins(w, h, ts);
     let spp = options.spp.max(1);
+    // With splatting and no camera bounces, no camera sample gathers.
+    let gathers = options.splat.is_none() || options.path.max_depth > 0;
     let caustics = options
         .caustics
         .clone()
-        .filter(|c| !c.chains.is_empty())
+        .filter(|c| !c.chains.is_empty() && gathers)
         .map(|c| caustics::Caustics::new(world, c));
     let setup_seconds = start.elapsed().as_secs_f64();
+    let (splatted, splat_stats) = match (&options.splat, &options.caustics) {
+        (Some(o), Some(c)) => {
+            let (f, s) = splat::splat_caustics(world, &c.chains, o);
+            (Some(f), s)
+        }
+        _ => (None, splat::SplatStats::default()),
+    };
     let mut sum = Film::new(w, h);
     let mut counts = vec![0.0; w as usize * h as usize];
     let mut cstats = caustics::CausticStats::default();
@@ -207,6 +233,17 @@ pub fn render(
     for p in &mut sum.pixels {
         *p *= inv;
     }
+    if let Some(f) = &splatted {
+        for (y, x) in (0..h).flat_map(|y| (0..w).map(move |x| (y, x))) {
+            let v = f.get(x, y);
+            if first_invalid.is_none() && !(v.is_finite() && v.0.iter().all(|&c| c >= 0.0)) {
+                first_invalid = Some(format!(
+                    "pixel ({x}, {y}) of the splatted caustics is {v:?}"
+                ));
+            }
+            *sum.get_mut(x, y) += v;
+        }
+    }
     let stats = RenderStats {
         samples: w as u64 * h as u64 * spp as u64 * passes as u64 + astats.samples,
         passes,
@@ -221,6 +258,7 @@ pub fn render(
         first_invalid: cstats.first_invalid.clone().or(first_invalid),
         caustics: cstats,
         adaptive: astats,
+        splat: splat_stats,
     };
     (sum, stats)
 }
@@ -301,7 +339,7 @@ fn render_tile(
                 let ray = sample_ray(cam, (x, y), s, spp, offset);
                 let mut shade = |dp: &integrator::DiffusePoint| {
                     let mut l = direct(world, options, dp);
-                    if let Some(c) = caustics {
+                    if let Some(c) = caustics.filter(|_| options.gathers_at(dp)) {
                         l += c.radiance(dp, &mut cstats);
                     }
                     l
@@ -343,7 +381,9 @@ fn render_tile_shared(
             for s in 0..spp {
                 let ray = sample_ray(cam, (x, y), s, spp, offset);
                 let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
-                    points.push((i, t, *dp));
+                    if options.gathers_at(dp) {
+                        points.push((i, t, *dp));
+                    }
                     direct(world, options, dp)
                 };
                 sum += integrator::radiance_with_throughput(world, &ray, &options.path, &mut shade);

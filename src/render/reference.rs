@@ -358,24 +358,42 @@ fn splat(
     out: &mut Vec<(u32, Rgb)>,
 ) {
     let cam = &world.scene.camera;
+    let Some((px, py)) = cam.project(*x) else {
+        return;
+    };
+    if let Some(w) = camera_weight(world, x, ng, ns, wi) {
+        out.push((py as u32 * cam.width + px as u32, weight * w));
+    }
+}
+
+/// The pixel value per unit of flux times albedo landing at `x` (normals
+/// on the arrival side, `wi` towards where the light came from), the
+/// weight of the module's equation: `(1 / pi) (|w_i.n_s| / |w_i.n_g|)
+/// |w_o.n_g| / (d^2 A_p cos^3 theta_c)`; `None` where the camera does not
+/// see `x` (behind it, from the back side, or occluded). The image bounds
+/// are not checked.
+pub(crate) fn camera_weight(
+    world: &World,
+    x: &Vec3,
+    ng: Vec3,
+    ns: Vec3,
+    wi: Vec3,
+) -> Option<Float> {
+    let cam = &world.scene.camera;
     let to_eye = cam.origin - x;
     let d2 = to_eye.norm_squared();
     let wo = to_eye / d2.sqrt();
     let cos_go = wo.dot(&ng);
     if cos_go <= 0.0 || wo.dot(&ns) <= 0.0 {
-        return;
+        return None;
     }
-    let Some((px, py)) = cam.project(*x) else {
-        return;
-    };
     let cos_c = (-wo).dot(&cam.forward);
     if cos_c <= 0.0 || !world.visible(*x + ng * world.eps, cam.origin) {
-        return;
+        return None;
     }
     let correction = ns.dot(&wi).abs() / ng.dot(&wi).abs().max(1e-300);
-    let value = weight
-        * (std::f64::consts::FRAC_1_PI * correction * cos_go
-            / (d2 * cam.pixel_area() * cos_c * cos_c * cos_c));
-    let idx = py as u32 * cam.width + px as u32;
-    out.push((idx, value));
+    Some(
+        std::f64::consts::FRAC_1_PI * correction * cos_go
+            / (d2 * cam.pixel_area() * cos_c * cos_c * cos_c),
+    )
 }

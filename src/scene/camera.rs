@@ -169,6 +169,16 @@ impl Camera {
     /// Projects a world point to raster coordinates; `None` behind the camera
     /// or outside the image.
     pub fn project(&self, p: Vec3) -> Option<(Float, Float)> {
+        let (x, y) = self.raster(p)?;
+        if x < 0.0 || y < 0.0 || x >= self.width as Float || y >= self.height as Float {
+            return None;
+        }
+        Some((x, y))
+    }
+
+    /// The raster coordinates of a world point, inside the image or not;
+    /// `None` behind the camera.
+    pub fn raster(&self, p: Vec3) -> Option<(Float, Float)> {
         let d = p - self.origin;
         let z = d.dot(&self.forward);
         if z <= 0.0 {
@@ -176,12 +186,10 @@ impl Camera {
         }
         let sx = d.dot(&self.right) / z / self.tan_x;
         let sy = d.dot(&self.up) / z / self.tan_y;
-        let x = (sx + 1.0) * 0.5 * self.width as Float;
-        let y = (1.0 - sy) * 0.5 * self.height as Float;
-        if x < 0.0 || y < 0.0 || x >= self.width as Float || y >= self.height as Float {
-            return None;
-        }
-        Some((x, y))
+        Some((
+            (sx + 1.0) * 0.5 * self.width as Float,
+            (1.0 - sy) * 0.5 * self.height as Float,
+        ))
     }
 
     /// Area of the image plane at distance 1 covered by one pixel.

@@ -1,0 +1,234 @@
+//! Light-side splatting of the caustics (`render --splat`) against the
+//! unbiased light tracer restricted to the same chains, on coarse versions
+//! of the shipped scenes: the relMSE is within twice the reference's own
+//! noise plus a small floor, and the relative bias is below 1%. The plates
+//! check the beams that pass the edge of an occluder between the corners
+//! of a beam (chains dark at every corner follow the others down).
+
+mod common;
+
+use pathcuts::render::adaptive::Adaptive;
+use pathcuts::render::caustics::{CausticSettings, TupleFinder};
+use pathcuts::render::compare::compare;
+use pathcuts::render::reference::{ReferenceOptions, light_trace_halves};
+use pathcuts::render::splat::SplatOptions;
+use pathcuts::render::{self, Film, RenderOptions, RenderStats, World};
+use pathcuts::scene::{self, ChainType, Scene};
+use pathcuts::solve::SolveOptions;
+
+/// Loads shipped scene `name` generated at tessellation `res`, at `size`^2 pixels.
+fn coarse(name: &str, res: u32, size: u32) -> (Scene, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let g = scene::generate::generate(name, Some(res)).unwrap();
+    scene::generate::write(&g, dir.path()).unwrap();
+    let mut s = scene::load(&dir.path().join(format!("{name}.toml")))
+        .unwrap()
+        .scene;
+    s.camera.set_resolution(size, size).unwrap();
+    (s, dir)
+}
+
+fn options(chains: &[ChainType], splat: Option<SplatOptions>, max_depth: u32) -> RenderOptions {
+    RenderOptions {
+        spp: 1,
+        caustics: Some(CausticSettings {
+            chains: chains.to_vec(),
+            solve: SolveOptions::default(),
+            tuples: TupleFinder::Brute,
+        }),
+        direct_light: false,
+        splat,
+        path: render::integrator::PathSettings {
+            max_depth,
+            ..Default::default()
+        },
+        ..RenderOptions::default()
+    }
+}
+
+fn splatted(scene: &Scene, chains: &[ChainType], o: SplatOptions) -> (Film, RenderStats) {
+    let world = World::new(scene);
+    render::render(&world, &options(chains, Some(o), 0), &|_| {})
+}
+
+fn check(name: &str, scene: &Scene, chains: &[ChainType], o: SplatOptions, photons: u64) {
+    let (det, stats) = splatted(scene, chains, o);
+    assert!(det.is_valid(), "{name}: invalid pixel");
+    assert!(stats.splat.beams > 0, "{name}: no beam splatted");
+    assert_eq!(
+        stats.caustics.shading_points, 0,
+        "{name}: a camera sample gathered"
+    );
+    let world = World::new(scene);
+    let ro = ReferenceOptions {
+        photons,
+        seed: 13,
+        chains: Some(chains.to_vec()),
+        max_depth: 64,
+        ..ReferenceOptions::default()
+    };
+    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
+    let noise = rs.noise.unwrap();
+    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    assert!(max > 0.0, "{name}: the reference has no caustic");
+    let m = compare(&det, &r, 0.01 * max).unwrap();
+    eprintln!(
+        "{name}: relmse {:.3e}, reference noise {noise:.3e}, bias {:+.3}% over {} px; {} beams, {} point splats",
+        m.relmse,
+        100.0 * m.bias,
+        m.pixels_above,
+        stats.splat.beams,
+        stats.splat.points
+    );
+    assert!(m.pixels_above > 20, "{name}: caustic too small to judge");
+    assert!(
+        m.relmse <= 2.0 * noise,
+        "{name}: relmse {} > 2 x noise {noise}",
+        m.relmse
+    );
+    assert!(m.bias.abs() < 0.01, "{name}: bias {}", m.bias);
+}
+
+fn chains(s: &str) -> Vec<ChainType> {
+    s.split(',').map(|c| c.parse().unwrap()).collect()
+}
+
+#[test]
+fn ring_splat_matches_light_tracer() {
+    let (s, _d) = coarse("ring", 48, 32);
+    check("ring", &s, &chains("R"), SplatOptions::default(), 1 << 21);
+}
+
+#[test]
+fn slab_splat_matches_light_tracer() {
+    // The slab's caustic is a net of folds (1/sqrt(d) irradiance): the
+    // gathering renderer needs 256 spp here, splatting needs no samples.
+    let (s, _d) = coarse("slab", 4, 32);
+    check("slab", &s, &chains("TT"), SplatOptions::default(), 1 << 21);
+}
+
+#[test]
+fn sphere_splat_matches_light_tracer() {
+    let (s, _d) = coarse("sphere", 16, 48);
+    check(
+        "sphere",
+        &s,
+        &chains("TT"),
+        SplatOptions::default(),
+        1 << 21,
+    );
+}
+
+#[test]
+fn plates_splat_matches_light_tracer() {
+    // 15 plates of two open faces each: T^2k lands where the light passes
+    // k plates, T^1 and odd chains leak through the open borders, and the
+    // camera sees the floor in strips between the plates.
+    let (s, _d) = coarse("plates", 1, 32);
+    let all: Vec<String> = (1..=30).map(|k| format!("T^{k}")).collect();
+    let o = SplatOptions {
+        max_depth: 12,
+        ..SplatOptions::default()
+    };
+    check("plates", &s, &chains(&all.join(",")), o, 1 << 21);
+}
+
+/// The plates' light passes some plates and not others in thin beams
+/// between the corners of the top plate's beams; with subdivision the
+/// image's total is the light tracer's to 1% (checked above). This checks
+/// that the agreement is not met by a coarse splat by chance: without
+/// subdivision (depth 0) the total is off by more than 10%.
+#[test]
+fn plates_need_subdivision() {
+    let (s, _d) = coarse("plates", 1, 32);
+    let all: Vec<String> = (1..=30).map(|k| format!("T^{k}")).collect();
+    let c = chains(&all.join(","));
+    let total = |f: &Film| f.pixels.iter().map(|p| p.luminance()).sum::<f64>();
+    let deep = total(&splatted(&s, &c, SplatOptions::default()).0);
+    let flat = SplatOptions {
+        min_depth: 0,
+        max_depth: 0,
+        ..SplatOptions::default()
+    };
+    let shallow = total(&splatted(&s, &c, flat).0);
+    eprintln!("plates total: depth 9 {deep:.4}, depth 0 {shallow:.4}");
+    assert!(deep > 0.0 && (shallow - deep).abs() > 0.1 * deep);
+}
+
+#[test]
+fn splat_is_the_same_for_any_thread_count() {
+    let (s, _d) = common::ring(32);
+    let c = chains("R");
+    let one = common::in_pool(1, || splatted(&s, &c, SplatOptions::default()).0);
+    let three = common::in_pool(3, || splatted(&s, &c, SplatOptions::default()).0);
+    assert!(one.pixels.iter().any(|p| p.luminance() > 0.0));
+    assert_eq!(one.pixels, three.pixels);
+}
+
+/// Behind the camera's own specular bounces (the pool's floor seen through
+/// its water) the camera samples still gather: splatting changes only the
+/// points the camera sees directly. With the splat and with gathering, the
+/// through-water caustics are the same computation, so the images agree
+/// wherever the camera's first hit is specular, and the splat adds the rest.
+#[test]
+fn splat_keeps_gathering_behind_camera_bounces() {
+    let (s, _d) = coarse("pool", 6, 24);
+    let world = World::new(&s);
+    let c = chains("T");
+    let mut gather = options(&c, None, 8);
+    gather.caustics.as_mut().unwrap().tuples = TupleFinder::Brute;
+    let (g, gs) = render::render(&world, &gather, &|_| {});
+    let splat = options(&c, Some(SplatOptions::default()), 8);
+    let (p, ps) = render::render(&world, &splat, &|_| {});
+    assert!(gs.caustics.shading_points > ps.caustics.shading_points);
+    assert!(ps.caustics.accepted > 0, "no caustic behind the water");
+    let sp = pathcuts::render::splat::splat_caustics(&world, &c, &SplatOptions::default()).0;
+    // Pixels whose camera ray first hits the water: the same pass value
+    // (the image less the splatted part).
+    let cam = &s.camera;
+    let mut through = 0;
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let ray = cam.ray(x as f64 + 0.5, y as f64 + 0.5);
+            let Some(hit) = world.intersect(&ray) else {
+                continue;
+            };
+            if world.material(&hit).is_specular() {
+                through += 1;
+                let (a, b, c) = (g.get(x, y), p.get(x, y), sp.get(x, y));
+                for k in 0..3 {
+                    let d = (b.0[k] - c.0[k] - a.0[k]).abs();
+                    assert!(
+                        d <= 1e-12 * (1.0 + b.0[k]),
+                        "pixel ({x}, {y}): {a:?} vs {b:?} - {c:?}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(through > 50, "{through} pixels see the water");
+}
+
+/// The light-side image adds to the direct light of the camera pass with
+/// adaptive refinement (which refines the pass's own image).
+#[test]
+fn splat_adds_to_direct_light_and_adaptive() {
+    let (s, _d) = common::ring(24);
+    let world = World::new(&s);
+    let c = chains("R");
+    let mut both = options(&c, Some(SplatOptions::default()), 0);
+    both.direct_light = true;
+    both.adaptive = Some(Adaptive::default());
+    let (b, _) = render::render(&world, &both, &|_| {});
+    let mut direct = both.clone();
+    direct.caustics = None;
+    direct.splat = None;
+    let (d, _) = render::render(&world, &direct, &|_| {});
+    let (sp, _) = splatted(&s, &c, SplatOptions::default());
+    for ((b, d), sp) in b.pixels.iter().zip(&d.pixels).zip(&sp.pixels) {
+        let sum = *d + *sp;
+        for k in 0..3 {
+            assert!((b.0[k] - sum.0[k]).abs() <= 1e-12 * (1.0 + sum.0[k]));
+        }
+    }
+}
