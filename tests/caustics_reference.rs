@@ -8,6 +8,8 @@
 //! since `A - B` has twice the variance of each half and the mean of the
 //! halves half of it.
 
+mod common;
+
 use pathcuts::render::adaptive::Adaptive;
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::compare::compare;
@@ -16,18 +18,6 @@ use pathcuts::render::{self, Film, RenderOptions, World};
 use pathcuts::scene::{self, Scene};
 use pathcuts::solve::SolveOptions;
 use pathcuts::tuples::PhotonOptions;
-
-/// Loads shipped scene `name` generated at tessellation `res`, at `size`^2 pixels.
-fn coarse(name: &str, res: u32, size: u32) -> (Scene, tempfile::TempDir) {
-    let dir = tempfile::tempdir().unwrap();
-    let g = scene::generate::generate(name, Some(res)).unwrap();
-    scene::generate::write(&g, dir.path()).unwrap();
-    let mut s = scene::load(&dir.path().join(format!("{name}.toml")))
-        .unwrap()
-        .scene;
-    s.camera.set_resolution(size, size).unwrap();
-    (s, dir)
-}
 
 fn deterministic(scene: &Scene, spp: u32, adaptive: Option<Adaptive>) -> Film {
     let world = World::new(scene);
@@ -96,7 +86,7 @@ fn check(name: &str, scene: &Scene, spp: u32, adaptive: Option<Adaptive>, photon
 
 #[test]
 fn ring_matches_light_tracer() {
-    let (s, _d) = coarse("ring", 48, 32);
+    let (s, _d) = common::coarse("ring", 48, 32);
     // The ring's caustic has folds, where the irradiance is singular and a
     // fixed pattern aliases: it took 512 spp (at 256 spp one fold sample
     // alone carried relMSE 1e-4, against a reference of 2^25 photons).
@@ -108,7 +98,7 @@ fn ring_matches_light_tracer() {
 fn pool_matches_light_tracer_from_under_water() {
     // The light tracer cannot see the floor through the water surface, so
     // the camera goes under water, where it sees the floor directly.
-    let (mut s, _d) = coarse("pool", 6, 32);
+    let (mut s, _d) = common::coarse("pool", 6, 32);
     let c = &s.camera;
     s.camera = scene::Camera::look_at(
         pathcuts::math::Vec3::new(0.0, 0.8, 1.8),
@@ -125,13 +115,13 @@ fn pool_matches_light_tracer_from_under_water() {
 
 #[test]
 fn slab_matches_light_tracer() {
-    let (s, _d) = coarse("slab", 4, 32);
+    let (s, _d) = common::coarse("slab", 4, 32);
     check("slab", &s, 256, None, 1 << 21);
 }
 
 #[test]
 fn sphere_matches_light_tracer() {
-    let (s, _d) = coarse("sphere", 16, 48);
+    let (s, _d) = common::coarse("sphere", 16, 48);
     check("sphere", &s, 256, None, 1 << 21);
 }
 
@@ -140,7 +130,7 @@ fn sphere_matches_light_tracer() {
 /// adds to the expectation).
 #[test]
 fn halves_noise_predicts_the_error() {
-    let (s, _d) = coarse("ring", 48, 16);
+    let (s, _d) = common::coarse("ring", 48, 16);
     let (mean, noise) = reference(&s, 1 << 19, 3);
     let world = World::new(&s);
     let big = light_trace(&world, &reference_options(&s, 1 << 23, 4), &|_| {}).0;
@@ -157,7 +147,7 @@ fn halves_noise_predicts_the_error() {
 /// estimates of the same photon count differ.
 #[test]
 fn noise_error_bounds_the_spread_of_noise_estimates() {
-    let (s, _d) = coarse("ring", 48, 16);
+    let (s, _d) = common::coarse("ring", 48, 16);
     let world = World::new(&s);
     let est = |seed| {
         let st = light_trace_halves(&world, &reference_options(&s, 1 << 18, seed), &|_| {}).1;
@@ -177,7 +167,7 @@ fn noise_error_bounds_the_spread_of_noise_estimates() {
 /// which must then be emitted over the whole sphere.
 #[test]
 fn direct_light_matches_the_light_tracer() {
-    let (s, _d) = coarse("ring", 48, 32);
+    let (s, _d) = common::coarse("ring", 48, 32);
     let world = World::new(&s);
     let options = RenderOptions {
         spp: 64,

@@ -4,23 +4,19 @@
 //! resolutions with every pixel finite and non-negative, with each tuple
 //! finder.
 
+mod common;
+
 use pathcuts::math::{Float, Pcg32, Vec3};
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::{self, RenderOptions, World};
-use pathcuts::scene::{self, Camera, Scene};
+use pathcuts::scene::{Camera, Scene};
 use pathcuts::solve::SolveOptions;
 use pathcuts::tuples::PhotonOptions;
 
-/// A shipped scene at a coarse tessellation, 12x12 pixels.
+/// A shipped scene at a coarse tessellation, 12x12 pixels (its files are
+/// loaded, so their directory may go).
 fn coarse(name: &str, res: u32) -> Scene {
-    let dir = tempfile::tempdir().unwrap();
-    let g = scene::generate::generate(name, Some(res)).unwrap();
-    scene::generate::write(&g, dir.path()).unwrap();
-    let mut s = scene::load(&dir.path().join(format!("{name}.toml")))
-        .unwrap()
-        .scene;
-    s.camera.set_resolution(12, 12).unwrap();
-    s
+    common::coarse(name, res, 12).0
 }
 
 fn specular_vertices(s: &Scene) -> Vec<Vec3> {

@@ -13,20 +13,8 @@ use pathcuts::render::compare::compare;
 use pathcuts::render::reference::{ReferenceOptions, light_trace_halves};
 use pathcuts::render::splat::SplatOptions;
 use pathcuts::render::{self, Film, RenderOptions, RenderStats, World};
-use pathcuts::scene::{self, ChainType, Scene};
+use pathcuts::scene::{ChainType, Scene};
 use pathcuts::solve::SolveOptions;
-
-/// Loads shipped scene `name` generated at tessellation `res`, at `size`^2 pixels.
-fn coarse(name: &str, res: u32, size: u32) -> (Scene, tempfile::TempDir) {
-    let dir = tempfile::tempdir().unwrap();
-    let g = scene::generate::generate(name, Some(res)).unwrap();
-    scene::generate::write(&g, dir.path()).unwrap();
-    let mut s = scene::load(&dir.path().join(format!("{name}.toml")))
-        .unwrap()
-        .scene;
-    s.camera.set_resolution(size, size).unwrap();
-    (s, dir)
-}
 
 fn options(chains: &[ChainType], splat: Option<SplatOptions>, max_depth: u32) -> RenderOptions {
     RenderOptions {
@@ -95,7 +83,7 @@ fn chains(s: &str) -> Vec<ChainType> {
 
 #[test]
 fn ring_splat_matches_light_tracer() {
-    let (s, _d) = coarse("ring", 48, 32);
+    let (s, _d) = common::coarse("ring", 48, 32);
     check("ring", &s, &chains("R"), SplatOptions::default(), 1 << 21);
 }
 
@@ -103,13 +91,13 @@ fn ring_splat_matches_light_tracer() {
 fn slab_splat_matches_light_tracer() {
     // The slab's caustic is a net of folds (1/sqrt(d) irradiance): the
     // gathering renderer needs 256 spp here, splatting needs no samples.
-    let (s, _d) = coarse("slab", 4, 32);
+    let (s, _d) = common::coarse("slab", 4, 32);
     check("slab", &s, &chains("TT"), SplatOptions::default(), 1 << 21);
 }
 
 #[test]
 fn sphere_splat_matches_light_tracer() {
-    let (s, _d) = coarse("sphere", 16, 48);
+    let (s, _d) = common::coarse("sphere", 16, 48);
     check(
         "sphere",
         &s,
@@ -124,7 +112,7 @@ fn plates_splat_matches_light_tracer() {
     // 15 plates of two open faces each: T^2k lands where the light passes
     // k plates, T^1 and odd chains leak through the open borders, and the
     // camera sees the floor in strips between the plates.
-    let (s, _d) = coarse("plates", 1, 32);
+    let (s, _d) = common::coarse("plates", 1, 32);
     let all: Vec<String> = (1..=30).map(|k| format!("T^{k}")).collect();
     let o = SplatOptions {
         max_depth: 12,
@@ -140,7 +128,7 @@ fn plates_splat_matches_light_tracer() {
 /// subdivision (depth 0) the total is off by more than 10%.
 #[test]
 fn plates_need_subdivision() {
-    let (s, _d) = coarse("plates", 1, 32);
+    let (s, _d) = common::coarse("plates", 1, 32);
     let all: Vec<String> = (1..=30).map(|k| format!("T^{k}")).collect();
     let c = chains(&all.join(","));
     let total = |f: &Film| f.pixels.iter().map(|p| p.luminance()).sum::<f64>();
@@ -172,7 +160,7 @@ fn splat_is_the_same_for_any_thread_count() {
 /// wherever the camera's first hit is specular, and the splat adds the rest.
 #[test]
 fn splat_keeps_gathering_behind_camera_bounces() {
-    let (s, _d) = coarse("pool", 6, 24);
+    let (s, _d) = common::coarse("pool", 6, 24);
     let world = World::new(&s);
     let c = chains("T");
     let mut gather = options(&c, None, 8);

@@ -383,14 +383,15 @@ pub fn render(a: RenderArgs) -> Result<()> {
         );
     }
     let shares = stage_shares(&stats);
-    if admitted > 0 {
+    if admitted > 0 || sp.roots > 0 {
         eprintln!(
-            "time: setup {:.0}%, tuples {:.0}%, solve {:.0}%, contribution {:.0}%, camera paths and direct light {:.0}%",
+            "time: setup {:.0}%, splat {:.0}%, tuples {:.0}%, solve {:.0}%, contribution {:.0}%, camera paths and direct light {:.0}%",
             100.0 * shares[0].1,
             100.0 * shares[1].1,
             100.0 * shares[2].1,
             100.0 * shares[3].1,
-            100.0 * shares[4].1
+            100.0 * shares[4].1,
+            100.0 * shares[5].1
         );
     }
     if let Some(p) = &a.stats {
@@ -429,18 +430,20 @@ pub fn render(a: RenderArgs) -> Result<()> {
 }
 
 /// The share of the render's wall time per stage: setup (hierarchies,
-/// photon tracing) by wall time, and the passes split by the stages'
-/// shares of thread time (tuples, solve, contribution, and the rest of the
-/// tiles: camera paths and direct light).
-fn stage_shares(stats: &render::RenderStats) -> [(&'static str, f64); 5] {
+/// photon tracing) and the light-side splat by wall time, and the passes
+/// split by the stages' shares of thread time (tuples, solve, contribution,
+/// and the rest of the tiles: camera paths and direct light).
+fn stage_shares(stats: &render::RenderStats) -> [(&'static str, f64); 6] {
     let total = stats.seconds.max(1e-12);
     let setup = stats.setup_seconds / total;
+    let splat = stats.splat.seconds / total;
     let t = &stats.caustics.time;
     let tiles = (stats.tile_ns as f64).max(1.0);
-    let part = |ns: u64| (1.0 - setup) * ns as f64 / tiles;
+    let part = |ns: u64| (1.0 - setup - splat).max(0.0) * ns as f64 / tiles;
     let caustic = t.tuples_ns + t.solve_ns + t.contribution_ns;
     [
         ("setup", setup),
+        ("splat", splat),
         ("tuples", part(t.tuples_ns)),
         ("solve", part(t.solve_ns)),
         ("contribution", part(t.contribution_ns)),

@@ -5,16 +5,23 @@
 
 use pathcuts::scene::{self, Scene};
 
-/// The shipped `ring` scene generated at tessellation 32, at `size`^2
+/// The shipped scene `name` generated at tessellation `res`, at `size`^2
 /// pixels; the directory holding its files lives as long as the scene is
 /// used.
-pub fn ring(size: u32) -> (Scene, tempfile::TempDir) {
+pub fn coarse(name: &str, res: u32, size: u32) -> (Scene, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
-    let g = scene::generate::generate("ring", Some(32)).unwrap();
+    let g = scene::generate::generate(name, Some(res)).unwrap();
     scene::generate::write(&g, dir.path()).unwrap();
-    let mut s = scene::load(&dir.path().join("ring.toml")).unwrap().scene;
+    let mut s = scene::load(&dir.path().join(format!("{name}.toml")))
+        .unwrap()
+        .scene;
     s.camera.set_resolution(size, size).unwrap();
     (s, dir)
+}
+
+/// The shipped `ring` scene generated at tessellation 32, at `size`^2 pixels.
+pub fn ring(size: u32) -> (Scene, tempfile::TempDir) {
+    coarse("ring", 32, size)
 }
 
 /// Runs `f` on a rayon pool of `threads` threads.
