@@ -30,6 +30,8 @@
 //! camera-side renderer's box-filtered pixel. The splats of each root are
 //! added in root order: the image does not depend on threads.
 
+use std::collections::HashMap;
+
 use rayon::prelude::*;
 
 use crate::contribution::fresnel;
@@ -187,7 +189,7 @@ pub fn splat_caustics(
         .collect();
     let all: Vec<u32> = (0..chains.len() as u32).collect();
     let adjacency = Adjacency::build(&scene.triangles);
-    let results: Vec<(Vec<(u32, Rgb)>, SplatStats)> = roots
+    let results: Vec<(HashMap<u32, Rgb>, SplatStats)> = roots
         .par_iter()
         .map(|&(li, ti)| {
             let mut ctx = Root {
@@ -197,7 +199,7 @@ pub fn splat_caustics(
                 options,
                 adjacency: &adjacency,
                 centroid: Vec3::zeros(),
-                out: Vec::new(),
+                out: HashMap::new(),
                 stats: SplatStats {
                     roots: 1,
                     ..SplatStats::default()
@@ -210,7 +212,8 @@ pub fn splat_caustics(
             (ctx.out, ctx.stats)
         })
         .collect();
-    // Roots are added in their fixed order: the sum does not depend on threads.
+    // Roots are added in their fixed order, one addition per pixel and root:
+    // the sum depends neither on threads nor on the maps' order.
     for (out, s) in results {
         stats.roots += s.roots;
         stats.corners += s.corners;
@@ -236,7 +239,8 @@ struct Root<'a, 'w> {
     /// The root's centroid: corners are traced a hair towards it, so that
     /// the corners on an open mesh's border still hit their root.
     centroid: Vec3,
-    out: Vec<(u32, Rgb)>,
+    /// The root's sum per pixel (its memory bounded by the pixels it touches).
+    out: HashMap<u32, Rgb>,
     stats: SplatStats,
 }
 
@@ -498,7 +502,7 @@ impl Root<'_, '_> {
         }
         let cam = &self.world.scene.camera;
         coverage(tri, cam.width, cam.height, &mut |i, f| {
-            self.out.push((i, value * f));
+            *self.out.entry(i).or_default() += value * f;
         });
     }
 
@@ -516,7 +520,7 @@ impl Root<'_, '_> {
             };
             self.stats.points += 1;
             if x >= 0.0 && y >= 0.0 && x < cam.width as Float && y < cam.height as Float {
-                self.out.push((y as u32 * cam.width + x as u32, flux * w));
+                *self.out.entry(y as u32 * cam.width + x as u32).or_default() += flux * w;
             }
         }
     }
