@@ -154,6 +154,9 @@ struct Corner {
 /// corners that all agree.
 const BORDER_REACH: Float = 2.0;
 
+/// Roots traced in parallel before their sums are added to the image.
+const ROOTS_PER_CHUNK: usize = 4096;
+
 /// Beams near a border split to `max_depth - BORDER_SLACK` only: on the
 /// plates, measured the same relMSE (2.45e-4 at depth 11) from 2.4x fewer
 /// corners than splitting them to `max_depth`.
@@ -189,40 +192,43 @@ pub fn splat_caustics(
         .collect();
     let all: Vec<u32> = (0..chains.len() as u32).collect();
     let adjacency = Adjacency::build(&scene.triangles);
-    let results: Vec<(HashMap<u32, Rgb>, SplatStats)> = roots
-        .par_iter()
-        .map(|&(li, ti)| {
-            let mut ctx = Root {
-                world,
-                light: &scene.lights[li],
-                trie: &trie,
-                options,
-                adjacency: &adjacency,
-                centroid: Vec3::zeros(),
-                out: HashMap::new(),
-                stats: SplatStats {
-                    roots: 1,
-                    ..SplatStats::default()
-                },
-            };
-            let p = scene.triangles[ti as usize].p;
-            ctx.centroid = (p[0] + p[1] + p[2]) / 3.0;
-            let corners = p.map(|x| ctx.trace(x));
-            ctx.split(p, corners, 0, &all);
-            (ctx.out, ctx.stats)
-        })
-        .collect();
-    // Roots are added in their fixed order, one addition per pixel and root:
-    // the sum depends neither on threads nor on the maps' order.
-    for (out, s) in results {
-        stats.roots += s.roots;
-        stats.corners += s.corners;
-        stats.beams += s.beams;
-        stats.points += s.points;
-        stats.partial += s.partial;
-        stats.unresolved += s.unresolved;
-        for (i, v) in out {
-            film.pixels[i as usize] += v;
+    // Roots in chunks, so that the per-root sums held at once stay bounded.
+    for chunk in roots.chunks(ROOTS_PER_CHUNK) {
+        let results: Vec<(HashMap<u32, Rgb>, SplatStats)> = chunk
+            .par_iter()
+            .map(|&(li, ti)| {
+                let mut ctx = Root {
+                    world,
+                    light: &scene.lights[li],
+                    trie: &trie,
+                    options,
+                    adjacency: &adjacency,
+                    centroid: Vec3::zeros(),
+                    out: HashMap::new(),
+                    stats: SplatStats {
+                        roots: 1,
+                        ..SplatStats::default()
+                    },
+                };
+                let p = scene.triangles[ti as usize].p;
+                ctx.centroid = (p[0] + p[1] + p[2]) / 3.0;
+                let corners = p.map(|x| ctx.trace(x));
+                ctx.split(p, corners, 0, &all);
+                (ctx.out, ctx.stats)
+            })
+            .collect();
+        // Roots are added in their fixed order, one addition per pixel and
+        // root: the sum depends neither on threads nor on the maps' order.
+        for (out, s) in results {
+            stats.roots += s.roots;
+            stats.corners += s.corners;
+            stats.beams += s.beams;
+            stats.points += s.points;
+            stats.partial += s.partial;
+            stats.unresolved += s.unresolved;
+            for (i, v) in out {
+                film.pixels[i as usize] += v;
+            }
         }
     }
     stats.seconds = start.elapsed().as_secs_f64();
