@@ -268,3 +268,62 @@ fn critical_cone_cuts_slab_tt() {
         "plain uses no critical cone"
     );
 }
+
+/// The medium check (`SpecularHierarchy::closed_media`): on a closed slab
+/// with the light outside, the path arrives at the second refraction from
+/// inside and leaves towards the floor outside, so pairs of two top (or two
+/// bottom) nodes are cut at the roots. The admitted tuples are the same
+/// with it and without it, and it visits at least 3x fewer node tuples. It
+/// is off where a dielectric mesh is open (the plates' sheets, the pool's
+/// water) or a light is inside one.
+#[test]
+fn medium_check_cuts_without_losing_tuples() {
+    use pathcuts::interval::Region;
+    use pathcuts::tuples::hierarchy::{SpecularHierarchy, media_are_closed};
+    use pathcuts::tuples::path_cuts::{PathCutStats, PathCuts};
+    let (scene, _dir) = coarse("slab", 12);
+    let chain = scene.render.chains[0].clone();
+    let light = scene.lights[0].position;
+    let on = SpecularHierarchy::build(&scene);
+    assert!(on.closed_media, "the slab is closed");
+    let mut off = SpecularHierarchy::build(&scene);
+    off.closed_media = false;
+    let mut rng = Pcg32::new(5, 12);
+    let (mut visited_on, mut visited_off) = (0, 0);
+    for _ in 0..4 {
+        let x = Vec3::new(2.0 * rng.uniform() - 1.0, 0.0, 2.0 * rng.uniform() - 1.0);
+        let found = |h: &SpecularHierarchy, visited: &mut u64| {
+            let pc = PathCuts::new(h, &scene.triangles, Variant::Specialized);
+            let mut stats = PathCutStats::default();
+            let mut tuples = BTreeSet::new();
+            pc.for_each(&chain, light, &Region::Point(x), &mut stats, &mut |t| {
+                tuples.insert(t.to_vec());
+            });
+            *visited += stats.nodes_visited;
+            tuples
+        };
+        assert_eq!(found(&on, &mut visited_on), found(&off, &mut visited_off));
+    }
+    eprintln!("slab TT: {visited_on} node tuples with the medium check, {visited_off} without");
+    assert!(
+        3 * visited_on < visited_off,
+        "{visited_on} vs {visited_off}"
+    );
+    let (plates, _d) = coarse("plates", 1);
+    assert!(!media_are_closed(&plates), "the plates are open sheets");
+    let (pool, _d) = coarse("pool", 6);
+    assert!(
+        !media_are_closed(&pool),
+        "the pool's water is an open sheet"
+    );
+    let (mut sphere, _d) = coarse("sphere", 16);
+    assert!(media_are_closed(&sphere), "the sphere is closed");
+    let centre = sphere
+        .triangles
+        .iter()
+        .filter(|t| sphere.materials[t.material as usize].is_specular())
+        .fold(pathcuts::math::Aabb::EMPTY, |b, t| b.union(&t.bounds()))
+        .center();
+    sphere.lights[0].position = centre;
+    assert!(!media_are_closed(&sphere), "a light inside the sphere");
+}

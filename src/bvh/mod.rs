@@ -219,6 +219,21 @@ impl Bvh {
         }
         out
     }
+
+    /// Per node: the box of its triangles' unit geometric normals.
+    pub fn geometric_normal_bounds(&self, tris: &[Triangle]) -> Vec<Aabb> {
+        let mut out = vec![Aabb::EMPTY; self.nodes.len()];
+        for i in (0..self.nodes.len()).rev() {
+            out[i] = match self.children(i) {
+                Some([l, r]) => out[l].union(&out[r]),
+                None => self.leaf_triangles(i).iter().fold(Aabb::EMPTY, |b, &id| {
+                    let g = tris[id as usize].geometric_normal();
+                    b.union(&Aabb::from_points(&[g]))
+                }),
+            };
+        }
+        out
+    }
 }
 
 #[cfg(test)]

@@ -20,6 +20,8 @@ pub struct MaterialTree {
     pub bvh: Bvh,
     /// Per node, the box of every vertex normal below it.
     pub normal_boxes: Vec<Aabb>,
+    /// Per node: the box of its triangles' unit geometric normals.
+    pub geometric_boxes: Vec<Aabb>,
     /// Indices of refraction (outside = the geometric normal's side).
     pub ior: Ior,
     /// Whether the material reflects.
@@ -43,6 +45,12 @@ impl MaterialTree {
 pub struct SpecularHierarchy {
     /// One tree per specular material and facing that has triangles.
     pub trees: Vec<MaterialTree>,
+    /// True when every dielectric mesh is closed and every light is outside
+    /// them all ([`media_are_closed`]): a light path is then inside a
+    /// dielectric material after an odd number of its refractions there,
+    /// and path cuts may check on which side of each surface the path
+    /// arrives (an unoccluded path always arrives on that side).
+    pub closed_media: bool,
 }
 
 /// The facing of a triangle: the axis and sign of its geometric normal's
@@ -85,22 +93,116 @@ impl SpecularHierarchy {
             for (f, ids) in classes.iter().enumerate().filter(|(_, c)| !c.is_empty()) {
                 let bvh = Bvh::build_subset(&scene.triangles, ids);
                 let normal_boxes = bvh.normal_bounds(&scene.triangles);
+                let geometric_boxes = bvh.geometric_normal_bounds(&scene.triangles);
                 trees.push(MaterialTree {
                     material: mi as u32,
                     facing: f as u8,
                     bvh,
                     normal_boxes,
+                    geometric_boxes,
                     ior,
                     reflects: m.can_reflect(),
                     refracts: m.can_refract(),
                 });
             }
         }
-        SpecularHierarchy { trees }
+        SpecularHierarchy {
+            trees,
+            closed_media: media_are_closed(scene),
+        }
     }
 
     /// The number of triangles held.
     pub fn triangle_count(&self) -> usize {
         self.trees.iter().map(|t| t.bvh.len()).sum()
     }
+}
+
+/// True when every dielectric mesh is closed (see [`borders_covered`]) and every light lies outside each
+/// dielectric material's volume: rays from the light along three fixed
+/// directions each cross that material's triangles an even number of
+/// times. A light inside, or a ray that grazes an edge, makes it false,
+/// which only turns the check off.
+pub fn media_are_closed(scene: &Scene) -> bool {
+    let dielectric = |t: &crate::scene::Triangle| {
+        matches!(
+            scene.materials[t.material as usize],
+            Material::Dielectric { .. }
+        )
+    };
+    if !borders_covered(scene, &dielectric) {
+        return false;
+    }
+    let dirs = [
+        crate::math::Vec3::new(0.3141, 0.8123, 0.4911),
+        crate::math::Vec3::new(-0.6021, 0.2339, -0.7637),
+        crate::math::Vec3::new(0.1732, -0.9511, 0.2566),
+    ];
+    scene.lights.iter().all(|light| {
+        (0..scene.materials.len()).all(|m| {
+            let counts: Vec<usize> = dirs
+                .iter()
+                .map(|d| {
+                    let ray = crate::math::Ray::new(light.position, d.normalize());
+                    scene
+                        .triangles
+                        .iter()
+                        .filter(|t| t.material as usize == m && dielectric(t))
+                        .filter(|t| {
+                            crate::bvh::intersect_triangle(&ray, &t.p[0], &t.p[1], &t.p[2])
+                                .is_some()
+                        })
+                        .count()
+                })
+                .collect();
+            counts.iter().all(|c| c % 2 == 0)
+        })
+    })
+}
+
+/// True when every edge of a dielectric triangle without an exact twin (a
+/// triangle of the same mesh and material across it) is covered by such
+/// unmatched edges lying along it: the mesh is closed, T-junctions allowed
+/// (a slab whose fine top meets a coarse bottom along its sides). More than
+/// 20,000 unmatched edges answer false, which only turns the check off.
+fn borders_covered(scene: &Scene, dielectric: &dyn Fn(&crate::scene::Triangle) -> bool) -> bool {
+    let adjacency = super::walk::Adjacency::build(&scene.triangles);
+    let mut open: Vec<(u32, crate::math::Vec3, crate::math::Vec3)> = Vec::new();
+    for (i, t) in scene.triangles.iter().enumerate() {
+        if !dielectric(t) {
+            continue;
+        }
+        for e in 0..3 {
+            if adjacency.neighbour(i as u32, e).is_none() {
+                open.push((t.mesh, t.p[(e + 1) % 3], t.p[(e + 2) % 3]));
+            }
+        }
+    }
+    if open.len() > 20_000 {
+        return false;
+    }
+    open.iter().enumerate().all(|(i, &(mesh, a, b))| {
+        let ab = b - a;
+        let len = ab.norm();
+        if len == 0.0 {
+            return true;
+        }
+        let tol = 1e-9 * len.max(1.0);
+        // The other unmatched edges of the mesh on the segment's line: their
+        // overlaps with it add up to its length.
+        let covered: f64 = open
+            .iter()
+            .enumerate()
+            .filter(|&(j, &(m, _, _))| j != i && m == mesh)
+            .filter_map(|(_, &(_, c, d))| {
+                let t = [c, d].map(|p| (p - a).dot(&ab) / (len * len));
+                let on_line = [c, d]
+                    .iter()
+                    .zip(t)
+                    .all(|(p, t)| (a + ab * t - p).norm() <= tol);
+                on_line.then(|| (t[0].max(t[1]).min(1.0) - t[0].min(t[1]).max(0.0)).max(0.0) * len)
+            })
+            .sum();
+        (covered - len).abs() <= 1e-6 * len
+    })
 }

@@ -14,7 +14,7 @@
 //! only when both orientations of its normal box are cut.
 
 use crate::interval::{CutReason, Region, Variant, Verdict, admissible_vertex};
-use crate::math::{Aabb, Vec3};
+use crate::math::{Aabb, Float, Vec3};
 use crate::scene::{ChainType, Interaction, Triangle};
 
 use super::hierarchy::SpecularHierarchy;
@@ -107,6 +107,8 @@ pub(super) struct Bounds {
     pub(super) x: Aabb,
     /// The box of (unnormalized) shading normals.
     pub(super) n: Aabb,
+    /// The box of unit geometric normals.
+    pub(super) g: Aabb,
 }
 
 fn negate(b: &Aabb) -> Aabb {
@@ -114,6 +116,36 @@ fn negate(b: &Aabb) -> Aabb {
         min: -b.max,
         max: -b.min,
     }
+}
+
+/// True when no point of `region` can be on the `inside` side (the side
+/// away from the geometric normal) of the surface of vertex bounds `b`
+/// (or, for `inside` false, on the normal's side): the interval of
+/// `g . (p - x)` over the boxes of geometric normals, `region` and
+/// positions, with a margin for rounding.
+fn wrong_side(region: &Region, b: &Bounds, inside: bool) -> bool {
+    let (pmin, pmax) = match region {
+        Region::Point(p) => (*p, *p),
+        Region::Box(bx) => (bx.min, bx.max),
+    };
+    let (dmin, dmax) = (pmin - b.x.max, pmax - b.x.min);
+    let (mut lo, mut hi, mut scale) = (0.0, 0.0, 0.0);
+    for a in 0..3 {
+        let products = [
+            b.g.min[a] * dmin[a],
+            b.g.min[a] * dmax[a],
+            b.g.max[a] * dmin[a],
+            b.g.max[a] * dmax[a],
+        ];
+        lo += products.iter().copied().fold(Float::INFINITY, Float::min);
+        hi += products
+            .iter()
+            .copied()
+            .fold(Float::NEG_INFINITY, Float::max);
+        scale += dmin[a].abs().max(dmax[a].abs());
+    }
+    let margin = 1e-9 * scale;
+    if inside { lo > margin } else { hi < -margin }
 }
 
 /// The path-cuts tuple finder over a scene's specular hierarchy.
@@ -143,6 +175,7 @@ impl<'a> PathCuts<'a> {
         Bounds {
             x: t.bvh.nodes()[s.node as usize].bounds(),
             n: t.normal_boxes[s.node as usize],
+            g: t.geometric_boxes[s.node as usize],
         }
     }
 
@@ -190,11 +223,54 @@ impl<'a> PathCuts<'a> {
             } else {
                 Region::Box(bounds[i + 1].x)
             };
+            if self.wrong_medium(chain, trees, i, (&prev, &next), &bounds[i]) {
+                return Verdict::Cut(CutReason::Sidedness);
+            }
+            let next = if i + 1 == k {
+                *end
+            } else {
+                Region::Box(bounds[i + 1].x)
+            };
             if let Verdict::Cut(r) = self.check(chain.0[i], trees[i], &prev, &bounds[i], &next) {
                 return Verdict::Cut(r);
             }
         }
         Verdict::Admissible
+    }
+
+    /// True when, with closed media, the path must arrive at vertex `i`
+    /// (bounds `b`) from, or leave it to, a side of its surface it cannot
+    /// be on: it arrives outside a dielectric material after an even number
+    /// of refractions on it (the light is outside), inside after an odd
+    /// number, and leaves on the other side after a refraction, on the same
+    /// after a reflection. Conservative: `g . (p - x)` is bounded over the
+    /// box of geometric normals `g`, the neighbouring region `p` and the
+    /// vertex's box `x`, with a margin for rounding.
+    fn wrong_medium(
+        &self,
+        chain: &ChainType,
+        trees: &[u16],
+        i: usize,
+        (prev, next): (&Region, &Region),
+        b: &Bounds,
+    ) -> bool {
+        if !self.hierarchy.closed_media {
+            return false;
+        }
+        let tree = &self.hierarchy.trees[trees[i] as usize];
+        if !tree.refracts {
+            return false;
+        }
+        let inside = (0..i)
+            .filter(|&j| {
+                chain.0[j] == Interaction::Refract
+                    && self.hierarchy.trees[trees[j] as usize].material == tree.material
+            })
+            .count()
+            % 2
+            == 1;
+        let after = inside != (chain.0[i] == Interaction::Refract);
+        wrong_side(prev, b, inside) || wrong_side(next, b, after)
     }
 
     /// The tuples of root nodes of `chain`: one tree per vertex among those
@@ -354,6 +430,7 @@ impl<'a> PathCuts<'a> {
                 Bounds {
                     x: t.bounds(),
                     n: t.normal_bounds(),
+                    g: Aabb::from_points(&[t.geometric_normal()]),
                 }
             })
             .collect();
