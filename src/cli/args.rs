@@ -91,8 +91,9 @@ pub struct TuplesArgs {
     /// The tuple finder.
     #[arg(long, value_enum, default_value_t = TupleMethod::Pathcuts)]
     pub method: TupleMethod,
-    /// Bounding arithmetic of path cuts.
-    #[arg(long, value_enum, default_value_t = VariantArg::Plain)]
+    /// Bounding arithmetic of path cuts (specialized: the specialised
+    /// operations and the critical and medium checks; plain: the talk's).
+    #[arg(long, value_enum, default_value_t = VariantArg::Specialized)]
     pub variant: VariantArg,
     /// Photons per light and chain for `--method photons|hybrid|seeded`.
     #[arg(long, default_value_t = 1 << 21, value_parser = clap::value_parser!(u64).range(1..=1 << 32))]
@@ -181,8 +182,9 @@ pub struct RenderArgs {
     /// How triangle tuples are found.
     #[arg(long, value_enum, default_value_t = TupleMethod::Photons)]
     pub tuples: TupleMethod,
-    /// The bounding arithmetic of path cuts.
-    #[arg(long, value_enum, default_value_t = VariantArg::Plain)]
+    /// The bounding arithmetic of path cuts (specialized: the specialised
+    /// operations and the critical and medium checks; plain: the talk's).
+    #[arg(long, value_enum, default_value_t = VariantArg::Specialized)]
     pub variant: VariantArg,
     /// Photons per light and chain for `--tuples photons|hybrid|seeded`
     /// (2^21: at 512x512, 4 spp, 2^20 is 1.2x slower on the sphere, whose

@@ -254,7 +254,8 @@ impl<'a> PathCuts<'a> {
         (prev, next): (&Region, &Region),
         b: &Bounds,
     ) -> bool {
-        if !self.hierarchy.closed_media {
+        // Plain is the talk's checks alone, the baseline of the others.
+        if !self.hierarchy.closed_media || self.variant == Variant::Plain {
             return false;
         }
         let tree = &self.hierarchy.trees[trees[i] as usize];
