@@ -324,6 +324,15 @@ fn medium_check_cuts_without_losing_tuples() {
         .filter(|t| sphere.materials[t.material as usize].is_specular())
         .fold(pathcuts::math::Aabb::EMPTY, |b, t| b.union(&t.bounds()))
         .center();
+    let outside = sphere.lights[0].position;
     sphere.lights[0].position = centre;
     assert!(!media_are_closed(&sphere), "a light inside the sphere");
+    // A sphere turned inside out (every winding reversed): its normals
+    // point in, and the check would cut every path.
+    sphere.lights[0].position = outside;
+    for t in sphere.triangles.iter_mut() {
+        t.p.swap(1, 2);
+        t.n.swap(1, 2);
+    }
+    assert!(!media_are_closed(&sphere), "a sphere with inward normals");
 }

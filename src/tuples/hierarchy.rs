@@ -118,7 +118,8 @@ impl SpecularHierarchy {
     }
 }
 
-/// True when every dielectric mesh is closed (see [`borders_covered`]) and every light lies outside each
+/// True when every dielectric mesh is closed (see [`borders_covered`]) and
+/// oriented outwards ([`oriented_outwards`]), and every light lies outside each
 /// dielectric material's volume: rays from the light along three fixed
 /// directions each cross that material's triangles an even number of
 /// times. A light inside, or a ray that grazes an edge, makes it false,
@@ -130,7 +131,7 @@ pub fn media_are_closed(scene: &Scene) -> bool {
             Material::Dielectric { .. }
         )
     };
-    if !borders_covered(scene, &dielectric) {
+    if !borders_covered(scene, &dielectric) || !oriented_outwards(scene, &dielectric) {
         return false;
     }
     let dirs = [
@@ -205,4 +206,42 @@ fn borders_covered(scene: &Scene, dielectric: &dyn Fn(&crate::scene::Triangle) -
             .sum();
         (covered - len).abs() <= 1e-6 * len
     })
+}
+
+/// True when every dielectric mesh's geometric normals point outwards: each
+/// edge shared with a neighbour is traversed in opposite directions by the
+/// two triangles (a consistent winding), and the mesh's signed volume
+/// `sum p0 . (p1 x p2) / 6` is positive.
+fn oriented_outwards(scene: &Scene, dielectric: &dyn Fn(&crate::scene::Triangle) -> bool) -> bool {
+    let tris = &scene.triangles;
+    let adjacency = super::walk::Adjacency::build(tris);
+    let consistent = tris
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| dielectric(t))
+        .all(|(i, t)| {
+            (0..3).all(|e| {
+                let Some(n) = adjacency.neighbour(i as u32, e) else {
+                    return true;
+                };
+                let (a, b) = (t.p[(e + 1) % 3], t.p[(e + 2) % 3]);
+                let q = &tris[n as usize].p;
+                (0..3).any(|k| q[k] == b && q[(k + 1) % 3] == a)
+            })
+        });
+    let mut volume = vec![0.0; scene.meshes.len()];
+    for t in tris.iter().filter(|t| dielectric(t)) {
+        if let Some(v) = volume.get_mut(t.mesh as usize) {
+            *v += t.p[0].dot(&t.p[1].cross(&t.p[2])) / 6.0;
+        }
+    }
+    let meshes: std::collections::BTreeSet<u32> = tris
+        .iter()
+        .filter(|t| dielectric(t))
+        .map(|t| t.mesh)
+        .collect();
+    consistent
+        && meshes
+            .iter()
+            .all(|&m| volume.get(m as usize).is_some_and(|v| *v > 0.0))
 }
