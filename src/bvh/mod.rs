@@ -207,29 +207,25 @@ impl Bvh {
     /// (computed bottom up; the normal boxes of the path cuts). `tris` must be
     /// the slice given to the build.
     pub fn normal_bounds(&self, tris: &[Triangle]) -> Vec<Aabb> {
+        self.node_boxes(tris, &|t| t.normal_bounds())
+    }
+
+    /// Per node: the box of its triangles' unit geometric normals.
+    pub fn geometric_normal_bounds(&self, tris: &[Triangle]) -> Vec<Aabb> {
+        self.node_boxes(tris, &|t| Aabb::from_points(&[t.geometric_normal()]))
+    }
+
+    /// Per node, the union of `leaf(t)` over the triangles below it.
+    fn node_boxes(&self, tris: &[Triangle], leaf: &dyn Fn(&Triangle) -> Aabb) -> Vec<Aabb> {
         let mut out = vec![Aabb::EMPTY; self.nodes.len()];
         // Children have larger indices than their parent: go backwards.
         for i in (0..self.nodes.len()).rev() {
             out[i] = match self.children(i) {
                 Some([l, r]) => out[l].union(&out[r]),
-                None => self.leaf_triangles(i).iter().fold(Aabb::EMPTY, |b, &id| {
-                    b.union(&tris[id as usize].normal_bounds())
-                }),
-            };
-        }
-        out
-    }
-
-    /// Per node: the box of its triangles' unit geometric normals.
-    pub fn geometric_normal_bounds(&self, tris: &[Triangle]) -> Vec<Aabb> {
-        let mut out = vec![Aabb::EMPTY; self.nodes.len()];
-        for i in (0..self.nodes.len()).rev() {
-            out[i] = match self.children(i) {
-                Some([l, r]) => out[l].union(&out[r]),
-                None => self.leaf_triangles(i).iter().fold(Aabb::EMPTY, |b, &id| {
-                    let g = tris[id as usize].geometric_normal();
-                    b.union(&Aabb::from_points(&[g]))
-                }),
+                None => self
+                    .leaf_triangles(i)
+                    .iter()
+                    .fold(Aabb::EMPTY, |b, &id| b.union(&leaf(&tris[id as usize]))),
             };
         }
         out

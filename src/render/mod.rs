@@ -214,7 +214,7 @@ pub fn render(
         for y in 0..h {
             for x in 0..w {
                 let v = pass.get(x, y);
-                if first_invalid.is_none() && !(v.is_finite() && v.0.iter().all(|&c| c >= 0.0)) {
+                if first_invalid.is_none() && !valid_pixel(v) {
                     first_invalid = Some(format!("pixel ({x}, {y}) of pass {passes} is {v:?}"));
                 }
                 *sum.get_mut(x, y) += v;
@@ -236,7 +236,7 @@ pub fn render(
     if let Some(f) = &splatted {
         for (y, x) in (0..h).flat_map(|y| (0..w).map(move |x| (y, x))) {
             let v = f.get(x, y);
-            if first_invalid.is_none() && !(v.is_finite() && v.0.iter().all(|&c| c >= 0.0)) {
+            if first_invalid.is_none() && !valid_pixel(v) {
                 first_invalid = Some(format!(
                     "pixel ({x}, {y}) of the splatted caustics is {v:?}"
                 ));
@@ -261,6 +261,11 @@ pub fn render(
         splat: splat_stats,
     };
     (sum, stats)
+}
+
+/// True for a pixel value the renderer may write: finite and not negative.
+fn valid_pixel(v: Rgb) -> bool {
+    v.is_finite() && v.0.iter().all(|&c| c >= 0.0)
 }
 
 /// True once `seconds` have passed since `start` or `stop` is raised: the

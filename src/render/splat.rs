@@ -485,9 +485,10 @@ impl Root<'_, '_> {
     /// between its corners (past the edge of an occluder) unseen by them.
     fn seen_wide(&self, p: &[Vec3; 3]) -> bool {
         let cam = &self.world.scene.camera;
-        let Some(r) = p.iter().map(|&x| cam.raster(x)).collect::<Option<Vec<_>>>() else {
+        let [Some(r0), Some(r1), Some(r2)] = p.map(|x| cam.raster(x)) else {
             return false;
         };
+        let r = [r0, r1, r2];
         (0..3).any(|i| {
             let (a, b) = (r[i], r[(i + 1) % 3]);
             (a.0 - b.0).hypot(a.1 - b.1) > self.options.dark_edge

@@ -131,7 +131,10 @@ pub fn media_are_closed(scene: &Scene) -> bool {
             Material::Dielectric { .. }
         )
     };
-    if !borders_covered(scene, &dielectric) || !oriented_outwards(scene, &dielectric) {
+    let adjacency = super::walk::Adjacency::build(&scene.triangles);
+    if !borders_covered(scene, &adjacency, &dielectric)
+        || !oriented_outwards(scene, &adjacency, &dielectric)
+    {
         return false;
     }
     let dirs = [
@@ -164,10 +167,14 @@ pub fn media_are_closed(scene: &Scene) -> bool {
 /// True when every edge of a dielectric triangle without an exact twin (a
 /// triangle of the same mesh and material across it) is covered by such
 /// unmatched edges lying along it: the mesh is closed, T-junctions allowed
-/// (a slab whose fine top meets a coarse bottom along its sides). More than
-/// 20,000 unmatched edges answer false, which only turns the check off.
-fn borders_covered(scene: &Scene, dielectric: &dyn Fn(&crate::scene::Triangle) -> bool) -> bool {
-    let adjacency = super::walk::Adjacency::build(&scene.triangles);
+/// (a slab whose fine top meets a coarse bottom along its sides). The test
+/// compares unmatched edges pairwise: more than 4,000 of them answer false,
+/// which only turns the check off.
+fn borders_covered(
+    scene: &Scene,
+    adjacency: &super::walk::Adjacency,
+    dielectric: &dyn Fn(&crate::scene::Triangle) -> bool,
+) -> bool {
     let mut open: Vec<(u32, crate::math::Vec3, crate::math::Vec3)> = Vec::new();
     for (i, t) in scene.triangles.iter().enumerate() {
         if !dielectric(t) {
@@ -179,7 +186,7 @@ fn borders_covered(scene: &Scene, dielectric: &dyn Fn(&crate::scene::Triangle) -
             }
         }
     }
-    if open.len() > 20_000 {
+    if open.len() > 4_000 {
         return false;
     }
     open.iter().enumerate().all(|(i, &(mesh, a, b))| {
@@ -212,9 +219,12 @@ fn borders_covered(scene: &Scene, dielectric: &dyn Fn(&crate::scene::Triangle) -
 /// edge shared with a neighbour is traversed in opposite directions by the
 /// two triangles (a consistent winding), and the mesh's signed volume
 /// `sum p0 . (p1 x p2) / 6` is positive.
-fn oriented_outwards(scene: &Scene, dielectric: &dyn Fn(&crate::scene::Triangle) -> bool) -> bool {
+fn oriented_outwards(
+    scene: &Scene,
+    adjacency: &super::walk::Adjacency,
+    dielectric: &dyn Fn(&crate::scene::Triangle) -> bool,
+) -> bool {
     let tris = &scene.triangles;
-    let adjacency = super::walk::Adjacency::build(tris);
     let consistent = tris
         .iter()
         .enumerate()
