@@ -11,7 +11,9 @@
 //! 3. Tuples: which triangle tuples can carry a specular path.
 //! 4. [`solve`]: Newton's method on the barycentrics of each tuple's vertices.
 //! 5. [`contribution`]: Fresnel factors and the generalized geometric term.
-//! 6. [`render`]: camera paths, direct light, caustics, the film, and image output.
+//! 6. [`transport`]: the physics every estimator shares (emission,
+//!    specular scattering, the camera's importance).
+//! 7. [`render`]: camera paths, direct light, caustics, the film, and image output.
 //!
 //! [`cli`] holds the subcommands that the `pathcuts` binary dispatches to.
 #![warn(missing_docs)]
@@ -25,6 +27,7 @@ pub mod math;
 pub mod render;
 pub mod scene;
 pub mod solve;
+pub mod transport;
 pub mod tuples;
 
 pub use error::Error;

@@ -587,32 +587,3 @@ fn export_writes_transmission_only_and_max_depth() {
             .any(|w| w.contains("specular_reflectance"))
     );
 }
-
-/// Not a check: exports `$PATHCUTS_EXPORT_IN` (any scene) to
-/// `$PATHCUTS_EXPORT_OUT` (Mitsuba 3 XML) with `$PATHCUTS_EXPORT_MAX_DEPTH`,
-/// for bench/mitsuba until `pathcuts export --mitsuba` is wired:
-/// `cargo test --release --test mitsuba export_from_env -- --ignored`.
-#[test]
-#[ignore]
-fn export_from_env() {
-    let (Ok(input), Ok(out)) = (
-        std::env::var("PATHCUTS_EXPORT_IN"),
-        std::env::var("PATHCUTS_EXPORT_OUT"),
-    ) else {
-        println!("skipped: set PATHCUTS_EXPORT_IN and PATHCUTS_EXPORT_OUT");
-        return;
-    };
-    let max_depth = std::env::var("PATHCUTS_EXPORT_MAX_DEPTH")
-        .ok()
-        .and_then(|s| s.parse().ok());
-    let scene = pathcuts::scene::mitsuba::load_scene(Path::new(&input), &opts())
-        .unwrap()
-        .scene;
-    let eo = ExportOptions {
-        max_depth,
-        ..Default::default()
-    };
-    for f in export_mitsuba(&scene, Path::new(&out), &eo).unwrap() {
-        println!("wrote {}", f.display());
-    }
-}

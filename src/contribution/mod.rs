@@ -35,26 +35,7 @@ pub fn vertex_fresnel(
     let d = (x - prev).normalize();
     let n = n.normalize();
     let cos_i = d.dot(&n).abs();
-    match (material, kind) {
-        (Material::Mirror, Interaction::Reflect) => Rgb::ONE,
-        (Material::Conductor { eta, k }, Interaction::Reflect) => {
-            fresnel::conductor_reflectance(cos_i, *eta, *k)
-        }
-        (Material::Dielectric { int_ior, ext_ior }, _) => {
-            let entering = d.dot(&ng) < 0.0;
-            let eta = if entering {
-                int_ior / ext_ior
-            } else {
-                ext_ior / int_ior
-            };
-            let r = fresnel::dielectric_reflectance(cos_i, eta);
-            match kind {
-                Interaction::Reflect => Rgb::splat(r),
-                Interaction::Refract => Rgb::splat(1.0 - r),
-            }
-        }
-        _ => Rgb::ZERO,
-    }
+    crate::transport::fresnel_weight(material, kind, cos_i, d.dot(&ng) < 0.0)
 }
 
 /// The irradiance (W/m^2, per RGB channel) that a point light at `light`

@@ -2,9 +2,9 @@
 //! branches at a dielectric, weighted by exact Fresnel) and shade diffuse
 //! points with direct light from each point light.
 
-use crate::contribution::fresnel;
 use crate::math::{Float, Ray, Rgb, Vec3};
 use crate::scene::Material;
+use crate::transport::{self, Carried};
 
 use super::world::{SurfaceHit, World};
 
@@ -83,8 +83,8 @@ fn trace(
         return;
     };
     let fc = hit.facing(ray.dir);
-    let (d, ng, ns, cos_i) = (fc.d, fc.ng, fc.ns, fc.cos_i);
-    let wo = -d;
+    let (ng, ns) = (fc.ng, fc.ns);
+    let wo = -fc.d;
     let mut follow = |dir: Vec3, weight: Rgb, sum: &mut Rgb| {
         let t = throughput * weight;
         if depth < settings.max_depth && t.max_channel() > settings.min_throughput {
@@ -92,48 +92,25 @@ fn trace(
             trace(world, &next, t, depth + 1, settings, shade, sum);
         }
     };
-    let reflected = fc.reflected();
-    match world.material(&hit) {
-        Material::Diffuse { albedo } => {
-            let dp = DiffusePoint {
-                hit,
-                wo,
-                ng,
-                ns,
-                albedo: *albedo,
-                depth,
-            };
-            *sum += throughput * shade(&dp, throughput);
-        }
-        Material::Mirror => {
-            if reflected.dot(&ng) > 0.0 {
-                follow(reflected, Rgb::ONE, sum);
-            }
-        }
-        Material::Conductor { eta, k } => {
-            if reflected.dot(&ng) > 0.0 {
-                follow(
-                    reflected,
-                    fresnel::conductor_reflectance(cos_i, *eta, *k),
-                    sum,
-                );
-            }
-        }
-        Material::Dielectric { int_ior, ext_ior } => {
-            let (n_i, n_t) = fc.indices(*int_ior, *ext_ior);
-            let eta = n_t / n_i;
-            let f = fresnel::dielectric_reflectance(cos_i, eta);
-            if reflected.dot(&ng) > 0.0 {
-                follow(reflected, Rgb::splat(f), sum);
-            }
-            if let Some(t) = fc.refracted(eta)
-                && t.dot(&ng) < 0.0
-            {
-                // Radiance L / n^2 is invariant across the interface:
-                // seen from the incident side it is scaled by (n_i / n_t)^2.
-                let s = (1.0 - f) * (n_i / n_t) * (n_i / n_t);
-                follow(t, Rgb::splat(s), sum);
-            }
+    let material = world.material(&hit);
+    if let Material::Diffuse { albedo } = material {
+        let dp = DiffusePoint {
+            hit,
+            wo,
+            ng,
+            ns,
+            albedo: *albedo,
+            depth,
+        };
+        *sum += throughput * shade(&dp, throughput);
+        return;
+    }
+    for b in transport::branches(material, &fc, Carried::Radiance)
+        .into_iter()
+        .flatten()
+    {
+        if !b.blocked {
+            follow(b.dir, b.weight, sum);
         }
     }
 }

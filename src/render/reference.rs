@@ -29,9 +29,9 @@ use std::sync::atomic::AtomicBool;
 
 use rayon::prelude::*;
 
-use crate::contribution::fresnel;
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Rgb, Vec3};
 use crate::scene::{ChainType, Interaction, Material};
+use crate::transport::{self, Carried};
 
 use super::film::Film;
 use super::world::World;
@@ -300,7 +300,7 @@ fn trace_photon(
             return;
         };
         let fc = hit.facing(ray.dir);
-        let (ng, ns, cos_i) = (fc.ng, fc.ns, fc.cos_i);
+        let (ng, ns) = (fc.ng, fc.ns);
         let wi = -fc.d;
         let material = world.material(&hit);
         if let Material::Diffuse { albedo } = material {
@@ -316,32 +316,24 @@ fn trace_photon(
         if history.len() >= options.max_depth as usize {
             return;
         }
-        let reflected = fc.reflected();
-        let (dir, kind) = match material {
-            Material::Diffuse { .. } => return,
-            Material::Mirror => (reflected, Interaction::Reflect),
-            Material::Conductor { eta, k } => {
-                flux *= fresnel::conductor_reflectance(cos_i, *eta, *k);
-                (reflected, Interaction::Reflect)
+        // A dielectric's branch is picked with its Fresnel weight (the pick
+        // is the weight); a lone reflection scales the flux (a conductor's
+        // reflectance; one for a mirror and under total internal reflection).
+        let [reflect, refract] = transport::branches(material, &fc, Carried::Flux);
+        let (branch, kind) = match (reflect, refract) {
+            (Some(r), Some(t)) if rng.uniform() >= r.weight.0[0] => (t, Interaction::Refract),
+            (Some(r), Some(_)) => (r, Interaction::Reflect),
+            (Some(r), None) => {
+                flux *= r.weight;
+                (r, Interaction::Reflect)
             }
-            Material::Dielectric { int_ior, ext_ior } => {
-                let (n_i, n_t) = fc.indices(*int_ior, *ext_ior);
-                let eta = n_t / n_i;
-                let r = fresnel::dielectric_reflectance(cos_i, eta);
-                match fc.refracted(eta) {
-                    Some(t) if rng.uniform() >= r => (t, Interaction::Refract),
-                    _ => (reflected, Interaction::Reflect),
-                }
-            }
+            _ => return,
         };
         // Directions that cross the geometric surface the wrong way carry nothing.
-        let crosses = dir.dot(&ng) < 0.0;
-        if crosses != (kind == Interaction::Refract) {
+        if branch.blocked || flux.is_black() {
             return;
         }
-        if flux.is_black() {
-            return;
-        }
+        let dir = branch.dir;
         history.push(kind);
         ray = world.spawn(hit.p, hit.ng, dir);
     }
@@ -361,39 +353,7 @@ fn splat(
     let Some((px, py)) = cam.project(*x) else {
         return;
     };
-    if let Some(w) = camera_weight(world, x, ng, ns, wi) {
+    if let Some(w) = transport::camera_weight(world, x, ng, ns, wi) {
         out.push((py as u32 * cam.width + px as u32, weight * w));
     }
-}
-
-/// The pixel value per unit of flux times albedo landing at `x` (normals
-/// on the arrival side, `wi` towards where the light came from), the
-/// weight of the module's equation: `(1 / pi) (|w_i.n_s| / |w_i.n_g|)
-/// |w_o.n_g| / (d^2 A_p cos^3 theta_c)`; `None` where the camera does not
-/// see `x` (behind it, from the back side, or occluded). The image bounds
-/// are not checked.
-pub(crate) fn camera_weight(
-    world: &World,
-    x: &Vec3,
-    ng: Vec3,
-    ns: Vec3,
-    wi: Vec3,
-) -> Option<Float> {
-    let cam = &world.scene.camera;
-    let to_eye = cam.origin - x;
-    let d2 = to_eye.norm_squared();
-    let wo = to_eye / d2.sqrt();
-    let cos_go = wo.dot(&ng);
-    if cos_go <= 0.0 || wo.dot(&ns) <= 0.0 {
-        return None;
-    }
-    let cos_c = (-wo).dot(&cam.forward);
-    if cos_c <= 0.0 || !world.visible(*x + ng * world.eps, cam.origin) {
-        return None;
-    }
-    let correction = ns.dot(&wi).abs() / ng.dot(&wi).abs().max(1e-300);
-    Some(
-        std::f64::consts::FRAC_1_PI * correction * cos_go
-            / (d2 * cam.pixel_area() * cos_c * cos_c * cos_c),
-    )
 }

@@ -34,9 +34,9 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::contribution::fresnel;
 use crate::math::{Float, Ray, Rgb, Vec3};
 use crate::scene::{ChainType, Interaction, Material, PointLight};
+use crate::transport::{self, Carried};
 
 use crate::tuples::walk::Adjacency;
 
@@ -341,7 +341,7 @@ impl Root<'_, '_> {
                 x > -m && y > -m && x < cam.width as Float + m && y < cam.height as Float + m
             });
             let weight = on_image
-                .then(|| super::reference::camera_weight(world, &hit.p, fc.ng, fc.ns, -fc.d))
+                .then(|| transport::camera_weight(world, &hit.p, fc.ng, fc.ns, -fc.d))
                 .flatten()
                 .map(|w| through * *albedo * w);
             out.lands.push(Landing {
@@ -352,33 +352,18 @@ impl Root<'_, '_> {
             });
             return;
         }
-        let reflected = fc.reflected();
         for (k, next) in self.trie.next[node].iter().enumerate() {
             let Some(next) = *next else { continue };
-            let refract = k == 1;
-            let (d, f) = match (material, refract) {
-                (Material::Mirror, false) => (reflected, Rgb::ONE),
-                (Material::Conductor { eta, k }, false) => (
-                    reflected,
-                    fresnel::conductor_reflectance(fc.cos_i, *eta, *k),
-                ),
-                (Material::Dielectric { int_ior, ext_ior }, _) => {
-                    let (n_i, n_t) = fc.indices(*int_ior, *ext_ior);
-                    let eta = n_t / n_i;
-                    let r = fresnel::dielectric_reflectance(fc.cos_i, eta);
-                    match (refract, fc.refracted(eta)) {
-                        (true, Some(t)) => (t, Rgb::splat(1.0 - r)),
-                        (true, None) => continue,
-                        // Under total internal reflection all of it reflects.
-                        (false, t) => (reflected, Rgb::splat(if t.is_some() { r } else { 1.0 })),
-                    }
-                }
-                _ => continue,
+            let kind = [Interaction::Reflect, Interaction::Refract][k];
+            // Under total internal reflection the reflection carries all of it.
+            let Some(b) = transport::scatter(material, &fc, kind, Carried::Flux) else {
+                continue;
             };
             // Directions that cross the geometric surface the wrong way carry nothing.
-            if (d.dot(&fc.ng) < 0.0) != refract {
+            if b.blocked {
                 continue;
             }
+            let (d, f) = (b.dir, b.weight);
             let t = through * f;
             if t.is_black() {
                 continue;

@@ -20,7 +20,8 @@ use rayon::prelude::*;
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
 use crate::render::sampling::sobol_02;
 use crate::render::world::{SurfaceHit, World};
-use crate::scene::{ChainType, Interaction, Material};
+use crate::scene::{ChainType, Interaction};
+use crate::transport::{self, Carried};
 
 /// A callback receiving a tuple (triangle ids) and Newton's starts for it
 /// (one or more, `k` barycentric pairs each).
@@ -620,31 +621,12 @@ fn scatter(
     ids: &mut Vec<u32>,
     uvs: &mut Vec<[u16; 2]>,
 ) -> Option<Ray> {
-    let m = world.material(hit);
-    let ok = match kind {
-        Interaction::Reflect => m.can_reflect(),
-        Interaction::Refract => m.can_refract(),
-    };
-    if !ok {
-        return None;
-    }
     let f = hit.facing(ray.dir);
-    let ng = f.ng;
-    let dir = match kind {
-        Interaction::Reflect => f.reflected(),
-        Interaction::Refract => {
-            let Material::Dielectric { int_ior, ext_ior } = m else {
-                return None;
-            };
-            let (n_i, n_t) = f.indices(*int_ior, *ext_ior);
-            f.refracted(n_t / n_i)?
-        }
-    };
-    let crosses = dir.dot(&ng) < 0.0;
-    if crosses != (kind == Interaction::Refract) {
+    let b = transport::scatter(world.material(hit), &f, kind, Carried::Flux)?;
+    if b.blocked {
         return None;
     }
     ids.push(hit.tri);
     uvs.push([quantize(hit.u), quantize(hit.v)]);
-    Some(world.spawn(hit.p, hit.ng, dir))
+    Some(world.spawn(hit.p, hit.ng, b.dir))
 }

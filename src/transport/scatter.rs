@@ -1,0 +1,215 @@
+//! Specular scattering: the one place where reflection, refraction,
+//! Fresnel, total internal reflection, the wrong-side rule and the
+//! radiance factor `(n_i / n_t)^2` are written. The camera paths, the
+//! light tracer, the light-side splat, the photon tuples and the solved
+//! paths' contributions all call it, so the estimators cannot disagree.
+//!
+//! At a smooth interface with incidence cosine `cos_i` (shading normal)
+//! and relative index `eta = n_t / n_i`, the flux is split into `F` (the
+//! exact unpolarized Fresnel reflectance, [`fresnel`]) reflected and
+//! `1 - F` refracted; under total internal reflection `F = 1`. Radiance
+//! `L / n^2` is invariant across the interface (Veach 1997, sec. 5.2), so
+//! radiance followed from the camera's side is scaled by `(n_i / n_t)^2`
+//! on refraction; flux and importance followed from the light are not.
+
+use crate::contribution::fresnel;
+use crate::math::{Float, Rgb, Vec3};
+use crate::render::world::Facing;
+use crate::scene::{Interaction, Material};
+
+/// What a path carries through an interaction, which decides whether the
+/// refracted branch is scaled by `(n_i / n_t)^2`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Carried {
+    /// Radiance, followed from the camera (scaled on refraction).
+    Radiance,
+    /// Flux, followed from the light (not scaled).
+    Flux,
+}
+
+/// One branch of a specular interaction.
+#[derive(Clone, Copy, Debug)]
+pub struct Branch {
+    /// The unit direction leaving the surface.
+    pub dir: Vec3,
+    /// The fraction of what arrived that leaves along `dir` (per channel).
+    pub weight: Rgb,
+    /// True when `dir` leaves on the wrong side of the geometric surface (a
+    /// reflection through it, a refraction back out of it, possible with
+    /// interpolated normals): such a branch carries nothing. Kept apart from
+    /// `weight` so that an estimator that picks a branch by its Fresnel
+    /// weight picks it before the rule discards it.
+    pub blocked: bool,
+}
+
+/// The Fresnel fraction of flux that a specular `material` sends into
+/// branch `kind` at incidence cosine `cos_i` on the shading normal, for a
+/// path arriving from the side the geometric normal points to (`front`;
+/// the dielectric's `ext_ior` side). Zero for a branch the material does
+/// not have (a refraction at a mirror, any branch at a diffuse surface).
+pub fn fresnel_weight(material: &Material, kind: Interaction, cos_i: Float, front: bool) -> Rgb {
+    match (material, kind) {
+        (Material::Mirror, Interaction::Reflect) => Rgb::ONE,
+        (Material::Conductor { eta, k }, Interaction::Reflect) => {
+            fresnel::conductor_reflectance(cos_i, *eta, *k)
+        }
+        (Material::Dielectric { int_ior, ext_ior }, _) => {
+            let eta = if front {
+                int_ior / ext_ior
+            } else {
+                ext_ior / int_ior
+            };
+            let r = fresnel::dielectric_reflectance(cos_i, eta);
+            match kind {
+                Interaction::Reflect => Rgb::splat(r),
+                Interaction::Refract => Rgb::splat(1.0 - r),
+            }
+        }
+        _ => Rgb::ZERO,
+    }
+}
+
+/// The branch `kind` of the interaction at a hit seen as `fc`, with
+/// `material`: `None` where the material has no such branch, or for a
+/// refraction under total internal reflection (where the reflection
+/// carries everything).
+pub fn scatter(
+    material: &Material,
+    fc: &Facing,
+    kind: Interaction,
+    carried: Carried,
+) -> Option<Branch> {
+    let (dir, weight) = match (material, kind) {
+        (Material::Mirror, Interaction::Reflect) => (fc.reflected(), Rgb::ONE),
+        (Material::Conductor { eta, k }, Interaction::Reflect) => (
+            fc.reflected(),
+            fresnel::conductor_reflectance(fc.cos_i, *eta, *k),
+        ),
+        (Material::Dielectric { int_ior, ext_ior }, _) => {
+            let (n_i, n_t) = fc.indices(*int_ior, *ext_ior);
+            let eta = n_t / n_i;
+            let r = fresnel::dielectric_reflectance(fc.cos_i, eta);
+            match kind {
+                Interaction::Reflect => (fc.reflected(), Rgb::splat(r)),
+                Interaction::Refract => {
+                    let t = fc.refracted(eta)?;
+                    let s = match carried {
+                        Carried::Radiance => (1.0 - r) * (n_i / n_t) * (n_i / n_t),
+                        Carried::Flux => 1.0 - r,
+                    };
+                    (t, Rgb::splat(s))
+                }
+            }
+        }
+        _ => return None,
+    };
+    let crosses = dir.dot(&fc.ng) < 0.0;
+    Some(Branch {
+        dir,
+        weight,
+        blocked: crosses != (kind == Interaction::Refract),
+    })
+}
+
+/// Both branches, reflection first, as [`scatter`] gives them.
+pub fn branches(material: &Material, fc: &Facing, carried: Carried) -> [Option<Branch>; 2] {
+    [
+        scatter(material, fc, Interaction::Reflect, carried),
+        scatter(material, fc, Interaction::Refract, carried),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::world::SurfaceHit;
+
+    fn hit() -> SurfaceHit {
+        SurfaceHit {
+            t: 1.0,
+            p: Vec3::zeros(),
+            ng: Vec3::z(),
+            ns: Vec3::z(),
+            tri: 0,
+            u: 0.0,
+            v: 0.0,
+        }
+    }
+
+    const GLASS: Material = Material::Dielectric {
+        int_ior: 1.5,
+        ext_ior: 1.0,
+    };
+
+    #[test]
+    fn dielectric_branches_conserve_flux_and_obey_snell() {
+        for (front, dz) in [(true, -1.0), (false, 1.0)] {
+            for &s in &[0.0, 0.3, 0.6, 0.9] {
+                let d = Vec3::new(s, 0.0, dz * (1.0 - s * s).sqrt());
+                let fc = hit().facing(d);
+                assert_eq!(fc.front, front);
+                let [r, t] = branches(&GLASS, &fc, Carried::Flux);
+                let r = r.unwrap();
+                assert!(!r.blocked);
+                // Law of reflection: the tangential part kept, the normal flipped.
+                assert!((r.dir - Vec3::new(d.x, 0.0, -d.z)).norm() < 1e-12);
+                let (n_i, n_t) = if front { (1.0, 1.5) } else { (1.5, 1.0) };
+                match t {
+                    Some(t) => {
+                        // Snell: n_i sin_i = n_t sin_t; flux sums to one.
+                        assert!((n_i * s - n_t * t.dir.x).abs() < 1e-12);
+                        assert!((r.weight.0[0] + t.weight.0[0] - 1.0).abs() < 1e-15);
+                        assert!(!t.blocked);
+                        let rad =
+                            scatter(&GLASS, &fc, Interaction::Refract, Carried::Radiance).unwrap();
+                        let ratio = rad.weight.0[0] / t.weight.0[0];
+                        assert!((ratio - (n_i / n_t) * (n_i / n_t)).abs() < 1e-12);
+                    }
+                    None => {
+                        // Total internal reflection: only past the critical angle.
+                        assert!(n_i * s > n_t);
+                        assert_eq!(r.weight.0[0], 1.0);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn weights_agree_with_the_solved_vertex_form() {
+        // `fresnel_weight` (used on solved paths) and `scatter` (used on
+        // traced rays) give the same fraction for every material and branch.
+        let materials = [
+            Material::Mirror,
+            Material::Conductor {
+                eta: Rgb::splat(0.2),
+                k: Rgb::splat(3.9),
+            },
+            GLASS,
+        ];
+        let d = Vec3::new(0.4, 0.1, -0.9).normalize();
+        for m in &materials {
+            for dz in [1.0, -1.0] {
+                let fc = hit().facing(Vec3::new(d.x, d.y, d.z * dz));
+                for kind in [Interaction::Reflect, Interaction::Refract] {
+                    let a = fresnel_weight(m, kind, fc.cos_i, fc.front);
+                    let b = scatter(m, &fc, kind, Carried::Flux).map_or(Rgb::ZERO, |b| b.weight);
+                    assert_eq!(a, b, "{m:?} {kind:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_reflection_through_the_surface_is_blocked() {
+        // A shading normal tilted so far that the mirror direction passes
+        // below the geometric surface.
+        let mut h = hit();
+        h.ns = Vec3::new(0.9, 0.0, 0.19f64.sqrt());
+        let fc = h.facing(Vec3::new(-0.5, 0.0, -(0.75f64.sqrt())));
+        let b = scatter(&Material::Mirror, &fc, Interaction::Reflect, Carried::Flux).unwrap();
+        assert!(b.dir.dot(&fc.ng) < 0.0);
+        assert!(b.blocked);
+        assert!(scatter(&Material::Mirror, &fc, Interaction::Refract, Carried::Flux).is_none());
+    }
+}
