@@ -25,7 +25,7 @@ use pathcuts::render::caustics::{CausticSettings, CausticStats, Caustics, TupleF
 use pathcuts::render::integrator::DiffusePoint;
 use pathcuts::render::world::{SurfaceHit, World};
 use pathcuts::scene::{
-    Camera, ChainType, FovAxis, Material, Mesh, PointLight, RenderSettings, Scene, Triangle,
+    Camera, ChainType, FovAxis, Light, Material, Mesh, PointLight, RenderSettings, Scene, Triangle,
 };
 use pathcuts::solve::{self, Cost, Problem, SolveOptions, SolveStats, SpecularVertex};
 
@@ -64,10 +64,7 @@ fn scene(triangles: Vec<Triangle>, materials: Vec<Material>, light: Vec3) -> Sce
         triangles,
         materials,
         material_names: names,
-        lights: vec![PointLight {
-            position: light,
-            intensity: Rgb::splat(1.0),
-        }],
+        lights: vec![Light::Point(PointLight::isotropic(light, Rgb::splat(1.0)))],
         camera: Camera::look_at(
             Vec3::new(0.0, 5.0, 5.0),
             Vec3::zeros(),

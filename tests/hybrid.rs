@@ -114,7 +114,7 @@ fn check(name: &str, res: u32, points: usize, opts: PhotonOptions) -> usize {
     let (scene, _dir) = coarse(name, res);
     let world = World::new(&scene);
     let chain = scene.render.chains[0].clone();
-    let light = scene.lights[0].position;
+    let light = scene.lights[0].points()[0].position;
     let brute = finder(&world, &chain, TupleFinder::Brute);
     let cuts = finder(&world, &chain, TupleFinder::PathCuts(Variant::Plain));
     let phot = finder(&world, &chain, TupleFinder::Photons(opts.clone()));

@@ -36,7 +36,7 @@ fn perturb(s: &mut Scene, rng: &mut Pcg32) -> String {
     match kind {
         0 => {
             let p = c + (u(rng) - Vec3::repeat(0.5)) * 2.0 * d;
-            s.lights[0].position = p;
+            s.lights[0].as_point_mut().unwrap().position = p;
             format!("light moved to {p:?}")
         }
         1 => {
@@ -67,13 +67,13 @@ fn perturb(s: &mut Scene, rng: &mut Pcg32) -> String {
                 .fold(pathcuts::math::Aabb::EMPTY, |a, t| a.union(&t.bounds()));
             let p = sb.min
                 + (sb.max - sb.min).component_mul(&(0.25 * Vec3::repeat(1.0) + 0.5 * u(rng)));
-            s.lights[0].position = p;
+            s.lights[0].as_point_mut().unwrap().position = p;
             format!("light inside the specular box at {p:?}")
         }
         4 => {
             let vs = specular_vertices(s);
             let p = vs[(rng.uniform() * vs.len() as Float) as usize % vs.len()];
-            s.lights[0].position = p;
+            s.lights[0].as_point_mut().unwrap().position = p;
             format!("light exactly on a specular vertex or edge {p:?}")
         }
         _ => {
@@ -150,7 +150,7 @@ fn perturbed_scenes_render_finite_non_negative_pixels() {
 #[test]
 fn the_first_non_finite_value_is_reported() {
     let mut s = coarse("ring", 16);
-    s.lights[0].intensity = pathcuts::math::Rgb([Float::NAN, 1.0, 1.0]);
+    s.lights[0].as_point_mut().unwrap().intensity = pathcuts::math::Rgb([Float::NAN, 1.0, 1.0]);
     let world = World::new(&s);
     let mut options = RenderOptions {
         caustics: Some(CausticSettings {

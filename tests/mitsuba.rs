@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use pathcuts::Error;
 use pathcuts::math::{Rgb, Vec3};
 use pathcuts::scene::mitsuba::{
-    AreaIntensity, ExportOptions, MitsubaOptions, PlyFormat, export_mitsuba, load_mitsuba,
+    ExportOptions, MitsubaOptions, PlyFormat, export_mitsuba, load_mitsuba,
 };
-use pathcuts::scene::{FovAxis, Material, Scene, load};
+use pathcuts::scene::{FovAxis, Light, Material, PointLight, Scene, load};
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/scenes");
 
@@ -95,15 +95,20 @@ fn plane_scene_loads_with_its_missing_texture_reported() {
     assert_eq!(s.render.spp, 5);
     assert_eq!((s.camera.width, s.camera.height), (512, 512));
     assert_eq!((s.camera.fov, s.camera.fov_axis), (36.0, FovAxis::Larger));
-    // The 0.1 x 0.1 area light of radiance 24000 becomes 16 points at z = 7
-    // within the square, carrying L A / 16 each (on-axis intensity).
-    assert_eq!(s.lights.len(), 16);
-    for light in &s.lights {
+    // The 0.1 x 0.1 area light of radiance 24000 is one area light, stood
+    // for by M cosine-lobe points at z = 7 within the square, each with
+    // L A / M along its normal.
+    let m = pathcuts::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS;
+    assert_eq!(s.lights.len(), 1);
+    assert!(matches!(s.lights[0], Light::Area(_)));
+    assert_eq!(s.point_lights().count(), m as usize);
+    for light in s.point_lights() {
         let p = light.position;
         assert!(
             (p.z - 7.0).abs() < 1e-12 && (p.x - 3.0).abs() <= 0.05 && (p.y - 3.0).abs() <= 0.05
         );
-        assert!((light.intensity.0[0] - 24000.0 * 0.01 / 16.0).abs() < 1e-9);
+        assert!((light.intensity.0[0] - 24000.0 * 0.01 / m as f64).abs() < 1e-9);
+        assert!(light.normal.is_some_and(|n| n.z.abs() > 1.0 - 1e-12));
     }
     let w = l.warnings.join("\n");
     assert!(
@@ -111,7 +116,7 @@ fn plane_scene_loads_with_its_missing_texture_reported() {
         "{w}"
     );
     assert!(w.contains("<integrator> is ignored"), "{w}");
-    assert!(w.contains("16 isotropic point lights"), "{w}");
+    assert!(w.contains(&format!("{m} cosine-lobe points")), "{w}");
     // The generic loader dispatches .xml here too.
     assert_eq!(
         load(&path).unwrap().scene.triangles.len(),
@@ -126,16 +131,18 @@ fn defines_override_defaults_and_area_options() {
     let o = MitsubaOptions {
         defines: vec![("spp".into(), "9".into())],
         area_light_points: 4,
-        area_intensity: AreaIntensity::Flux,
         ..opts()
     };
     let s = load_mitsuba(&path, &o).unwrap().scene;
     assert_eq!(s.render.spp, 9);
     assert_eq!(s.meshes[0].triangle_count, 29);
-    assert_eq!(s.lights.len(), 4);
-    let total: f64 = s.lights.iter().map(|l| l.intensity.0[0]).sum();
-    // Flux preserved: 4 pi sum I = pi L A.
-    assert!((4.0 * total - 15000.0 * 0.01).abs() < 1e-9, "{total}");
+    assert_eq!(s.lights.len(), 1);
+    assert_eq!(s.point_lights().count(), 4);
+    // The flux pi L A, carried by the lobes together.
+    let want = std::f64::consts::PI * 15000.0 * 0.01;
+    let total: f64 = s.point_lights().map(|l| l.flux().0[0]).sum();
+    assert!((total - want).abs() < 1e-9 * want, "{total}");
+    assert!((s.lights[0].flux().0[0] - want).abs() < 1e-9 * want);
 }
 
 #[test]
@@ -162,8 +169,13 @@ fn pool_scene_names_every_missing_mesh() {
     assert_eq!(s.meshes.len(), 1);
     assert_eq!(s.meshes[0].name, "floor1");
     assert_eq!(s.lights.len(), 1);
-    assert_eq!(s.lights[0].position, Vec3::new(0.0, -0.25, 2.0));
-    assert_eq!(s.lights[0].intensity, Rgb::splat(50.0));
+    assert_eq!(
+        s.lights[0],
+        Light::Point(PointLight::isotropic(
+            Vec3::new(0.0, -0.25, 2.0),
+            Rgb::splat(50.0)
+        ))
+    );
     assert_eq!(s.render.spp, 14);
     // The unused dielectric "metal" has Mitsuba's default indices.
     let i = s.material_names.iter().position(|n| n == "metal").unwrap();
@@ -372,10 +384,12 @@ fn shapes_transforms_and_materials() {
     assert!((albedo.0[0] - 1.0).abs() < 1e-12);
     // Mitsuba 3's default conductor is a perfect mirror.
     assert_eq!(*s.material_of(s.meshes[5].first_triangle), Material::Mirror);
-    assert_eq!(s.lights[0].position, Vec3::new(1.0, 2.0, 3.0));
-    assert_eq!(s.lights[0].intensity, Rgb::new(4.0, 5.0, 6.0));
-    assert_eq!(s.lights[1].position, Vec3::new(7.0, 0.0, 0.0));
-    assert_eq!(s.lights[1].intensity, Rgb::ONE);
+    let p = |v, i| Light::Point(PointLight::isotropic(v, i));
+    assert_eq!(
+        s.lights[0],
+        p(Vec3::new(1.0, 2.0, 3.0), Rgb::new(4.0, 5.0, 6.0))
+    );
+    assert_eq!(s.lights[1], p(Vec3::new(7.0, 0.0, 0.0), Rgb::ONE));
     let w = l.warnings.join("\n");
     assert!(
         w.contains("roughconductor is read as a smooth conductor"),

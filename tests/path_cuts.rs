@@ -67,7 +67,7 @@ fn check_recall(name: &str, res: u32, points: usize) {
     let (scene, _dir) = coarse(name, res);
     let world = World::new(&scene);
     let chain = scene.render.chains[0].clone();
-    let light = scene.lights[0].position;
+    let light = scene.lights[0].points()[0].position;
     let brute = finder(&world, &chain, TupleFinder::Brute);
     let variants: Vec<(Variant, Caustics)> = Variant::ALL
         .iter()
@@ -137,7 +137,7 @@ fn check_tile(name: &str, res: u32, tiles: usize) {
     let (scene, _dir) = coarse(name, res);
     let world = World::new(&scene);
     let chain = scene.render.chains[0].clone();
-    let light = scene.lights[0].position;
+    let light = scene.lights[0].points()[0].position;
     let mut rng = Pcg32::new(5, name.len() as u64);
     let mut solved_total = 0;
     for v in Variant::ALL {
@@ -283,7 +283,7 @@ fn medium_check_cuts_without_losing_tuples() {
     use pathcuts::tuples::path_cuts::{PathCutStats, PathCuts};
     let (scene, _dir) = coarse("slab", 12);
     let chain = scene.render.chains[0].clone();
-    let light = scene.lights[0].position;
+    let light = scene.lights[0].points()[0].position;
     let on = SpecularHierarchy::build(&scene);
     assert!(on.closed_media, "the slab is closed");
     let mut off = SpecularHierarchy::build(&scene);
@@ -324,12 +324,12 @@ fn medium_check_cuts_without_losing_tuples() {
         .filter(|t| sphere.materials[t.material as usize].is_specular())
         .fold(pathcuts::math::Aabb::EMPTY, |b, t| b.union(&t.bounds()))
         .center();
-    let outside = sphere.lights[0].position;
-    sphere.lights[0].position = centre;
+    let outside = sphere.lights[0].points()[0].position;
+    sphere.lights[0].as_point_mut().unwrap().position = centre;
     assert!(!media_are_closed(&sphere), "a light inside the sphere");
     // A sphere turned inside out (every winding reversed): its normals
     // point in, and the check would cut every path.
-    sphere.lights[0].position = outside;
+    sphere.lights[0].as_point_mut().unwrap().position = outside;
     for t in sphere.triangles.iter_mut() {
         t.p.swap(1, 2);
         t.n.swap(1, 2);

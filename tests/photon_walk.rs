@@ -29,7 +29,8 @@ fn solutions(
     let chain = s.render.chains[0].clone();
     let found = c.tuples_at(0, &chain, x, stats);
     let mut out = Vec::new();
-    for (ids, sols) in c.solve_candidates(&chain, s.lights[0].position, x, found, stats) {
+    for (ids, sols) in c.solve_candidates(&chain, s.lights[0].points()[0].position, x, found, stats)
+    {
         for sol in sols {
             out.push((ids.clone(), sol.points));
         }

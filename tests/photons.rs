@@ -106,7 +106,7 @@ fn flat_water_recall_is_one() {
         ..Default::default()
     }));
     let cuts = mk(TupleFinder::PathCuts(Variant::Plain));
-    let light = s.lights[0].position;
+    let light = s.lights[0].points()[0].position;
     let solved = |c: &Caustics, x: Vec3| {
         let mut stats = CausticStats::default();
         let mut out = Vec::new();

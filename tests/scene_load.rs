@@ -233,9 +233,12 @@ face_normals = true
 
     // Lights, camera, render settings.
     assert_eq!(s.lights.len(), 2);
-    assert_eq!(s.lights[0].intensity, Rgb::new(100.0, 50.0, 25.0));
-    assert_eq!(s.lights[1].intensity, Rgb::new(7.0, 7.0, 7.0));
-    assert_eq!(s.lights[1].position, Vec3::new(1.0, 5.0, 0.0));
+    assert_eq!(
+        s.lights[0].points()[0].intensity,
+        Rgb::new(100.0, 50.0, 25.0)
+    );
+    assert_eq!(s.lights[1].points()[0].intensity, Rgb::new(7.0, 7.0, 7.0));
+    assert_eq!(s.lights[1].points()[0].position, Vec3::new(1.0, 5.0, 0.0));
     let c = &s.camera;
     assert_eq!(
         (c.width, c.height, c.fov, c.fov_axis),

@@ -6,7 +6,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::error::{Error, Result};
 use crate::render::{self, RenderOptions, World, output};
-use crate::scene::{self, ChainType, Scene};
+use crate::scene::{self, ChainType, Light, Scene};
 
 use super::args::{
     CompareArgs, CostArg, ExportArgs, FalseColorArg, GenerateArgs, InfoArgs, ReferenceArgs,
@@ -489,11 +489,31 @@ pub fn info(a: InfoArgs) -> Result<()> {
     }
     println!("lights:");
     for l in &scene.lights {
-        let (p, i) = (l.position, l.intensity.0);
-        println!(
-            "  point at ({}, {}, {}) intensity ({}, {}, {}) W/sr",
-            p.x, p.y, p.z, i[0], i[1], i[2]
-        );
+        match l {
+            Light::Point(l) => {
+                let (p, i) = (l.position, l.intensity.0);
+                println!(
+                    "  point at ({}, {}, {}) intensity ({}, {}, {}) W/sr",
+                    p.x, p.y, p.z, i[0], i[1], i[2]
+                );
+            }
+            Light::Area(a) => {
+                let (r, f) = (a.radiance.0, l.flux().0);
+                println!(
+                    "  area '{}': {} triangles, area {:.6}, radiance ({}, {}, {}) W/(m^2 sr), flux ({:.6}, {:.6}, {:.6}) W, one-sided; {} cosine-lobe points",
+                    a.name,
+                    a.triangles.len(),
+                    a.area(),
+                    r[0],
+                    r[1],
+                    r[2],
+                    f[0],
+                    f[1],
+                    f[2],
+                    a.points.len()
+                );
+            }
+        }
     }
     let c = &scene.camera;
     println!(

@@ -39,7 +39,6 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         defines: cli.define.clone(),
         lenient: cli.lenient,
         area_light_points: cli.area_light_points,
-        ..Default::default()
     });
     commands::set_max_memory(cli.max_memory);
     match cli.command {

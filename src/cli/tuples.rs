@@ -107,12 +107,12 @@ fn tile(
     first: (u32, u32),
     n: u32,
 ) -> Result<()> {
-    if a.light >= scene.lights.len() {
+    if a.light >= world.lights.len() {
         return Err(Error::Invalid(format!(
-            "{}: light {} does not exist (the scene has {})",
+            "{}: light {} does not exist (the scene has {} light points)",
             a.scene.display(),
             a.light,
-            scene.lights.len()
+            world.lights.len()
         )));
     }
     let (w, h) = (scene.camera.width, scene.camera.height);
@@ -121,7 +121,7 @@ fn tile(
         .filter_map(|(i, j)| diffuse_point(world, i, j))
         .collect();
     let caustics = caustics_for(a, world, chain)?;
-    let light = scene.lights[a.light].position;
+    let light = world.lights[a.light].position;
     // Per pixel: one traversal each.
     let mut pixel_stats = CausticStats::default();
     let start = Instant::now();
@@ -222,12 +222,12 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
             ));
         }
     };
-    if a.light >= scene.lights.len() {
+    if a.light >= world.lights.len() {
         return Err(Error::Invalid(format!(
-            "{}: light {} does not exist (the scene has {})",
+            "{}: light {} does not exist (the scene has {} light points)",
             a.scene.display(),
             a.light,
-            scene.lights.len()
+            world.lights.len()
         )));
     }
     let caustics = caustics_for(&a, &world, &chain)?;
@@ -235,7 +235,7 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
     let start = Instant::now();
     let found = caustics.tuples_at(a.light, &chain, x, &mut stats);
     let micros = start.elapsed().as_secs_f64() * 1e6;
-    let light = scene.lights[a.light].position;
+    let light = world.lights[a.light].position;
     let mut solved = Vec::new();
     let mut solutions = Vec::new();
     for (ids, s) in caustics.solve_candidates(&chain, light, x, found.clone(), &mut stats) {

@@ -6,7 +6,7 @@ use crate::contribution;
 use crate::interval::{Region, Variant};
 use crate::math::Float;
 use crate::math::{Rgb, Vec3};
-use crate::scene::{ChainType, Material};
+use crate::scene::{ChainType, Material, PointLight};
 use crate::solve::{self, Problem, RejectReason, SolveOptions, SolveStats, SpecularVertex};
 use crate::tuples::brute::BruteStats;
 use crate::tuples::{
@@ -274,13 +274,12 @@ impl<'w, 's> Caustics<'w, 's> {
         stats: &mut CausticStats,
         tuples: TupleSource<'_>,
     ) -> Rgb {
-        let scene = self.world.scene;
         let x = dp.hit.p;
         let mut e = Rgb::ZERO;
         let mut problem = Problem::default();
         let mut materials: Vec<&Material> = Vec::new();
         stats.shading_points += 1;
-        for (li, light) in scene.lights.iter().enumerate() {
+        for (li, light) in self.world.lights.iter().enumerate() {
             for (ci, chain) in self.settings.chains.iter().enumerate() {
                 let t = std::time::Instant::now();
                 let found = tuples(li, ci, chain, x, stats);
@@ -307,15 +306,7 @@ impl<'w, 's> Caustics<'w, 's> {
                                 s.points
                             ));
                         }
-                        let c = self.contribution(
-                            light.position,
-                            light.intensity,
-                            &problem,
-                            &materials,
-                            &s,
-                            dp,
-                            stats,
-                        );
+                        let c = self.contribution(light, &problem, &materials, &s, dp, stats);
                         if stats.first_invalid.is_none()
                             && !(c.is_finite() && c.0.iter().all(|&v| v >= 0.0))
                         {
@@ -342,7 +333,7 @@ impl<'w, 's> Caustics<'w, 's> {
         stats: &mut CausticStats,
     ) -> Vec<Candidate> {
         let scene = self.world.scene;
-        let position = scene.lights[light].position;
+        let position = self.world.lights[light].position;
         let mut out: Vec<Candidate> = Vec::new();
         let mut push = |ids: &[u32]| out.push((ids.to_vec(), None));
         match &self.settings.tuples {
@@ -399,7 +390,7 @@ impl<'w, 's> Caustics<'w, 's> {
         stats: &mut CausticStats,
     ) -> Vec<Option<TileTuples>> {
         let t = std::time::Instant::now();
-        let tiles = (0..self.world.scene.lights.len())
+        let tiles = (0..self.world.lights.len())
             .flat_map(|li| self.chains().iter().map(move |c| (li, c)))
             .map(|(li, chain)| self.tile_tuples(li, chain, points, stats))
             .collect();
@@ -424,7 +415,7 @@ impl<'w, 's> Caustics<'w, 's> {
         let scene = self.world.scene;
         PathCuts::new(&self.hierarchy, &scene.triangles, variant).tile(
             chain,
-            scene.lights[light].position,
+            self.world.lights[light].position,
             points,
             &mut stats.path_cuts,
         )
@@ -712,15 +703,16 @@ impl<'w, 's> Caustics<'w, 's> {
     #[allow(clippy::too_many_arguments)]
     fn contribution(
         &self,
-        light: Vec3,
-        intensity: Rgb,
+        source: &PointLight,
         problem: &Problem,
         materials: &[&Material],
         s: &solve::Solution,
         dp: &DiffusePoint,
         stats: &mut CausticStats,
     ) -> Rgb {
-        let x = dp.hit.p;
+        let (light, x) = (source.position, dp.hit.p);
+        let first = *s.points.first().unwrap_or(&x);
+        let intensity = source.intensity_towards((first - light).normalize());
         let last = *s.points.last().unwrap_or(&light);
         let w = last - x;
         if w.dot(&dp.ng) <= 0.0 || w.dot(&dp.ns) <= 0.0 {

@@ -115,11 +115,11 @@ fn trace(
     }
 }
 
-/// Direct light at a diffuse point from every point light, with shadow
-/// rays: `L = albedo / pi * sum_l I_l cos(theta_l) / d_l^2`.
+/// Direct light at a diffuse point from every light point, with shadow
+/// rays: `L = albedo / pi * sum_l I_l(-w_l) cos(theta_l) / d_l^2`.
 pub fn direct_light(world: &World, dp: &DiffusePoint) -> Rgb {
     let mut e = Rgb::ZERO;
-    for light in &world.scene.lights {
+    for light in &world.lights {
         let to = light.position - dp.hit.p;
         let d2 = to.norm_squared();
         if d2 == 0.0 {
@@ -135,7 +135,7 @@ pub fn direct_light(world: &World, dp: &DiffusePoint) -> Rgb {
         }
         let origin = dp.hit.p + dp.ng * world.eps;
         if world.visible(origin, light.position) {
-            e += light.intensity * (cos / d2);
+            e += light.intensity_towards(-wl) * (cos / d2);
         }
     }
     dp.albedo * e * std::f64::consts::FRAC_1_PI

@@ -30,7 +30,7 @@ use std::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Rgb, Vec3};
-use crate::scene::{ChainType, Interaction, Material};
+use crate::scene::{AreaLight, ChainType, Interaction, Light, Material, PointLight};
 use crate::transport::{self, Carried};
 
 use super::film::Film;
@@ -147,18 +147,21 @@ pub fn light_trace(
             .map(|b| {
                 let mut out = Vec::new();
                 for (li, light) in scene.lights.iter().enumerate() {
-                    let cone = emission_cone(light.position, specular_box);
                     let stream = b * scene.lights.len() as u64 + li as u64;
-                    trace_batch(
-                        world,
-                        options,
-                        light.position,
-                        light.intensity,
-                        cone,
-                        batches,
-                        stream,
-                        &mut out,
-                    );
+                    match light {
+                        Light::Point(light) => trace_batch(
+                            world,
+                            options,
+                            light,
+                            emission_cone(light.position, specular_box),
+                            batches,
+                            stream,
+                            &mut out,
+                        ),
+                        Light::Area(area) => {
+                            trace_area_batch(world, options, area, batches, stream, &mut out)
+                        }
+                    }
                 }
                 progress(BATCH);
                 out
@@ -248,12 +251,13 @@ pub fn light_trace_halves(
     (film, stats)
 }
 
-#[allow(clippy::too_many_arguments)]
+/// One batch of photons from a point light into the cone `(axis,
+/// cos_max)`, stratified over a grid of directions. A cosine lobe's
+/// intensity weights each direction.
 fn trace_batch(
     world: &World,
     options: &ReferenceOptions,
-    light: Vec3,
-    intensity: Rgb,
+    light: &PointLight,
     (axis, cos_max): (Vec3, Float),
     batches: u64,
     stream: u64,
@@ -262,7 +266,7 @@ fn trace_batch(
     let mut rng = Pcg32::new(options.seed, stream);
     let frame = Frame::from_normal(axis);
     let solid_angle = 2.0 * std::f64::consts::PI * (1.0 - cos_max);
-    let flux = intensity * (solid_angle / (batches * BATCH) as Float);
+    let flux = light.intensity * (solid_angle / (batches * BATCH) as Float);
     let side = (BATCH as Float).sqrt() as u64;
     let mut history: Vec<Interaction> = Vec::with_capacity(options.max_depth as usize);
     for i in 0..BATCH {
@@ -274,10 +278,53 @@ fn trace_batch(
         let phi = 2.0 * std::f64::consts::PI * u2;
         let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
         history.clear();
+        let flux = match light.normal {
+            None => flux,
+            Some(n) => flux * n.dot(&dir).max(0.0),
+        };
         trace_photon(
             world,
             options,
-            Ray::new(light, dir),
+            Ray::new(light.position, dir),
+            flux,
+            &mut rng,
+            &mut history,
+            out,
+        );
+    }
+}
+
+/// One batch of photons from an area emitter, sampled exactly: points
+/// uniform by area, directions cosine-distributed about the normal (the
+/// grid of the batch stratifies the directions), each photon the flux
+/// `pi L A / N` of the `N` traced.
+fn trace_area_batch(
+    world: &World,
+    options: &ReferenceOptions,
+    light: &AreaLight,
+    batches: u64,
+    stream: u64,
+    out: &mut Vec<(u32, Rgb)>,
+) {
+    let mut rng = Pcg32::new(options.seed, stream);
+    let flux = light.radiance * (std::f64::consts::PI * light.area() / (batches * BATCH) as Float);
+    let side = (BATCH as Float).sqrt() as u64;
+    let mut history: Vec<Interaction> = Vec::with_capacity(options.max_depth as usize);
+    for i in 0..BATCH {
+        let (sx, sy) = ((i % side) as Float, (i / side) as Float);
+        let w = [
+            (sx + rng.uniform()) / side as Float,
+            (sy + rng.uniform()) / side as Float,
+        ];
+        let u = [rng.uniform(), rng.uniform()];
+        let Some((p, dir, _)) = light.sample(u, w) else {
+            return;
+        };
+        history.clear();
+        trace_photon(
+            world,
+            options,
+            Ray::new(p, dir),
             flux,
             &mut rng,
             &mut history,

@@ -180,13 +180,18 @@ pub fn splat_caustics(
         return (film, stats);
     }
     let trie = Trie::new(&chains);
-    let roots: Vec<(usize, u32)> = (0..scene.lights.len())
+    // A lobe's roots behind it carry nothing.
+    let roots: Vec<(usize, u32)> = (0..world.lights.len())
         .flat_map(|li| {
             scene
                 .triangles
                 .iter()
                 .enumerate()
-                .filter(|(_, t)| scene.materials[t.material as usize].is_specular())
+                .filter(move |(_, t)| {
+                    scene.materials[t.material as usize].is_specular()
+                        && (world.lights[li].normal.is_none()
+                            || !world.lights[li].beam_flux(&t.p).is_black())
+                })
                 .map(move |(ti, _)| (li, ti as u32))
         })
         .collect();
@@ -199,7 +204,7 @@ pub fn splat_caustics(
             .map(|&(li, ti)| {
                 let mut ctx = Root {
                     world,
-                    light: &scene.lights[li],
+                    light: &world.lights[li],
                     trie: &trie,
                     options,
                     adjacency: &adjacency,
@@ -482,7 +487,7 @@ impl Root<'_, '_> {
 
     /// The flux the light sends through the sub-triangle `p`: `I * Omega`.
     fn flux(&self, p: &[Vec3; 3]) -> Rgb {
-        self.light.intensity * solid_angle(self.light.position, p)
+        self.light.beam_flux(p)
     }
 
     /// Spreads a seen beam over the pixels its landing triangle covers.
@@ -543,17 +548,6 @@ fn beam(c: &[Corner; 3], chain: u32) -> Beam {
         }
         _ => Beam::Mixed,
     }
-}
-
-/// The solid angle of the flat triangle `p` seen from `o` (Van Oosterom and
-/// Strackee 1983): `tan(Omega / 2) = |a . (b x c)| / (|a||b||c| + (a.b)|c| +
-/// (a.c)|b| + (b.c)|a|)`, steradians.
-pub fn solid_angle(o: Vec3, p: &[Vec3; 3]) -> Float {
-    let [a, b, c] = p.map(|x| x - o);
-    let (la, lb, lc) = (a.norm(), b.norm(), c.norm());
-    let num = a.dot(&b.cross(&c)).abs();
-    let den = la * lb * lc + a.dot(&b) * lc + a.dot(&c) * lb + b.dot(&c) * la;
-    2.0 * num.atan2(den)
 }
 
 /// Calls `f(pixel, fraction)` for each pixel of a `w x h` raster that the
@@ -649,6 +643,7 @@ fn clipped_area(t: &[(Float, Float); 3], (i, j): (Float, Float)) -> Float {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::light::solid_angle;
 
     /// The solid angle of one face of a cube seen from its centre is 4 pi / 6;
     /// its two halves (triangles) sum to it.

@@ -3,7 +3,7 @@
 
 use crate::bvh::Bvh;
 use crate::math::{Float, Ray, Vec3};
-use crate::scene::{Material, Scene};
+use crate::scene::{Material, PointLight, Scene};
 
 /// What a ray hit: the point, its normals and material.
 #[derive(Clone, Copy, Debug)]
@@ -100,6 +100,10 @@ pub struct World<'a> {
     /// `1e-7` of the scene's bounding diagonal (f64 hit points are accurate
     /// to about `1e-15` of it).
     pub eps: Float,
+    /// The points standing for every light ([`crate::scene::Light::points`]),
+    /// in light order: what a light index means to the gather, the photon
+    /// tuples, path cuts and the splat.
+    pub lights: Vec<PointLight>,
 }
 
 impl<'a> World<'a> {
@@ -111,6 +115,7 @@ impl<'a> World<'a> {
             scene,
             bvh,
             eps: 1e-7 * diag.max(1.0),
+            lights: scene.point_lights().copied().collect(),
         }
     }
 

@@ -1,14 +1,401 @@
-//! Point lights.
+//! Lights: point lights and area emitters.
+//!
+//! Every estimator that needs a path's light end to be a point (path cuts,
+//! the photon tuples, the solver, the gather, the splat) sees a light as its
+//! [`Light::points`]: a point light is one; an area emitter is a
+//! deterministic stratified set of points on it, each a *cosine-lobe* point
+//! light carrying its share of the emitter's flux. The light tracer, the
+//! unbiased check, samples an area emitter exactly instead
+//! ([`AreaLight::sample`]).
 
-use crate::math::{Rgb, Vec3};
+use crate::math::{Float, Rgb, Vec3};
+use crate::scene::Triangle;
 
-/// An isotropic point light: position (scene units) and radiant intensity
-/// `I` in W/sr per RGB channel. The irradiance at distance `d` facing the
-/// light is `I / d^2`.
+/// A point light: position (scene units) and radiant intensity `I` in W/sr
+/// per RGB channel, either isotropic or a cosine lobe about `normal`:
+/// `I(w) = I max(0, n . w)`, the intensity of a small Lambertian patch of
+/// radiance `L` and area `A` (`I = L A`), which emits on one side only.
+/// The irradiance at distance `d` facing the light is `I(w) / d^2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointLight {
     /// Position.
     pub position: Vec3,
-    /// Intensity, W/sr.
+    /// Intensity, W/sr (along `normal` for a lobe).
     pub intensity: Rgb,
+    /// The unit axis of a cosine lobe; `None`: isotropic.
+    pub normal: Option<Vec3>,
+}
+
+impl PointLight {
+    /// An isotropic point light.
+    pub fn isotropic(position: Vec3, intensity: Rgb) -> Self {
+        PointLight {
+            position,
+            intensity,
+            normal: None,
+        }
+    }
+
+    /// The intensity towards the unit direction `w` (W/sr): `I` for an
+    /// isotropic light, `I max(0, n . w)` for a lobe.
+    pub fn intensity_towards(&self, w: Vec3) -> Rgb {
+        match self.normal {
+            None => self.intensity,
+            Some(n) => self.intensity * n.dot(&w).max(0.0),
+        }
+    }
+
+    /// The flux (W): `4 pi I` isotropic, `pi I` for a cosine lobe.
+    pub fn flux(&self) -> Rgb {
+        match self.normal {
+            None => self.intensity * (4.0 * std::f64::consts::PI),
+            Some(_) => self.intensity * std::f64::consts::PI,
+        }
+    }
+
+    /// The flux (W) the light sends through the triangle `p` (a beam of
+    /// directions): `I Omega` isotropic, with `Omega` the triangle's solid
+    /// angle; for a lobe `I` times its projected solid angle on the front
+    /// side, `int max(0, n . w) dw`, exactly by Lambert's formula for a
+    /// polygon after clipping it to the front half-space
+    /// ([`projected_solid_angle`]).
+    pub fn beam_flux(&self, p: &[Vec3; 3]) -> Rgb {
+        match self.normal {
+            None => self.intensity * solid_angle(self.position, p),
+            Some(n) => self.intensity * projected_solid_angle(self.position, n, p),
+        }
+    }
+}
+
+/// An emitter with area: a Lambertian surface of radiance `L` (W/(m^2 sr))
+/// emitting on the side its normals point to, with the flux `pi L A`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AreaLight {
+    /// The name (shape id or file) it was loaded from.
+    pub name: String,
+    /// The emitting triangles (world space; the geometric normal is the
+    /// emitting side). The emitter is not part of the scene's geometry.
+    pub triangles: Vec<Triangle>,
+    /// Radiance, W/(m^2 sr).
+    pub radiance: Rgb,
+    /// The stratified cosine-lobe points standing for it
+    /// ([`AreaLight::new`]).
+    pub points: Vec<PointLight>,
+}
+
+impl AreaLight {
+    /// The emitter over `triangles` with `radiance`, stood for by `m`
+    /// stratified points ([`stratified_points`]), each a cosine lobe along
+    /// its triangle's geometric normal with intensity `L A / m`: together
+    /// the flux `pi L A`.
+    pub fn new(name: String, triangles: Vec<Triangle>, radiance: Rgb, m: u32) -> Self {
+        let m = m.max(1);
+        let area: Float = triangles.iter().map(Triangle::area).sum();
+        let intensity = radiance * (area / m as Float);
+        let points = stratified_points(&triangles, m)
+            .into_iter()
+            .map(|(position, t)| PointLight {
+                position,
+                intensity,
+                normal: Some(triangles[t].geometric_normal()),
+            })
+            .collect();
+        AreaLight {
+            name,
+            triangles,
+            radiance,
+            points,
+        }
+    }
+
+    /// The emitting area.
+    pub fn area(&self) -> Float {
+        self.triangles.iter().map(Triangle::area).sum()
+    }
+
+    /// A point and direction of emission for the uniform numbers `u`
+    /// (position) and `w` (direction), with its unit normal: the point
+    /// uniform by area, the direction cosine-distributed about the normal
+    /// (Malley's method), so that every sample carries the same flux
+    /// `pi L A / N` of `N`. `None` without area.
+    pub fn sample(&self, u: [Float; 2], w: [Float; 2]) -> Option<(Vec3, Vec3, Vec3)> {
+        let total = self.area();
+        if total.is_nan() || total <= 0.0 {
+            return None;
+        }
+        // Pick the triangle by area with u[0], rescaled within it.
+        let mut target = u[0] * total;
+        let mut t = 0;
+        while t + 1 < self.triangles.len() && target >= self.triangles[t].area() {
+            target -= self.triangles[t].area();
+            t += 1;
+        }
+        let tri = &self.triangles[t];
+        let a = tri.area();
+        let u0 = if a > 0.0 {
+            (target / a).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        let su = u0.sqrt();
+        let p = tri.point(1.0 - su, u[1] * su);
+        let n = tri.geometric_normal();
+        let r = w[0].sqrt();
+        let phi = std::f64::consts::TAU * w[1];
+        let local = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - w[0]).max(0.0).sqrt());
+        let dir = crate::math::Frame::from_normal(n).to_world(local);
+        Some((p, dir, n))
+    }
+}
+
+/// A light of the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Light {
+    /// A point light.
+    Point(PointLight),
+    /// An area emitter.
+    Area(AreaLight),
+}
+
+impl Light {
+    /// The points that stand for the light where a path's end must be a
+    /// point (the module docs).
+    pub fn points(&self) -> &[PointLight] {
+        match self {
+            Light::Point(p) => std::slice::from_ref(p),
+            Light::Area(a) => &a.points,
+        }
+    }
+
+    /// The point light, if it is one, to change it.
+    pub fn as_point_mut(&mut self) -> Option<&mut PointLight> {
+        match self {
+            Light::Point(p) => Some(p),
+            Light::Area(_) => None,
+        }
+    }
+
+    /// The total flux (W).
+    pub fn flux(&self) -> Rgb {
+        match self {
+            Light::Point(p) => p.flux(),
+            Light::Area(a) => a.radiance * (std::f64::consts::PI * a.area()),
+        }
+    }
+}
+
+/// The solid angle of the triangle `p` seen from `o` (Van Oosterom and
+/// Strackee 1983): `tan(Omega / 2) = |a . (b x c)| / (abc + (a.b)c +
+/// (a.c)b + (b.c)a)` for the corner vectors from `o` and their lengths.
+pub fn solid_angle(o: Vec3, p: &[Vec3; 3]) -> Float {
+    let (a, b, c) = (p[0] - o, p[1] - o, p[2] - o);
+    let (la, lb, lc) = (a.norm(), b.norm(), c.norm());
+    let num = a.dot(&b.cross(&c)).abs();
+    let den = la * lb * lc + a.dot(&b) * lc + a.dot(&c) * lb + b.dot(&c) * la;
+    2.0 * num.atan2(den)
+}
+
+/// The projected solid angle `int max(0, n . w) dw` of the triangle `p`
+/// seen from `o`, for the unit normal `n`: the triangle is clipped to the
+/// half-space `n . (x - o) >= 0` and Lambert's formula for a polygon,
+/// `1/2 sum_i theta_i (n . g_i)` over its edges (`theta_i` the angle an
+/// edge subtends, `g_i` the unit normal of the plane through it and `o`,
+/// oriented by the polygon's winding as seen from `o`), gives the exact
+/// integral (Arvo 1995, "Applications of irradiance tensors", eq. 8).
+pub fn projected_solid_angle(o: Vec3, n: Vec3, p: &[Vec3; 3]) -> Float {
+    let v: Vec<Vec3> = p.iter().map(|q| q - o).collect();
+    let mut poly: Vec<Vec3> = Vec::with_capacity(4);
+    for i in 0..3 {
+        let (a, b) = (v[i], v[(i + 1) % 3]);
+        let (da, db) = (n.dot(&a), n.dot(&b));
+        if da >= 0.0 {
+            poly.push(a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            let t = da / (da - db);
+            poly.push(a + (b - a) * t);
+        }
+    }
+    if poly.len() < 3 {
+        return 0.0;
+    }
+    // Orientation: the polygon's normal seen from `o` decides the sign.
+    let mut sum = 0.0;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        let g = a.cross(&b);
+        let len = g.norm();
+        if len == 0.0 {
+            continue;
+        }
+        let theta = len.atan2(a.dot(&b));
+        sum += theta * n.dot(&(g / len));
+    }
+    // Lambert's sum is signed by the winding; the integral is not.
+    0.5 * sum.abs()
+}
+
+/// `m` points spread uniformly by area over `tris`, deterministically, each
+/// with the index of its triangle: point `i` takes `u = (i + 1/2) / m`
+/// along the cumulative area (which picks the triangle, then is rescaled to
+/// `[0, 1)` within it) and `v = radical_inverse_2(i)`, mapped into the
+/// triangle by the uniform warp `b1 = 1 - sqrt(u)`, `b2 = v sqrt(u)`
+/// (Shirley, "Graphics Gems" triangle sampling). Stratified along `u`, a
+/// Hammersley set in `(u, v)`. Where a triangle gets only a few points (a
+/// disk's fan of slivers) they are not stratified within it: the error
+/// then falls more slowly with `m` (BENCHMARKS.md, "Area lights").
+pub fn stratified_points(tris: &[Triangle], m: u32) -> Vec<(Vec3, usize)> {
+    let areas: Vec<Float> = tris.iter().map(Triangle::area).collect();
+    let total: Float = areas.iter().sum();
+    let mut out = Vec::with_capacity(m as usize);
+    if tris.is_empty() || total <= 0.0 {
+        return out;
+    }
+    let mut t = 0;
+    let mut before = 0.0;
+    for i in 0..m {
+        let target = (i as Float + 0.5) / m as Float * total;
+        while t + 1 < tris.len() && before + areas[t] <= target {
+            before += areas[t];
+            t += 1;
+        }
+        let u = ((target - before) / areas[t]).clamp(0.0, 1.0);
+        let v = crate::render::sampling::radical_inverse_2(i);
+        let su = u.sqrt();
+        let (b1, b2) = (1.0 - su, v * su);
+        out.push((tris[t].point(b1, b2), t));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri(p: [Vec3; 3]) -> Triangle {
+        Triangle {
+            p,
+            n: [Vec3::z(); 3],
+            material: 0,
+            mesh: 0,
+        }
+    }
+
+    #[test]
+    fn stratified_points_cover_a_square_evenly() {
+        // The unit square as two triangles: points spread evenly over both.
+        let (a, b, c, d) = (
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        );
+        let tris = [tri([a, b, c]), tri([a, c, d])];
+        let pts = stratified_points(&tris, 64);
+        assert_eq!(pts.len(), 64);
+        // Each triangle gets half; every point inside the square.
+        let below = pts.iter().filter(|(p, _)| p.y <= p.x).count();
+        assert_eq!(below, 32);
+        assert!(pts.iter().all(|(p, t)| (0.0..=1.0).contains(&p.x)
+            && (0.0..=1.0).contains(&p.y)
+            && (*t == 0) == (p.y <= p.x)));
+        // The centroid of the set is near the square's centre.
+        let mean = pts.iter().fold(Vec3::zeros(), |s, (p, _)| s + p) / 64.0;
+        assert!((mean - Vec3::new(0.5, 0.5, 0.0)).norm() < 0.05, "{mean:?}");
+    }
+
+    #[test]
+    fn projected_solid_angle_against_brute_force() {
+        // A triangle in front of, across and behind the lobe's plane:
+        // Lambert's formula against a fine midpoint sum over directions.
+        let o = Vec3::zeros();
+        let n = Vec3::new(0.3, 0.2, 1.0).normalize();
+        for shift in [1.5, 0.2, -0.3, -2.0] {
+            let p = [
+                Vec3::new(-1.0, -0.5, shift),
+                Vec3::new(1.2, -0.2, shift + 0.4),
+                Vec3::new(0.1, 1.1, shift - 0.6),
+            ];
+            let exact = projected_solid_angle(o, n, &p);
+            // Brute force: subdivide the triangle, sum cos * dOmega.
+            let k = 400;
+            let mut sum = 0.0;
+            for i in 0..k {
+                for j in 0..k - i {
+                    for up in [true, false] {
+                        if !up && i + j + 1 >= k {
+                            continue;
+                        }
+                        let (fi, fj) = (i as Float, j as Float);
+                        let (b1, b2) = if up {
+                            ((fi + 1.0 / 3.0) / k as Float, (fj + 1.0 / 3.0) / k as Float)
+                        } else {
+                            ((fi + 2.0 / 3.0) / k as Float, (fj + 2.0 / 3.0) / k as Float)
+                        };
+                        let x = p[0] + (p[1] - p[0]) * b1 + (p[2] - p[0]) * b2;
+                        let cell =
+                            (p[1] - p[0]).cross(&(p[2] - p[0])).norm() / (2.0 * (k * k) as Float);
+                        let d2 = x.norm_squared();
+                        let w = x / d2.sqrt();
+                        let tn = (p[1] - p[0]).cross(&(p[2] - p[0])).normalize();
+                        let d_omega = cell * w.dot(&tn).abs() / d2;
+                        sum += n.dot(&w).max(0.0) * d_omega;
+                    }
+                }
+            }
+            assert!(
+                (exact - sum).abs() <= 2e-3 * sum.max(1e-3),
+                "shift {shift}: Lambert {exact}, brute force {sum}"
+            );
+        }
+        // A lobe facing the triangle head-on, tiny: cos * Omega.
+        let p = [
+            Vec3::new(0.0, 0.0, 10.0),
+            Vec3::new(0.01, 0.0, 10.0),
+            Vec3::new(0.0, 0.01, 10.0),
+        ];
+        let ps = projected_solid_angle(o, Vec3::z(), &p);
+        assert!((ps / solid_angle(o, &p) - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn area_light_flux_and_samples() {
+        let (a, b, c, d) = (
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(2.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        );
+        let l = AreaLight::new(
+            "r".into(),
+            vec![tri([a, b, c]), tri([a, c, d])],
+            Rgb::splat(3.0),
+            16,
+        );
+        // pi L A, and the points' fluxes sum to it.
+        let want = std::f64::consts::PI * 3.0 * 2.0;
+        assert!((Light::Area(l.clone()).flux().0[0] - want).abs() < 1e-12);
+        let pts: Float = l.points.iter().map(|p| p.flux().0[0]).sum();
+        assert!((pts - want).abs() < 1e-12);
+        // Samples lie on the rectangle, leave on the front side, and their
+        // mean cosine is 2/3 (cosine-distributed).
+        let mut rng = crate::math::Pcg32::new(7, 0);
+        let mut cos = 0.0;
+        for _ in 0..20000 {
+            let (p, w, n) = l
+                .sample(
+                    [rng.uniform(), rng.uniform()],
+                    [rng.uniform(), rng.uniform()],
+                )
+                .unwrap();
+            assert!(p.z == 0.0 && (0.0..=2.0).contains(&p.x) && (0.0..=1.0).contains(&p.y));
+            assert!(w.dot(&n) >= 0.0 && n == Vec3::z());
+            cos += w.z;
+        }
+        assert!(
+            (cos / 20000.0 - 2.0 / 3.0).abs() < 0.01,
+            "{}",
+            cos / 20000.0
+        );
+    }
 }

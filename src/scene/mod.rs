@@ -17,7 +17,7 @@ mod triangle;
 
 pub use camera::{Camera, FovAxis};
 pub use chain::{ChainType, Interaction};
-pub use light::PointLight;
+pub use light::{AreaLight, Light, PointLight};
 pub use load::{Loaded, load};
 pub use material::{Material, MaterialId};
 pub use triangle::Triangle;
@@ -74,8 +74,8 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// Names of the materials, parallel to `materials`.
     pub material_names: Vec<String>,
-    /// Point lights.
-    pub lights: Vec<PointLight>,
+    /// Lights.
+    pub lights: Vec<Light>,
     /// The camera.
     pub camera: Camera,
     /// Render settings from the scene file.
@@ -88,6 +88,12 @@ impl Scene {
         self.triangles
             .iter()
             .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
+    }
+
+    /// The points standing for every light, in light order
+    /// ([`Light::points`]).
+    pub fn point_lights(&self) -> impl Iterator<Item = &PointLight> {
+        self.lights.iter().flat_map(Light::points)
     }
 
     /// The material of triangle `id`.

@@ -142,7 +142,7 @@ pub fn media_are_closed(scene: &Scene) -> bool {
         crate::math::Vec3::new(-0.6021, 0.2339, -0.7637),
         crate::math::Vec3::new(0.1732, -0.9511, 0.2566),
     ];
-    scene.lights.iter().all(|light| {
+    scene.point_lights().all(|light| {
         (0..scene.materials.len()).all(|m| {
             let counts: Vec<usize> = dirs
                 .iter()

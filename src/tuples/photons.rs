@@ -332,7 +332,7 @@ impl PhotonTuples {
         let batches = options.photons.div_ceil(BATCH).max(1);
         let mut groups = Vec::new();
         let mut emitted = 0;
-        for (li, light) in scene.lights.iter().enumerate() {
+        for (li, light) in world.lights.iter().enumerate() {
             let cone = crate::render::reference::emission_cone(light.position, Some(specular));
             let mut by_chain: Vec<Option<PhotonGroup>> = vec![None; chains.len()];
             for family in families(chains) {

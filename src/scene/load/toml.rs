@@ -77,7 +77,7 @@ use super::value::{Color, line_of};
 use crate::error::Error;
 use crate::math::{Rgb, Vec3};
 use crate::scene::camera::CameraError;
-use crate::scene::{Camera, ChainType, FovAxis, PointLight, RenderSettings, Scene};
+use crate::scene::{Camera, ChainType, FovAxis, Light, PointLight, RenderSettings, Scene};
 
 /// The only version this loader reads.
 pub const VERSION: i64 = 1;
@@ -238,10 +238,10 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
                 format!("light intensity {i:?} must be finite and >= 0"),
             ));
         }
-        lights.push(PointLight {
+        lights.push(Light::Point(PointLight::isotropic(
             position,
-            intensity: Rgb::new(i[0], i[1], i[2]),
-        });
+            Rgb::new(i[0], i[1], i[2]),
+        )));
     }
     if lights.is_empty() {
         warnings.push(format!("{}: the scene has no lights", path.display()));

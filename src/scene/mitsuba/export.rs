@@ -12,7 +12,9 @@
 //!   `ext_ior`, and with `specular_reflectance` 0 when
 //!   [`ExportOptions::transmission_only`] (so that Mitsuba renders only the
 //!   paths of a chain of refractions, with their `1 - F` weights).
-//! - Lights: `point` with `position` and `intensity` as rgb (W/sr).
+//! - Lights: `point` with `position` and `intensity` as rgb (W/sr); an
+//!   area light as a PLY `shape` of its triangles holding an `area`
+//!   `emitter` with its `radiance`.
 //! - Camera: `perspective` with `fov`, `fov_axis`, `to_world` as
 //!   `<lookat origin target=origin+forward up>`; Mitsuba's image right is
 //!   `forward x up`, as in [`crate::scene::Camera`], so the image is not
@@ -28,7 +30,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::math::{Rgb, Vec3};
-use crate::scene::{FovAxis, Material, Scene};
+use crate::scene::{FovAxis, Light, Material, Scene};
 
 /// How meshes are written.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -85,6 +87,7 @@ pub fn export_mitsuba(
         material(w, m, &xml_escape(name), options);
     }
     for l in &scene.lights {
+        let Light::Point(l) = l else { continue };
         let _ = writeln!(w, "    <emitter type=\"point\">");
         let _ = writeln!(
             w,
@@ -100,8 +103,27 @@ pub fn export_mitsuba(
     }
     let mut written = vec![out.to_path_buf()];
     let mut used: Vec<String> = Vec::new();
-    for mesh in &scene.meshes {
-        let base = sanitize(&mesh.name);
+    // Meshes with their material, then area emitters as emitting shapes.
+    let meshes = scene.meshes.iter().map(|mesh| {
+        let a = mesh.first_triangle as usize;
+        let tris = &scene.triangles[a..a + mesh.triangle_count as usize];
+        let mat = &scene.material_names[mesh.material as usize];
+        let inner = format!("        <ref id=\"{}\"/>", xml_escape(mat));
+        (&mesh.name, tris, inner)
+    });
+    let emitters = scene.lights.iter().filter_map(|l| match l {
+        Light::Area(a) => Some((
+            &a.name,
+            &a.triangles[..],
+            format!(
+                "        <emitter type=\"area\">\n            <rgb name=\"radiance\" value=\"{}\"/>\n        </emitter>",
+                rgb(&a.radiance)
+            ),
+        )),
+        Light::Point(_) => None,
+    });
+    for (mesh_name, tris, inner) in meshes.chain(emitters) {
+        let base = sanitize(mesh_name);
         let mut name = base.clone();
         let mut k = 2;
         while used.contains(&name) {
@@ -110,12 +132,9 @@ pub fn export_mitsuba(
         }
         used.push(name.clone());
         let file = mesh_dir.join(format!("{name}.ply"));
-        let a = mesh.first_triangle as usize;
-        let tris = &scene.triangles[a..a + mesh.triangle_count as usize];
-        let bytes = ply_bytes(tris, options.ply, &mesh.name);
+        let bytes = ply_bytes(tris, options.ply, mesh_name);
         std::fs::write(&file, bytes).map_err(|e| Error::io(&file, e))?;
         written.push(file);
-        let mat = &scene.material_names[mesh.material as usize];
         let _ = writeln!(w, "    <shape type=\"ply\">");
         let _ = writeln!(
             w,
@@ -123,7 +142,7 @@ pub fn export_mitsuba(
             xml_escape(&mesh_dir_name),
             name
         );
-        let _ = writeln!(w, "        <ref id=\"{}\"/>", xml_escape(mat));
+        let _ = writeln!(w, "{inner}");
         let _ = writeln!(w, "    </shape>");
     }
     let _ = writeln!(w, "</scene>");

@@ -44,14 +44,13 @@ use crate::scene::camera::CameraError;
 use crate::scene::load::{Loaded, MeshSpec, build_triangles};
 use crate::scene::{Camera, FovAxis, Material, MaterialId, RenderSettings, Scene};
 
-pub use self::emitters::AreaIntensity;
 pub use self::export::{ExportOptions, PlyFormat, export_mitsuba};
 pub use self::parse::parse_define;
 
 /// Mitsuba's default sample count of its samplers.
 pub const DEFAULT_SAMPLE_COUNT: i64 = 4;
-/// Default number of point lights an area light becomes.
-pub const DEFAULT_AREA_LIGHT_POINTS: u32 = 16;
+/// Default number of cosine-lobe points standing for an area light.
+pub const DEFAULT_AREA_LIGHT_POINTS: u32 = 64;
 
 /// Options of the Mitsuba loader (the command line's `-D`, `--lenient`,
 /// and the area-light conversion).
@@ -62,10 +61,8 @@ pub struct MitsubaOptions {
     /// Turn unknown elements, parameters, attributes, unsupported plugins
     /// and missing mesh files into warnings (the object is skipped).
     pub lenient: bool,
-    /// Point lights per area light (at least 1).
+    /// Cosine-lobe points standing for an area light (at least 1).
     pub area_light_points: u32,
-    /// How an area light's radiance becomes point intensity.
-    pub area_intensity: AreaIntensity,
 }
 
 impl Default for MitsubaOptions {
@@ -74,7 +71,6 @@ impl Default for MitsubaOptions {
             defines: Vec::new(),
             lenient: false,
             area_light_points: DEFAULT_AREA_LIGHT_POINTS,
-            area_intensity: AreaIntensity::OnAxis,
         }
     }
 }
@@ -139,7 +135,7 @@ fn load_document(
             "shape" => b.shape(&mut cx, el, &ids)?,
             "emitter" => {
                 if let Some(l) = emitters::point_light(&mut cx, el)? {
-                    b.scene_lights.push(l);
+                    b.scene_lights.push(crate::scene::Light::Point(l));
                 }
             }
             "integrator" | "medium" | "phase" => cx.ignored(el, &format!("<{}>", el.tag)),
@@ -201,7 +197,7 @@ struct Builder {
     meshes: Vec<crate::scene::Mesh>,
     materials: Vec<Material>,
     material_names: Vec<String>,
-    scene_lights: Vec<crate::scene::PointLight>,
+    scene_lights: Vec<crate::scene::Light>,
     camera: Option<Camera>,
     render: RenderSettings,
     /// Material of each bsdf element already converted, by (file, line).
@@ -280,8 +276,9 @@ impl Builder {
             if emitter_els.len() > 1 {
                 return Err(el.err("a shape has more than one emitter"));
             }
-            let lights = emitters::area_lights(cx, e, &tris)?;
-            self.scene_lights.extend(lights);
+            if let Some(l) = emitters::area_light(cx, e, &geo.name, &tris)? {
+                self.scene_lights.push(crate::scene::Light::Area(l));
+            }
             return Ok(());
         }
         self.triangles.extend(tris);

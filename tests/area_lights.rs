@@ -1,0 +1,329 @@
+//! Area lights against closed forms and against the light tracer, which
+//! samples the emitter exactly:
+//! - the irradiance of a Mitsuba `rectangle` and `disk` emitter at on-axis,
+//!   off-axis and grazing floor points matches Lambert's formula for the
+//!   polygon within 1% at the default point count, and nothing lights what
+//!   lies behind the one-sided emitter;
+//! - the emitted flux is `pi L A`;
+//! - the caustic of an area light (the ring's cardioid) matches the light
+//!   tracer within its noise, by gather and by the light-side splat.
+
+mod common;
+
+use pathcuts::math::{Float, Ray, Rgb, Vec3};
+use pathcuts::render::caustics::{CausticSettings, TupleFinder};
+use pathcuts::render::compare::compare;
+use pathcuts::render::integrator::{DiffusePoint, direct_light};
+use pathcuts::render::reference::{ReferenceOptions, light_trace_halves};
+use pathcuts::render::splat::SplatOptions;
+use pathcuts::render::{self, RenderOptions, World};
+use pathcuts::scene::mitsuba::{MitsubaOptions, load_mitsuba};
+use pathcuts::scene::{AreaLight, ChainType, Light, Scene, Triangle};
+use pathcuts::solve::SolveOptions;
+
+/// Lambert's formula: the irradiance at `x` (normal `n`) from a Lambertian
+/// polygon `poly` of radiance `l` wholly above `x`'s horizon,
+/// `E = L/2 sum_i theta_i (n . g_i)` with `g_i` the unit normal of the
+/// plane through `x` and edge `i` (sign fixed by the winding).
+fn lambert(x: Vec3, n: Vec3, poly: &[Vec3], l: Float) -> Float {
+    let mut s = 0.0;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i] - x, poly[(i + 1) % poly.len()] - x);
+        let g = a.cross(&b);
+        s += g.norm().atan2(a.dot(&b)) * n.dot(&g.normalize());
+    }
+    0.5 * l * s.abs()
+}
+
+/// A floor at y = 0 (diffuse, albedo 1), a ceiling at y = 2 facing down,
+/// and `emitter` (a Mitsuba shape with an area emitter of radiance 10)
+/// at y = 1 facing down.
+fn scene(emitter: &str) -> (tempfile::TempDir, Scene) {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+  <sensor type="perspective">
+    <float name="fov" value="60"/>
+    <transform name="to_world"><lookat origin="0, 5, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
+  </sensor>
+  <bsdf type="diffuse" id="white"><rgb name="reflectance" value="1"/></bsdf>
+  <shape type="rectangle">
+    <transform name="to_world"><scale value="20"/><rotate x="1" angle="-90"/></transform>
+    <ref id="white"/>
+  </shape>
+  <shape type="rectangle">
+    <transform name="to_world"><scale value="20"/><rotate x="1" angle="90"/><translate y="2"/></transform>
+    <ref id="white"/>
+  </shape>
+  {emitter}
+</scene>"#
+    );
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("s.xml");
+    std::fs::write(&p, xml).unwrap();
+    let s = load_mitsuba(&p, &MitsubaOptions::default()).unwrap().scene;
+    (d, s)
+}
+
+/// The irradiance the renderer's direct light gives at `x` on the surface
+/// hit by a ray from `from` (albedo 1: `E = pi L_o`).
+fn irradiance(world: &World, from: Vec3, x: Vec3) -> Float {
+    let ray = Ray::new(from, (x - from).normalize());
+    let hit = world.intersect(&ray).unwrap();
+    assert!((hit.p - x).norm() < 1e-9, "{:?} vs {x:?}", hit.p);
+    let fc = hit.facing(ray.dir);
+    let dp = DiffusePoint {
+        hit,
+        wo: -fc.d,
+        ng: fc.ng,
+        ns: fc.ns,
+        albedo: Rgb::ONE,
+        depth: 0,
+    };
+    direct_light(world, &dp).0[0] * std::f64::consts::PI
+}
+
+fn check_floor(name: &str, s: &Scene, poly: &[Vec3]) {
+    let world = World::new(s);
+    // On-axis, off-axis (2 units away at height 1) and grazing (6 away:
+    // 80 degrees off the floor's normal).
+    for x in [0.0, 0.4, 2.0, 6.0] {
+        let p = Vec3::new(x, 0.0, 0.0);
+        let want = lambert(p, Vec3::y(), poly, 10.0);
+        let got = irradiance(&world, Vec3::new(x, 0.5, 0.3), p);
+        eprintln!("{name}: floor x = {x}: {got:.6e} vs Lambert {want:.6e}");
+        assert!(
+            (got / want - 1.0).abs() < 0.01,
+            "{name} at x = {x}: {got} vs Lambert {want}"
+        );
+    }
+    // Behind the one-sided emitter: the ceiling above it gets nothing.
+    for x in [0.0, 1.0] {
+        let p = Vec3::new(x, 2.0, 0.0);
+        let got = irradiance(&world, Vec3::new(x, 1.5, 0.3), p);
+        assert_eq!(got, 0.0, "{name}: the ceiling at x = {x} is lit: {got}");
+    }
+}
+
+#[test]
+fn rectangle_emitter_matches_lamberts_formula() {
+    // Mitsuba's rectangle [-1, 1]^2 (normal +z) scaled to 0.5 x 0.5 and
+    // turned to face down (-y) at y = 1.
+    let (_d, s) = scene(
+        r#"<shape type="rectangle">
+    <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>"#,
+    );
+    let Light::Area(a) = &s.lights[0] else {
+        panic!("not an area light")
+    };
+    // One-sided, facing down; the flux pi L A.
+    assert!(a.points.iter().all(|p| p.normal == Some(-Vec3::y())));
+    let flux = s.lights[0].flux().0[0];
+    assert!(
+        (flux - std::f64::consts::PI * 10.0 * 0.25).abs() < 1e-12,
+        "{flux}"
+    );
+    let poly = [
+        Vec3::new(-0.25, 1.0, -0.25),
+        Vec3::new(0.25, 1.0, -0.25),
+        Vec3::new(0.25, 1.0, 0.25),
+        Vec3::new(-0.25, 1.0, 0.25),
+    ];
+    check_floor("rectangle", &s, &poly);
+}
+
+#[test]
+fn disk_emitter_matches_lamberts_formula() {
+    // Mitsuba's unit disk scaled to radius 0.3, facing down at y = 1. The
+    // closed form is the circle's (a 2048-gon); the loaded disk is a
+    // 64-gon, 0.16% smaller.
+    let (_d, s) = scene(
+        r#"<shape type="disk">
+    <transform name="to_world"><scale value="0.3"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>"#,
+    );
+    let poly: Vec<Vec3> = (0..2048)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as Float / 2048.0;
+            Vec3::new(0.3 * a.cos(), 1.0, 0.3 * a.sin())
+        })
+        .collect();
+    // On the axis, the disk's closed form itself: pi L r^2 / (h^2 + r^2).
+    let on_axis = std::f64::consts::PI * 10.0 * 0.09 / (1.0 + 0.09);
+    assert!((lambert(Vec3::zeros(), Vec3::y(), &poly, 10.0) / on_axis - 1.0).abs() < 1e-5);
+    check_floor("disk", &s, &poly);
+}
+
+#[test]
+fn the_light_tracer_emits_pi_l_a_from_the_front_only() {
+    // With the rectangle emitter, the light tracer's direct light on the
+    // floor (all the flux, seen by a camera below the ceiling) against
+    // the lobes' direct light: the same image within the tracer's noise,
+    // and no light on the ceiling.
+    let (_d, mut s) = scene(
+        r#"<shape type="rectangle">
+    <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>"#,
+    );
+    s.camera = pathcuts::scene::Camera::look_at(
+        Vec3::new(0.0, 1.9, 3.0),
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::y(),
+        70.0,
+        pathcuts::scene::FovAxis::X,
+        32,
+        32,
+    )
+    .unwrap();
+    let world = World::new(&s);
+    let o = RenderOptions {
+        spp: 16,
+        ..RenderOptions::default()
+    };
+    let (det, _) = render::render(&world, &o, &|_| {});
+    let ro = ReferenceOptions {
+        photons: 1 << 21,
+        seed: 5,
+        ..ReferenceOptions::default()
+    };
+    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
+    let noise = rs.noise.unwrap();
+    let m = compare(&det, &r, 0.0).unwrap();
+    eprintln!(
+        "direct light: relmse {:.3e}, noise {noise:.3e}, bias {:+.3}%",
+        m.relmse,
+        100.0 * m.bias
+    );
+    assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
+    assert!(m.relmse < 3.0 * noise + 1e-3, "relmse {}", m.relmse);
+}
+
+/// The ring with its point light replaced by a 0.3 x 0.3 area emitter at
+/// the same place facing the ring, of on-axis intensity `L A` equal to the
+/// point light's.
+fn ring_with_area_light() -> (Scene, tempfile::TempDir) {
+    let (mut s, d) = common::ring(40);
+    let c = s.lights[0].points()[0].position;
+    let n = (-c).normalize();
+    let u = n.cross(&Vec3::y()).normalize();
+    let v = u.cross(&n);
+    let h = 0.15;
+    let corner = |a: Float, b: Float| c + u * (a * h) + v * (b * h);
+    let (p00, p10, p11, p01) = (
+        corner(-1.0, -1.0),
+        corner(1.0, -1.0),
+        corner(1.0, 1.0),
+        corner(-1.0, 1.0),
+    );
+    let tri = |p: [Vec3; 3]| {
+        let t = Triangle {
+            p,
+            n: [n; 3],
+            material: 0,
+            mesh: 0,
+        };
+        assert!((t.geometric_normal() - n).norm() < 1e-9, "winding");
+        t
+    };
+    let tris = vec![tri([p00, p01, p11]), tri([p00, p11, p10])];
+    let radiance = Rgb::splat(80.0 / (4.0 * h * h));
+    s.lights = vec![Light::Area(AreaLight::new(
+        "panel".into(),
+        tris,
+        radiance,
+        16,
+    ))];
+    (s, d)
+}
+
+#[test]
+fn an_area_lights_caustic_matches_the_light_tracer() {
+    let (s, _d) = ring_with_area_light();
+    let chains = vec!["R".parse::<ChainType>().unwrap()];
+    let world = World::new(&s);
+    let gather = RenderOptions {
+        spp: 4,
+        caustics: Some(CausticSettings {
+            chains: chains.clone(),
+            solve: SolveOptions::default(),
+            tuples: TupleFinder::Brute,
+        }),
+        direct_light: false,
+        ..RenderOptions::default()
+    };
+    let splat = RenderOptions {
+        spp: 1,
+        splat: Some(SplatOptions::default()),
+        path: render::integrator::PathSettings {
+            max_depth: 0,
+            ..Default::default()
+        },
+        ..gather.clone()
+    };
+    let ro = ReferenceOptions {
+        photons: 1 << 23,
+        seed: 11,
+        chains: Some(chains.clone()),
+        ..ReferenceOptions::default()
+    };
+    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
+    let noise = rs.noise.unwrap();
+    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    assert!(max > 0.0, "the reference has no caustic");
+    // The splat integrates the cardioid's fold over each pixel and must sit
+    // at the reference's noise; the gather point-samples the fold (relMSE
+    // about 0.2 and a bias of about 1% with the point light too), so only
+    // its total is held to the light tracer's.
+    for (name, o, tolerance) in [("gather", gather, 0.03), ("splat", splat, 0.005)] {
+        let (det, _) = render::render(&world, &o, &|_| {});
+        assert!(det.is_valid());
+        let m = compare(&det, &r, 0.01 * max).unwrap();
+        eprintln!(
+            "{name}: relmse {:.3e}, reference noise {noise:.3e}, bias {:+.3}% over {} px",
+            m.relmse,
+            100.0 * m.bias,
+            m.pixels_above
+        );
+        assert!(m.pixels_above > 20, "{name}: caustic too small to judge");
+        assert!(m.bias.abs() < tolerance, "{name}: bias {}", m.bias);
+        if name == "splat" {
+            assert!(
+                m.relmse <= 2.0 * noise + 1e-4,
+                "{name}: relmse {} vs noise {noise}",
+                m.relmse
+            );
+        }
+    }
+}
+
+#[test]
+fn an_area_light_exports_as_an_emitting_shape() {
+    use pathcuts::scene::mitsuba::{ExportOptions, export_mitsuba};
+    let (_d, s) = scene(
+        r#"<shape type="disk">
+    <transform name="to_world"><scale value="0.3"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>"#,
+    );
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("e.xml");
+    export_mitsuba(&s, &out, &ExportOptions::default()).unwrap();
+    let x = std::fs::read_to_string(&out).unwrap();
+    assert!(x.contains("<emitter type=\"area\">"), "{x}");
+    let back = load_mitsuba(&out, &MitsubaOptions::default())
+        .unwrap()
+        .scene;
+    let (Light::Area(a), Light::Area(b)) = (&s.lights[0], &back.lights[0]) else {
+        panic!("the area light did not come back")
+    };
+    assert_eq!(a.radiance, b.radiance);
+    assert_eq!(a.triangles.len(), b.triangles.len());
+    for (p, q) in a.triangles.iter().zip(&b.triangles) {
+        assert_eq!(p.p, q.p);
+    }
+    assert_eq!(a.points, b.points);
+}
