@@ -115,7 +115,12 @@ fn plane_scene_loads_with_its_missing_texture_reported() {
         w.contains("Tiles71_col.jpg") && w.contains("mytestcau_mts1core.xml:72"),
         "{w}"
     );
-    assert!(w.contains("<integrator> is ignored"), "{w}");
+    assert!(w.contains("integrator 'path_cuts_path' is mapped"), "{w}");
+    // Its maxDepth 4 (path segments): chains of up to two reflections.
+    assert_eq!(
+        s.render.chains,
+        vec!["R".parse().unwrap(), "RR".parse().unwrap()]
+    );
     assert!(w.contains(&format!("{m} cosine-lobe points")), "{w}");
     // The generic loader dispatches .xml here too.
     assert_eq!(
@@ -396,10 +401,9 @@ fn shapes_transforms_and_materials() {
         "{w}"
     );
     assert!(w.contains("plastic is read as diffuse"), "{w}");
-    assert!(
-        w.contains("parameter 'alpha'") && w.contains("<integrator> is ignored"),
-        "{w}"
-    );
+    assert!(w.contains("parameter 'alpha'"), "{w}");
+    // `<integrator type="path">` with max_depth 3: one-vertex chains.
+    assert!(!s.render.chains.is_empty() && s.render.chains.iter().all(|c| c.len() == 1));
 }
 
 #[test]
@@ -600,4 +604,43 @@ fn export_writes_transmission_only_and_max_depth() {
             .iter()
             .any(|w| w.contains("specular_reflectance"))
     );
+}
+
+#[test]
+fn integrator_max_depth_sets_the_chains() {
+    // A glass slab: max_depth D (path segments) admits chains of up to
+    // D - 2 specular vertices, so T (3 segments) is in at D = 3 and TT
+    // (4 segments) is not; at D = 4 both are.
+    let body = |d: &str| {
+        format!(
+            r#"<integrator type="ptracer"><integer name="max_depth" value="{d}"/></integrator>
+  <emitter type="point"><point name="position" value="0, 3, 0"/></emitter>
+  <shape type="cube"><bsdf type="dielectric"/></shape>
+  <shape type="rectangle"><transform name="to_world"><scale value="5"/><rotate x="1" angle="-90"/><translate y="-2"/></transform></shape>"#
+        )
+    };
+    let chains = |d: &str| {
+        let (_d, r) = load_str(&body(d), &opts());
+        let s = r.unwrap().scene;
+        (s.render.chains, s.render.max_depth)
+    };
+    let names = |v: Vec<pathcuts::scene::ChainType>| -> Vec<String> {
+        v.iter().map(|c| c.to_string()).collect()
+    };
+    let (c3, m3) = chains("3");
+    assert_eq!(names(c3), ["R", "T"]);
+    assert_eq!(m3, 1);
+    let (c4, _) = chains("4");
+    assert!(names(c4.clone()).contains(&"TT".to_string()), "{c4:?}");
+    assert_eq!(c4.len(), 6);
+    // Direct light only at 2; unlimited: no chains, with a warning.
+    assert!(chains("2").0.is_empty());
+    let (_d, r) = load_str(&body("-1"), &opts());
+    let l = r.unwrap();
+    assert!(l.scene.render.chains.is_empty());
+    assert!(l.warnings.iter().any(|w| w.contains("finite max_depth")));
+    // A bad depth is refused with its line.
+    let (_d, r) = load_str(&body("0"), &opts());
+    let e = err_text(r);
+    assert!(e.contains("max_depth 0") && e.contains("s.xml:"), "{e}");
 }

@@ -119,6 +119,7 @@ fn load_document(
         collect_ids(el, &mut ids)?;
     }
     let mut b = Builder::default();
+    let mut integrator = None;
     for el in &doc.elements {
         match el.tag.as_str() {
             "sensor" => {
@@ -138,7 +139,8 @@ fn load_document(
                     b.scene_lights.push(crate::scene::Light::Point(l));
                 }
             }
-            "integrator" | "medium" | "phase" => cx.ignored(el, &format!("<{}>", el.tag)),
+            "integrator" => integrator = Some(el),
+            "medium" | "phase" => cx.ignored(el, &format!("<{}>", el.tag)),
             other => cx.unsupported(el, format!("unknown element <{other}> in <scene>"))?,
         }
     }
@@ -166,6 +168,9 @@ fn load_document(
         cx.warnings
             .push(format!("{}: the scene has no lights", path.display()));
     }
+    if let Some(el) = integrator {
+        read_integrator(&mut cx, el, &b.materials, &mut b.render)?;
+    }
     let scene = Scene {
         triangles: b.triangles,
         meshes: b.meshes,
@@ -180,6 +185,96 @@ fn load_document(
         warnings: cx.warnings,
     })
 }
+
+/// Mitsuba's `<integrator>`: its `max_depth` `D` (the most path segments,
+/// Mitsuba's "path depth": 2 is direct light, `-1` unlimited) sets the
+/// chains to every chain of up to `D - 2` specular vertices that the
+/// scene's materials allow (a light -> `S^k` -> diffuse -> camera path has
+/// `k + 2` segments; at most [`MAX_CHAIN_VERTICES`]), and the camera's own
+/// specular bounces to at most `D - 2`. The light-tracing and path-tracing
+/// integrators map to pathcuts' renderer; the rest of their parameters are
+/// reported as ignored.
+fn read_integrator(
+    cx: &mut Ctx<'_>,
+    el: &Element,
+    materials: &[Material],
+    render: &mut crate::scene::RenderSettings,
+) -> Result<(), Error> {
+    let p = Props::new(cx, el)?;
+    const KNOWN: &[&str] = &[
+        "ptracer",
+        "path",
+        "volpath",
+        "volpathmis",
+        "bdpt",
+        "pssmlt",
+        "mlt",
+        "sppm",
+        "photonmapper",
+        "direct",
+    ];
+    let depth = match p.int(cx, "max_depth")? {
+        None | Some(-1) => None,
+        Some(d) if d >= 1 => Some(d),
+        Some(d) => {
+            return Err(el.err(format!(
+                "max_depth {d} must be -1 (unlimited) or at least 1"
+            )));
+        }
+    };
+    if KNOWN.contains(&p.kind()) {
+        p.finish(
+            cx,
+            &[
+                "rr_depth",
+                "hide_emitters",
+                "samples_per_pass",
+                "timeout",
+                "shading_samples",
+                "emitter_samples",
+                "bsdf_samples",
+                "photon_count",
+                "initial_radius",
+                "alpha",
+                "granularity",
+                "lookup_size",
+                "max_pass",
+            ],
+        )?;
+    } else {
+        // Another renderer's own integrator (the published path cuts' and
+        // manifold samplers' forks): its max_depth is the path length too.
+        cx.warn(
+            el,
+            format!(
+                "integrator '{}' is mapped to pathcuts' renderer: only its max_depth is used",
+                p.kind()
+            ),
+        );
+    }
+    let Some(d) = depth else {
+        cx.warn(
+            el,
+            "integrator without a finite max_depth: no caustic chains (give --chains or --max-specular)",
+        );
+        return Ok(());
+    };
+    let k = (d - 2).clamp(0, MAX_CHAIN_VERTICES as i64) as usize;
+    if d - 2 > MAX_CHAIN_VERTICES as i64 {
+        cx.warn(
+            el,
+            format!("max_depth {d}: chains are limited to {MAX_CHAIN_VERTICES} specular vertices"),
+        );
+    }
+    let reflect = materials.iter().any(Material::can_reflect);
+    let refract = materials.iter().any(Material::can_refract);
+    render.chains = crate::scene::chain::all_chains(k, reflect, refract);
+    render.max_depth = k as u32;
+    Ok(())
+}
+
+/// The most specular vertices of the chains a Mitsuba `max_depth` asks for.
+pub const MAX_CHAIN_VERTICES: u32 = 12;
 
 fn collect_ids<'a>(el: &'a Element, ids: &mut Ids<'a>) -> Result<(), Error> {
     if el.tag != "ref"
