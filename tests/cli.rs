@@ -367,3 +367,142 @@ fn export_writes_a_mitsuba_scene_that_loads_back() {
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(s.contains("triangles: 770"), "{s}");
 }
+
+/// A flag that does not apply to the render the other flags ask for is
+/// refused, saying why, with exit 2 and nothing written.
+#[test]
+fn flags_that_do_not_apply_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let ring = scene("ring");
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--tuples", "pathcuts", "--photons", "4096"],
+            "--photons does not apply",
+        ),
+        (
+            &["--tuples", "brute", "--radius", "0.1"],
+            "--radius does not apply",
+        ),
+        (&["--tuples", "pathcuts", "--k", "8"], "--k does not apply"),
+        (
+            &["--tuples", "brute", "--photon-walk", "0"],
+            "--photon-walk",
+        ),
+        (
+            &["--tuples", "pathcuts", "--newton-start", "grid"],
+            "--newton-start",
+        ),
+        (
+            &["--variant", "plain"],
+            "--variant does not apply: path cuts are not used",
+        ),
+        (
+            &["--tuples", "brute", "--variant", "plain"],
+            "--variant does not apply",
+        ),
+        (&["--splat-edge", "1"], "--splat-edge does not apply"),
+        (&["--splat-depth", "4"], "--splat-depth does not apply"),
+        (
+            &["--adaptive-threshold", "0.1"],
+            "--adaptive-threshold does not apply",
+        ),
+        (
+            &["--adaptive", "0", "--adaptive-threshold", "0.1"],
+            "--adaptive-threshold",
+        ),
+        (
+            &["--chains", "none", "--tuples", "pathcuts"],
+            "no caustic chains",
+        ),
+        (&["--chains", "none", "--splat"], "--splat does not apply"),
+        (
+            &["--splat", "--max-depth", "0", "--cost", "path-cuts"],
+            "no camera sample gathers",
+        ),
+        (
+            &["--splat", "--max-depth", "0", "--photons", "4096"],
+            "no camera sample gathers",
+        ),
+    ];
+    for (flags, want) in cases {
+        let mut args = vec![ring.as_str(), "--size", "8x8"];
+        args.extend_from_slice(flags);
+        assert_rejected(&args, d, want);
+    }
+    // --exposure without a PNG.
+    let exr = d.join("e.exr");
+    let o = pathcuts(&[
+        "render",
+        &ring,
+        "--exr",
+        exr.to_str().unwrap(),
+        "--exposure",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--exposure does not apply"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!exr.exists());
+    // The same flags where they apply are taken.
+    for flags in [
+        &["--tuples", "pathcuts", "--variant", "plain"][..],
+        &["--splat", "--splat-depth", "4", "--max-depth", "0"][..],
+        &[
+            "--adaptive",
+            "1",
+            "--adaptive-threshold",
+            "0.1",
+            "--photons",
+            "4096",
+        ][..],
+    ] {
+        let mut args = vec!["render", ring.as_str(), "--size", "8x8", "--exr"];
+        let p = d.join("ok.exr").display().to_string();
+        args.push(&p);
+        args.extend_from_slice(flags);
+        let o = pathcuts(&args);
+        assert!(o.status.success(), "{flags:?}: {}", stderr(&o));
+    }
+}
+
+/// The resolved settings of a render are in its EXR header and its stats,
+/// defaults included, and the comment is the command line.
+#[test]
+fn the_resolved_spec_is_written_with_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("s.exr");
+    let stats = dir.path().join("s.json");
+    let o = pathcuts(&[
+        "render",
+        &scene("ring"),
+        "--size",
+        "12x12",
+        "--spp",
+        "2",
+        "--photons",
+        "8192",
+        "--exr",
+        exr.to_str().unwrap(),
+        "--stats",
+        stats.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let spec = pathcuts::render::output::read_exr_spec(&exr)
+        .unwrap()
+        .expect("no spec in the EXR");
+    assert_eq!(spec["version"], 1);
+    assert_eq!(spec["integrator"], "gather");
+    assert_eq!(spec["spp"], 2);
+    assert_eq!(spec["camera_specular_depth"], 8);
+    assert_eq!(spec["caustics"]["chains"][0], "R");
+    assert_eq!(spec["caustics"]["tuples"]["finder"], "photons");
+    assert_eq!(spec["caustics"]["tuples"]["photons"], 8192);
+    assert_eq!(spec["caustics"]["tuples"]["k"], 128);
+    assert!(spec["splat"].is_null() && spec["adaptive"].is_null());
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+    assert_eq!(s["spec"], spec);
+}

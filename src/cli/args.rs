@@ -170,9 +170,10 @@ pub struct RenderArgs {
     /// conductor or mirror only reflects), instead of `--chains`.
     #[arg(long, conflicts_with = "chains", value_parser = clap::value_parser!(u32).range(1..=12))]
     pub max_specular: Option<u32>,
-    /// PNG exposure in stops: pixels are scaled by 2^exposure before tone mapping.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f64,
+    /// PNG exposure in stops: pixels are scaled by 2^exposure before tone
+    /// mapping (default 0; needs -o).
+    #[arg(long, allow_negative_numbers = true)]
+    pub exposure: Option<f64>,
     /// Worker threads (default: all cores). The image does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
@@ -180,42 +181,44 @@ pub struct RenderArgs {
     /// direct light only); default: the scene file's `chains`.
     #[arg(long, value_delimiter = ',')]
     pub chains: Option<Vec<String>>,
-    /// How triangle tuples are found.
-    #[arg(long, value_enum, default_value_t = TupleMethod::Photons)]
-    pub tuples: TupleMethod,
-    /// The bounding arithmetic of path cuts (specialized: the specialised
+    /// How triangle tuples are found (default photons).
+    #[arg(long, value_enum)]
+    pub tuples: Option<TupleMethod>,
+    /// The bounding arithmetic of path cuts for `--tuples
+    /// pathcuts|hybrid|seeded` (default specialized: the specialised
     /// operations and the critical and medium checks; plain: the talk's).
-    #[arg(long, value_enum, default_value_t = VariantArg::Specialized)]
-    pub variant: VariantArg,
+    #[arg(long, value_enum)]
+    pub variant: Option<VariantArg>,
     /// Photons per light and chain for `--tuples photons|hybrid|seeded`
-    /// (2^21: at 512x512, 4 spp, 2^20 is 1.2x slower on the sphere, whose
-    /// larger gather radius hands out more tuples, for no more energy).
-    #[arg(long, default_value_t = 1 << 21)]
-    pub photons: u64,
+    /// (default 2^21: at 512x512, 4 spp, 2^20 is 1.2x slower on the sphere,
+    /// whose larger gather radius hands out more tuples, for no more energy).
+    #[arg(long)]
+    pub photons: Option<u64>,
     /// Gather radius for `--tuples photons|hybrid|seeded` (scene units;
     /// default: about 64 photons per gather).
     #[arg(long)]
     pub radius: Option<f64>,
-    /// At most the k nearest photons within the radius per gather (0: no cap).
-    #[arg(long, default_value_t = 128)]
-    pub k: usize,
-    /// Steps of the photon walk for `--tuples photons`: where Newton,
+    /// At most the k nearest photons within the radius per gather (default
+    /// 128; 0: no cap).
+    #[arg(long)]
+    pub k: Option<usize>,
+    /// Steps of the photon walk for `--tuples photons` (default 4): where Newton,
     /// started at a photon, converges with a vertex just outside its
     /// triangle, move it to the triangle across that edge and solve again
     /// (0: off).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(0..=64))]
-    pub photon_walk: u32,
-    /// The cost function Newton drives to zero.
-    #[arg(long, value_enum, default_value_t = CostArg::NormalizationFree)]
-    pub cost: CostArg,
-    /// The least-squares solver of each Newton step.
-    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
-    pub solver: SolverArg,
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub photon_walk: Option<u32>,
+    /// The cost function Newton drives to zero (default normalization-free).
+    #[arg(long, value_enum)]
+    pub cost: Option<CostArg>,
+    /// The least-squares solver of each Newton step (default auto).
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
     /// Where Newton starts on a photon-found tuple: at the photon's
     /// barycentrics, or at the solver's seed grid (the centroid (1/3, 1/3)),
-    /// the talk's start for comparing the costs.
-    #[arg(long, value_enum, default_value_t = StartArg::Photon)]
-    pub newton_start: StartArg,
+    /// the talk's start for comparing the costs (default photon).
+    #[arg(long, value_enum)]
+    pub newton_start: Option<StartArg>,
     /// Write per-stage counts and times as JSON here.
     #[arg(long)]
     pub stats: Option<PathBuf>,
@@ -230,9 +233,9 @@ pub struct RenderArgs {
     pub adaptive: u32,
     /// The threshold of `--adaptive`: a value is off the line when a
     /// channel's distance from it exceeds this times the largest value
-    /// plus a tenth of the image's mean.
-    #[arg(long, default_value_t = 0.05, value_parser = parse_threshold)]
-    pub adaptive_threshold: f64,
+    /// plus a tenth of the image's mean (default 0.05).
+    #[arg(long, value_parser = parse_threshold)]
+    pub adaptive_threshold: Option<f64>,
     /// Integrate the caustics that the camera sees directly over each
     /// pixel from the light side (beams of light directions split until
     /// their image is at most `--splat-edge` pixels across) instead of at
@@ -240,12 +243,12 @@ pub struct RenderArgs {
     /// bounces still gather with `--tuples`.
     #[arg(long)]
     pub splat: bool,
-    /// The widest image of a splatted beam, in pixels.
-    #[arg(long, default_value_t = 0.5, value_parser = parse_edge)]
-    pub splat_edge: f64,
-    /// The most times a splatted root triangle is split.
-    #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u32).range(0..=16))]
-    pub splat_depth: u32,
+    /// The widest image of a splatted beam, in pixels (default 0.5).
+    #[arg(long, value_parser = parse_edge)]
+    pub splat_edge: Option<f64>,
+    /// The most times a splatted root triangle is split (default 9).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=16))]
+    pub splat_depth: Option<u32>,
 }
 
 /// A beam width in pixels, in [1e-3, 1e3].

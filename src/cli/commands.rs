@@ -183,6 +183,115 @@ pub fn with_threads<T: Send>(threads: Option<u32>, f: impl FnOnce() -> T + Send)
     Ok(pool.install(f))
 }
 
+/// The Mitsuba loader's options of this run.
+fn scene_options() -> &'static scene::mitsuba::MitsubaOptions {
+    SCENE_OPTIONS.get_or_init(Default::default)
+}
+
+/// This process's command line, for an image's comment.
+fn command_line() -> String {
+    std::env::args().collect::<Vec<_>>().join(" ")
+}
+
+/// Refuses a render flag that does not apply to the render the other
+/// flags (and the scene) ask for, saying why, instead of ignoring it:
+/// `chains` and `camera_depth` are the resolved chains and camera bounces.
+fn refuse_moot_flags(a: &RenderArgs, chains: &[ChainType], camera_depth: u32) -> Result<()> {
+    let refuse = |flag: &str, why: String| {
+        Err(Error::Invalid(format!(
+            "{flag} does not apply: {why}; leave it out"
+        )))
+    };
+    let finder = a.tuples.unwrap_or(TupleMethod::Photons);
+    let photons = matches!(
+        finder,
+        TupleMethod::Photons | TupleMethod::Hybrid | TupleMethod::Seeded
+    );
+    let bounds = matches!(
+        finder,
+        TupleMethod::Pathcuts | TupleMethod::Hybrid | TupleMethod::Seeded
+    );
+    // Flags of the gather (tuples, solver), by name and whether given.
+    let gather_flags = [
+        ("--tuples", a.tuples.is_some()),
+        ("--variant", a.variant.is_some()),
+        ("--photons", a.photons.is_some()),
+        ("--radius", a.radius.is_some()),
+        ("--k", a.k.is_some()),
+        ("--photon-walk", a.photon_walk.is_some()),
+        ("--newton-start", a.newton_start.is_some()),
+        ("--cost", a.cost.is_some()),
+        ("--solver", a.solver.is_some()),
+    ];
+    let given = |list: &[(&'static str, bool)]| list.iter().find(|(_, g)| *g).map(|(f, _)| *f);
+    if chains.is_empty() {
+        if let Some(f) = given(&gather_flags) {
+            return refuse(f, "the render has no caustic chains".into());
+        }
+        if a.splat {
+            return refuse("--splat", "the render has no caustic chains".into());
+        }
+    }
+    if a.splat
+        && camera_depth == 0
+        && let Some(f) = given(&gather_flags)
+    {
+        return refuse(
+            f,
+            "with --splat and no camera bounces (--max-depth 0) no camera sample gathers caustics"
+                .into(),
+        );
+    }
+    if !photons {
+        for (f, g) in [
+            ("--photons", a.photons.is_some()),
+            ("--radius", a.radius.is_some()),
+            ("--k", a.k.is_some()),
+            ("--photon-walk", a.photon_walk.is_some()),
+            ("--newton-start", a.newton_start.is_some()),
+        ] {
+            if g {
+                return refuse(
+                    f,
+                    format!("photon tuples are not used by --tuples {finder:?}").to_lowercase(),
+                );
+            }
+        }
+    }
+    if !bounds && a.variant.is_some() {
+        return refuse(
+            "--variant",
+            format!("path cuts are not used by --tuples {finder:?}").to_lowercase(),
+        );
+    }
+    if !a.splat {
+        for (f, g) in [
+            ("--splat-edge", a.splat_edge.is_some()),
+            ("--splat-depth", a.splat_depth.is_some()),
+        ] {
+            if g {
+                return refuse(
+                    f,
+                    "it sets the light-side splat, which needs --splat".into(),
+                );
+            }
+        }
+    }
+    if a.adaptive == 0 && a.adaptive_threshold.is_some() {
+        return refuse(
+            "--adaptive-threshold",
+            "it sets adaptive refinement, which needs --adaptive L with L >= 1".into(),
+        );
+    }
+    if a.output.is_none() && a.exposure.is_some() {
+        return refuse(
+            "--exposure",
+            "it sets the PNG's tone mapping and no PNG is written (-o)".into(),
+        );
+    }
+    Ok(())
+}
+
 /// `pathcuts render`.
 pub fn render(a: RenderArgs) -> Result<()> {
     if a.output.is_none() && a.exr.is_none() {
@@ -190,7 +299,8 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "nothing to write: give -o OUT.png and/or --exr OUT.exr".into(),
         ));
     }
-    check_exposure(a.exposure)?;
+    let exposure = a.exposure.unwrap_or(0.0);
+    check_exposure(exposure)?;
     if let Some(p) = &a.output {
         check_output(p, "png")?;
     }
@@ -214,12 +324,14 @@ pub fn render(a: RenderArgs) -> Result<()> {
         (Some(list), None) => parse_chains(list)?,
         (None, None) => scene.render.chains.clone(),
     };
+    let camera_depth = a.max_depth.unwrap_or(scene.render.max_depth);
+    refuse_moot_flags(&a, &chains, camera_depth)?;
     let solve = crate::solve::SolveOptions {
-        cost: match a.cost {
+        cost: match a.cost.unwrap_or(CostArg::NormalizationFree) {
             CostArg::NormalizationFree => crate::solve::Cost::NormalizationFree,
             CostArg::PathCuts => crate::solve::Cost::PathCuts,
         },
-        solver: match a.solver {
+        solver: match a.solver.unwrap_or(SolverArg::Auto) {
             SolverArg::Auto => crate::solve::LeastSquares::Auto,
             SolverArg::Qr => crate::solve::LeastSquares::Qr,
             SolverArg::NormalEquations => crate::solve::LeastSquares::NormalEquations,
@@ -228,17 +340,17 @@ pub fn render(a: RenderArgs) -> Result<()> {
         },
         ..Default::default()
     };
-    let start = match a.newton_start {
+    let start = match a.newton_start.unwrap_or(super::args::StartArg::Photon) {
         super::args::StartArg::Photon => crate::tuples::NewtonStart::Photon,
         super::args::StartArg::Grid => crate::tuples::NewtonStart::Grid,
     };
     let tuples = tuple_finder(
-        a.tuples,
-        a.variant,
-        a.photons,
+        a.tuples.unwrap_or(TupleMethod::Photons),
+        a.variant.unwrap_or(super::args::VariantArg::Specialized),
+        a.photons.unwrap_or(1 << 21),
         a.radius,
         start,
-        (a.photon_walk, a.k),
+        (a.photon_walk.unwrap_or(4), a.k.unwrap_or(128)),
     )?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut need = super::limits::Estimate::default();
@@ -252,7 +364,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
     if let Some(o) = photon_options {
         need.add(
             "photon tuples",
-            super::limits::photon_bytes(o.photons, scene.lights.len(), &chains),
+            super::limits::photon_bytes(o.photons, scene.point_lights().count(), &chains),
         );
     }
     need.check(max_memory())?;
@@ -278,16 +390,17 @@ pub fn render(a: RenderArgs) -> Result<()> {
         direct_light: !a.no_direct_light,
         adaptive: (a.adaptive > 0).then_some(render::adaptive::Adaptive {
             levels: a.adaptive,
-            threshold: a.adaptive_threshold,
+            threshold: a.adaptive_threshold.unwrap_or(0.05),
         }),
         splat: a.splat.then_some(render::splat::SplatOptions {
-            max_edge: a.splat_edge,
-            max_depth: a.splat_depth,
+            max_edge: a.splat_edge.unwrap_or(0.5),
+            max_depth: a.splat_depth.unwrap_or(9),
             ..render::splat::SplatOptions::default()
         }),
         ..RenderOptions::default()
     };
-    options.path.max_depth = a.max_depth.unwrap_or(scene.render.max_depth);
+    options.path.max_depth = camera_depth;
+    let spec = render::spec::resolved(&options, scene_options().area_light_points);
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
         let per_pass = w as u64 * h as u64;
@@ -337,14 +450,15 @@ pub fn render(a: RenderArgs) -> Result<()> {
         None => film,
     };
     let info = output::ImageInfo {
-        comment: format!("pathcuts render {}", a.scene.display()),
+        comment: command_line(),
         passes: stats.passes,
+        spec: spec.to_string(),
     };
     if let Some(p) = &a.exr {
         output::write_exr(p, &film, &info)?;
     }
     if let Some(p) = &a.output {
-        output::write_png(p, &film, a.exposure)?;
+        output::write_png(p, &film, exposure)?;
     }
     eprintln!(
         "rendered {}x{}, {} pass(es) of {} spp in {:.2} s ({:.2} us/pixel; setup {:.2} s)",
@@ -396,6 +510,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
     }
     if let Some(p) = &a.stats {
         let json = serde_json::json!({
+            "spec": spec,
             "seconds": stats.seconds,
             "setup_seconds": stats.setup_seconds,
             "passes": stats.passes,
@@ -637,6 +752,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         r
     })?;
     let info = output::ImageInfo {
+        spec: String::new(),
         comment: format!(
             "pathcuts reference {} --photons {} --seed {}{}",
             a.scene.display(),

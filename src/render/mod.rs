@@ -13,6 +13,7 @@ pub mod integrator;
 pub mod output;
 pub mod reference;
 pub mod sampling;
+pub mod spec;
 pub mod splat;
 pub mod world;
 

@@ -18,7 +18,13 @@ pub struct ImageInfo {
     pub comment: String,
     /// Completed progressive passes (equal to the requested count for a full render).
     pub passes: u32,
+    /// The resolved render settings as JSON ([`super::spec`]), written as
+    /// the text attribute [`SPEC_ATTRIBUTE`]; empty: none.
+    pub spec: String,
 }
+
+/// The EXR header attribute holding a render's resolved settings.
+pub const SPEC_ATTRIBUTE: &str = "pathcuts.spec";
 
 /// The sRGB transfer function of a linear value in [0, 1] (IEC 61966-2-1).
 pub fn srgb_encode(c: Float) -> Float {
@@ -107,6 +113,13 @@ pub fn write_exr(path: &Path, film: &Film, info: &ImageInfo) -> Result<()> {
         Text::from("passes"),
         AttributeValue::I32(info.passes.min(i32::MAX as u32) as i32),
     );
+    if !info.spec.is_empty() {
+        let spec = Text::new_or_none(info.spec.as_str())
+            .ok_or_else(|| crate::Error::Invalid("the render spec is not EXR text".into()))?;
+        attrs
+            .other
+            .insert(Text::from(SPEC_ATTRIBUTE), AttributeValue::Text(spec));
+    }
     let layer = Layer::new(
         (w, film.height as usize),
         attrs,
@@ -155,6 +168,24 @@ pub fn read_exr_passes(path: &Path) -> Result<Option<u32>> {
     Ok(passes)
 }
 
+/// The resolved render settings an EXR file that pathcuts wrote carries
+/// ([`SPEC_ATTRIBUTE`]), parsed, or `None` when it has none.
+pub fn read_exr_spec(path: &Path) -> Result<Option<serde_json::Value>> {
+    use exr::meta::attribute::{AttributeValue, Text};
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| Error::parse(path, None, format!("not a readable EXR image: {e}")))?;
+    let Some(AttributeValue::Text(t)) = meta
+        .headers
+        .first()
+        .and_then(|h| h.own_attributes.other.get(&Text::from(SPEC_ATTRIBUTE)))
+    else {
+        return Ok(None);
+    };
+    serde_json::from_str(&t.to_string())
+        .map(Some)
+        .map_err(|e| Error::parse(path, None, format!("its {SPEC_ATTRIBUTE} is not JSON: {e}")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,10 +206,14 @@ mod tests {
         let p = dir.path().join("a.exr");
         let info = ImageInfo {
             passes: 7,
+            spec: r#"{"spp": 4, "chains": ["TT"]}"#.into(),
             ..Default::default()
         };
         write_exr(&p, &film, &info).unwrap();
         assert_eq!(read_exr_passes(&p).unwrap(), Some(7));
+        let spec = read_exr_spec(&p).unwrap().unwrap();
+        assert_eq!(spec["spp"], 4);
+        assert_eq!(spec["chains"][0], "TT");
         let back = read_exr(&p).unwrap();
         assert_eq!(back.width, 3);
         for (a, b) in film.pixels.iter().zip(&back.pixels) {
