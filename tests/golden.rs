@@ -12,7 +12,9 @@ use std::path::Path;
 
 use pathcuts::render::adaptive::Adaptive;
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
+use pathcuts::render::integrators::{Integrator, LightTracer};
 use pathcuts::render::reference::{self, ReferenceOptions};
+use pathcuts::render::schedule::Schedule;
 use pathcuts::render::splat::SplatOptions;
 use pathcuts::render::{self, Film, RenderOptions, World};
 use pathcuts::scene;
@@ -91,10 +93,24 @@ fn images(name: &str, scene: &scene::Scene) -> Vec<(&'static str, Film)> {
         photons: 1 << 16,
         ..ReferenceOptions::default()
     };
-    out.push((
-        "light_tracer",
-        reference::light_trace(&world, &light, &|_| {}).0,
-    ));
+    // The light tracer behind the integrators' seam: the same image as
+    // calling it directly.
+    let direct = reference::light_trace(&world, &light, &|_| {}).0;
+    let tracer = LightTracer {
+        world: &world,
+        options: light,
+    };
+    let mut film = Film::new(direct.width, direct.height);
+    let mut stats = render::RenderStats::default();
+    tracer.render_into(
+        &Schedule::new(1, None, None),
+        &mut film,
+        &mut stats,
+        &|_| {},
+    );
+    assert_eq!(film, direct);
+    assert_eq!(stats.samples, 1 << 16);
+    out.push(("light_tracer", film));
     out
 }
 

@@ -250,7 +250,7 @@ pub(crate) fn refine_pass(
     use rayon::prelude::*;
     let (w, h) = (pass.width, pass.height);
     let ts = options.tile.max(1);
-    let tiles = super::tile_origins(w, h, ts);
+    let tiles = super::schedule::tile_origins(w, h, ts);
     let floor = floor_of(pass);
     let mut done = vec![false; pass.pixels.len()];
     // Pixels next to a refined pixel whose quadtree split cells on their
@@ -537,7 +537,7 @@ fn evaluate(
     cstats: &mut CausticStats,
 ) -> Vec<Rgb> {
     let cam = &world.scene.camera;
-    let direct = |dp: &DiffusePoint| super::direct(world, options, dp);
+    let direct = |dp: &DiffusePoint| super::gather::direct(world, options, dp);
     let Some(c) = caustics.filter(|c| c.per_tile()) else {
         return positions
             .iter()

@@ -9,10 +9,13 @@ pub mod caustics;
 pub mod compare;
 pub mod false_color;
 pub mod film;
+pub mod gather;
 pub mod integrator;
+pub mod integrators;
 pub mod output;
 pub mod reference;
 pub mod sampling;
+pub mod schedule;
 pub mod spec;
 pub mod splat;
 pub mod world;
@@ -21,9 +24,7 @@ pub use film::Film;
 pub use world::World;
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-
-use rayon::prelude::*;
+use std::sync::atomic::AtomicBool;
 
 use crate::math::{Float, Rgb};
 pub use false_color::{CountImage, FalseColor};
@@ -134,277 +135,51 @@ pub struct TileDone {
     pub solutions: u64,
 }
 
-/// One tile's result: its origin, pixel values, counts and caustic work.
-type TileResult = ((u32, u32), Vec<Rgb>, Vec<Float>, caustics::CausticStats);
-
 /// Renders the scene's camera image: direct light and caustics at the
-/// diffuse points that camera paths reach, in progressive passes.
+/// diffuse points that camera paths reach, in progressive passes, plus the
+/// light-side splat where the options ask for it: the sum of the
+/// [`integrators::Integrator`]s they name, under one [`schedule::Schedule`].
 /// `progress` is called once per finished tile of each pass.
 pub fn render(
     world: &World,
     options: &RenderOptions,
     progress: &(dyn Fn(&TileDone) + Sync),
 ) -> (Film, RenderStats) {
-    let start = std::time::Instant::now();
+    use integrators::Integrator;
+    let schedule = schedule::Schedule::new(options.passes, options.seconds, options.stop.clone());
     let cam = &world.scene.camera;
-    let (w, h) = (cam.width, cam.height);
-    let ts = options.tile.max(1);
-    let tiles = tile_origins(w, h, ts);
-    let spp = options.spp.max(1);
-    // With splatting and no camera bounces, no camera sample gathers.
-    let gathers = options.splat.is_none() || options.path.max_depth > 0;
-    let caustics = options
-        .caustics
-        .clone()
-        .filter(|c| !c.chains.is_empty() && gathers)
-        .map(|c| caustics::Caustics::new(world, c));
-    let setup_seconds = start.elapsed().as_secs_f64();
-    let (splatted, splat_stats) = match (&options.splat, &options.caustics) {
-        (Some(o), Some(c)) => {
-            let (f, s) = splat::splat_caustics(world, &c.chains, o);
-            (Some(f), s)
-        }
-        _ => (None, splat::SplatStats::default()),
-    };
-    let mut sum = Film::new(w, h);
-    let mut counts = vec![0.0; w as usize * h as usize];
-    let mut cstats = caustics::CausticStats::default();
-    let mut passes = 0;
-    let mut tile_ns = 0;
-    let mut first_invalid = None;
-    let mut astats = adaptive::AdaptiveStats::default();
-    while passes < options.passes.max(1) {
-        let offset = sampling::pass_offset(passes);
-        let results: Vec<(TileResult, u64)> = tiles
-            .par_iter()
-            .map(|&(x0, y0)| {
-                let t = std::time::Instant::now();
-                let r = render_tile(world, options, caustics.as_ref(), (x0, y0), spp, offset);
-                let ns = t.elapsed().as_nanos() as u64;
-                progress(&TileDone {
-                    pixels: r.1.len() as u64,
-                    tuples: r.3.admitted(),
-                    solutions: r.3.accepted,
-                });
-                (r, ns)
-            })
-            .collect();
-        // Tiles are added in a fixed order: the sum does not depend on threads.
-        let mut pass = Film::new(w, h);
-        for (((x0, y0), px, cn, cs), ns) in results {
-            cstats.merge(&cs);
-            tile_ns += ns;
-            let x1 = (x0 + ts).min(w);
-            let mut i = 0;
-            for y in y0..(y0 + ts).min(h) {
-                for x in x0..x1 {
-                    *pass.get_mut(x, y) = px[i];
-                    counts[(y * w + x) as usize] += cn[i];
-                    i += 1;
-                }
-            }
-        }
-        if let Some(a) = &options.adaptive {
-            let caustics = caustics.as_ref();
-            let (cs, st, ns) =
-                adaptive::refine_pass(world, options, caustics, a, &mut pass, offset, progress);
-            cstats.merge(&cs);
-            astats.merge(&st);
-            tile_ns += ns;
-        }
-        for y in 0..h {
-            for x in 0..w {
-                let v = pass.get(x, y);
-                if first_invalid.is_none() && !valid_pixel(v) {
-                    first_invalid = Some(format!("pixel ({x}, {y}) of pass {passes} is {v:?}"));
-                }
-                *sum.get_mut(x, y) += v;
-            }
-        }
-        passes += 1;
-        if should_stop(start, options.seconds, options.stop.as_deref()) {
-            break;
-        }
-    }
-    if let Some(c) = &caustics {
-        // The one-off photon tracing counts (the gathers are counted per point).
-        cstats.photons.merge(c.photon_stats());
-    }
-    let inv = 1.0 / passes as Float;
-    for p in &mut sum.pixels {
-        *p *= inv;
-    }
-    if let Some(f) = &splatted {
-        for (y, x) in (0..h).flat_map(|y| (0..w).map(move |x| (y, x))) {
-            let v = f.get(x, y);
-            if first_invalid.is_none() && !valid_pixel(v) {
-                first_invalid = Some(format!(
-                    "pixel ({x}, {y}) of the splatted caustics is {v:?}"
-                ));
-            }
-            *sum.get_mut(x, y) += v;
-        }
-    }
-    let stats = RenderStats {
-        samples: w as u64 * h as u64 * spp as u64 * passes as u64 + astats.samples,
-        passes,
-        seconds: start.elapsed().as_secs_f64(),
-        setup_seconds,
-        counts: options.count.map(|_| CountImage {
-            width: w,
-            height: h,
-            counts: counts.iter().map(|c| c * inv).collect(),
+    let mut film = Film::new(cam.width, cam.height);
+    let mut stats = RenderStats::default();
+    let gather = gather::Gather::new(world, options);
+    stats.setup_seconds = schedule.elapsed();
+    let splat = match (&options.splat, &options.caustics) {
+        (Some(o), Some(c)) => Some(integrators::Splat {
+            world,
+            chains: &c.chains,
+            options: *o,
         }),
-        tile_ns,
-        first_invalid: cstats.first_invalid.clone().or(first_invalid),
-        caustics: cstats,
-        adaptive: astats,
-        splat: splat_stats,
+        _ => None,
     };
-    (sum, stats)
+    // The splat runs first but is added last (the sum is the same: two
+    // terms per pixel), so that the gather's pixels are checked first.
+    let mut splatted = Film::new(cam.width, cam.height);
+    let mut splat_stats = RenderStats::default();
+    if let Some(s) = &splat {
+        s.render_into(&schedule, &mut splatted, &mut splat_stats, progress);
+    }
+    gather.render_into(&schedule, &mut film, &mut stats, progress);
+    if splat.is_some() {
+        for (p, v) in film.pixels.iter_mut().zip(&splatted.pixels) {
+            *p += *v;
+        }
+        stats.first_invalid = stats.first_invalid.take().or(splat_stats.first_invalid);
+        stats.splat = splat_stats.splat;
+    }
+    stats.seconds = schedule.elapsed();
+    (film, stats)
 }
 
 /// True for a pixel value the renderer may write: finite and not negative.
 fn valid_pixel(v: Rgb) -> bool {
     v.is_finite() && v.0.iter().all(|&c| c >= 0.0)
-}
-
-/// True once `seconds` have passed since `start` or `stop` is raised: the
-/// end of a progressive render (checked between passes) or of a light
-/// trace (between rounds of batches).
-pub(crate) fn should_stop(
-    start: std::time::Instant,
-    seconds: Option<Float>,
-    stop: Option<&AtomicBool>,
-) -> bool {
-    seconds.is_some_and(|s| start.elapsed().as_secs_f64() >= s)
-        || stop.is_some_and(|f| f.load(Ordering::SeqCst))
-}
-
-/// The top-left pixels of the `ts x ts` tiles of a `w x h` image, row by row.
-pub(crate) fn tile_origins(w: u32, h: u32, ts: u32) -> Vec<(u32, u32)> {
-    (0..h.div_ceil(ts))
-        .flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts)))
-        .collect()
-}
-
-/// Direct light at `dp`, or black when the options leave it out.
-pub(crate) fn direct(world: &World, options: &RenderOptions, dp: &integrator::DiffusePoint) -> Rgb {
-    if options.direct_light {
-        integrator::direct_light(world, dp)
-    } else {
-        Rgb::ZERO
-    }
-}
-
-/// The camera ray of sample `s` of `spp` in pixel `(x, y)`, the pattern
-/// shifted by the pass's `offset` (modulo the pixel).
-fn sample_ray(
-    cam: &crate::scene::Camera,
-    (x, y): (u32, u32),
-    s: u32,
-    spp: u32,
-    offset: (Float, Float),
-) -> crate::math::Ray {
-    let (dx, dy) = sampling::pixel_sample(s, spp);
-    let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
-    cam.ray(x as Float + dx, y as Float + dy)
-}
-
-/// One pass over one tile: the mean radiance of `spp` samples per pixel and
-/// the counted work per sample.
-fn render_tile(
-    world: &World,
-    options: &RenderOptions,
-    caustics: Option<&caustics::Caustics>,
-    (x0, y0): (u32, u32),
-    spp: u32,
-    offset: (Float, Float),
-) -> TileResult {
-    let cam = &world.scene.camera;
-    let ts = options.tile.max(1);
-    let x1 = (x0 + ts).min(cam.width);
-    let y1 = (y0 + ts).min(cam.height);
-    let mut cstats = caustics::CausticStats::default();
-    let n = ((x1 - x0) * (y1 - y0)) as usize;
-    let mut out = Vec::with_capacity(n);
-    let mut counts = Vec::with_capacity(n);
-    let count = |s: &caustics::CausticStats| match options.count {
-        Some(FalseColor::Iterations) => s.solve.iterations,
-        Some(FalseColor::Solutions) => s.accepted,
-        None => 0,
-    };
-    if let Some(c) = caustics.filter(|c| c.per_tile()) {
-        return render_tile_shared(world, options, c, ((x0, y0), (x1, y1)), spp, offset, &count);
-    }
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let before = count(&cstats);
-            let mut sum = Rgb::ZERO;
-            for s in 0..spp {
-                let ray = sample_ray(cam, (x, y), s, spp, offset);
-                let mut shade = |dp: &integrator::DiffusePoint| {
-                    let mut l = direct(world, options, dp);
-                    if let Some(c) = caustics.filter(|_| options.gathers_at(dp)) {
-                        l += c.radiance(dp, &mut cstats);
-                    }
-                    l
-                };
-                sum += integrator::radiance(world, &ray, &options.path, &mut shade);
-            }
-            out.push(sum / spp as Float);
-            counts.push((count(&cstats) - before) as Float / spp as Float);
-        }
-    }
-    ((x0, y0), out, counts, cstats)
-}
-
-/// [`render_tile`] with one tuple traversal per light and chain for the
-/// whole tile (path cuts, issue 5's "shading points in bulk"): the camera
-/// paths run first and keep each diffuse point with its throughput, then
-/// the traversal takes the box of all those points as its end vertex, and
-/// each point re-tests only the tile's tuples. The image is the same as
-/// per-pixel traversal gives (`tests/path_cuts.rs`: a tile's tuples hold
-/// every tuple with a solution at each of its points).
-fn render_tile_shared(
-    world: &World,
-    options: &RenderOptions,
-    caustics: &caustics::Caustics,
-    ((x0, y0), (x1, y1)): ((u32, u32), (u32, u32)),
-    spp: u32,
-    offset: (Float, Float),
-    count: &dyn Fn(&caustics::CausticStats) -> u64,
-) -> TileResult {
-    let cam = &world.scene.camera;
-    let mut cstats = caustics::CausticStats::default();
-    let n = ((x1 - x0) * (y1 - y0)) as usize;
-    let mut out = Vec::with_capacity(n);
-    let mut points: Vec<(usize, Rgb, integrator::DiffusePoint)> = Vec::new();
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let i = out.len();
-            let mut sum = Rgb::ZERO;
-            for s in 0..spp {
-                let ray = sample_ray(cam, (x, y), s, spp, offset);
-                let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
-                    if options.gathers_at(dp) {
-                        points.push((i, t, *dp));
-                    }
-                    direct(world, options, dp)
-                };
-                sum += integrator::radiance_with_throughput(world, &ray, &options.path, &mut shade);
-            }
-            out.push(sum / spp as Float);
-        }
-    }
-    let xs: Vec<_> = points.iter().map(|p| p.2.hit.p).collect();
-    let tiles = caustics.all_tile_tuples(&xs, &mut cstats);
-    let mut counts = vec![0.0; n];
-    for (i, t, dp) in &points {
-        let before = count(&cstats);
-        let l = caustics.radiance_in_tile(dp, &tiles, &mut cstats);
-        out[*i] += *t * l / spp as Float;
-        counts[*i] += (count(&cstats) - before) as Float / spp as Float;
-    }
-    ((x0, y0), out, counts, cstats)
 }

@@ -175,7 +175,7 @@ pub fn light_trace(
         }
         done = b1;
         b0 = b1;
-        if super::should_stop(start, options.seconds, options.stop.as_deref()) {
+        if super::schedule::should_stop(start, options.seconds, options.stop.as_deref()) {
             break;
         }
     }

@@ -1,0 +1,101 @@
+//! The seam every image estimator sits behind: an [`Integrator`] adds its
+//! estimate of the camera image into a film, under a [`Schedule`]. The
+//! render ([`super::render`]) is the sum of the integrators the options
+//! ask for: the light-side splat of the directly seen caustics
+//! ([`Splat`]), and the gather of the camera samples ([`super::gather::Gather`],
+//! with adaptive refinement inside its passes); the unbiased light tracer
+//! ([`LightTracer`]) is one too.
+
+use super::reference::{self, ReferenceOptions, ReferenceStats};
+use super::schedule::Schedule;
+use super::splat::{self, SplatOptions};
+use super::{Film, RenderStats, TileDone, World, valid_pixel};
+use crate::scene::ChainType;
+
+/// An estimator of the camera image.
+pub trait Integrator {
+    /// Adds this integrator's estimate into `film` (the camera's size) and
+    /// its work into `stats`, stopping as `schedule` says; `progress` is
+    /// told of each finished tile of camera samples.
+    fn render_into(
+        &self,
+        schedule: &Schedule,
+        film: &mut Film,
+        stats: &mut RenderStats,
+        progress: &(dyn Fn(&TileDone) + Sync),
+    );
+}
+
+/// The caustics on the diffuse points the camera sees directly, integrated
+/// over each pixel from the light side ([`splat`]).
+pub struct Splat<'w, 's> {
+    /// The scene.
+    pub world: &'w World<'s>,
+    /// The chains to splat.
+    pub chains: &'w [ChainType],
+    /// The beams' subdivision.
+    pub options: SplatOptions,
+}
+
+impl Integrator for Splat<'_, '_> {
+    fn render_into(
+        &self,
+        _schedule: &Schedule,
+        film: &mut Film,
+        stats: &mut RenderStats,
+        _progress: &(dyn Fn(&TileDone) + Sync),
+    ) {
+        let (f, s) = splat::splat_caustics(self.world, self.chains, &self.options);
+        let w = film.width;
+        for (i, (p, v)) in film.pixels.iter_mut().zip(&f.pixels).enumerate() {
+            if stats.first_invalid.is_none() && !valid_pixel(*v) {
+                let (x, y) = (i as u32 % w, i as u32 / w);
+                stats.first_invalid = Some(format!(
+                    "pixel ({x}, {y}) of the splatted caustics is {v:?}"
+                ));
+            }
+            *p += *v;
+        }
+        stats.splat = s;
+    }
+}
+
+/// The unbiased light tracer ([`reference`]): photons from the lights,
+/// splatted into the camera at their first diffuse hit.
+pub struct LightTracer<'w, 's> {
+    /// The scene.
+    pub world: &'w World<'s>,
+    /// Photons, seed, chains and depth.
+    pub options: ReferenceOptions,
+}
+
+impl LightTracer<'_, '_> {
+    /// Traces into `film`, under `schedule` (its seconds and stop flag),
+    /// returning the tracer's own counts.
+    pub fn trace_into(&self, schedule: &Schedule, film: &mut Film) -> ReferenceStats {
+        let options = ReferenceOptions {
+            seconds: schedule.seconds.or(self.options.seconds),
+            stop: schedule.stop.clone().or(self.options.stop.clone()),
+            ..self.options.clone()
+        };
+        let (f, s) = reference::light_trace(self.world, &options, &|_| {});
+        for (p, v) in film.pixels.iter_mut().zip(&f.pixels) {
+            *p += *v;
+        }
+        s
+    }
+}
+
+impl Integrator for LightTracer<'_, '_> {
+    fn render_into(
+        &self,
+        schedule: &Schedule,
+        film: &mut Film,
+        stats: &mut RenderStats,
+        _progress: &(dyn Fn(&TileDone) + Sync),
+    ) {
+        let s = self.trace_into(schedule, film);
+        stats.samples += s.photons;
+        stats.passes = 1;
+    }
+}

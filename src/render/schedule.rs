@@ -1,0 +1,92 @@
+//! Scheduling, written once for every integrator: the image's tiles, the
+//! progressive passes, the time budget and the stop flag (Ctrl-C).
+//!
+//! Work is split into fixed units (tiles of a pass, root triangles of the
+//! splat, batches of the light tracer) whose results are added in a fixed
+//! order, so that no image depends on the thread count or on the order in
+//! which units finish.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use crate::math::Float;
+
+/// When a render stops: a budget of passes, of seconds, and a stop flag.
+#[derive(Clone, Debug)]
+pub struct Schedule {
+    /// When the render started (setup included).
+    pub start: Instant,
+    /// Progressive passes to run at most.
+    pub passes: u32,
+    /// Stop once this many seconds have passed since `start`.
+    pub seconds: Option<Float>,
+    /// Stop once this flag is raised.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+impl Schedule {
+    /// A schedule starting now.
+    pub fn new(passes: u32, seconds: Option<Float>, stop: Option<Arc<AtomicBool>>) -> Self {
+        Schedule {
+            start: Instant::now(),
+            passes: passes.max(1),
+            seconds,
+            stop,
+        }
+    }
+
+    /// True once the time budget is spent or the stop flag raised.
+    pub fn should_stop(&self) -> bool {
+        should_stop(self.start, self.seconds, self.stop.as_deref())
+    }
+
+    /// Seconds since the start.
+    pub fn elapsed(&self) -> Float {
+        self.start.elapsed().as_secs_f64()
+    }
+}
+
+/// True once `seconds` have passed since `start` or `stop` is raised: the
+/// end of a progressive render (checked between passes) or of a light
+/// trace (between rounds of batches).
+pub fn should_stop(start: Instant, seconds: Option<Float>, stop: Option<&AtomicBool>) -> bool {
+    seconds.is_some_and(|s| start.elapsed().as_secs_f64() >= s)
+        || stop.is_some_and(|f| f.load(Ordering::SeqCst))
+}
+
+/// The top-left pixels of the `ts x ts` tiles of a `w x h` image, row by row.
+pub fn tile_origins(w: u32, h: u32, ts: u32) -> Vec<(u32, u32)> {
+    (0..h.div_ceil(ts))
+        .flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiles_cover_the_image_once() {
+        let (w, h, ts) = (37, 20, 16);
+        let mut seen = vec![0u32; (w * h) as usize];
+        for (x0, y0) in tile_origins(w, h, ts) {
+            for y in y0..(y0 + ts).min(h) {
+                for x in x0..(x0 + ts).min(w) {
+                    seen[(y * w + x) as usize] += 1;
+                }
+            }
+        }
+        assert!(seen.iter().all(|&n| n == 1));
+    }
+
+    #[test]
+    fn a_raised_flag_or_a_spent_budget_stops() {
+        let flag = Arc::new(AtomicBool::new(false));
+        let s = Schedule::new(1, None, Some(flag.clone()));
+        assert!(!s.should_stop());
+        flag.store(true, Ordering::SeqCst);
+        assert!(s.should_stop());
+        assert!(Schedule::new(1, Some(0.0), None).should_stop());
+    }
+}
