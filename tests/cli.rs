@@ -506,3 +506,68 @@ fn the_resolved_spec_is_written_with_the_image() {
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
     assert_eq!(s["spec"], spec);
 }
+
+/// The ring scene with `extra` appended to its file, in a fresh folder.
+fn ring_with(extra: &str) -> (tempfile::TempDir, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    std::fs::create_dir(dir.path().join("ring")).unwrap();
+    for f in ["floor.obj", "ring.obj"] {
+        std::fs::copy(src.join("ring").join(f), dir.path().join("ring").join(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(src.join("ring.toml")).unwrap() + extra;
+    let p = dir.path().join("ring.toml");
+    std::fs::write(&p, text).unwrap();
+    (dir, p.display().to_string())
+}
+
+/// A scene file's `[integrator]` table sets the render flags it names:
+/// the image is the one the flags give, a flag on the command line wins,
+/// and a key that does not apply, an unknown key or a bad value is refused
+/// with the file's line.
+#[test]
+fn the_scene_files_integrator_table_sets_the_flags() {
+    let (dir, with_table) =
+        ring_with("\n[integrator]\nsplat = true\nsplat_depth = 5\ntuples = \"brute\"\n");
+    let exr = |n: &str| dir.path().join(n).display().to_string();
+    let render = |scene: &str, out: &str, flags: &[&str]| {
+        let p = exr(out);
+        let mut args = vec!["render", scene, "--size", "16x16", "--exr", &p];
+        args.extend_from_slice(flags);
+        let o = pathcuts(&args);
+        assert!(o.status.success(), "{flags:?}: {}", stderr(&o));
+        pathcuts::render::output::read_exr(Path::new(&p)).unwrap()
+    };
+    let from_file = render(&with_table, "a.exr", &[]);
+    let from_flags = render(
+        &scene("ring"),
+        "b.exr",
+        &["--splat", "--splat-depth", "5", "--tuples", "brute"],
+    );
+    assert_eq!(from_file, from_flags);
+    let spec = pathcuts::render::output::read_exr_spec(Path::new(&exr("a.exr")))
+        .unwrap()
+        .unwrap();
+    assert_eq!(spec["splat"]["max_depth"], 5);
+    // The command line wins over the file.
+    let over = render(&with_table, "c.exr", &["--splat-depth", "3"]);
+    let flags3 = render(
+        &scene("ring"),
+        "d.exr",
+        &["--splat", "--splat-depth", "3", "--tuples", "brute"],
+    );
+    assert_eq!(over, flags3);
+    // A key that does not apply, with the flags' reason.
+    let (d2, moot) = ring_with("\n[integrator]\ntuples = \"pathcuts\"\nphotons = 4096\n");
+    assert_rejected(&[&moot], d2.path(), "--photons does not apply");
+    // Unknown keys and bad values name the file's line.
+    for (extra, want) in [
+        ("\n[integrator]\nsplat_dpeth = 4\n", "ring.toml:40"),
+        ("\n[integrator]\ntuples = \"fast\"\n", "ring.toml:40"),
+        ("\n[integrator]\nsplat_depth = 17\n", "ring.toml:40"),
+        ("\n[integrator]\nphotons = 0\n", "ring.toml:40"),
+    ] {
+        let (d, p) = ring_with(extra);
+        assert_rejected(&[&p], d.path(), want);
+    }
+}

@@ -132,7 +132,7 @@ pub struct SolveArgs {
 }
 
 /// `pathcuts render`.
-#[derive(Debug, Args)]
+#[derive(Clone, Debug, Args)]
 pub struct RenderArgs {
     /// The scene file (.toml).
     pub scene: PathBuf,
@@ -228,9 +228,9 @@ pub struct RenderArgs {
     /// Adaptive refinement: after each pass, re-integrate the pixels off
     /// the line through their neighbours (a second difference) over a
     /// quadtree of cells down to 2^-L of a pixel side, splitting where a
-    /// cell is off the line through its neighbours (0: off).
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=8))]
-    pub adaptive: u32,
+    /// cell is off the line through its neighbours (default 0: off).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=8))]
+    pub adaptive: Option<u32>,
     /// The threshold of `--adaptive`: a value is off the line when a
     /// channel's distance from it exceeds this times the largest value
     /// plus a tenth of the image's mean (default 0.05).

@@ -193,13 +193,50 @@ fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
+/// The render flags with those the command line leaves out taken from the
+/// scene file's `[integrator]` table (the command line wins).
+fn with_scene_integrator(
+    a: RenderArgs,
+    s: &crate::scene::IntegratorSettings,
+) -> Result<RenderArgs> {
+    fn pick<T: clap::ValueEnum + Clone>(
+        flag: Option<T>,
+        key: &Option<String>,
+    ) -> Result<Option<T>> {
+        match (flag, key) {
+            (Some(f), _) => Ok(Some(f)),
+            (None, Some(k)) => T::from_str(k, false)
+                .map(Some)
+                .map_err(|e| Error::Invalid(format!("[integrator]: {e}"))),
+            (None, None) => Ok(None),
+        }
+    }
+    Ok(RenderArgs {
+        splat: a.splat || s.splat == Some(true),
+        splat_edge: a.splat_edge.or(s.splat_edge),
+        splat_depth: a.splat_depth.or(s.splat_depth),
+        adaptive: a.adaptive.or(s.adaptive),
+        adaptive_threshold: a.adaptive_threshold.or(s.adaptive_threshold),
+        tuples: pick(a.tuples, &s.tuples)?,
+        variant: pick(a.variant, &s.variant)?,
+        photons: a.photons.or(s.photons),
+        radius: a.radius.or(s.radius),
+        k: a.k.or(s.k),
+        photon_walk: a.photon_walk.or(s.photon_walk),
+        cost: pick(a.cost, &s.cost)?,
+        solver: pick(a.solver, &s.solver)?,
+        newton_start: pick(a.newton_start, &s.newton_start)?,
+        ..a
+    })
+}
+
 /// Refuses a render flag that does not apply to the render the other
 /// flags (and the scene) ask for, saying why, instead of ignoring it:
 /// `chains` and `camera_depth` are the resolved chains and camera bounces.
 fn refuse_moot_flags(a: &RenderArgs, chains: &[ChainType], camera_depth: u32) -> Result<()> {
     let refuse = |flag: &str, why: String| {
         Err(Error::Invalid(format!(
-            "{flag} does not apply: {why}; leave it out"
+            "{flag} does not apply: {why}; leave it out (of the command line or the scene's [integrator] table)"
         )))
     };
     let finder = a.tuples.unwrap_or(TupleMethod::Photons);
@@ -277,7 +314,7 @@ fn refuse_moot_flags(a: &RenderArgs, chains: &[ChainType], camera_depth: u32) ->
             }
         }
     }
-    if a.adaptive == 0 && a.adaptive_threshold.is_some() {
+    if a.adaptive.unwrap_or(0) == 0 && a.adaptive_threshold.is_some() {
         return refuse(
             "--adaptive-threshold",
             "it sets adaptive refinement, which needs --adaptive L with L >= 1".into(),
@@ -313,6 +350,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         return Err(Error::Invalid(format!("--seconds {t} must be positive")));
     }
     let scene = load_scene_sized(&a.scene, a.size)?;
+    let a = with_scene_integrator(a, &scene.render.integrator)?;
     let chains = match (a.chains.as_deref(), a.max_specular) {
         (_, Some(k)) => {
             let mats = &scene.materials;
@@ -388,8 +426,8 @@ pub fn render(a: RenderArgs) -> Result<()> {
             tuples,
         }),
         direct_light: !a.no_direct_light,
-        adaptive: (a.adaptive > 0).then_some(render::adaptive::Adaptive {
-            levels: a.adaptive,
+        adaptive: (a.adaptive.unwrap_or(0) > 0).then_some(render::adaptive::Adaptive {
+            levels: a.adaptive.unwrap_or(0),
             threshold: a.adaptive_threshold.unwrap_or(0.05),
         }),
         splat: a.splat.then_some(render::splat::SplatOptions {

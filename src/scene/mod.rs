@@ -51,6 +51,45 @@ pub struct RenderSettings {
     pub spp: u32,
     /// Depth limit of the camera's own specular bounces.
     pub max_depth: u32,
+    /// The integrator's settings the scene file gives (`[integrator]`).
+    pub integrator: IntegratorSettings,
+}
+
+/// The integrator's settings a scene file may carry (TOML `[integrator]`),
+/// each named as the `render` flag it stands for; a flag on the command
+/// line overrides it, and one left out takes the flag's default. Names of
+/// choices (`tuples`, `variant`, `cost`, `solver`, `newton_start`) are the
+/// flags' values, checked when the file is read.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IntegratorSettings {
+    /// `--splat`.
+    pub splat: Option<bool>,
+    /// `--splat-edge`.
+    pub splat_edge: Option<f64>,
+    /// `--splat-depth`.
+    pub splat_depth: Option<u32>,
+    /// `--adaptive`.
+    pub adaptive: Option<u32>,
+    /// `--adaptive-threshold`.
+    pub adaptive_threshold: Option<f64>,
+    /// `--tuples`.
+    pub tuples: Option<String>,
+    /// `--variant`.
+    pub variant: Option<String>,
+    /// `--photons`.
+    pub photons: Option<u64>,
+    /// `--radius`.
+    pub radius: Option<f64>,
+    /// `--k`.
+    pub k: Option<usize>,
+    /// `--photon-walk`.
+    pub photon_walk: Option<u32>,
+    /// `--cost`.
+    pub cost: Option<String>,
+    /// `--solver`.
+    pub solver: Option<String>,
+    /// `--newton-start`.
+    pub newton_start: Option<String>,
 }
 
 impl Default for RenderSettings {
@@ -59,6 +98,7 @@ impl Default for RenderSettings {
             chains: Vec::new(),
             spp: 1,
             max_depth: 8,
+            integrator: IntegratorSettings::default(),
         }
     }
 }
