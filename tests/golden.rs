@@ -65,13 +65,19 @@ fn images(name: &str, scene: &scene::Scene) -> Vec<(&'static str, Film)> {
     // (slab, sphere) and on T^30 (plates): their gather is recorded where it
     // is cheap.
     if matches!(name, "pool" | "ring") {
-        out.push((
-            "pathcuts",
-            run(&gather(
-                scene,
-                TupleFinder::PathCuts(pathcuts::interval::Variant::Specialized),
-            )),
-        ));
+        let pc = gather(
+            scene,
+            TupleFinder::PathCuts(pathcuts::interval::Variant::Specialized),
+        );
+        out.push(("pathcuts", run(&pc)));
+        let refined = RenderOptions {
+            adaptive: Some(Adaptive {
+                levels: 2,
+                ..Adaptive::default()
+            }),
+            ..pc
+        };
+        out.push(("adaptive_pathcuts", run(&refined)));
     }
     let adaptive = RenderOptions {
         adaptive: Some(Adaptive {

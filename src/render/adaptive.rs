@@ -28,7 +28,7 @@ use crate::math::{Float, Rgb};
 
 use super::caustics::{CausticStats, Caustics};
 use super::film::Film;
-use super::integrator::{self, DiffusePoint};
+
 use super::{RenderOptions, TileDone, World};
 
 /// Settings of adaptive refinement (`pathcuts render --adaptive L`).
@@ -344,7 +344,7 @@ pub(crate) fn refine_tile(
         options.spp.max(1),
         offset,
         astats,
-        &mut |p| evaluate(world, options, caustics, p, cstats),
+        &mut |p| super::gather::estimate(world, options, caustics, p, 1, cstats, &|_| 0).0,
     );
     trees
         .iter()
@@ -524,57 +524,6 @@ fn estimate(t: &Tree) -> Rgb {
         }
     }
     sum
-}
-
-/// The radiance of camera samples at film positions `positions` (pixel
-/// units), all in one tile: with per-tile path cuts, one traversal serves
-/// all of them, as in the pass itself.
-fn evaluate(
-    world: &World,
-    options: &RenderOptions,
-    caustics: Option<&Caustics>,
-    positions: &[(Float, Float)],
-    cstats: &mut CausticStats,
-) -> Vec<Rgb> {
-    let cam = &world.scene.camera;
-    let direct = |dp: &DiffusePoint| super::gather::direct(world, options, dp);
-    let Some(c) = caustics.filter(|c| c.per_tile()) else {
-        return positions
-            .iter()
-            .map(|&(x, y)| {
-                let mut shade = |dp: &DiffusePoint| {
-                    let mut l = direct(dp);
-                    if let Some(c) = caustics.filter(|_| options.gathers_at(dp)) {
-                        l += c.radiance(dp, cstats);
-                    }
-                    l
-                };
-                integrator::radiance(world, &cam.ray(x, y), &options.path, &mut shade)
-            })
-            .collect();
-    };
-    let mut out = Vec::with_capacity(positions.len());
-    let mut points: Vec<(usize, Rgb, DiffusePoint)> = Vec::new();
-    for (i, &(x, y)) in positions.iter().enumerate() {
-        let mut shade = |dp: &DiffusePoint, t: Rgb| {
-            if options.gathers_at(dp) {
-                points.push((i, t, *dp));
-            }
-            direct(dp)
-        };
-        out.push(integrator::radiance_with_throughput(
-            world,
-            &cam.ray(x, y),
-            &options.path,
-            &mut shade,
-        ));
-    }
-    let xs: Vec<_> = points.iter().map(|p| p.2.hit.p).collect();
-    let tiles = c.all_tile_tuples(&xs, cstats);
-    for (i, t, dp) in &points {
-        out[*i] += *t * c.radiance_in_tile(dp, &tiles, cstats);
-    }
-    out
 }
 
 #[cfg(test)]

@@ -157,18 +157,12 @@ pub(crate) fn direct(world: &World, options: &RenderOptions, dp: &integrator::Di
     }
 }
 
-/// The camera ray of sample `s` of `spp` in pixel `(x, y)`, the pattern
+/// The film position of sample `s` of `spp` in pixel `(x, y)`, the pattern
 /// shifted by the pass's `offset` (modulo the pixel).
-fn sample_ray(
-    cam: &crate::scene::Camera,
-    (x, y): (u32, u32),
-    s: u32,
-    spp: u32,
-    offset: (Float, Float),
-) -> crate::math::Ray {
+fn sample_position((x, y): (u32, u32), s: u32, spp: u32, offset: (Float, Float)) -> (Float, Float) {
     let (dx, dy) = sampling::pixel_sample(s, spp);
     let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
-    cam.ray(x as Float + dx, y as Float + dy)
+    (x as Float + dx, y as Float + dy)
 }
 
 /// One pass over one tile: the mean radiance of `spp` samples per pixel and
@@ -185,86 +179,102 @@ fn render_tile(
     let ts = options.tile.max(1);
     let x1 = (x0 + ts).min(cam.width);
     let y1 = (y0 + ts).min(cam.height);
-    let mut cstats = caustics::CausticStats::default();
-    let n = ((x1 - x0) * (y1 - y0)) as usize;
-    let mut out = Vec::with_capacity(n);
-    let mut counts = Vec::with_capacity(n);
     let count = |s: &caustics::CausticStats| match options.count {
         Some(FalseColor::Iterations) => s.solve.iterations,
         Some(FalseColor::Solutions) => s.accepted,
         None => 0,
     };
-    if let Some(c) = caustics.filter(|c| c.per_tile()) {
-        return render_tile_shared(world, options, c, ((x0, y0), (x1, y1)), spp, offset, &count);
-    }
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let before = count(&cstats);
-            let mut sum = Rgb::ZERO;
-            for s in 0..spp {
-                let ray = sample_ray(cam, (x, y), s, spp, offset);
-                let mut shade = |dp: &integrator::DiffusePoint| {
-                    let mut l = direct(world, options, dp);
-                    if let Some(c) = caustics.filter(|_| options.gathers_at(dp)) {
-                        l += c.radiance(dp, &mut cstats);
-                    }
-                    l
-                };
-                sum += integrator::radiance(world, &ray, &options.path, &mut shade);
-            }
-            out.push(sum / spp as Float);
-            counts.push((count(&cstats) - before) as Float / spp as Float);
-        }
-    }
+    let positions: Vec<(Float, Float)> = (y0..y1)
+        .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+        .flat_map(|p| (0..spp).map(move |s| sample_position(p, s, spp, offset)))
+        .collect();
+    let mut cstats = caustics::CausticStats::default();
+    let (out, counts) = estimate(
+        world,
+        options,
+        caustics,
+        &positions,
+        spp as usize,
+        &mut cstats,
+        &count,
+    );
     ((x0, y0), out, counts, cstats)
 }
 
-/// [`render_tile`] with one tuple traversal per light and chain for the
-/// whole tile (path cuts, issue 5's "shading points in bulk"): the camera
+/// The point estimator every gathering integrator calls: the radiance of
+/// the camera rays through the film positions `positions` (pixel units),
+/// taken `per_slot` at a time (a pixel's samples; one for a refinement's
+/// cell), as each slot's mean, with the work `count` counts per slot and
+/// sample. Camera paths follow their specular bounces; each diffuse point
+/// adds direct light and, where `options` gathers there, the caustics.
+///
+/// With per-tile path cuts ([`caustics::Caustics::per_tile`]) the camera
 /// paths run first and keep each diffuse point with its throughput, then
-/// the traversal takes the box of all those points as its end vertex, and
-/// each point re-tests only the tile's tuples. The image is the same as
-/// per-pixel traversal gives (`tests/path_cuts.rs`: a tile's tuples hold
-/// every tuple with a solution at each of its points).
-fn render_tile_shared(
+/// one traversal per light and chain takes the box of all those points as
+/// its end vertex, and each point re-tests only those tuples: the same
+/// image as a traversal per point (`tests/path_cuts.rs`: a tile's tuples
+/// hold every tuple with a solution at each of its points).
+pub(crate) fn estimate(
     world: &World,
     options: &RenderOptions,
-    caustics: &caustics::Caustics,
-    ((x0, y0), (x1, y1)): ((u32, u32), (u32, u32)),
-    spp: u32,
-    offset: (Float, Float),
+    caustics: Option<&caustics::Caustics>,
+    positions: &[(Float, Float)],
+    per_slot: usize,
+    cstats: &mut caustics::CausticStats,
     count: &dyn Fn(&caustics::CausticStats) -> u64,
-) -> TileResult {
+) -> (Vec<Rgb>, Vec<Float>) {
     let cam = &world.scene.camera;
-    let mut cstats = caustics::CausticStats::default();
-    let n = ((x1 - x0) * (y1 - y0)) as usize;
-    let mut out = Vec::with_capacity(n);
-    let mut points: Vec<(usize, Rgb, integrator::DiffusePoint)> = Vec::new();
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let i = out.len();
+    let per_slot = per_slot.max(1);
+    let n = per_slot as Float;
+    let slots = positions.chunks(per_slot);
+    let mut out = Vec::with_capacity(slots.len());
+    let mut counts = Vec::with_capacity(slots.len());
+    let Some(c) = caustics.filter(|c| c.per_tile()) else {
+        for slot in slots {
+            let before = count(cstats);
             let mut sum = Rgb::ZERO;
-            for s in 0..spp {
-                let ray = sample_ray(cam, (x, y), s, spp, offset);
-                let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
-                    if options.gathers_at(dp) {
-                        points.push((i, t, *dp));
+            for &(x, y) in slot {
+                let mut shade = |dp: &integrator::DiffusePoint| {
+                    let mut l = direct(world, options, dp);
+                    if let Some(c) = caustics.filter(|_| options.gathers_at(dp)) {
+                        l += c.radiance(dp, cstats);
                     }
-                    direct(world, options, dp)
+                    l
                 };
-                sum += integrator::radiance_with_throughput(world, &ray, &options.path, &mut shade);
+                sum += integrator::radiance(world, &cam.ray(x, y), &options.path, &mut shade);
             }
-            out.push(sum / spp as Float);
+            out.push(sum / n);
+            counts.push((count(cstats) - before) as Float / n);
         }
+        return (out, counts);
+    };
+    let mut points: Vec<(usize, Rgb, integrator::DiffusePoint)> = Vec::new();
+    for (i, slot) in slots.enumerate() {
+        let mut sum = Rgb::ZERO;
+        for &(x, y) in slot {
+            let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
+                if options.gathers_at(dp) {
+                    points.push((i, t, *dp));
+                }
+                direct(world, options, dp)
+            };
+            sum += integrator::radiance_with_throughput(
+                world,
+                &cam.ray(x, y),
+                &options.path,
+                &mut shade,
+            );
+        }
+        out.push(sum / n);
     }
     let xs: Vec<_> = points.iter().map(|p| p.2.hit.p).collect();
-    let tiles = caustics.all_tile_tuples(&xs, &mut cstats);
-    let mut counts = vec![0.0; n];
+    let tiles = c.all_tile_tuples(&xs, cstats);
+    counts.resize(out.len(), 0.0);
     for (i, t, dp) in &points {
-        let before = count(&cstats);
-        let l = caustics.radiance_in_tile(dp, &tiles, &mut cstats);
-        out[*i] += *t * l / spp as Float;
-        counts[*i] += (count(&cstats) - before) as Float / spp as Float;
+        let before = count(cstats);
+        let l = c.radiance_in_tile(dp, &tiles, cstats);
+        out[*i] += *t * l / n;
+        counts[*i] += (count(cstats) - before) as Float / n;
     }
-    ((x0, y0), out, counts, cstats)
+    (out, counts)
 }
