@@ -160,46 +160,49 @@ fn disk_emitter_matches_lamberts_formula() {
 #[test]
 fn the_light_tracer_emits_pi_l_a_from_the_front_only() {
     // With the rectangle emitter, the light tracer's direct light on the
-    // floor (all the flux, seen by a camera below the ceiling) against
-    // the lobes' direct light: the same image within the tracer's noise,
-    // and no light on the ceiling.
-    let (_d, mut s) = scene(
+    // floor and ceiling (seen by a camera between them) against the lobes'
+    // direct light: the same image within the tracer's noise. The sphere
+    // lights both, the rectangle only the floor.
+    for shape in [
         r#"<shape type="rectangle">
     <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
     <emitter type="area"><rgb name="radiance" value="10"/></emitter>
   </shape>"#,
-    );
-    s.camera = pathcuts::scene::Camera::look_at(
-        Vec3::new(0.0, 1.9, 3.0),
-        Vec3::new(0.0, 0.0, 0.0),
-        Vec3::y(),
-        70.0,
-        pathcuts::scene::FovAxis::X,
-        32,
-        32,
-    )
-    .unwrap();
-    let world = World::new(&s);
-    let o = RenderOptions {
-        spp: 16,
-        ..RenderOptions::default()
-    };
-    let (det, _) = render::render(&world, &o, &|_| {});
-    let ro = ReferenceOptions {
-        photons: 1 << 21,
-        seed: 5,
-        ..ReferenceOptions::default()
-    };
-    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
-    let noise = rs.noise.unwrap();
-    let m = compare(&det, &r, 0.0).unwrap();
-    eprintln!(
-        "direct light: relmse {:.3e}, noise {noise:.3e}, bias {:+.3}%",
-        m.relmse,
-        100.0 * m.bias
-    );
-    assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
-    assert!(m.relmse < 3.0 * noise + 1e-3, "relmse {}", m.relmse);
+        SPHERE,
+    ] {
+        let (_d, mut s) = scene(shape);
+        s.camera = pathcuts::scene::Camera::look_at(
+            Vec3::new(0.0, 1.9, 3.0),
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::y(),
+            70.0,
+            pathcuts::scene::FovAxis::X,
+            32,
+            32,
+        )
+        .unwrap();
+        let world = World::new(&s);
+        let o = RenderOptions {
+            spp: 16,
+            ..RenderOptions::default()
+        };
+        let (det, _) = render::render(&world, &o, &|_| {});
+        let ro = ReferenceOptions {
+            photons: 1 << 21,
+            seed: 5,
+            ..ReferenceOptions::default()
+        };
+        let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
+        let noise = rs.noise.unwrap();
+        let m = compare(&det, &r, 0.0).unwrap();
+        eprintln!(
+            "direct light: relmse {:.3e}, noise {noise:.3e}, bias {:+.3}%",
+            m.relmse,
+            100.0 * m.bias
+        );
+        assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
+        assert!(m.relmse < 3.0 * noise + 1e-3, "relmse {}", m.relmse);
+    }
 }
 
 /// The ring with its point light replaced by a 0.3 x 0.3 area emitter at
@@ -300,30 +303,65 @@ fn an_area_lights_caustic_matches_the_light_tracer() {
     }
 }
 
+const SPHERE: &str = r#"<shape type="sphere">
+    <point name="center" x="0" y="1" z="0"/>
+    <float name="radius" value="0.2"/>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>"#;
+
 #[test]
 fn an_area_light_exports_as_an_emitting_shape() {
     use pathcuts::scene::mitsuba::{ExportOptions, export_mitsuba};
-    let (_d, s) = scene(
+    for shape in [
         r#"<shape type="disk">
     <transform name="to_world"><scale value="0.3"/><rotate x="1" angle="90"/><translate y="1"/></transform>
     <emitter type="area"><rgb name="radiance" value="10"/></emitter>
   </shape>"#,
-    );
-    let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("e.xml");
-    export_mitsuba(&s, &out, &ExportOptions::default()).unwrap();
-    let x = std::fs::read_to_string(&out).unwrap();
-    assert!(x.contains("<emitter type=\"area\">"), "{x}");
-    let back = load_mitsuba(&out, &MitsubaOptions::default())
-        .unwrap()
-        .scene;
-    let (Light::Area(a), Light::Area(b)) = (&s.lights[0], &back.lights[0]) else {
-        panic!("the area light did not come back")
-    };
-    assert_eq!(a.radiance, b.radiance);
-    assert_eq!(a.triangles.len(), b.triangles.len());
-    for (p, q) in a.triangles.iter().zip(&b.triangles) {
-        assert_eq!(p.p, q.p);
+        SPHERE,
+    ] {
+        let (_d, s) = scene(shape);
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("e.xml");
+        export_mitsuba(&s, &out, &ExportOptions::default()).unwrap();
+        let x = std::fs::read_to_string(&out).unwrap();
+        assert!(x.contains("<emitter type=\"area\">"), "{x}");
+        let back = load_mitsuba(&out, &MitsubaOptions::default())
+            .unwrap()
+            .scene;
+        let (Light::Area(a), Light::Area(b)) = (&s.lights[0], &back.lights[0]) else {
+            panic!("the area light did not come back")
+        };
+        assert_eq!(a.radiance, b.radiance);
+        assert_eq!(a.triangles.len(), b.triangles.len());
+        for (p, q) in a.triangles.iter().zip(&b.triangles) {
+            assert_eq!(p.p, q.p);
+        }
+        assert_eq!(a.points, b.points);
+        assert_eq!(a.sphere, b.sphere);
     }
-    assert_eq!(a.points, b.points);
+}
+
+#[test]
+fn sphere_emitter_radiates_outwards_as_a_point_at_its_centre() {
+    // A Lambertian sphere of radius r and radiance L lights a point at
+    // distance d whose horizon it is wholly above as an isotropic point of
+    // intensity pi L r^2 at its centre: E = pi L r^2 cos(theta) / d^2.
+    let (_d, s) = scene(SPHERE);
+    let Light::Area(a) = &s.lights[0] else {
+        panic!("not an area light")
+    };
+    assert_eq!(a.sphere, Some((Vec3::new(0.0, 1.0, 0.0), 0.2)));
+    let flux = s.lights[0].flux().0[0];
+    let want = std::f64::consts::PI * 10.0 * 4.0 * std::f64::consts::PI * 0.04;
+    assert!((flux / want - 1.0).abs() < 1e-12, "{flux} vs {want}");
+    let world = World::new(&s);
+    let c = Vec3::new(0.0, 1.0, 0.0);
+    for x in [0.0, 0.5, 1.5] {
+        let p = Vec3::new(x, 0.0, 0.0);
+        let to = c - p;
+        let want = std::f64::consts::PI * 10.0 * 0.04 * to.normalize().y / to.norm_squared();
+        let got = irradiance(&world, Vec3::new(x, 0.5, 0.3), p);
+        eprintln!("sphere: floor x = {x}: {got:.6e} vs {want:.6e}");
+        assert!((got / want - 1.0).abs() < 0.01, "x = {x}: {got} vs {want}");
+    }
 }

@@ -79,8 +79,10 @@ pub struct AreaLight {
     /// Radiance, W/(m^2 sr).
     pub radiance: Rgb,
     /// The stratified cosine-lobe points standing for it
-    /// ([`AreaLight::new`]).
+    /// ([`AreaLight::new`]), or its centre ([`AreaLight::sphere`]).
     pub points: Vec<PointLight>,
+    /// For a sphere: its centre and radius (`triangles` tessellate it).
+    pub sphere: Option<(Vec3, Float)>,
 }
 
 impl AreaLight {
@@ -105,12 +107,41 @@ impl AreaLight {
             triangles,
             radiance,
             points,
+            sphere: None,
+        }
+    }
+
+    /// A sphere of `radius` at `center` emitting `radiance` outwards
+    /// (`triangles` tessellate it, for export): outside it, exactly an
+    /// isotropic point at the centre of intensity `pi L r^2` wherever the
+    /// whole sphere is above a receiver's horizon (each direction sees a
+    /// disk of radius `r` of radiance `L`), so that is its one point.
+    pub fn sphere(
+        name: String,
+        triangles: Vec<Triangle>,
+        radiance: Rgb,
+        center: Vec3,
+        radius: Float,
+    ) -> Self {
+        let points = vec![PointLight::isotropic(
+            center,
+            radiance * (std::f64::consts::PI * radius * radius),
+        )];
+        AreaLight {
+            name,
+            triangles,
+            radiance,
+            points,
+            sphere: Some((center, radius)),
         }
     }
 
     /// The emitting area.
     pub fn area(&self) -> Float {
-        self.triangles.iter().map(Triangle::area).sum()
+        match self.sphere {
+            Some((_, r)) => 4.0 * std::f64::consts::PI * r * r,
+            None => self.triangles.iter().map(Triangle::area).sum(),
+        }
     }
 
     /// A point and direction of emission for the uniform numbers `u`
@@ -119,6 +150,18 @@ impl AreaLight {
     /// (Malley's method), so that every sample carries the same flux
     /// `pi L A / N` of `N`. `None` without area.
     pub fn sample(&self, u: [Float; 2], w: [Float; 2]) -> Option<(Vec3, Vec3, Vec3)> {
+        let r = w[0].sqrt();
+        let phi = std::f64::consts::TAU * w[1];
+        let local = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - w[0]).max(0.0).sqrt());
+        if let Some((c, radius)) = self.sphere {
+            // Uniform on the sphere (Archimedes: z uniform in [-1, 1]).
+            let z = 1.0 - 2.0 * u[0];
+            let s = (1.0 - z * z).max(0.0).sqrt();
+            let a = std::f64::consts::TAU * u[1];
+            let n = Vec3::new(s * a.cos(), s * a.sin(), z);
+            let dir = crate::math::Frame::from_normal(n).to_world(local);
+            return Some((c + n * radius, dir, n));
+        }
         let total = self.area();
         if total.is_nan() || total <= 0.0 {
             return None;
@@ -140,9 +183,6 @@ impl AreaLight {
         let su = u0.sqrt();
         let p = tri.point(1.0 - su, u[1] * su);
         let n = tri.geometric_normal();
-        let r = w[0].sqrt();
-        let phi = std::f64::consts::TAU * w[1];
-        let local = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - w[0]).max(0.0).sqrt());
         let dir = crate::math::Frame::from_normal(n).to_world(local);
         Some((p, dir, n))
     }

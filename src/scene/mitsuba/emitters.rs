@@ -10,8 +10,11 @@
 //!   estimator that needs a point stands it for by `M`
 //!   ([`super::MitsubaOptions::area_light_points`]) stratified cosine-lobe
 //!   point lights of intensity `L A / M` along their triangle's normal. A
-//!   sphere's normals point outwards, so a sphere emitter radiates outwards
-//!   as Mitsuba's does. The shape itself is not kept as geometry.
+//!   `sphere` emitter radiates outwards as Mitsuba's does: it is sampled
+//!   exactly on the true sphere and stood for by one isotropic point of
+//!   intensity `pi L r^2` at its centre (exact outside it, wherever the
+//!   whole sphere is above the receiver's horizon). The shape itself is
+//!   not kept as geometry.
 
 use super::parse::Element;
 use super::props::{Ctx, Props, color};
@@ -67,6 +70,7 @@ pub fn area_light(
     el: &Element,
     name: &str,
     tris: &[Triangle],
+    sphere: Option<(Vec3, Float)>,
 ) -> Result<Option<AreaLight>, Error> {
     let p = Props::new(cx, el)?;
     if p.kind() != "area" {
@@ -100,10 +104,9 @@ pub fn area_light(
             radiance.0
         ),
     );
-    Ok(Some(AreaLight::new(
-        name.to_string(),
-        tris.to_vec(),
-        radiance,
-        m,
-    )))
+    let light = match sphere {
+        Some((c, r)) => AreaLight::sphere(name.to_string(), tris.to_vec(), radiance, c, r),
+        None => AreaLight::new(name.to_string(), tris.to_vec(), radiance, m),
+    };
+    Ok(Some(light))
 }

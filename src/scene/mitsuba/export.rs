@@ -13,8 +13,8 @@
 //!   [`ExportOptions::transmission_only`] (so that Mitsuba renders only the
 //!   paths of a chain of refractions, with their `1 - F` weights).
 //! - Lights: `point` with `position` and `intensity` as rgb (W/sr); an
-//!   area light as a PLY `shape` of its triangles holding an `area`
-//!   `emitter` with its `radiance`.
+//!   area light as a PLY `shape` of its triangles (a `sphere` shape for a
+//!   sphere) holding an `area` `emitter` with its `radiance`.
 //! - Camera: `perspective` with `fov`, `fov_axis`, `to_world` as
 //!   `<lookat origin target=origin+forward up>`; Mitsuba's image right is
 //!   `forward x up`, as in [`crate::scene::Camera`], so the image is not
@@ -87,6 +87,19 @@ pub fn export_mitsuba(
         material(w, m, &xml_escape(name), options);
     }
     for l in &scene.lights {
+        if let Light::Area(a) = l
+            && let Some((c, r)) = a.sphere
+        {
+            let _ = writeln!(w, "    <shape type=\"sphere\">");
+            let _ = writeln!(w, "        <point name=\"center\" value=\"{}\"/>", v3(&c));
+            let _ = writeln!(w, "        <float name=\"radius\" value=\"{r:?}\"/>");
+            let _ = writeln!(
+                w,
+                "        <emitter type=\"area\">\n            <rgb name=\"radiance\" value=\"{}\"/>\n        </emitter>",
+                rgb(&a.radiance)
+            );
+            let _ = writeln!(w, "    </shape>");
+        }
         let Light::Point(l) = l else { continue };
         let _ = writeln!(w, "    <emitter type=\"point\">");
         let _ = writeln!(
@@ -112,7 +125,7 @@ pub fn export_mitsuba(
         (&mesh.name, tris, inner)
     });
     let emitters = scene.lights.iter().filter_map(|l| match l {
-        Light::Area(a) => Some((
+        Light::Area(a) if a.sphere.is_none() => Some((
             &a.name,
             &a.triangles[..],
             format!(
@@ -120,7 +133,7 @@ pub fn export_mitsuba(
                 rgb(&a.radiance)
             ),
         )),
-        Light::Point(_) => None,
+        _ => None,
     });
     for (mesh_name, tris, inner) in meshes.chain(emitters) {
         let base = sanitize(mesh_name);

@@ -371,7 +371,32 @@ impl Builder {
             if emitter_els.len() > 1 {
                 return Err(el.err("a shape has more than one emitter"));
             }
-            if let Some(l) = emitters::area_light(cx, e, &geo.name, &tris)? {
+            // A sphere under a similarity keeps its centre and radius.
+            let sphere = geo.sphere.then(|| {
+                let c = geo.transform.point(&Vec3::zeros());
+                let r: Vec<_> = [Vec3::x(), Vec3::y(), Vec3::z()]
+                    .iter()
+                    .map(|a| geo.transform.point(a) - c)
+                    .collect();
+                let len = r[0].norm();
+                let similar = r.iter().all(|v| (v.norm() - len).abs() <= 1e-9 * len)
+                    && r[0].dot(&r[1]).abs() <= 1e-9 * len * len
+                    && r[1].dot(&r[2]).abs() <= 1e-9 * len * len
+                    && r[0].dot(&r[2]).abs() <= 1e-9 * len * len;
+                (c, len, similar)
+            });
+            let sphere = match sphere {
+                Some((c, r, true)) => Some((c, r)),
+                Some(_) => {
+                    cx.warn(
+                        el,
+                        "an ellipsoid emitter is stood for by lobes on its triangles",
+                    );
+                    None
+                }
+                None => None,
+            };
+            if let Some(l) = emitters::area_light(cx, e, &geo.name, &tris, sphere)? {
                 self.scene_lights.push(crate::scene::Light::Area(l));
             }
             return Ok(());

@@ -41,6 +41,8 @@ pub struct Geometry {
     pub transform: Transform,
     /// Orientation switches.
     pub options: MeshOptions,
+    /// True for Mitsuba's `sphere` (the unit sphere under `transform`).
+    pub sphere: bool,
 }
 
 const SHAPE_KNOWN: &[&str] = &["bsdf", "emitter", "ref", "medium", "interior", "exterior"];
@@ -124,6 +126,7 @@ pub fn geometry(cx: &mut Ctx<'_>, p: &Props<'_>) -> Result<Option<Geometry>, Err
             flip_normals: flip,
             face_normals,
         },
+        sphere: kind == "sphere",
     }))
 }
 
