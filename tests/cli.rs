@@ -571,3 +571,41 @@ fn the_scene_files_integrator_table_sets_the_flags() {
         assert_rejected(&[&p], d.path(), want);
     }
 }
+
+/// `reference --chains` follows photons as deep as the longest chain (the
+/// plates' T^30 lands), and refuses a chain deeper than a given depth.
+#[test]
+fn reference_follows_the_chains_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("r.exr");
+    let base = [
+        "reference",
+        &scene("plates"),
+        "--chains",
+        "T^30",
+        "--size",
+        "16x16",
+        "--photons",
+        "65536",
+        "--exr",
+        exr.to_str().unwrap(),
+    ];
+    let o = pathcuts(&base);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let film = pathcuts::render::output::read_exr(&exr).unwrap();
+    assert!(
+        film.pixels.iter().any(|p| p.max_channel() > 0.0),
+        "T^30 is black"
+    );
+    std::fs::remove_file(&exr).unwrap();
+    let mut deep = base.to_vec();
+    deep.extend(["--max-depth", "16"]);
+    let o = pathcuts(&deep);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("more than --max-depth 16"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!exr.exists());
+}

@@ -409,9 +409,11 @@ pub struct ReferenceArgs {
     /// Seed of the random streams.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// The most specular interactions a photon may take.
-    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(0..=64))]
-    pub max_depth: u32,
+    /// The most specular interactions a photon may take (default 16, or
+    /// the longest of `--chains` when longer; a chain longer than a given
+    /// depth is refused).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub max_depth: Option<u32>,
     /// Trace the photons as two independent halves, write their mean, and
     /// report the mean's noise, relMSE(A, B) / 4 (also in the EXR comment).
     #[arg(long)]

@@ -755,6 +755,23 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
     {
         cs.push(crate::scene::ChainType(Vec::new()));
     }
+    // The photons follow every interaction the chains need.
+    let longest = chains.iter().flatten().map(|c| c.len()).max().unwrap_or(0) as u32;
+    let max_depth = match a.max_depth {
+        Some(d) if d < longest => {
+            let c = chains
+                .iter()
+                .flatten()
+                .find(|c| c.len() as u32 > d)
+                .unwrap();
+            return Err(Error::Invalid(format!(
+                "chain {c} has {} specular vertices, more than --max-depth {d}: its paths could not be traced",
+                c.len()
+            )));
+        }
+        Some(d) => d,
+        None => longest.max(16),
+    };
     let scene = load_scene_sized(&a.scene, a.size)?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut need = super::limits::Estimate::default();
@@ -767,7 +784,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         photons: a.photons,
         seed: a.seed,
         chains,
-        max_depth: a.max_depth,
+        max_depth,
         seconds: a.seconds,
         stop: Some(interrupt_flag()),
     };
