@@ -95,7 +95,7 @@ pub fn check_triangles(tris: &[Triangle], what: &str) {
 }
 
 /// Panics unless a loaded scene is usable: finite triangles, finite
-/// non-negative lights, material ids in range.
+/// non-negative light points (an area light's too), material ids in range.
 pub fn check_scene(scene: &Scene) {
     check_triangles(&scene.triangles, "scene");
     for t in &scene.triangles {
@@ -105,7 +105,7 @@ pub fn check_scene(scene: &Scene) {
             t.material
         );
     }
-    for (i, l) in scene.lights.iter().enumerate() {
+    for (i, l) in scene.point_lights().enumerate() {
         assert!(
             l.position.iter().all(|c| c.is_finite()),
             "light {i} has a non-finite position"
