@@ -58,9 +58,12 @@ pub struct ExportArgs {
     /// The Mitsuba 3 XML file to write (meshes go beside it).
     #[arg(long)]
     pub mitsuba: PathBuf,
-    /// The `ptracer` integrator's `max_depth`.
+    /// The `ptracer` integrator's `max_depth` (Mitsuba's path depth in
+    /// segments: a path through `k` specular vertices to a diffuse point
+    /// seen by the camera has `k + 2`); pathcuts' own `--max-depth` counts
+    /// specular bounces instead.
     #[arg(long)]
-    pub max_depth: Option<u32>,
+    pub mitsuba_max_depth: Option<u32>,
     /// Dielectrics only transmit (`specular_reflectance` 0), for T-only chains.
     #[arg(long)]
     pub transmission_only: bool,
@@ -148,8 +151,10 @@ pub struct RenderArgs {
     /// Samples per pixel (a fixed stratified pattern).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub spp: Option<u32>,
-    /// Depth limit of the camera's own specular bounces (0: diffuse points
-    /// seen directly only, as Mitsuba's `ptracer` renders them).
+    /// The most specular bounces the camera's paths take (0: diffuse points
+    /// seen directly only, as Mitsuba's `ptracer` renders them). As in
+    /// `reference`, `--max-depth` counts the specular bounces of the paths
+    /// the integrator traces.
     #[arg(long, alias = "camera-specular-depth", value_parser = clap::value_parser!(u32).range(0..=64))]
     pub max_depth: Option<u32>,
     /// Progressive passes of `--spp` samples per pixel each (the pattern
@@ -409,7 +414,7 @@ pub struct ReferenceArgs {
     /// Seed of the random streams.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// The most specular interactions a photon may take (default 16, or
+    /// The most specular bounces a photon's path takes (default 16, or
     /// the longest of `--chains` when longer; a chain longer than a given
     /// depth is refused).
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]

@@ -920,7 +920,7 @@ pub fn export(a: ExportArgs) -> Result<()> {
     check_output(&a.mitsuba, "xml")?;
     let scene = load_scene(&a.scene)?;
     let options = scene::mitsuba::ExportOptions {
-        max_depth: a.max_depth,
+        max_depth: a.mitsuba_max_depth,
         transmission_only: a.transmission_only,
         ply: if a.ascii_ply {
             scene::mitsuba::PlyFormat::Ascii
