@@ -193,142 +193,6 @@ fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
-/// The render flags with those the command line leaves out taken from the
-/// scene file's `[integrator]` table (the command line wins).
-fn with_scene_integrator(
-    a: RenderArgs,
-    s: &crate::scene::IntegratorSettings,
-) -> Result<RenderArgs> {
-    fn pick<T: clap::ValueEnum + Clone>(
-        flag: Option<T>,
-        key: &Option<String>,
-    ) -> Result<Option<T>> {
-        match (flag, key) {
-            (Some(f), _) => Ok(Some(f)),
-            (None, Some(k)) => T::from_str(k, false)
-                .map(Some)
-                .map_err(|e| Error::Invalid(format!("[integrator]: {e}"))),
-            (None, None) => Ok(None),
-        }
-    }
-    Ok(RenderArgs {
-        splat: a.splat || s.splat == Some(true),
-        splat_edge: a.splat_edge.or(s.splat_edge),
-        splat_depth: a.splat_depth.or(s.splat_depth),
-        adaptive: a.adaptive.or(s.adaptive),
-        adaptive_threshold: a.adaptive_threshold.or(s.adaptive_threshold),
-        tuples: pick(a.tuples, &s.tuples)?,
-        variant: pick(a.variant, &s.variant)?,
-        photons: a.photons.or(s.photons),
-        radius: a.radius.or(s.radius),
-        k: a.k.or(s.k),
-        photon_walk: a.photon_walk.or(s.photon_walk),
-        cost: pick(a.cost, &s.cost)?,
-        solver: pick(a.solver, &s.solver)?,
-        newton_start: pick(a.newton_start, &s.newton_start)?,
-        ..a
-    })
-}
-
-/// Refuses a render flag that does not apply to the render the other
-/// flags (and the scene) ask for, saying why, instead of ignoring it:
-/// `chains` and `camera_depth` are the resolved chains and camera bounces.
-fn refuse_moot_flags(a: &RenderArgs, chains: &[ChainType], camera_depth: u32) -> Result<()> {
-    let refuse = |flag: &str, why: String| {
-        Err(Error::Invalid(format!(
-            "{flag} does not apply: {why}; leave it out (of the command line or the scene's [integrator] table)"
-        )))
-    };
-    let finder = a.tuples.unwrap_or(TupleMethod::Photons);
-    let photons = matches!(
-        finder,
-        TupleMethod::Photons | TupleMethod::Hybrid | TupleMethod::Seeded
-    );
-    let bounds = matches!(
-        finder,
-        TupleMethod::Pathcuts | TupleMethod::Hybrid | TupleMethod::Seeded
-    );
-    // Flags of the gather (tuples, solver), by name and whether given.
-    let gather_flags = [
-        ("--tuples", a.tuples.is_some()),
-        ("--variant", a.variant.is_some()),
-        ("--photons", a.photons.is_some()),
-        ("--radius", a.radius.is_some()),
-        ("--k", a.k.is_some()),
-        ("--photon-walk", a.photon_walk.is_some()),
-        ("--newton-start", a.newton_start.is_some()),
-        ("--cost", a.cost.is_some()),
-        ("--solver", a.solver.is_some()),
-    ];
-    let given = |list: &[(&'static str, bool)]| list.iter().find(|(_, g)| *g).map(|(f, _)| *f);
-    if chains.is_empty() {
-        if let Some(f) = given(&gather_flags) {
-            return refuse(f, "the render has no caustic chains".into());
-        }
-        if a.splat {
-            return refuse("--splat", "the render has no caustic chains".into());
-        }
-    }
-    if a.splat
-        && camera_depth == 0
-        && let Some(f) = given(&gather_flags)
-    {
-        return refuse(
-            f,
-            "with --splat and no camera bounces (--max-depth 0) no camera sample gathers caustics"
-                .into(),
-        );
-    }
-    if !photons {
-        for (f, g) in [
-            ("--photons", a.photons.is_some()),
-            ("--radius", a.radius.is_some()),
-            ("--k", a.k.is_some()),
-            ("--photon-walk", a.photon_walk.is_some()),
-            ("--newton-start", a.newton_start.is_some()),
-        ] {
-            if g {
-                return refuse(
-                    f,
-                    format!("photon tuples are not used by --tuples {finder:?}").to_lowercase(),
-                );
-            }
-        }
-    }
-    if !bounds && a.variant.is_some() {
-        return refuse(
-            "--variant",
-            format!("path cuts are not used by --tuples {finder:?}").to_lowercase(),
-        );
-    }
-    if !a.splat {
-        for (f, g) in [
-            ("--splat-edge", a.splat_edge.is_some()),
-            ("--splat-depth", a.splat_depth.is_some()),
-        ] {
-            if g {
-                return refuse(
-                    f,
-                    "it sets the light-side splat, which needs --splat".into(),
-                );
-            }
-        }
-    }
-    if a.adaptive.unwrap_or(0) == 0 && a.adaptive_threshold.is_some() {
-        return refuse(
-            "--adaptive-threshold",
-            "it sets adaptive refinement, which needs --adaptive L with L >= 1".into(),
-        );
-    }
-    if a.output.is_none() && a.exposure.is_some() {
-        return refuse(
-            "--exposure",
-            "it sets the PNG's tone mapping and no PNG is written (-o)".into(),
-        );
-    }
-    Ok(())
-}
-
 /// `pathcuts render`.
 pub fn render(a: RenderArgs) -> Result<()> {
     if a.output.is_none() && a.exr.is_none() {
@@ -350,7 +214,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         return Err(Error::Invalid(format!("--seconds {t} must be positive")));
     }
     let scene = load_scene_sized(&a.scene, a.size)?;
-    let a = with_scene_integrator(a, &scene.render.integrator)?;
+    let a = super::render_flags::with_scene_integrator(a, &scene.render.integrator)?;
     let chains = match (a.chains.as_deref(), a.max_specular) {
         (_, Some(k)) => {
             let mats = &scene.materials;
@@ -363,7 +227,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         (None, None) => scene.render.chains.clone(),
     };
     let camera_depth = a.max_depth.unwrap_or(scene.render.max_depth);
-    refuse_moot_flags(&a, &chains, camera_depth)?;
+    super::render_flags::refuse_moot_flags(&a, &chains, camera_depth)?;
     let solve = crate::solve::SolveOptions {
         cost: match a.cost.unwrap_or(CostArg::NormalizationFree) {
             CostArg::NormalizationFree => crate::solve::Cost::NormalizationFree,

@@ -5,6 +5,7 @@
 mod args;
 mod commands;
 pub mod limits;
+mod render_flags;
 mod tuples;
 
 pub use args::{Cli, Command};
