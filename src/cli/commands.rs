@@ -302,7 +302,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         ..RenderOptions::default()
     };
     options.path.max_depth = camera_depth;
-    let spec = render::spec::resolved(&options, scene_options().area_light_points);
+    let spec = render::spec::RenderSpec::of(&options, scene_options().area_light_points).to_json();
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
         let per_pass = w as u64 * h as u64;

@@ -32,7 +32,7 @@ use super::film::Film;
 use super::{RenderOptions, TileDone, World};
 
 /// Settings of adaptive refinement (`pathcuts render --adaptive L`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Adaptive {
     /// The finest cells are `2^-levels` of a pixel side (1..=8).
     pub levels: u32,

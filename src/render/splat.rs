@@ -44,7 +44,7 @@ use super::film::Film;
 use super::world::{SurfaceHit, World};
 
 /// Options of the splatting pass.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct SplatOptions {
     /// Split a beam whose landing triangle is wider than this on the image,
     /// in pixels.
