@@ -365,3 +365,87 @@ fn sphere_emitter_radiates_outwards_as_a_point_at_its_centre() {
         assert!((got / want - 1.0).abs() < 0.01, "x = {x}: {got} vs {want}");
     }
 }
+
+#[test]
+fn a_toml_mesh_with_an_emitter_is_an_area_light() {
+    // The rectangle emitter of the Mitsuba test, as a TOML scene's mesh
+    // with `emitter` instead of a material: the same closed forms hold.
+    let d = tempfile::tempdir().unwrap();
+    let w = |name: &str, text: &str| std::fs::write(d.path().join(name), text).unwrap();
+    w(
+        "floor.obj",
+        "v -20 0 -20\nv -20 0 20\nv 20 0 20\nv 20 0 -20\nf 1 2 3\nf 1 3 4\n",
+    );
+    w(
+        "ceiling.obj",
+        "v -20 2 -20\nv -20 2 20\nv 20 2 20\nv 20 2 -20\nf 1 3 2\nf 1 4 3\n",
+    );
+    w(
+        "panel.obj",
+        "v -0.25 1 -0.25\nv 0.25 1 -0.25\nv 0.25 1 0.25\nv -0.25 1 0.25\nf 1 2 3\nf 1 3 4\n",
+    );
+    w(
+        "s.toml",
+        r#"version = 1
+[camera]
+origin = [0.0, 5.0, 5.0]
+target = [0.0, 0.0, 0.0]
+fov = 60.0
+resolution = [8, 8]
+[materials.white]
+type = "diffuse"
+albedo = 1.0
+[[mesh]]
+file = "floor.obj"
+material = "white"
+[[mesh]]
+file = "ceiling.obj"
+material = "white"
+[[mesh]]
+file = "panel.obj"
+emitter = { radiance = 10.0 }
+"#,
+    );
+    let l = pathcuts::scene::load(&d.path().join("s.toml")).unwrap();
+    let s = l.scene;
+    assert_eq!(s.meshes.len(), 2, "the emitter is not geometry");
+    assert!(
+        !l.warnings.iter().any(|w| w.contains("no lights")),
+        "{:?}",
+        l.warnings
+    );
+    let Light::Area(a) = &s.lights[0] else {
+        panic!("not an area light")
+    };
+    assert!(a.points.iter().all(|p| p.normal == Some(-Vec3::y())));
+    let poly = [
+        Vec3::new(-0.25, 1.0, -0.25),
+        Vec3::new(0.25, 1.0, -0.25),
+        Vec3::new(0.25, 1.0, 0.25),
+        Vec3::new(-0.25, 1.0, 0.25),
+    ];
+    check_floor("toml rectangle", &s, &poly);
+    // Both a material and an emitter, or neither, is refused with the line.
+    let text = std::fs::read_to_string(d.path().join("s.toml")).unwrap();
+    std::fs::write(
+        d.path().join("b.toml"),
+        text.replace("emitter = {", "material = \"white\"\nemitter = {"),
+    )
+    .unwrap();
+    let e = pathcuts::scene::load(&d.path().join("b.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("b.toml:19") && e.contains("not both"), "{e}");
+    std::fs::write(
+        d.path().join("c.toml"),
+        text.replace("emitter = { radiance = 10.0 }\n", ""),
+    )
+    .unwrap();
+    let e = pathcuts::scene::load(&d.path().join("c.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("c.toml:17") && e.contains("needs a material"),
+        "{e}"
+    );
+}

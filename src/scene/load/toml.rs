@@ -50,7 +50,10 @@
 //!
 //! [[mesh]]                         # any number of meshes
 //! file = "meshes/slab.obj"         # required; relative to the scene file's directory; .obj or .ply
-//! material = "glass"               # required; a key of [materials]
+//! material = "glass"               # a key of [materials]; required unless emitter is given
+//! emitter = { radiance = 10.0 }    # instead of a material: the mesh is an area light (one-
+//!                                  # sided on its normals' side, Lambertian, flux pi L A;
+//!                                  # not geometry); radiance W/(m^2 sr), or [r, g, b]
 //! name = "slab"                    # default: the file stem
 //! flip_normals = false             # reverse orientation (winding and normals); default false
 //! face_normals = false             # ignore file normals, use the geometric normal; default false
@@ -86,7 +89,8 @@ use crate::error::Error;
 use crate::math::{Rgb, Vec3};
 use crate::scene::camera::CameraError;
 use crate::scene::{
-    Camera, ChainType, FovAxis, IntegratorSettings, Light, PointLight, RenderSettings, Scene,
+    AreaLight, Camera, ChainType, FovAxis, IntegratorSettings, Light, PointLight, RenderSettings,
+    Scene,
 };
 
 /// The only version this loader reads.
@@ -166,13 +170,20 @@ struct LightDef {
 #[serde(deny_unknown_fields)]
 struct MeshDef {
     file: Spanned<String>,
-    material: Spanned<String>,
+    material: Option<Spanned<String>>,
+    emitter: Option<Spanned<EmitterDef>>,
     name: Option<String>,
     #[serde(default)]
     flip_normals: bool,
     #[serde(default)]
     face_normals: bool,
     transform: Option<Vec<Spanned<TransformOp>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EmitterDef {
+    radiance: Spanned<Color>,
 }
 
 #[derive(Deserialize)]
@@ -276,30 +287,38 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
             Rgb::new(i[0], i[1], i[2]),
         )));
     }
-    if lights.is_empty() {
-        warnings.push(format!("{}: the scene has no lights", path.display()));
-    }
-
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut triangles = Vec::new();
     let mut meshes = Vec::new();
-    for (index, m) in def.mesh.iter().enumerate() {
-        let Some(material) = material_names
-            .iter()
-            .position(|n| n == m.material.get_ref())
-        else {
-            return Err(cx.err(
-                m.material.span(),
-                format!(
-                    "mesh material '{}' is not defined in [materials] (defined: {})",
-                    m.material.get_ref(),
-                    if material_names.is_empty() {
-                        "none".to_string()
-                    } else {
-                        material_names.join(", ")
-                    }
-                ),
-            ));
+    for m in &def.mesh {
+        let material = match (&m.material, &m.emitter) {
+            (Some(_), Some(e)) => {
+                return Err(cx.err(
+                    e.span(),
+                    "an emitting mesh is a light, not geometry: give it a material or an emitter, not both",
+                ));
+            }
+            (None, None) => {
+                return Err(cx.err(m.file.span(), "mesh needs a material (or an emitter)"));
+            }
+            (None, Some(_)) => 0,
+            (Some(name), None) => {
+                let Some(material) = material_names.iter().position(|n| n == name.get_ref()) else {
+                    return Err(cx.err(
+                        name.span(),
+                        format!(
+                            "mesh material '{}' is not defined in [materials] (defined: {})",
+                            name.get_ref(),
+                            if material_names.is_empty() {
+                                "none".to_string()
+                            } else {
+                                material_names.join(", ")
+                            }
+                        ),
+                    ));
+                };
+                material
+            }
         };
         let transform = transform(&cx, m.transform.as_deref().unwrap_or(&[]))?;
         let file = dir.join(m.file.get_ref());
@@ -317,7 +336,7 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
             name: &name,
             file: &file,
             material: material as u32,
-            mesh_index: index as u32,
+            mesh_index: meshes.len() as u32,
             first_triangle: u32::try_from(triangles.len())
                 .map_err(|_| cx.err(m.file.span(), "more than 2^32 triangles"))?,
             transform: &transform,
@@ -327,10 +346,36 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
             },
         };
         let (tris, mesh) = build_triangles(&raw, &spec, &mut warnings).map_err(referenced)?;
+        if let Some(e) = &m.emitter {
+            let l = e.get_ref().radiance.get_ref().0;
+            if l.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+                return Err(cx.err(
+                    e.get_ref().radiance.span(),
+                    format!("emitter radiance {l:?} must be finite and >= 0"),
+                ));
+            }
+            if tris.is_empty() {
+                warnings.push(format!(
+                    "{}: emitting mesh '{name}' has no area: no light",
+                    path.display()
+                ));
+                continue;
+            }
+            lights.push(Light::Area(AreaLight::new(
+                name,
+                tris,
+                Rgb::new(l[0], l[1], l[2]),
+                crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS,
+            )));
+            continue;
+        }
         triangles.extend(tris);
         meshes.push(mesh);
     }
 
+    if lights.is_empty() {
+        warnings.push(format!("{}: the scene has no lights", path.display()));
+    }
     let scene = Scene {
         triangles,
         meshes,

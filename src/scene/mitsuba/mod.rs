@@ -76,16 +76,26 @@ impl Default for MitsubaOptions {
 }
 
 /// Loads any scene file: `.xml` with [`load_mitsuba`] and `options`,
-/// anything else with [`crate::scene::load`] (which ignores `options`).
+/// anything else with [`crate::scene::load`], its area lights then stood
+/// for by `options.area_light_points` points.
 pub fn load_scene(path: &Path, options: &MitsubaOptions) -> Result<Loaded, Error> {
     let is_xml = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
     if is_xml {
-        load_mitsuba(path, options)
-    } else {
-        crate::scene::load(path)
+        return load_mitsuba(path, options);
     }
+    let mut loaded = crate::scene::load(path)?;
+    let m = options.area_light_points.max(1);
+    for light in &mut loaded.scene.lights {
+        if let crate::scene::Light::Area(a) = light
+            && a.sphere.is_none()
+            && a.points.len() != m as usize
+        {
+            *a = crate::scene::AreaLight::new(a.name.clone(), a.triangles.clone(), a.radiance, m);
+        }
+    }
+    Ok(loaded)
 }
 
 /// Loads the Mitsuba 0.6 or 3 scene file at `path`.
