@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The deterministic caustic of each shipped scene against the light tracer
-# restricted to the same chain (issue 4's record), at 256x256.
+# restricted to the same chain (the record), at 256x256.
 #
 #   bash bench/caustics-vs-reference.sh [TARGET_NOISE] [SPP]
 #

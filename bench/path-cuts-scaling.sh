@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Path cuts at scale (issue 5): admissible tuples per shading point and per
+# Path cuts at scale: admissible tuples per shading point and per
 # true solution, microseconds per shading point, per variant, on the slab at
 # about 1k, 4k and 16k specular triangles (TT), the pool seen from under
 # the water (T), and a glass slab over the pool's water (TTT: light -> slab

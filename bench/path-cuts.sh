@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Admissible tuples and time per shading point of each tuple finder (issue 5):
+# Admissible tuples and time per shading point of each tuple finder:
 # TT on the slab at three tessellations, T on the pool (seen from under the
 # water, so the pixels see the floor directly), at a few pixels.
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Recall of photon-traced tuples (issue 6): per shipped scene, the caustic
+# Recall of photon-traced tuples: per shipped scene, the caustic
 # alone (`--max-depth 0 --no-direct-light`) rendered with photon tuples at
 # 10^4..10^7 photons and three gather radii (the default, about 64 photons
 # per gather at each count; r1 = the default radius at 10^6 photons; r2 =

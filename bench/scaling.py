@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""How pathcuts' render time grows with the work (issue 8, "linear in work"):
+"""How pathcuts' render time grows with the work ("linear in work"):
 against the image size (pixels) on the shipped slab, and against the
 triangle count (the slab generated at about 1k, 4k, 16k and 64k triangles)
 at a fixed image size. Prints Markdown tables and, when bench/.venv has

@@ -259,8 +259,8 @@ pub struct PhotonOptions {
     /// Gather radius in scene units; `None`: chosen so that a shading point
     /// sees about 64 photons on average.
     pub radius: Option<Float>,
-    /// At most the `k` nearest photons within the radius per gather (the
-    /// issue's "k-nearest up to a cap"): where photons crowd, as in a
+    /// At most the `k` nearest photons within the radius per gather
+    /// ("k-nearest up to a cap"): where photons crowd, as in a
     /// focused caustic, the nearest carry the tuples. Measured at 10^6
     /// photons (128x128, 4 spp): 128 halves the sphere's time per point with
     /// the same solutions; 64 loses 0.09% of the ring's energy. 0: no cap.

@@ -1,4 +1,4 @@
-//! Per-tile path cuts (issue 5, "shading points in bulk"): one traversal
+//! Per-tile path cuts ("shading points in bulk"): one traversal
 //! for a whole pixel tile with the box of the tile's receiver points as the
 //! end vertex ([`Region::Box`]), then each pixel re-tests only the tile's
 //! tuples with its exact point.
