@@ -209,6 +209,11 @@ fn the_light_tracer_emits_pi_l_a_from_the_front_only() {
 /// the same place facing the ring, of on-axis intensity `L A` equal to the
 /// point light's.
 fn ring_with_area_light() -> (Scene, tempfile::TempDir) {
+    ring_with_area_light_of(16)
+}
+
+/// [`ring_with_area_light`] stood for by `m` points.
+fn ring_with_area_light_of(m: u32) -> (Scene, tempfile::TempDir) {
     let (mut s, d) = common::ring(40);
     let c = s.lights[0].points()[0].position;
     let n = (-c).normalize();
@@ -238,7 +243,7 @@ fn ring_with_area_light() -> (Scene, tempfile::TempDir) {
         "panel".into(),
         tris,
         radiance,
-        16,
+        m,
     ))];
     (s, d)
 }
@@ -447,5 +452,59 @@ emitter = { radiance = 10.0 }
     assert!(
         e.contains("c.toml:17") && e.contains("needs a material"),
         "{e}"
+    );
+}
+
+#[test]
+fn the_splats_error_falls_with_the_point_count() {
+    // The ring's caustic from the panel, splatted with 1, 4, 16 and 64
+    // points, against one light-traced reference (which samples the panel
+    // exactly): the error falls to the reference's noise.
+    let chains = vec!["R".parse::<ChainType>().unwrap()];
+    let (s, _d) = ring_with_area_light_of(1);
+    let world = World::new(&s);
+    let ro = ReferenceOptions {
+        photons: 1 << 23,
+        seed: 11,
+        chains: Some(chains.clone()),
+        ..ReferenceOptions::default()
+    };
+    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
+    let noise = rs.noise.unwrap();
+    let noise_error = rs.noise_error.unwrap();
+    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    let mut errors = Vec::new();
+    for m in [1, 4, 16, 64] {
+        let (s, _d) = ring_with_area_light_of(m);
+        let world = World::new(&s);
+        let o = RenderOptions {
+            splat: Some(SplatOptions::default()),
+            caustics: Some(CausticSettings {
+                chains: chains.clone(),
+                solve: SolveOptions::default(),
+                tuples: TupleFinder::Brute,
+            }),
+            direct_light: false,
+            path: render::integrator::PathSettings {
+                max_depth: 0,
+                ..Default::default()
+            },
+            ..RenderOptions::default()
+        };
+        let t = std::time::Instant::now();
+        let (det, _) = render::render(&world, &o, &|_| {});
+        let m_ = compare(&det, &r, 0.01 * max).unwrap();
+        eprintln!(
+            "M = {m}: relmse {:.3e} (reference noise {noise:.3e} +- {noise_error:.1e}), bias {:+.3}%, {:.2} s",
+            m_.relmse,
+            100.0 * m_.bias,
+            t.elapsed().as_secs_f64()
+        );
+        errors.push(m_.relmse);
+    }
+    assert!(errors[3] < errors[0], "{errors:?}");
+    assert!(
+        errors[3] <= 2.0 * noise + 1e-4,
+        "{errors:?} vs noise {noise}"
     );
 }
