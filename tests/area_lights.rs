@@ -6,7 +6,8 @@
 //!   lies behind the one-sided emitter;
 //! - the emitted flux is `pi L A`;
 //! - the caustic of an area light (the ring's cardioid) matches the light
-//!   tracer within its noise, by gather and by the light-side splat.
+//!   tracer within its noise, by gather and by the light-side splat, and
+//!   the splat's error falls to that noise as the points grow.
 
 mod common;
 
@@ -286,8 +287,8 @@ fn an_area_lights_caustic_matches_the_light_tracer() {
     // at the reference's noise; the gather point-samples the fold (relMSE
     // about 0.2 and a bias of about 1% with the point light too), so only
     // its total is held to the light tracer's.
-    for (name, o, tolerance) in [("gather", gather, 0.03), ("splat", splat, 0.005)] {
-        let (det, _) = render::render(&world, &o, &|_| {});
+    for (name, o, tolerance) in [("gather", &gather, 0.03), ("splat", &splat, 0.005)] {
+        let (det, _) = render::render(&world, o, &|_| {});
         assert!(det.is_valid());
         let m = compare(&det, &r, 0.01 * max).unwrap();
         eprintln!(
@@ -306,6 +307,30 @@ fn an_area_lights_caustic_matches_the_light_tracer() {
             );
         }
     }
+    // The splat with 1, 4, 16 and 64 points against the same reference
+    // (the tracer samples the panel exactly, whatever the points): the
+    // error falls to the reference's noise.
+    let noise_error = rs.noise_error.unwrap();
+    let mut errors = Vec::new();
+    for m in [1, 4, 16, 64] {
+        let (s, _d) = ring_with_area_light_of(m);
+        let world = World::new(&s);
+        let t = std::time::Instant::now();
+        let (det, _) = render::render(&world, &splat, &|_| {});
+        let m_ = compare(&det, &r, 0.01 * max).unwrap();
+        eprintln!(
+            "M = {m}: relmse {:.3e} (reference noise {noise:.3e} +- {noise_error:.1e}), bias {:+.3}%, {:.2} s",
+            m_.relmse,
+            100.0 * m_.bias,
+            t.elapsed().as_secs_f64()
+        );
+        errors.push(m_.relmse);
+    }
+    assert!(errors[3] < errors[0], "{errors:?}");
+    assert!(
+        errors[3] <= 2.0 * noise + 1e-4,
+        "{errors:?} vs noise {noise}"
+    );
 }
 
 const SPHERE: &str = r#"<shape type="sphere">
@@ -452,59 +477,5 @@ emitter = { radiance = 10.0 }
     assert!(
         e.contains("c.toml:17") && e.contains("needs a material"),
         "{e}"
-    );
-}
-
-#[test]
-fn the_splats_error_falls_with_the_point_count() {
-    // The ring's caustic from the panel, splatted with 1, 4, 16 and 64
-    // points, against one light-traced reference (which samples the panel
-    // exactly): the error falls to the reference's noise.
-    let chains = vec!["R".parse::<ChainType>().unwrap()];
-    let (s, _d) = ring_with_area_light_of(1);
-    let world = World::new(&s);
-    let ro = ReferenceOptions {
-        photons: 1 << 23,
-        seed: 11,
-        chains: Some(chains.clone()),
-        ..ReferenceOptions::default()
-    };
-    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
-    let noise = rs.noise.unwrap();
-    let noise_error = rs.noise_error.unwrap();
-    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
-    let mut errors = Vec::new();
-    for m in [1, 4, 16, 64] {
-        let (s, _d) = ring_with_area_light_of(m);
-        let world = World::new(&s);
-        let o = RenderOptions {
-            splat: Some(SplatOptions::default()),
-            caustics: Some(CausticSettings {
-                chains: chains.clone(),
-                solve: SolveOptions::default(),
-                tuples: TupleFinder::Brute,
-            }),
-            direct_light: false,
-            path: render::integrator::PathSettings {
-                max_depth: 0,
-                ..Default::default()
-            },
-            ..RenderOptions::default()
-        };
-        let t = std::time::Instant::now();
-        let (det, _) = render::render(&world, &o, &|_| {});
-        let m_ = compare(&det, &r, 0.01 * max).unwrap();
-        eprintln!(
-            "M = {m}: relmse {:.3e} (reference noise {noise:.3e} +- {noise_error:.1e}), bias {:+.3}%, {:.2} s",
-            m_.relmse,
-            100.0 * m_.bias,
-            t.elapsed().as_secs_f64()
-        );
-        errors.push(m_.relmse);
-    }
-    assert!(errors[3] < errors[0], "{errors:?}");
-    assert!(
-        errors[3] <= 2.0 * noise + 1e-4,
-        "{errors:?} vs noise {noise}"
     );
 }

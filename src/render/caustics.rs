@@ -712,7 +712,7 @@ impl<'w, 's> Caustics<'w, 's> {
     ) -> Rgb {
         let (light, x) = (source.position, dp.hit.p);
         let first = *s.points.first().unwrap_or(&x);
-        let intensity = source.intensity_towards((first - light).normalize());
+        let intensity = source.intensity_towards(first - light);
         let last = *s.points.last().unwrap_or(&light);
         let w = last - x;
         if w.dot(&dp.ng) <= 0.0 || w.dot(&dp.ns) <= 0.0 {

@@ -252,8 +252,8 @@ pub fn light_trace_halves(
 }
 
 /// One batch of photons from a point light into the cone `(axis,
-/// cos_max)`, stratified over a grid of directions. A cosine lobe's
-/// intensity weights each direction.
+/// cos_max)`, uniform over its solid angle, each with the intensity
+/// towards its direction.
 fn trace_batch(
     world: &World,
     options: &ReferenceOptions,
@@ -263,35 +263,19 @@ fn trace_batch(
     stream: u64,
     out: &mut Vec<(u32, Rgb)>,
 ) {
-    let mut rng = Pcg32::new(options.seed, stream);
     let frame = Frame::from_normal(axis);
     let solid_angle = 2.0 * std::f64::consts::PI * (1.0 - cos_max);
-    let flux = light.intensity * (solid_angle / (batches * BATCH) as Float);
-    let side = (BATCH as Float).sqrt() as u64;
-    let mut history: Vec<Interaction> = Vec::with_capacity(options.max_depth as usize);
-    for i in 0..BATCH {
-        let (sx, sy) = ((i % side) as Float, (i / side) as Float);
-        let u1 = (sx + rng.uniform()) / side as Float;
-        let u2 = (sy + rng.uniform()) / side as Float;
+    let share = solid_angle / (batches * BATCH) as Float;
+    trace_stratified(world, options, stream, out, &mut |_, [u1, u2]| {
         let cos_t = 1.0 - u1 * (1.0 - cos_max);
         let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
         let phi = 2.0 * std::f64::consts::PI * u2;
         let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
-        history.clear();
-        let flux = match light.normal {
-            None => flux,
-            Some(n) => flux * n.dot(&dir).max(0.0),
-        };
-        trace_photon(
-            world,
-            options,
+        Some((
             Ray::new(light.position, dir),
-            flux,
-            &mut rng,
-            &mut history,
-            out,
-        );
-    }
+            light.intensity_towards(dir) * share,
+        ))
+    });
 }
 
 /// One batch of photons from an area emitter, sampled exactly: points
@@ -306,30 +290,41 @@ fn trace_area_batch(
     stream: u64,
     out: &mut Vec<(u32, Rgb)>,
 ) {
-    let mut rng = Pcg32::new(options.seed, stream);
     let flux = light.radiance * (std::f64::consts::PI * light.area() / (batches * BATCH) as Float);
+    trace_stratified(world, options, stream, out, &mut |rng, w| {
+        let u = [rng.uniform(), rng.uniform()];
+        let (p, dir, _) = light.sample(u, w)?;
+        Some((Ray::new(p, dir), flux))
+    });
+}
+
+/// Turns a stratified point of the unit square (and, where it needs them,
+/// more numbers of the stream) into a photon's ray and flux.
+type Emit<'a> = dyn FnMut(&mut Pcg32, [Float; 2]) -> Option<(Ray, Rgb)> + 'a;
+
+/// Traces the `BATCH` photons of stream `stream`: photon `i` gets a
+/// jittered point of a `64 x 64` grid over the unit square, which `emit`
+/// turns (drawing more numbers from the stream if it needs them) into its
+/// ray and flux.
+fn trace_stratified(
+    world: &World,
+    options: &ReferenceOptions,
+    stream: u64,
+    out: &mut Vec<(u32, Rgb)>,
+    emit: &mut Emit<'_>,
+) {
+    let mut rng = Pcg32::new(options.seed, stream);
     let side = (BATCH as Float).sqrt() as u64;
     let mut history: Vec<Interaction> = Vec::with_capacity(options.max_depth as usize);
     for i in 0..BATCH {
         let (sx, sy) = ((i % side) as Float, (i / side) as Float);
-        let w = [
-            (sx + rng.uniform()) / side as Float,
-            (sy + rng.uniform()) / side as Float,
-        ];
-        let u = [rng.uniform(), rng.uniform()];
-        let Some((p, dir, _)) = light.sample(u, w) else {
-            return;
+        let u1 = (sx + rng.uniform()) / side as Float;
+        let u2 = (sy + rng.uniform()) / side as Float;
+        let Some((ray, flux)) = emit(&mut rng, [u1, u2]) else {
+            continue;
         };
         history.clear();
-        trace_photon(
-            world,
-            options,
-            Ray::new(p, dir),
-            flux,
-            &mut rng,
-            &mut history,
-            out,
-        );
+        trace_photon(world, options, ray, flux, &mut rng, &mut history, out);
     }
 }
 

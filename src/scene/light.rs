@@ -36,12 +36,13 @@ impl PointLight {
         }
     }
 
-    /// The intensity towards the unit direction `w` (W/sr): `I` for an
-    /// isotropic light, `I max(0, n . w)` for a lobe.
+    /// The intensity towards the direction `w` (any length; W/sr): `I` for
+    /// an isotropic light, `I max(0, n . w / |w|)` for a lobe (so that an
+    /// isotropic light costs no normalization).
     pub fn intensity_towards(&self, w: Vec3) -> Rgb {
         match self.normal {
             None => self.intensity,
-            Some(n) => self.intensity * n.dot(&w).max(0.0),
+            Some(n) => self.intensity * (n.dot(&w) / w.norm()).max(0.0),
         }
     }
 
@@ -83,6 +84,19 @@ pub struct AreaLight {
     pub points: Vec<PointLight>,
     /// For a sphere: its centre and radius (`triangles` tessellate it).
     pub sphere: Option<(Vec3, Float)>,
+    /// The triangles' cumulative areas, for picking one by area.
+    cumulative: Vec<Float>,
+}
+
+/// The running sums of the triangles' areas.
+fn cumulative_areas(triangles: &[Triangle]) -> Vec<Float> {
+    triangles
+        .iter()
+        .scan(0.0, |sum, t| {
+            *sum += t.area();
+            Some(*sum)
+        })
+        .collect()
 }
 
 impl AreaLight {
@@ -104,6 +118,7 @@ impl AreaLight {
             .collect();
         AreaLight {
             name,
+            cumulative: cumulative_areas(&triangles),
             triangles,
             radiance,
             points,
@@ -129,6 +144,7 @@ impl AreaLight {
         )];
         AreaLight {
             name,
+            cumulative: cumulative_areas(&triangles),
             triangles,
             radiance,
             points,
@@ -140,7 +156,7 @@ impl AreaLight {
     pub fn area(&self) -> Float {
         match self.sphere {
             Some((_, r)) => 4.0 * std::f64::consts::PI * r * r,
-            None => self.triangles.iter().map(Triangle::area).sum(),
+            None => self.cumulative.last().copied().unwrap_or(0.0),
         }
     }
 
@@ -166,17 +182,18 @@ impl AreaLight {
         if total.is_nan() || total <= 0.0 {
             return None;
         }
-        // Pick the triangle by area with u[0], rescaled within it.
-        let mut target = u[0] * total;
-        let mut t = 0;
-        while t + 1 < self.triangles.len() && target >= self.triangles[t].area() {
-            target -= self.triangles[t].area();
-            t += 1;
-        }
+        // Pick the triangle by area with u[0] (a binary search of the
+        // cumulative areas), rescaled within it.
+        let target = u[0] * total;
+        let t = self
+            .cumulative
+            .partition_point(|&c| c <= target)
+            .min(self.triangles.len() - 1);
+        let before = if t > 0 { self.cumulative[t - 1] } else { 0.0 };
         let tri = &self.triangles[t];
-        let a = tri.area();
+        let a = self.cumulative[t] - before;
         let u0 = if a > 0.0 {
-            (target / a).clamp(0.0, 1.0)
+            ((target - before) / a).clamp(0.0, 1.0)
         } else {
             0.5
         };

@@ -1,5 +1,5 @@
 //! Seeded generators of solvable problems, shared by the tests, the
-//! benchmark and (for the `plates` scene) the lead's scene code.
+//! benchmark and (for the `plates` scene) the scene generator.
 //!
 //! Every problem is built by tracing a ray *forward* from the light through
 //! the specular triangles with Snell's law or the law of reflection at the
