@@ -159,7 +159,15 @@ fn bad_inputs_exit_2_without_output() {
 fn max_specular_enumerates_the_chains_the_materials_allow() {
     let dir = tempfile::tempdir().unwrap();
     let exr = |n: &str| dir.path().join(n).display().to_string();
-    let common = ["--size", "24x24", "--photons", "65536", "--max-depth", "0"];
+    let common = [
+        "--size",
+        "24x24",
+        "--gather",
+        "--photons",
+        "65536",
+        "--max-depth",
+        "0",
+    ];
     for (flags, out) in [
         (["--max-specular", "2"], "a.exr"),
         (["--chains", "R,RR"], "b.exr"),
@@ -214,6 +222,7 @@ fn adaptive_refinement_is_counted() {
         &scene("ring"),
         "--size",
         "24x24",
+        "--gather",
         "--max-depth",
         "0",
         "--adaptive",
@@ -401,8 +410,18 @@ fn flags_that_do_not_apply_are_refused() {
             &["--tuples", "brute", "--variant", "plain"],
             "--variant does not apply",
         ),
-        (&["--splat-edge", "1"], "--splat-edge does not apply"),
-        (&["--splat-depth", "4"], "--splat-depth does not apply"),
+        (
+            &["--gather", "--splat-edge", "1"],
+            "--splat-edge does not apply",
+        ),
+        (
+            &["--gather", "--splat-depth", "4"],
+            "--splat-depth does not apply",
+        ),
+        (
+            &["--gather", "--splat-tolerance", "0.1"],
+            "--splat-tolerance does not apply",
+        ),
         (
             &["--adaptive-threshold", "0.1"],
             "--adaptive-threshold does not apply",
@@ -483,6 +502,7 @@ fn the_resolved_spec_is_written_with_the_image() {
         "12x12",
         "--spp",
         "2",
+        "--gather",
         "--photons",
         "8192",
         "--exr",

@@ -633,11 +633,13 @@ fn integrator_max_depth_sets_the_chains() {
     let (c4, _) = chains("4");
     assert!(names(c4.clone()).contains(&"TT".to_string()), "{c4:?}");
     assert_eq!(c4.len(), 6);
-    // Direct light only at 2; unlimited: no chains, with a warning.
+    // Direct light only at 2; unlimited (Mitsuba's default): max_depth 8,
+    // every chain of up to six vertices, with a warning.
     assert!(chains("2").0.is_empty());
     let (_d, r) = load_str(&body("-1"), &opts());
     let l = r.unwrap();
-    assert!(l.scene.render.chains.is_empty());
+    assert_eq!(l.scene.render.max_depth, 6);
+    assert_eq!(l.scene.render.chains.len(), 126);
     assert!(l.warnings.iter().any(|w| w.contains("finite max_depth")));
     // A bad depth is refused with its line.
     let (_d, r) = load_str(&body("0"), &opts());

@@ -220,3 +220,63 @@ fn splat_adds_to_direct_light_and_adaptive() {
         }
     }
 }
+
+/// Every chain of up to four vertices on the glass ball: the census gives
+/// the beams the chains that carry the image (TT, R) and light-traces the
+/// rest (TRT, TRRT, ...), and the sum matches the light tracer over the
+/// same chains.
+#[test]
+fn deep_chains_split_between_beams_and_the_tail() {
+    let (s, _d) = common::coarse("sphere", 16, 48);
+    let c = pathcuts::scene::chain::all_chains(4, true, true);
+    let (_, stats) = splatted(&s, &c, SplatOptions::default());
+    let sp = &stats.splat;
+    eprintln!(
+        "majors {:?}, tail share {:.4}, {} tail photons",
+        sp.major_chains, sp.tail_share, sp.tail_photons
+    );
+    assert!(sp.major_chains.iter().any(|m| m == "TT"), "{sp:?}");
+    assert!(sp.major_chains.len() < c.len() && sp.tail_photons > 0);
+    assert!(sp.tail_share > 0.0 && sp.tail_share < 0.2);
+    check("sphere, depth 4", &s, &c, SplatOptions::default(), 1 << 22);
+}
+
+/// Stopped at once (the budget spent before the first round), the splat
+/// still completes every root without bias: smooth beams spread whole,
+/// the rest by seeded photons. Its image is noisier than the refined one,
+/// but its total is the light tracer's.
+#[test]
+fn a_splat_stopped_early_is_complete() {
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+    let (s, _d) = common::coarse("slab", 4, 32);
+    let c = chains("TT");
+    let world = World::new(&s);
+    let mut o = options(&c, Some(SplatOptions::default()), 0);
+    o.stop = Some(Arc::new(AtomicBool::new(true)));
+    let (early, st) = render::render(&world, &o, &|_| {});
+    assert_eq!(st.splat.rounds, 0, "the stop flag was not honoured");
+    assert!(st.splat.open > 0);
+    let (full, _) = splatted(&s, &c, SplatOptions::default());
+    let ro = ReferenceOptions {
+        photons: 1 << 21,
+        seed: 13,
+        chains: Some(c.clone()),
+        max_depth: 64,
+        ..ReferenceOptions::default()
+    };
+    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
+    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    let e = compare(&early, &r, 0.01 * max).unwrap();
+    let f = compare(&full, &r, 0.01 * max).unwrap();
+    eprintln!(
+        "early: relmse {:.3e}, bias {:+.3}%; full: relmse {:.3e}, bias {:+.3}%; noise {:.3e}",
+        e.relmse,
+        100.0 * e.bias,
+        f.relmse,
+        100.0 * f.bias,
+        rs.noise.unwrap()
+    );
+    assert!(e.relmse > f.relmse, "refinement did not help");
+    assert!(e.bias.abs() < 0.02, "early bias {}", e.bias);
+}

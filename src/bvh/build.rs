@@ -98,8 +98,10 @@ pub(crate) fn build(tris: &[Triangle], ids: Vec<u32>) -> Bvh {
     let nodes = subtree(&mut prims, 0, 0);
     let ids: Vec<u32> = prims.iter().map(|p| p.id).collect();
     let verts = ids.iter().map(|&id| tris[id as usize].p).collect();
+    let wide = super::wide::collapse(&nodes);
     Bvh {
-        wide: super::wide::collapse(&nodes),
+        wide_depth: super::wide::depth(&wide),
+        wide,
         nodes,
         ids,
         verts,

@@ -115,6 +115,9 @@ pub struct Bvh {
     pub(crate) wide: Vec<wide::Wide>,
     /// Length of the slice given to the build (checked in debug builds).
     pub(crate) source_len: usize,
+    /// Interior levels of `wide` (the root alone: 1): the traversal picks
+    /// the smallest stack that holds three entries per level.
+    pub(crate) wide_depth: u32,
 }
 
 impl Bvh {

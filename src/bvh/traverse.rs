@@ -26,6 +26,10 @@ use crate::scene::Triangle;
 /// stays below `MAX_SAH_DEPTH + 32 = 88` (see the build).
 const STACK: usize = 3 * 96;
 
+/// Wide trees of at most this many levels traverse with a stack of
+/// `3 * SHALLOW` entries.
+const SHALLOW: u32 = 16;
+
 /// `2 gamma_3 = 6 eps / (1 - 3 eps)` with `eps = 2^-53`: the relative
 /// widening of the far slab distance.
 const WIDEN: Float = 6.0 * (f64::EPSILON / 2.0) / (1.0 - 3.0 * (f64::EPSILON / 2.0));
@@ -198,7 +202,22 @@ impl Bvh {
     /// returns `(stop, t_max)`: whether to stop and the (possibly shrunk)
     /// upper bound of the ray interval.
     #[inline(always)]
-    fn traverse(&self, ray: &Ray, mut test: impl FnMut(usize) -> (bool, Float)) {
+    fn traverse(&self, ray: &Ray, test: impl FnMut(usize) -> (bool, Float)) {
+        // The stack is zeroed per ray: the smallest that the tree needs
+        // (a full one costs more than a shallow tree's whole traversal).
+        if self.wide_depth <= SHALLOW {
+            self.traverse_with::<{ 3 * SHALLOW as usize }>(ray, test)
+        } else {
+            self.traverse_with::<STACK>(ray, test)
+        }
+    }
+
+    #[inline(always)]
+    fn traverse_with<const N: usize>(
+        &self,
+        ray: &Ray,
+        mut test: impl FnMut(usize) -> (bool, Float),
+    ) {
         if self.wide.is_empty() {
             return;
         }
@@ -208,7 +227,7 @@ impl Bvh {
             near: 0.0,
             child: 0,
             count: 0,
-        }; STACK];
+        }; N];
         let mut sp = 0;
         let mut cur = Entry {
             near: ray.t_min,

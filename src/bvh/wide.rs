@@ -118,6 +118,25 @@ fn emit(nodes: &[Node], bin: usize, out: &mut Vec<Wide>) -> u32 {
     me as u32
 }
 
+/// The interior levels of the wide tree `w` rooted at node 0 (0 when empty).
+pub(crate) fn depth(w: &[Wide]) -> u32 {
+    if w.is_empty() {
+        return 0;
+    }
+    let mut best = 0;
+    let mut stack = vec![(0u32, 1u32)];
+    while let Some((n, d)) = stack.pop() {
+        best = best.max(d);
+        let node = &w[n as usize];
+        for i in 0..4 {
+            if node.child[i] != EMPTY && node.count[i] == 0 {
+                stack.push((node.child[i], d + 1));
+            }
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -151,12 +151,19 @@ pub struct RenderArgs {
     /// Samples per pixel (a fixed stratified pattern).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub spp: Option<u32>,
-    /// The most specular bounces the camera's paths take (0: diffuse points
-    /// seen directly only, as Mitsuba's `ptracer` renders them). As in
-    /// `reference`, `--max-depth` counts the specular bounces of the paths
-    /// the integrator traces.
-    #[arg(long, alias = "camera-specular-depth", value_parser = clap::value_parser!(u32).range(0..=64))]
+    /// The most specular vertices of a path (default: the scene's; a TOML
+    /// scene's `max_depth`, 8 if it names none; a Mitsuba scene's
+    /// `max_depth - 2`): the caustic chains of a scene that names none are
+    /// every chain up to this length, and the camera's own specular
+    /// bounces stop here too. As in `reference`, it counts specular
+    /// interactions, not path segments.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=12))]
     pub max_depth: Option<u32>,
+    /// The most specular bounces of the camera's own paths (default
+    /// `--max-depth`; 0: diffuse points seen directly only, as Mitsuba's
+    /// `ptracer` renders them).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub camera_specular_depth: Option<u32>,
     /// Progressive passes of `--spp` samples per pixel each (the pattern
     /// shifts per pass); the image is their mean.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
@@ -246,12 +253,25 @@ pub struct RenderArgs {
     /// their image is at most `--splat-edge` pixels across) instead of at
     /// the camera's samples; points seen through the camera's own specular
     /// bounces still gather with `--tuples`.
-    #[arg(long)]
+    /// (The default wherever there are chains; spelled out, it refuses
+    /// `--gather`.)
+    #[arg(long, conflicts_with = "gather")]
     pub splat: bool,
+    /// Gather every caustic at the camera's samples (tuples, Newton and
+    /// contributions, the talk's renderer) instead of splatting the
+    /// directly seen ones from the light side.
+    #[arg(long)]
+    pub gather: bool,
     /// The widest image of a splatted beam, in pixels (default 0.5).
     #[arg(long, value_parser = parse_edge)]
     pub splat_edge: Option<f64>,
-    /// The most times a splatted root triangle is split (default 9).
+    /// The splat's stopping rule without `--seconds`: sub-triangles whose
+    /// flux at stake is below this share of the image's mean caustic pixel
+    /// are completed by seeded photons instead of split (default 0.005).
+    #[arg(long, value_parser = parse_threshold)]
+    pub splat_tolerance: Option<f64>,
+    /// The most times a splatted root triangle is split (default 16: an
+    /// upper limit; the flux at stake decides).
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=16))]
     pub splat_depth: Option<u32>,
 }
@@ -374,15 +394,23 @@ pub struct InfoArgs {
 /// `pathcuts generate`.
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
-    /// Scene name (slab, pool, ring, sphere, plates) or `all`.
+    /// Scene name: a shipped scene (slab, pool, ring, sphere, plates) or
+    /// `all`, or a field-like scene (wavy-slab, glass-ball, water,
+    /// metal-ring) written as NAME-TRIANGLES-sSEED.
     pub name: String,
     /// Output folder: writes NAME.toml and NAME/*.obj there.
     #[arg(long, default_value = "scenes")]
     pub out: PathBuf,
     /// Tessellation: quads per heightfield side, segments of a ring or sphere,
     /// quads per plate side (default: the shipped scenes' value).
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["triangles", "seed"])]
     pub resolution: Option<u32>,
+    /// Field-like scenes: about this many specular triangles.
+    #[arg(long)]
+    pub triangles: Option<u64>,
+    /// Field-like scenes: the seed of the waves, light and camera.
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 /// `pathcuts reference`.
@@ -406,10 +434,14 @@ pub struct ReferenceArgs {
     /// (comma-separated, e.g. `TT,T`); default: every photon, direct light included.
     #[arg(long, value_delimiter = ',')]
     pub chains: Option<Vec<String>>,
-    /// With `--chains`: also splat photons that land with no specular
+    /// Only splat photons that took at least one specular interaction (every
+    /// caustic up to `--max-depth`; with `--direct`, direct light too).
+    #[arg(long, conflicts_with = "chains")]
+    pub caustics: bool,
+    /// With `--chains` or `--caustics`: also splat photons that land with no specular
     /// interaction (direct light), as a renderer without the restriction
     /// does (e.g. Mitsuba's `ptracer`).
-    #[arg(long, requires = "chains")]
+    #[arg(long)]
     pub direct: bool,
     /// Seed of the random streams.
     #[arg(long, default_value_t = 1)]

@@ -224,10 +224,27 @@ pub fn render(a: RenderArgs) -> Result<()> {
         }
         (Some([one]), None) if one == "none" => Vec::new(),
         (Some(list), None) => parse_chains(list)?,
-        (None, None) => scene.render.chains.clone(),
+        (None, None) if scene.render.chains_named => scene.render.chains.clone(),
+        // Every chain up to the depth that the scene's materials allow.
+        (None, None) => {
+            let mats = &scene.materials;
+            let reflect = mats.iter().any(|m| m.can_reflect());
+            let refract = mats.iter().any(|m| m.can_refract());
+            let k = a.max_depth.unwrap_or(scene.render.max_depth);
+            let k = k.min(crate::scene::mitsuba::MAX_CHAIN_VERTICES) as usize;
+            crate::scene::chain::all_chains(k, reflect, refract)
+        }
     };
-    let camera_depth = a.max_depth.unwrap_or(scene.render.max_depth);
+    let camera_depth = a
+        .camera_specular_depth
+        .or(a.max_depth)
+        .unwrap_or(scene.render.max_depth);
     super::render_flags::refuse_moot_flags(&a, &chains, camera_depth)?;
+    // The light-side splat is the default wherever there are chains.
+    let a = RenderArgs {
+        splat: !a.gather && !chains.is_empty() && a.false_color.is_none(),
+        ..a
+    };
     let solve = crate::solve::SolveOptions {
         cost: match a.cost.unwrap_or(CostArg::NormalizationFree) {
             CostArg::NormalizationFree => crate::solve::Cost::NormalizationFree,
@@ -296,7 +313,8 @@ pub fn render(a: RenderArgs) -> Result<()> {
         }),
         splat: a.splat.then_some(render::splat::SplatOptions {
             max_edge: a.splat_edge.unwrap_or(0.5),
-            max_depth: a.splat_depth.unwrap_or(9),
+            max_depth: a.splat_depth.unwrap_or(16),
+            tolerance: a.splat_tolerance.unwrap_or(render::splat::TOLERANCE),
             ..render::splat::SplatOptions::default()
         }),
         ..RenderOptions::default()
@@ -386,8 +404,25 @@ pub fn render(a: RenderArgs) -> Result<()> {
     let sp = &stats.splat;
     if sp.roots > 0 {
         eprintln!(
-            "splat: {} root triangles, {} corners traced, {} beams ({} seen in part), {} unresolved at the deepest level ({} point splats) in {:.2} s",
-            sp.roots, sp.corners, sp.beams, sp.partial, sp.unresolved, sp.points, sp.seconds
+            "splat: {} root triangles, {} corners traced ({} rays, {:.2} M/s), {} beams ({} seen in part), {} rounds, {} open at the end, {} completed by photons ({} traced after roulette) in {:.2} s",
+            sp.roots,
+            sp.corners,
+            sp.segments,
+            1e-6 * sp.segments as f64 / sp.seconds.max(1e-9),
+            sp.beams,
+            sp.partial,
+            sp.rounds,
+            sp.open,
+            sp.unresolved,
+            sp.points,
+            sp.seconds
+        );
+        eprintln!(
+            "splat chains: beams for {} ({} chains); tail {:.2}% of the caustics, {} photons light-traced",
+            sp.major_chains.join(", "),
+            sp.major_chains.len(),
+            100.0 * sp.tail_share,
+            sp.tail_photons
         );
     }
     let c = &stats.caustics;
@@ -567,14 +602,33 @@ pub fn generate(a: GenerateArgs) -> Result<()> {
     } else {
         vec![a.name.as_str()]
     };
+    let field = scene::generate::FIELD_NAMES.contains(&a.name.as_str());
+    if !field && (a.triangles.is_some() || a.seed.is_some()) {
+        return Err(Error::Invalid(format!(
+            "--triangles and --seed are for the field-like scenes ({}), not '{}'",
+            scene::generate::FIELD_NAMES.join(", "),
+            a.name
+        )));
+    }
+    let scenes = if field {
+        vec![scene::generate::field(
+            &a.name,
+            a.triangles,
+            a.seed.unwrap_or(1),
+        )?]
+    } else {
+        names
+            .iter()
+            .map(|n| scene::generate::generate(n, a.resolution))
+            .collect::<Result<Vec<_>>>()?
+    };
     std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
-    for name in names {
-        let s = scene::generate::generate(name, a.resolution)?;
+    for s in scenes {
         scene::generate::write(&s, &a.out)?;
         let tris: usize = s.meshes.iter().map(|(_, m)| m.triangle_count()).sum();
         eprintln!(
             "wrote {} ({} triangles)",
-            a.out.join(format!("{name}.toml")).display(),
+            a.out.join(format!("{}.toml", s.name)).display(),
             tris
         );
     }
@@ -613,7 +667,21 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
     {
         return Err(Error::Invalid(format!("--seconds {s} must be positive")));
     }
+    if a.direct && !a.caustics && a.chains.is_none() {
+        return Err(Error::Invalid(
+            "--direct does not apply: without --chains or --caustics every photon is splatted, direct light included; leave it out".into(),
+        ));
+    }
+    let scene = load_scene_sized(&a.scene, a.size)?;
     let mut chains = a.chains.as_deref().map(parse_chains).transpose()?;
+    if a.caustics {
+        let mats = &scene.materials;
+        let reflect = mats.iter().any(|m| m.can_reflect());
+        let refract = mats.iter().any(|m| m.can_refract());
+        let k = a.max_depth.unwrap_or(scene.render.max_depth);
+        let k = k.min(crate::scene::mitsuba::MAX_CHAIN_VERTICES) as usize;
+        chains = Some(crate::scene::chain::all_chains(k, reflect, refract));
+    }
     if a.direct
         && let Some(cs) = &mut chains
     {
@@ -636,7 +704,6 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         Some(d) => d,
         None => longest.max(16),
     };
-    let scene = load_scene_sized(&a.scene, a.size)?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut need = super::limits::Estimate::default();
     need.add("scene", super::limits::scene_bytes(&scene)).add(

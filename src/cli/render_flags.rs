@@ -28,7 +28,8 @@ pub(crate) fn with_scene_integrator(
         }
     }
     Ok(RenderArgs {
-        splat: a.splat || s.splat == Some(true),
+        splat: a.splat || (!a.gather && s.splat == Some(true)),
+        gather: a.gather || (!a.splat && s.splat == Some(false)),
         splat_edge: a.splat_edge.or(s.splat_edge),
         splat_depth: a.splat_depth.or(s.splat_depth),
         adaptive: a.adaptive.or(s.adaptive),
@@ -54,6 +55,8 @@ pub(crate) fn refuse_moot_flags(
     chains: &[ChainType],
     camera_depth: u32,
 ) -> Result<()> {
+    // The light-side splat is the default wherever there are chains.
+    let splat = !a.gather && !chains.is_empty() && a.false_color.is_none();
     let refuse = |flag: &str, why: String| {
         Err(Error::Invalid(format!(
             "{flag} does not apply: {why}; leave it out (of the command line or the scene's [integrator] table)"
@@ -89,13 +92,13 @@ pub(crate) fn refuse_moot_flags(
             return refuse("--splat", "the render has no caustic chains".into());
         }
     }
-    if a.splat
+    if splat
         && camera_depth == 0
         && let Some(f) = given(&gather_flags)
     {
         return refuse(
             f,
-            "with --splat and no camera bounces (--max-depth 0) no camera sample gathers caustics"
+            "with the light-side splat and no camera bounces (--camera-specular-depth 0) no camera sample gathers caustics"
                 .into(),
         );
     }
@@ -121,15 +124,17 @@ pub(crate) fn refuse_moot_flags(
             format!("path cuts are not used by --tuples {finder:?}").to_lowercase(),
         );
     }
-    if !a.splat {
+    if !splat {
         for (f, g) in [
             ("--splat-edge", a.splat_edge.is_some()),
             ("--splat-depth", a.splat_depth.is_some()),
+            ("--splat-tolerance", a.splat_tolerance.is_some()),
         ] {
             if g {
                 return refuse(
                     f,
-                    "it sets the light-side splat, which needs --splat".into(),
+                    "it sets the light-side splat, which --gather (or --false-color) turns off"
+                        .into(),
                 );
             }
         }

@@ -40,12 +40,12 @@ pub struct Splat<'w, 's> {
 impl Integrator for Splat<'_, '_> {
     fn render_into(
         &self,
-        _schedule: &Schedule,
+        schedule: &Schedule,
         film: &mut Film,
         stats: &mut RenderStats,
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {
-        let (f, s) = splat::splat_caustics(self.world, self.chains, &self.options);
+        let (f, s) = splat::splat_scheduled(self.world, self.chains, &self.options, schedule);
         let w = film.width;
         for (i, (p, v)) in film.pixels.iter_mut().zip(&f.pixels).enumerate() {
             if stats.first_invalid.is_none() && !valid_pixel(*v) {

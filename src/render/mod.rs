@@ -150,7 +150,20 @@ pub fn render(
     let cam = &world.scene.camera;
     let mut film = Film::new(cam.width, cam.height);
     let mut stats = RenderStats::default();
-    let gather = gather::Gather::new(world, options);
+    // Behind the camera's own specular bounces the gather takes the major
+    // chains only: the tail's chains each bring under a per cent of the
+    // directly seen image, and their tuples would cost the most.
+    let gather_options = match (&options.splat, &options.caustics) {
+        (Some(_), Some(c)) if options.path.max_depth > 0 && c.chains.len() > MAJOR_CHAINS_FROM => {
+            let mut o = options.clone();
+            if let Some(c) = o.caustics.as_mut() {
+                c.chains = splat::major_chains(world, &c.chains);
+            }
+            o
+        }
+        _ => options.clone(),
+    };
+    let gather = gather::Gather::new(world, &gather_options);
     stats.setup_seconds = schedule.elapsed();
     let splat = match (&options.splat, &options.caustics) {
         (Some(o), Some(c)) => Some(integrators::Splat {
@@ -178,6 +191,10 @@ pub fn render(
     stats.seconds = schedule.elapsed();
     (film, stats)
 }
+
+/// With more chains than this, the gather behind camera bounces takes the
+/// census' major chains only ([`splat::major_chains`]).
+const MAJOR_CHAINS_FROM: usize = 6;
 
 /// True for a pixel value the renderer may write: finite and not negative.
 fn valid_pixel(v: Rgb) -> bool {

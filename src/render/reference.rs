@@ -314,6 +314,10 @@ fn trace_stratified(
     emit: &mut Emit<'_>,
 ) {
     let mut rng = Pcg32::new(options.seed, stream);
+    let wanted: Option<std::collections::HashSet<&[Interaction]>> = options
+        .chains
+        .as_ref()
+        .map(|cs| cs.iter().map(|c| c.0.as_slice()).collect());
     let side = (BATCH as Float).sqrt() as u64;
     let mut history: Vec<Interaction> = Vec::with_capacity(options.max_depth as usize);
     for i in 0..BATCH {
@@ -324,18 +328,38 @@ fn trace_stratified(
             continue;
         };
         history.clear();
-        trace_photon(world, options, ray, flux, &mut rng, &mut history, out);
+        trace_photon(
+            world,
+            options.max_depth,
+            ray,
+            flux,
+            &mut rng,
+            &mut history,
+            &mut |h, p, ng, ns, wi, w| {
+                if wanted.as_ref().is_none_or(|w| w.contains(h)) {
+                    splat(world, p, ng, ns, wi, w, out);
+                }
+            },
+        );
     }
 }
 
-fn trace_photon(
+/// Where a photon's first diffuse landing goes: its specular history, the
+/// point, its geometric and shading normals, the direction back along the
+/// photon, and the flux times the albedo.
+pub(crate) type Landing<'a> = dyn FnMut(&[Interaction], &Vec3, Vec3, Vec3, Vec3, Rgb) + 'a;
+
+/// Follows one photon from `ray` with `flux` to its first diffuse hit
+/// (at most `max_depth` specular interactions, Fresnel-weighted random
+/// choices from `rng`) and hands the landing to `land`.
+pub(crate) fn trace_photon(
     world: &World,
-    options: &ReferenceOptions,
+    max_depth: u32,
     mut ray: Ray,
     mut flux: Rgb,
     rng: &mut Pcg32,
     history: &mut Vec<Interaction>,
-    out: &mut Vec<(u32, Rgb)>,
+    land: &mut Landing<'_>,
 ) {
     loop {
         let Some(hit) = world.intersect(&ray) else {
@@ -346,16 +370,10 @@ fn trace_photon(
         let wi = -fc.d;
         let material = world.material(&hit);
         if let Material::Diffuse { albedo } = material {
-            let wanted = match &options.chains {
-                None => true,
-                Some(cs) => cs.iter().any(|c| c.0 == *history),
-            };
-            if wanted {
-                splat(world, &hit.p, ng, ns, wi, *albedo * flux, out);
-            }
+            land(history, &hit.p, ng, ns, wi, *albedo * flux);
             return;
         }
-        if history.len() >= options.max_depth as usize {
+        if history.len() >= max_depth as usize {
             return;
         }
         // A dielectric's branch is picked with its Fresnel weight (the pick

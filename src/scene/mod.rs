@@ -45,8 +45,11 @@ pub struct Mesh {
 /// Settings a scene file carries for rendering; the command line overrides them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
-    /// Chain types of caustics to render (e.g. `TT`); empty: none.
+    /// Chain types of caustics to render (e.g. `TT`).
     pub chains: Vec<ChainType>,
+    /// Whether the scene file names its chains (a TOML `chains` key):
+    /// else the render takes every chain up to the depth.
+    pub chains_named: bool,
     /// Samples (stratified sub-pixel positions) per pixel.
     pub spp: u32,
     /// Depth limit of the camera's own specular bounces.
@@ -96,6 +99,7 @@ impl Default for RenderSettings {
     fn default() -> Self {
         RenderSettings {
             chains: Vec::new(),
+            chains_named: false,
             spp: 1,
             max_depth: 8,
             integrator: IntegratorSettings::default(),

@@ -11,10 +11,16 @@
 //! | `plates` | 15 thin tilted glass plates (30 interfaces)       | T^30  |
 //!
 //! Every scene is y-up, in metres, lit by one point light (W/sr).
+//!
+//! The field-like scenes ([`field`]: `wavy-slab`, `glass-ball`, `water`,
+//! `metal-ring`) take a triangle count and a seed and name no chains:
+//! they are for racing renderers on scenes that no constant was tuned on.
 
+mod field;
 pub mod mesh;
 mod scenes;
 
+pub use field::{FIELD_NAMES, field};
 pub use mesh::{MeshData, Waves};
 pub use scenes::{GeneratedScene, SCENE_NAMES, generate};
 

@@ -52,13 +52,13 @@ fn v3(v: Vec3) -> String {
 
 /// The common head of a scene file: camera, render settings, one light.
 #[allow(clippy::too_many_arguments)]
-fn head(
+pub(super) fn head(
     name: &str,
     what: &str,
     origin: Vec3,
     target: Vec3,
     fov: Float,
-    chains: &str,
+    chains: Option<&str>,
     light: Vec3,
     intensity: Float,
 ) -> String {
@@ -74,22 +74,32 @@ fn head(
     let _ = writeln!(s, "fov_axis = \"x\"");
     let _ = writeln!(s, "resolution = [256, 256]\n");
     let _ = writeln!(s, "[render]");
-    let _ = writeln!(s, "chains = [\"{chains}\"]");
-    let _ = writeln!(s, "spp = 1");
-    let _ = writeln!(s, "max_depth = 8\n");
+    match chains {
+        Some(c) => {
+            let _ = writeln!(s, "chains = [\"{c}\"]");
+            let _ = writeln!(s, "spp = 1");
+            let _ = writeln!(s, "max_depth = 8\n");
+        }
+        // Every chain up to the depth (Mitsuba's max_depth 8: six specular
+        // vertices between the light and the diffuse point).
+        None => {
+            let _ = writeln!(s, "spp = 1");
+            let _ = writeln!(s, "max_depth = 6\n");
+        }
+    }
     let _ = writeln!(s, "[[light]]");
     let _ = writeln!(s, "position = {}", v3(light));
     let _ = writeln!(s, "intensity = {intensity:?}\n");
     s
 }
 
-fn mesh_entry(s: &mut String, scene: &str, file: &str, material: &str) {
+pub(super) fn mesh_entry(s: &mut String, scene: &str, file: &str, material: &str) {
     let _ = writeln!(s, "[[mesh]]");
     let _ = writeln!(s, "file = \"{scene}/{file}\"");
     let _ = writeln!(s, "material = \"{material}\"\n");
 }
 
-fn floor(half: Float) -> MeshData {
+pub(super) fn floor(half: Float) -> MeshData {
     MeshData::quad(
         Vec3::new(-half, 0.0, -half),
         Vec3::new(0.0, 0.0, 2.0 * half),
@@ -105,8 +115,14 @@ pub fn slab_mesh(n: u32) -> MeshData {
         [0.018, -3.0, 8.5, 1.1],
         [0.010, 11.0, 13.0, 2.0],
     ]);
+    wavy_slab(n, &waves)
+}
+
+/// The slab `[-1,1] x [1.0, 1.2 + h] x [-1,1]` of [`slab_mesh`] with the
+/// top `waves`.
+pub(super) fn wavy_slab(n: u32, waves: &Waves) -> MeshData {
     let (y0, y1) = (1.0, 1.2);
-    let mut m = heightfield(n, (-1.0, 1.0), (-1.0, 1.0), y1, &waves);
+    let mut m = heightfield(n, (-1.0, 1.0), (-1.0, 1.0), y1, waves);
     let nb = (n / 4).max(1);
     m.append(&MeshData::grid(nb, nb, false, |s, t| {
         (Vec3::new(-1.0 + 2.0 * s, y0, -1.0 + 2.0 * t), -Vec3::y())
@@ -141,7 +157,7 @@ fn slab(n: u32) -> GeneratedScene {
         Vec3::new(0.0, 3.6, 4.2),
         Vec3::new(0.0, 0.45, 0.0),
         40.0,
-        "TT",
+        Some("TT"),
         Vec3::new(0.4, 4.0, -0.3),
         40.0,
     );
@@ -199,7 +215,7 @@ fn pool(n: u32) -> GeneratedScene {
         Vec3::new(0.0, 4.8, 2.6),
         Vec3::new(0.0, 0.0, 0.0),
         45.0,
-        "T",
+        Some("T"),
         Vec3::new(0.6, 5.0, -0.8),
         60.0,
     );
@@ -235,7 +251,7 @@ fn ring(n: u32) -> GeneratedScene {
         Vec3::new(0.0, 4.2, 2.2),
         Vec3::new(0.0, 0.0, 0.0),
         40.0,
-        "R",
+        Some("R"),
         Vec3::new(4.0, 1.6, 0.0),
         80.0,
     );
@@ -261,7 +277,7 @@ fn ball(n: u32) -> GeneratedScene {
         Vec3::new(-2.4, 2.4, 2.6),
         Vec3::new(-0.25, 0.4, 0.0),
         40.0,
-        "TT",
+        Some("TT"),
         Vec3::new(1.2, 3.2, 0.6),
         30.0,
     );
@@ -283,7 +299,7 @@ fn ball(n: u32) -> GeneratedScene {
 }
 
 /// A uniform number in `[-a, a)` from the project's seeded generator.
-fn symmetric(rng: &mut Pcg32, a: Float) -> Float {
+pub(super) fn symmetric(rng: &mut Pcg32, a: Float) -> Float {
     a * (2.0 * rng.uniform() - 1.0)
 }
 
@@ -327,7 +343,7 @@ fn plates(n: u32) -> GeneratedScene {
         Vec3::new(0.0, 2.2, 5.5),
         Vec3::new(0.0, 0.8, 0.0),
         50.0,
-        "T^30",
+        Some("T^30"),
         Vec3::new(0.05, 3.2, 0.03),
         40.0,
     );

@@ -430,7 +430,10 @@ fn camera(cx: &Ctx<'_>, c: &CameraDef) -> Result<Camera, Error> {
 }
 
 fn render(cx: &Ctx<'_>, r: &RenderDef) -> Result<RenderSettings, Error> {
-    let mut out = RenderSettings::default();
+    let mut out = RenderSettings {
+        chains_named: r.chains.is_some(),
+        ..RenderSettings::default()
+    };
     for c in r.chains.iter().flatten() {
         let chain: ChainType = c
             .get_ref()

@@ -180,6 +180,9 @@ fn load_document(
     }
     if let Some(el) = integrator {
         read_integrator(&mut cx, el, &b.materials, &mut b.render)?;
+    } else {
+        // Mitsuba's default integrator is unlimited in depth.
+        b.render.max_depth = (DEFAULT_MAX_DEPTH - 2) as u32;
     }
     let scene = Scene {
         triangles: b.triangles,
@@ -262,12 +265,18 @@ fn read_integrator(
             ),
         );
     }
-    let Some(d) = depth else {
-        cx.warn(
-            el,
-            "integrator without a finite max_depth: no caustic chains (give --chains or --max-specular)",
-        );
-        return Ok(());
+    let d = match depth {
+        Some(d) => d,
+        None => {
+            cx.warn(
+                el,
+                format!(
+                    "integrator without a finite max_depth: paths of up to {} specular vertices (max_depth {DEFAULT_MAX_DEPTH}; give --max-depth for others)",
+                    DEFAULT_MAX_DEPTH - 2
+                ),
+            );
+            DEFAULT_MAX_DEPTH
+        }
     };
     let k = (d - 2).clamp(0, MAX_CHAIN_VERTICES as i64) as usize;
     if d - 2 > MAX_CHAIN_VERTICES as i64 {
@@ -282,6 +291,10 @@ fn read_integrator(
     render.max_depth = k as u32;
     Ok(())
 }
+
+/// The `max_depth` taken for a Mitsuba integrator whose own is unlimited
+/// (`-1`, Mitsuba's default).
+pub const DEFAULT_MAX_DEPTH: i64 = 8;
 
 /// The most specular vertices of the chains a Mitsuba `max_depth` asks for.
 pub const MAX_CHAIN_VERTICES: u32 = 12;

@@ -1,0 +1,311 @@
+//! One corner of a beam traced from the light along every chain of a trie,
+//! and what three corners say about one chain.
+
+use crate::math::{Float, Ray, Rgb, Vec3};
+use crate::scene::{ChainType, Interaction, Material, PointLight, Triangle};
+use crate::transport::{self, Carried};
+use crate::tuples::walk::Adjacency;
+
+use super::super::world::{SurfaceHit, World};
+
+/// The chain types as a trie over interactions, light side first: node 0
+/// is the root; `next[0]` follows a reflection, `next[1]` a refraction.
+pub(super) struct Trie {
+    next: Vec<[Option<u32>; 2]>,
+    chain: Vec<Option<u32>>,
+}
+
+impl Trie {
+    pub(super) fn new(chains: &[ChainType]) -> Self {
+        let mut t = Trie {
+            next: vec![[None; 2]],
+            chain: vec![None],
+        };
+        for (ci, c) in chains.iter().enumerate() {
+            let mut node = 0usize;
+            for &i in &c.0 {
+                let k = usize::from(i == Interaction::Refract);
+                node = match t.next[node][k] {
+                    Some(n) => n as usize,
+                    None => {
+                        t.next.push([None; 2]);
+                        t.chain.push(None);
+                        let n = t.next.len() - 1;
+                        t.next[node][k] = Some(n as u32);
+                        n
+                    }
+                };
+            }
+            t.chain[node] = Some(ci as u32);
+        }
+        t
+    }
+}
+
+/// Where one corner's chain landed.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Landing {
+    pub chain: u32,
+    /// The smooth patches and sides the path met, hashed: corners that
+    /// agree on it lie on one smooth piece of the map from directions to
+    /// landings.
+    pub signature: u64,
+    /// Raster position of the landing point (`None` behind the camera).
+    pub raster: Option<(Float, Float)>,
+    /// Pixel value per unit of emitted flux: Fresnel throughput times
+    /// albedo times the camera weight; `None` where the camera does not
+    /// see the point.
+    pub weight: Option<Rgb>,
+}
+
+/// One traced corner: where each chain lands, and how close the path came
+/// to the border of an open mesh.
+#[derive(Clone, Debug)]
+pub(super) struct Corner {
+    pub lands: Vec<Landing>,
+    /// The least, over the path's hits, of the distance to a border edge
+    /// (an edge with no neighbour) over the path length to that hit: an
+    /// angle, in radians, as seen from the light.
+    pub margin: Float,
+    /// Rays traced for it (segments of its paths).
+    pub rays: u32,
+}
+
+impl Corner {
+    /// The landing of `chain`, if it lands.
+    pub fn of(&self, chain: u32) -> Option<&Landing> {
+        self.lands.iter().find(|l| l.chain == chain)
+    }
+}
+
+/// The smooth patch of each triangle: triangles joined across every edge
+/// whose two end points carry the same vertex normals on both sides (a
+/// mesh's creases, such as a ring's rim or a slab's edges, separate
+/// patches). The landing map of a chain is smooth while its path stays on
+/// the same patches, so corners that agree on them bound a beam.
+pub(super) fn smooth_patches(tris: &[Triangle], adjacency: &Adjacency) -> Vec<u32> {
+    fn find(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            let up = parent[parent[i as usize] as usize];
+            parent[i as usize] = up;
+            i = up;
+        }
+        i
+    }
+    let mut parent: Vec<u32> = (0..tris.len() as u32).collect();
+    for (t, tri) in tris.iter().enumerate() {
+        for e in 0..3 {
+            let Some(u) = adjacency.neighbour(t as u32, e) else {
+                continue;
+            };
+            let other = &tris[u as usize];
+            let same_normal = |i: usize| {
+                (0..3).any(|j| other.p[j] == tri.p[i] && other.n[j].dot(&tri.n[i]) > 1.0 - 1e-9)
+            };
+            if same_normal((e + 1) % 3) && same_normal((e + 2) % 3) {
+                let (a, b) = (find(&mut parent, t as u32), find(&mut parent, u));
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+    }
+    (0..tris.len() as u32)
+        .map(|i| find(&mut parent, i))
+        .collect()
+}
+
+/// Traces corners: the scene, the trie of the chains, and the mesh
+/// adjacency for the border test.
+pub(super) struct Tracer<'a, 'w> {
+    pub world: &'a World<'w>,
+    pub trie: &'a Trie,
+    pub adjacency: &'a Adjacency,
+    /// Each triangle's smooth patch ([`smooth_patches`]).
+    pub patches: &'a [u32],
+    /// Landing points this far off the image (in pixels) still count as
+    /// seen, for beams across the image's border.
+    pub margin_px: Float,
+}
+
+impl Tracer<'_, '_> {
+    /// Traces the chains from `light` through `target` (on a specular
+    /// triangle that must be the first thing the light sees that way),
+    /// nudged a hair towards the root's `centroid`, so that corners on an
+    /// open mesh's border still hit their root.
+    pub fn trace(&self, light: &PointLight, centroid: Vec3, target: Vec3) -> Corner {
+        let mut out = Corner {
+            lands: Vec::new(),
+            margin: Float::INFINITY,
+            rays: 1,
+        };
+        let from = light.position;
+        let target = target + (centroid - target) * 1e-7;
+        let d = target - from;
+        let dist = d.norm();
+        if dist <= 0.0 {
+            return out;
+        }
+        let dir = d / dist;
+        let Some(hit) = self.world.intersect(&Ray::new(from, dir)) else {
+            return out;
+        };
+        if (hit.t - dist).abs() > 1e-6 * dist + 4.0 * self.world.eps {
+            return out;
+        }
+        let path = (Rgb::ONE, 0.0, 0xcbf2_9ce4_8422_2325);
+        self.walk(hit, dir, path, 0, &mut out);
+        out
+    }
+
+    /// The distance from `hit` to the nearest border edge of its triangle
+    /// (infinite where it has none).
+    fn border_distance(&self, hit: &SurfaceHit) -> Float {
+        let tri = &self.world.scene.triangles[hit.tri as usize];
+        (0..3)
+            .filter(|&e| self.adjacency.neighbour(hit.tri, e).is_none())
+            .map(|e| {
+                let (a, b) = (tri.p[(e + 1) % 3], tri.p[(e + 2) % 3]);
+                let ab = b - a;
+                let t = ((hit.p - a).dot(&ab) / ab.norm_squared().max(1e-300)).clamp(0.0, 1.0);
+                (hit.p - (a + ab * t)).norm()
+            })
+            .fold(Float::INFINITY, Float::min)
+    }
+
+    /// Follows trie node `node` from `hit`, reached along `dir` with Fresnel
+    /// throughput `through`: the light tracer's interactions, with both
+    /// branches of a dielectric weighted instead of chosen.
+    fn walk(
+        &self,
+        hit: SurfaceHit,
+        dir: Vec3,
+        (through, length, signature): (Rgb, Float, u64),
+        node: usize,
+        out: &mut Corner,
+    ) {
+        let world = self.world;
+        let fc = hit.facing(dir);
+        let length = length + hit.t;
+        out.margin = out
+            .margin
+            .min(self.border_distance(&hit) / length.max(1e-300));
+        let patch = u64::from(self.patches[hit.tri as usize]);
+        let signature =
+            (signature ^ (2 * patch + u64::from(fc.front))).wrapping_mul(0x100_0000_01b3);
+        let material = world.material(&hit);
+        if let Material::Diffuse { albedo } = material {
+            let Some(chain) = self.trie.chain[node] else {
+                return;
+            };
+            let cam = &world.scene.camera;
+            let raster = cam.raster(hit.p);
+            let m = 1.0 + self.margin_px;
+            let on_image = raster.is_some_and(|(x, y)| {
+                x > -m && y > -m && x < cam.width as Float + m && y < cam.height as Float + m
+            });
+            let weight = on_image
+                .then(|| transport::camera_weight(world, &hit.p, fc.ng, fc.ns, -fc.d))
+                .flatten()
+                .map(|w| through * *albedo * w);
+            out.lands.push(Landing {
+                chain,
+                signature,
+                raster,
+                weight,
+            });
+            return;
+        }
+        for (k, next) in self.trie.next[node].iter().enumerate() {
+            let Some(next) = *next else { continue };
+            let kind = [Interaction::Reflect, Interaction::Refract][k];
+            // Under total internal reflection the reflection carries all of it.
+            let Some(b) = transport::scatter(material, &fc, kind, Carried::Flux) else {
+                continue;
+            };
+            // Directions that cross the geometric surface the wrong way carry nothing.
+            if b.blocked {
+                continue;
+            }
+            let (d, f) = (b.dir, b.weight);
+            let t = through * f;
+            if t.is_black() {
+                continue;
+            }
+            let ray = world.spawn(hit.p, hit.ng, d);
+            out.rays += 1;
+            if let Some(h) = world.intersect(&ray) {
+                self.walk(h, d, (t, length, signature), next as usize, out);
+            }
+        }
+    }
+}
+
+/// What the corners of a beam say about one chain.
+pub(super) enum Beam {
+    /// All three land on one smooth piece in front of the camera, and it
+    /// sees at least one: their raster positions, their weights (zero
+    /// where unseen), and whether some are unseen. Past a visibility edge
+    /// the blend of the weights is the edge's sub-pixel estimate once the
+    /// beam is narrow enough.
+    Seen([(Float, Float); 3], [Rgb; 3], bool),
+    /// All three land on one piece unseen, or none lands.
+    Dark,
+    /// They disagree.
+    Mixed,
+}
+
+/// What the corners `c` say about `chain`.
+pub(super) fn beam(c: &[Corner; 3], chain: u32) -> Beam {
+    let l = c.each_ref().map(|v| v.of(chain).copied());
+    match l {
+        [None, None, None] => Beam::Dark,
+        [Some(a), Some(b), Some(d)] if a.signature == b.signature && a.signature == d.signature => {
+            let l = [a, b, d];
+            if l.iter().all(|x| x.weight.is_none()) {
+                Beam::Dark
+            } else if let [Some(ra), Some(rb), Some(rd)] = l.map(|x| x.raster) {
+                let w = l.map(|x| x.weight);
+                let part = w.iter().any(|x| x.is_none());
+                Beam::Seen([ra, rb, rd], w.map(|x| x.unwrap_or(Rgb::ZERO)), part)
+            } else {
+                Beam::Mixed
+            }
+        }
+        _ => Beam::Mixed,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::light::solid_angle;
+
+    /// The solid angle of one face of a cube seen from its centre is 4 pi / 6;
+    /// its two halves (triangles) sum to it.
+    #[test]
+    fn solid_angle_of_a_cube_face() {
+        let o = Vec3::zeros();
+        let (a, b, c, d) = (
+            Vec3::new(-1.0, -1.0, 1.0),
+            Vec3::new(1.0, -1.0, 1.0),
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(-1.0, 1.0, 1.0),
+        );
+        let s = solid_angle(o, &[a, b, c]) + solid_angle(o, &[a, c, d]);
+        assert!((s - 4.0 * std::f64::consts::PI / 6.0).abs() < 1e-12, "{s}");
+    }
+
+    #[test]
+    fn trie_shares_prefixes() {
+        let chains: Vec<ChainType> = ["T", "TT", "TRT", "R"]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        let t = Trie::new(&chains);
+        // root, T, TT, TR, TRT, R
+        assert_eq!(t.next.len(), 6);
+        let tn = t.next[0][1].unwrap() as usize;
+        assert_eq!(t.chain[tn], Some(0));
+        assert_eq!(t.chain[t.next[tn][1].unwrap() as usize], Some(1));
+        assert_eq!(t.chain[t.next[0][0].unwrap() as usize], Some(3));
+    }
+}

@@ -1,0 +1,145 @@
+//! The chains by the flux they bring to the image: a short, seeded light
+//! trace that splits the work between the deterministic beams and the
+//! unbiased tail.
+//!
+//! Every Fresnel branch doubles the corners' paths, so following every
+//! chain to depth `D` costs `2^D` rays per corner, while most chains carry
+//! a few per cent of the light or less (a dielectric reflects about 4% at
+//! normal incidence). The census traces photons as the light tracer does
+//! (each branch picked with its Fresnel weight) and sums, per chain type,
+//! the pixel values they add. The *major* chains, each bringing at least
+//! [`MAJOR_SHARE`] of the caustics' image, are integrated by beams; the
+//! others (the tail) are light-traced with a fixed, seeded pattern and
+//! restricted to their own chain types, so that the sum is unbiased and
+//! the image deterministic.
+
+use std::collections::HashMap;
+
+use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
+use crate::scene::{ChainType, Interaction};
+use crate::transport;
+
+use super::super::reference::{emission_cone, trace_photon};
+use super::super::world::World;
+
+/// The least share of the caustics' image a chain brings to be integrated
+/// by beams. Tuned on the tuning scenes of BENCHMARKS.md ("The default
+/// render on field-like scenes").
+pub const MAJOR_SHARE: Float = 0.01;
+
+/// Census photons, over all lights.
+const PHOTONS: u64 = 1 << 17;
+
+/// The seed of the census' streams.
+const SEED: u64 = 0x00c0_ffee;
+
+/// What the census found.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Census {
+    /// Per chain: the image's luminance sum the chain's photons added.
+    pub mass: Vec<Float>,
+    /// Per chain: the mean pixel value per unit of emitted flux of the
+    /// chain's photons that land seen (Fresnel throughput folded in as the
+    /// share of photons that took it).
+    pub weight: Vec<Float>,
+}
+
+impl Census {
+    /// The chains' total image mass.
+    pub fn total(&self) -> Float {
+        self.mass.iter().sum()
+    }
+
+    /// Whether chain `c` is major.
+    pub fn is_major(&self, c: usize) -> bool {
+        let total = self.total();
+        total > 0.0 && self.mass[c] >= MAJOR_SHARE * total
+    }
+
+    /// The share of the image that the minor chains bring.
+    pub fn tail_share(&self) -> Float {
+        let total = self.total();
+        if total <= 0.0 {
+            return 0.0;
+        }
+        (0..self.mass.len())
+            .filter(|&c| !self.is_major(c))
+            .map(|c| self.mass[c])
+            .sum::<Float>()
+            .max(0.0)
+            / total
+    }
+}
+
+/// Traces the census' photons from every light of `world` towards the
+/// specular objects and sums their pixel values per chain of `chains`.
+pub(super) fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
+    let scene = world.scene;
+    let cam = &scene.camera;
+    let index: HashMap<&[Interaction], usize> = chains
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.0.as_slice(), i))
+        .collect();
+    let specular = scene
+        .triangles
+        .iter()
+        .filter(|t| scene.materials[t.material as usize].is_specular())
+        .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()));
+    let n = chains.len();
+    let (mut mass, mut flux_seen, mut taken) = (vec![0.0; n], vec![0.0; n], vec![0u64; n]);
+    let mut hit = 0u64;
+    let lights = world.lights.len().max(1) as u64;
+    let per_light = (PHOTONS / lights).max(256);
+    let mut history = Vec::new();
+    for (li, light) in world.lights.iter().enumerate() {
+        let (axis, cos_max) = emission_cone(light.position, Some(specular));
+        let frame = Frame::from_normal(axis);
+        let share = 2.0 * std::f64::consts::PI * (1.0 - cos_max) / per_light as Float;
+        let mut rng = Pcg32::new(SEED, li as u64);
+        for _ in 0..per_light {
+            let cos_t = 1.0 - rng.uniform() * (1.0 - cos_max);
+            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+            let phi = 2.0 * std::f64::consts::PI * rng.uniform();
+            let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
+            let f0 = light.intensity_towards(dir) * share;
+            if f0.is_black() {
+                continue;
+            }
+            history.clear();
+            trace_photon(
+                world,
+                max_depth,
+                Ray::new(light.position, dir),
+                f0,
+                &mut rng,
+                &mut history,
+                &mut |h, p, ng, ns, wi, w| {
+                    if h.is_empty() {
+                        return;
+                    }
+                    hit += 1;
+                    let Some(&c) = index.get(h) else { return };
+                    taken[c] += 1;
+                    if cam.project(*p).is_none() {
+                        return;
+                    }
+                    if let Some(cw) = transport::camera_weight(world, p, ng, ns, wi) {
+                        mass[c] += (w * cw).luminance();
+                        flux_seen[c] += f0.luminance();
+                    }
+                },
+            );
+        }
+    }
+    let weight = (0..n)
+        .map(|c| {
+            if flux_seen[c] > 0.0 {
+                mass[c] / flux_seen[c] * taken[c] as Float / hit.max(1) as Float
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    Census { mass, weight }
+}

@@ -1,0 +1,821 @@
+//! Caustics integrated over each pixel from the light side: the beam
+//! tracing of caustics (Watt 1990), deterministic, error-driven and
+//! anytime, with an unbiased tail.
+//!
+//! A pixel's value is the integral of the radiance over its footprint. On a
+//! caustic fold the irradiance grows as `1/sqrt(d)` towards the fold, and a
+//! point-sampled pixel integral converges no faster than Monte Carlo there.
+//! The same integral is smooth when written over the light's directions:
+//! the flux that lands in the pixel's footprint is
+//!
+//! `Phi_j = int_{w : x(w) in footprint_j} I T(w) dw`
+//!
+//! with `x(w)` the landing point of the specular chain leaving the light
+//! along `w` and `T` its Fresnel throughput.
+//!
+//! **Beams.** Each specular triangle that the light sees first is the root
+//! of a tree of sub-triangles (midpoint subdivision); the corners are
+//! traced forward along the major chains ([`census`]: a trie, so `T^1 ..
+//! T^30` share their prefixes), and a sub-triangle whose three corners
+//! land by the same meshes on the same receiver, seen by the camera, is a
+//! *beam*: its flux `I * Omega` (the sub-triangle's exact solid angle, Van
+//! Oosterom and Strackee 1983) times the corners' mean weight is spread
+//! over the pixels in proportion to the area of the projected landing
+//! triangle in each (the piecewise-linear map is exact to second order in
+//! the beam's size) once its image is at most `max_edge` pixels across.
+//!
+//! **Error-driven refinement.** A sub-triangle that is not yet such a beam
+//! (its image too wide, its corners disagreeing at a silhouette, a shadow,
+//! total internal reflection or a border, or all dark while wide on the
+//! image) stays *open*, with the flux at stake: `lum(I Omega)` times the
+//! largest weight of its corners (or the chain's mean weight from the
+//! census). Rounds split the open sub-triangles whose stake is at least a
+//! threshold that halves each round: the largest errors first, from one
+//! global order. Without a time budget the rounds stop at a threshold of
+//! `tolerance` times the image's mean caustic pixel; with one they go on
+//! until the time is spent. Every sub-triangle still open at the end is
+//! *completed without bias*: a smooth one is splatted as a beam, the rest
+//! by seeded photons uniform over the sub-triangle, each carrying
+//! `I(w) cos / d^2 * area / n` (the sub-triangle's flux integral written
+//! over its area), so a budget trades noise on discontinuities for time,
+//! never bias.
+//!
+//! **The tail.** The minor chains are light-traced
+//! ([`super::reference::light_trace`], restricted to their chain types),
+//! with a photon count that grows with their share, or for their share of
+//! a time budget.
+//!
+//! The weight of flux landing at `x` is the light tracer's camera weight
+//! ([`super::reference`]), so the image has the same measure as the
+//! camera-side renderer's box-filtered pixel. Work units (roots, then the
+//! open sub-triangles of each round in their fixed order) are added in
+//! order: the image does not depend on threads.
+
+mod beam;
+mod census;
+mod coverage;
+
+pub use census::MAJOR_SHARE;
+pub use coverage::coverage;
+
+use rayon::prelude::*;
+
+use crate::math::{Float, Pcg32, Rgb, Vec3};
+use crate::scene::{ChainType, PointLight};
+use crate::tuples::walk::Adjacency;
+
+use beam::{Beam, Corner, Tracer, Trie, beam};
+
+use super::film::Film;
+use super::reference::{self, ReferenceOptions};
+use super::schedule::Schedule;
+use super::world::World;
+
+/// Options of the splatting pass.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct SplatOptions {
+    /// A beam is splatted once its landing triangle is at most this wide
+    /// on the image, in pixels.
+    pub max_edge: Float,
+    /// A sub-triangle whose corners all miss (or are all unseen) stays open
+    /// while the camera's image of its own triangle is wider than this, in
+    /// pixels: light may pass between its corners.
+    pub dark_edge: Float,
+    /// Split every root at least this many times.
+    pub min_depth: u32,
+    /// Split no root more than this many times (an upper limit; the error
+    /// decides).
+    pub max_depth: u32,
+    /// Without a time budget, stop splitting open sub-triangles whose flux
+    /// at stake is below this share of the image's mean caustic pixel.
+    pub tolerance: Float,
+}
+
+impl Default for SplatOptions {
+    fn default() -> Self {
+        SplatOptions {
+            max_edge: 0.5,
+            dark_edge: 2.0,
+            min_depth: 1,
+            max_depth: 16,
+            tolerance: TOLERANCE,
+        }
+    }
+}
+
+/// The default [`SplatOptions::tolerance`], tuned on the tuning scenes of
+/// BENCHMARKS.md ("The default render on field-like scenes").
+pub const TOLERANCE: Float = 0.005;
+
+/// What a splatting pass did.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct SplatStats {
+    /// Root triangles (specular triangles, per light).
+    pub roots: u64,
+    /// Corners traced from the light.
+    pub corners: u64,
+    /// Rays traced for the corners and the completion photons (segments
+    /// of their paths; camera visibility rays not counted).
+    pub segments: u64,
+    /// Beams spread over the pixels as triangles.
+    pub beams: u64,
+    /// Of the beams, those the camera sees in part (blended).
+    pub partial: u64,
+    /// Open sub-triangles completed by seeded photons.
+    pub unresolved: u64,
+    /// Photons traced to complete them.
+    pub points: u64,
+    /// Refinement rounds.
+    pub rounds: u32,
+    /// Sub-triangles still open when the refinement stopped.
+    pub open: u64,
+    /// The refinement stopped at this threshold of flux at stake (pixel
+    /// value summed over the image).
+    pub threshold: Float,
+    /// Chains integrated by beams (the census' major chains).
+    pub major_chains: Vec<String>,
+    /// The share of the caustics' image the census gave the tail.
+    pub tail_share: Float,
+    /// Photons light-traced for the tail, per light.
+    pub tail_photons: u64,
+    /// Wall time, seconds.
+    pub seconds: Float,
+}
+
+impl SplatStats {
+    fn add(&mut self, o: &SplatStats) {
+        self.roots += o.roots;
+        self.corners += o.corners;
+        self.segments += o.segments;
+        self.beams += o.beams;
+        self.partial += o.partial;
+        self.unresolved += o.unresolved;
+        self.points += o.points;
+    }
+}
+
+/// A beam splits while a corner's path passes within this many beam widths
+/// of an open mesh's border: a thin beam through the border (light leaking
+/// out of a plate's open side) may lie between corners that all agree.
+const BORDER_REACH: Float = 2.0;
+
+/// Beams near a border split to `max_depth - BORDER_SLACK` only.
+const BORDER_SLACK: u32 = 2;
+
+/// The share of `max_edge` below which a beam that the camera sees in part
+/// is blended rather than split.
+const PART_EDGE: Float = 0.125;
+
+/// The stake of a dark sub-triangle, as a share of its flux times the
+/// chain's mean weight: light passes between its corners only near an
+/// occluder's edge.
+const DARK_STAKE: Float = 0.1;
+
+/// The least survival probability of a completion photon's roulette.
+const MIN_SURVIVAL: Float = 1.0 / 256.0;
+
+/// Photons per completed sub-triangle.
+const SAMPLES: u32 = 1;
+
+/// The most open sub-triangles held at once (about 1 KiB each).
+const MAX_OPEN: usize = 1 << 20;
+
+/// Roots traced in parallel before their sums are added to the image.
+const ROOTS_PER_CHUNK: usize = 4096;
+
+/// Open sub-triangles split between two looks at the clock.
+const GROUP: usize = 4096;
+
+/// Tail photons per light for a tail of 1% of the image (without a budget).
+const TAIL_PHOTONS: u64 = 1 << 22;
+
+/// The seed of the completion photons and of the tail.
+const SEED: u64 = 0x005e_ed0f_bea3;
+
+/// Shares of a time budget `T` (counted from the render's start, setup
+/// included): the tail traces for `TAIL_SHARE * clamp(tail / 1%, 1/4, 1) T`,
+/// then the beams refine until `BEAM_SHARE * T` (their completion after
+/// it), and the camera's passes have the rest.
+pub const BEAM_SHARE: Float = 0.6;
+/// See [`BEAM_SHARE`].
+pub const TAIL_SHARE: Float = 0.2;
+
+/// Light-side splatting of every chain's caustic onto the diffuse points
+/// the camera sees directly, with no time budget. Returns the image (the
+/// mean radiance per pixel) and its counts.
+pub fn splat_caustics(
+    world: &World,
+    chains: &[ChainType],
+    options: &SplatOptions,
+) -> (Film, SplatStats) {
+    splat_scheduled(world, chains, options, &Schedule::new(1, None, None))
+}
+
+/// The chains of `chains` that the census finds bringing at least
+/// [`MAJOR_SHARE`] of the directly seen caustics' image: the ones the
+/// camera samples gather behind specular bounces too.
+pub fn major_chains(world: &World, chains: &[ChainType]) -> Vec<ChainType> {
+    let chains: Vec<ChainType> = chains.iter().filter(|c| !c.is_empty()).cloned().collect();
+    let depth = chains.iter().map(|c| c.len()).max().unwrap_or(0) as u32;
+    let census = census::census(world, &chains, depth);
+    (0..chains.len())
+        .filter(|&c| census.is_major(c))
+        .map(|c| chains[c].clone())
+        .collect()
+}
+
+/// An open sub-triangle of a root: its corners and the chains still open.
+struct Open {
+    root: u32,
+    /// The path from the root: `4 * parent + child + 1`.
+    key: u64,
+    depth: u32,
+    p: [Vec3; 3],
+    c: [Corner; 3],
+    chains: Vec<u32>,
+    /// The flux at stake (infinite: must split, below `min_depth`).
+    error: Float,
+    /// Without a budget, split whatever the threshold (an image too wide).
+    must: bool,
+}
+
+/// What [`Ctx::make`] does with a sub-triangle that stays open.
+#[derive(Clone, Copy)]
+enum Policy {
+    /// Queue it for the rounds (the global order decides).
+    Queue,
+    /// Split it at once while its stake is at least this, else complete
+    /// it: depth first, in bounded memory, once the queue is full.
+    Local(Float),
+}
+
+/// The work of one unit, added to the image in the unit's order.
+#[derive(Default)]
+struct Unit {
+    out: Vec<(u32, Rgb)>,
+    open: Vec<Open>,
+    stats: SplatStats,
+}
+
+/// [`splat_caustics`] under `schedule`: its time budget shared as
+/// [`BEAM_SHARE`] says, its stop flag honoured between groups.
+pub fn splat_scheduled(
+    world: &World,
+    chains: &[ChainType],
+    options: &SplatOptions,
+    schedule: &Schedule,
+) -> (Film, SplatStats) {
+    let start = std::time::Instant::now();
+    let scene = world.scene;
+    let cam = &scene.camera;
+    let mut film = Film::new(cam.width, cam.height);
+    let chains: Vec<ChainType> = chains.iter().filter(|c| !c.is_empty()).cloned().collect();
+    let mut stats = SplatStats::default();
+    if chains.is_empty() {
+        return (film, stats);
+    }
+    let depth = chains.iter().map(|c| c.len()).max().unwrap_or(0) as u32;
+    let census = census::census(world, &chains, depth);
+    let major: Vec<bool> = (0..chains.len()).map(|c| census.is_major(c)).collect();
+    let majors: Vec<ChainType> = (0..chains.len())
+        .filter(|&c| major[c])
+        .map(|c| chains[c].clone())
+        .collect();
+    let weights: Vec<Float> = (0..chains.len())
+        .filter(|&c| major[c])
+        .map(|c| census.weight[c])
+        .collect();
+    stats.major_chains = majors.iter().map(|c| c.to_string()).collect();
+    stats.tail_share = census.tail_share();
+    let budget = schedule.seconds;
+    let beams_until = budget.map(|t| BEAM_SHARE * t);
+    let stopped = |until: Option<Float>| {
+        until.is_some_and(|u| schedule.elapsed() >= u)
+            || schedule
+                .stop
+                .as_ref()
+                .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+    };
+    // The tail first, for its share of a budget: the minor chains,
+    // light-traced.
+    let minors: Vec<ChainType> = (0..chains.len())
+        .filter(|&c| !major[c])
+        .map(|c| chains[c].clone())
+        .collect();
+    if !minors.is_empty() {
+        let share = stats.tail_share;
+        let seconds = budget.map(|t| TAIL_SHARE * t * (share / 0.01).clamp(0.25, 1.0));
+        let photons = if seconds.is_some() {
+            1 << 40
+        } else {
+            ((TAIL_PHOTONS as Float * share / 0.01) as u64).clamp(1 << 18, 1 << 24)
+        };
+        let (f, s) = reference::light_trace(
+            world,
+            &ReferenceOptions {
+                photons,
+                seed: SEED,
+                chains: Some(minors),
+                max_depth: depth,
+                seconds,
+                stop: schedule.stop.clone(),
+            },
+            &|_| {},
+        );
+        stats.tail_photons = s.photons;
+        for (p, v) in film.pixels.iter_mut().zip(&f.pixels) {
+            *p += *v;
+        }
+    }
+    if !majors.is_empty() {
+        let trie = Trie::new(&majors);
+        let adjacency = Adjacency::build(&scene.triangles);
+        let patches = beam::smooth_patches(&scene.triangles, &adjacency);
+        let ctx = Ctx {
+            world,
+            tracer: Tracer {
+                world,
+                trie: &trie,
+                adjacency: &adjacency,
+                patches: &patches,
+                margin_px: options.max_edge,
+            },
+            options,
+            weights: &weights,
+            roots: roots(world),
+            roulette: options.tolerance * census.total()
+                / (cam.width as Float * cam.height as Float),
+        };
+        let scale = census.total() / (cam.width as Float * cam.height as Float);
+        ctx.refine(&mut film, &mut stats, scale, &stopped, beams_until);
+    }
+    stats.seconds = start.elapsed().as_secs_f64();
+    (film, stats)
+}
+
+/// The root triangles: every specular triangle, per light (a lobe's roots
+/// behind it carry nothing).
+fn roots(world: &World) -> Vec<(usize, u32)> {
+    let scene = world.scene;
+    (0..world.lights.len())
+        .flat_map(|li| {
+            scene
+                .triangles
+                .iter()
+                .enumerate()
+                .filter(move |(_, t)| {
+                    scene.materials[t.material as usize].is_specular()
+                        && (world.lights[li].normal.is_none()
+                            || !world.lights[li].beam_flux(&t.p).is_black())
+                })
+                .map(move |(ti, _)| (li, ti as u32))
+        })
+        .collect()
+}
+
+/// What every unit of the refinement shares.
+struct Ctx<'a, 'w> {
+    world: &'a World<'w>,
+    tracer: Tracer<'a, 'w>,
+    options: &'a SplatOptions,
+    /// Per major chain, the census' mean weight.
+    weights: &'a [Float],
+    roots: Vec<(usize, u32)>,
+    /// A completion photon of smaller stake is traced with probability
+    /// `stake / roulette` (at least [`MIN_SURVIVAL`]) and weighted by its
+    /// inverse: Russian roulette with a seeded pattern.
+    roulette: Float,
+}
+
+impl Ctx<'_, '_> {
+    fn light(&self, root: u32) -> &PointLight {
+        &self.world.lights[self.roots[root as usize].0]
+    }
+
+    fn centroid(&self, root: u32) -> Vec3 {
+        let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
+        (p[0] + p[1] + p[2]) / 3.0
+    }
+
+    fn trace(&self, root: u32, x: Vec3, stats: &mut SplatStats) -> Corner {
+        stats.corners += 1;
+        let c = self.tracer.trace(self.light(root), self.centroid(root), x);
+        stats.segments += u64::from(c.rays);
+        c
+    }
+
+    /// The roots, then rounds of splits by falling thresholds, then the
+    /// completion of what is still open.
+    fn refine(
+        &self,
+        film: &mut Film,
+        stats: &mut SplatStats,
+        scale: Float,
+        stopped: &dyn Fn(Option<Float>) -> bool,
+        until: Option<Float>,
+    ) {
+        let all: Vec<u32> = (0..self.weights.len() as u32).collect();
+        let fixed = until.is_none();
+        let first = Policy::Queue;
+        let mut open: Vec<Open> = Vec::new();
+        let ids: Vec<u32> = (0..self.roots.len() as u32).collect();
+        for chunk in ids.chunks(ROOTS_PER_CHUNK) {
+            let units: Vec<Unit> = chunk
+                .par_iter()
+                .map(|&root| {
+                    let mut u = Unit::default();
+                    u.stats.roots = 1;
+                    let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
+                    let c = p.map(|x| self.trace(root, x, &mut u.stats));
+                    self.make(root, 0, 0, p, c, &all, first, &mut u);
+                    u
+                })
+                .collect();
+            for u in units {
+                absorb(film, stats, &mut open, u);
+            }
+        }
+        // A census that saw nothing: the roots' own stakes set the scale.
+        let scale = if scale > 0.0 {
+            scale
+        } else {
+            let cam = &self.world.scene.camera;
+            open.iter()
+                .map(|o| o.error)
+                .filter(|e| e.is_finite())
+                .sum::<Float>()
+                / (cam.width as Float * cam.height as Float)
+        };
+        let floor = if fixed {
+            self.options.tolerance * scale
+        } else {
+            1e-12 * scale
+        };
+        let mut theta = open.iter().map(|o| o.error).fold(0.0, Float::max);
+        'rounds: while !open.is_empty() && scale > 0.0 && !stopped(until) {
+            let take = |o: &Open| (fixed && o.must) || (o.error >= theta && theta >= floor);
+            if !open.iter().any(take) {
+                if theta < floor {
+                    break;
+                }
+                theta *= 0.5;
+                continue;
+            }
+            let (selected, rest): (Vec<Open>, Vec<Open>) = open.into_iter().partition(take);
+            // A full queue: the rest of the work goes depth first.
+            let policy = if rest.len() + 4 * selected.len() > MAX_OPEN {
+                Policy::Local(if fixed { floor } else { theta.max(floor) })
+            } else {
+                first
+            };
+            open = rest;
+            stats.rounds += 1;
+            let mut selected = selected.into_iter();
+            loop {
+                let group: Vec<Open> = selected.by_ref().take(GROUP).collect();
+                if group.is_empty() {
+                    break;
+                }
+                let units: Vec<Unit> = group
+                    .into_par_iter()
+                    .map(|o| {
+                        let mut u = Unit::default();
+                        self.split(o, policy, &mut u);
+                        u
+                    })
+                    .collect();
+                for u in units {
+                    absorb(film, stats, &mut open, u);
+                }
+                if stopped(until) {
+                    open.extend(selected);
+                    break 'rounds;
+                }
+            }
+            let top = open.iter().map(|o| o.error).fold(0.0, Float::max);
+            theta = (0.5 * theta).min(top);
+        }
+        stats.threshold = theta;
+        stats.open = open.len() as u64;
+        let units: Vec<Unit> = open
+            .par_iter()
+            .map(|o| {
+                let mut u = Unit::default();
+                self.complete(o, &mut u);
+                u
+            })
+            .collect();
+        let mut none = Vec::new();
+        for u in units {
+            absorb(film, stats, &mut none, u);
+        }
+    }
+
+    /// The flux at stake of `chain` on the sub-triangle `p` with corners `c`.
+    fn stake(&self, flux: Float, c: &[Corner; 3], chain: u32) -> Float {
+        let w = c
+            .iter()
+            .filter_map(|x| x.of(chain).and_then(|l| l.weight))
+            .map(|w| w.luminance())
+            .fold(self.weights[chain as usize], Float::max);
+        flux * w
+    }
+
+    /// Splats what is final of the sub-triangle `p` for `chains` and returns
+    /// the rest as open (into `u.open`); what may not split further is
+    /// completed at once.
+    #[allow(clippy::too_many_arguments)]
+    fn make(
+        &self,
+        root: u32,
+        key: u64,
+        depth: u32,
+        p: [Vec3; 3],
+        c: [Corner; 3],
+        chains: &[u32],
+        policy: Policy,
+        u: &mut Unit,
+    ) {
+        let o = self.options;
+        let light = self.light(root);
+        let flux = light.beam_flux(&p).luminance();
+        let deeper = depth < o.max_depth;
+        let border = depth + BORDER_SLACK < o.max_depth && self.near_border(light, &p, &c);
+        let (mut keep, mut dark, mut finish) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut error, mut must) = (0.0, false);
+        let mut rest = 0.0;
+        for &chain in chains {
+            if depth < o.min_depth {
+                keep.push(chain);
+                error = Float::INFINITY;
+                continue;
+            }
+            if border {
+                keep.push(chain);
+                error += self.stake(flux, &c, chain);
+                continue;
+            }
+            match beam(&c, chain) {
+                Beam::Seen(r, w, part) => {
+                    let edge = o.max_edge * if part { PART_EDGE } else { 1.0 };
+                    let wide = (0..3).any(|i| {
+                        let (a, b) = (r[i], r[(i + 1) % 3]);
+                        (a.0 - b.0).hypot(a.1 - b.1) > edge
+                    });
+                    if wide && deeper {
+                        keep.push(chain);
+                        error += self.stake(flux, &c, chain);
+                        must = true;
+                    } else {
+                        u.stats.partial += u64::from(part);
+                        self.splat_beam(light, &p, r, &w, u);
+                    }
+                }
+                Beam::Dark if deeper && self.seen_wide(&p) => {
+                    keep.push(chain);
+                    error += DARK_STAKE * flux * self.weights[chain as usize];
+                }
+                Beam::Dark => {
+                    dark.push(chain);
+                    rest += DARK_STAKE * flux * self.weights[chain as usize];
+                }
+                Beam::Mixed if deeper => {
+                    keep.push(chain);
+                    error += self.stake(flux, &c, chain);
+                }
+                Beam::Mixed => {
+                    finish.push(chain);
+                    rest += self.stake(flux, &c, chain);
+                }
+            }
+        }
+        if keep.is_empty() {
+            // Light may still pass between dark corners: one seeded photon
+            // tells, without bias.
+            finish.extend(dark);
+            finish.sort_unstable();
+            self.sample(root, key, &p, &finish, rest, u);
+            return;
+        }
+        if !finish.is_empty() {
+            let dark_stake: Float = dark
+                .iter()
+                .map(|&ch| DARK_STAKE * flux * self.weights[ch as usize])
+                .sum();
+            self.sample(root, key, &p, &finish, rest - dark_stake, u);
+        }
+        // The corners are traced for every chain anyway: a chain dark at
+        // all three corners follows the others down.
+        keep.extend(dark);
+        keep.sort_unstable();
+        let open = Open {
+            root,
+            key,
+            depth,
+            p,
+            c,
+            chains: keep,
+            error,
+            must,
+        };
+        match policy {
+            Policy::Local(floor) if must || error >= floor => self.split(open, policy, u),
+            Policy::Local(_) => self.complete(&open, u),
+            _ => u.open.push(open),
+        }
+    }
+
+    /// Splits an open sub-triangle into four at its edges' midpoints.
+    fn split(&self, o: Open, policy: Policy, u: &mut Unit) {
+        let p = o.p;
+        let m = [
+            0.5 * (p[0] + p[1]),
+            0.5 * (p[1] + p[2]),
+            0.5 * (p[2] + p[0]),
+        ];
+        let [c0, c1, c2] = o.c;
+        let [m01, m12, m20] = m.map(|x| self.trace(o.root, x, &mut u.stats));
+        let d = o.depth + 1;
+        let k = 4 * o.key;
+        let (r, ch) = (o.root, &o.chains);
+        let q = policy;
+        self.make(
+            r,
+            k + 1,
+            d,
+            [p[0], m[0], m[2]],
+            [c0, m01.clone(), m20.clone()],
+            ch,
+            q,
+            u,
+        );
+        self.make(
+            r,
+            k + 2,
+            d,
+            [m[0], p[1], m[1]],
+            [m01.clone(), c1, m12.clone()],
+            ch,
+            q,
+            u,
+        );
+        self.make(
+            r,
+            k + 3,
+            d,
+            [m[2], m[1], p[2]],
+            [m20.clone(), m12.clone(), c2],
+            ch,
+            q,
+            u,
+        );
+        self.make(r, k + 4, d, m, [m01, m12, m20], ch, q, u);
+    }
+
+    /// Completes an open sub-triangle: its smooth chains as beams, the
+    /// rest by seeded photons.
+    fn complete(&self, o: &Open, u: &mut Unit) {
+        let light = self.light(o.root);
+        let flux = light.beam_flux(&o.p).luminance();
+        let (mut rest, mut stake) = (Vec::new(), 0.0);
+        for &chain in &o.chains {
+            match beam(&o.c, chain) {
+                Beam::Seen(r, w, part) => {
+                    u.stats.partial += u64::from(part);
+                    self.splat_beam(light, &o.p, r, &w, u);
+                }
+                Beam::Dark => {
+                    rest.push(chain);
+                    stake += DARK_STAKE * flux * self.weights[chain as usize];
+                }
+                Beam::Mixed => {
+                    rest.push(chain);
+                    stake += self.stake(flux, &o.c, chain);
+                }
+            }
+        }
+        if !rest.is_empty() {
+            self.sample(o.root, o.key, &o.p, &rest, stake, u);
+        }
+    }
+
+    /// The sub-triangle's flux for `chains` by [`SAMPLES`] seeded photons
+    /// uniform over its area: each carries `I(w) |n.w| / d^2 * area / n`
+    /// (`Phi = int_A I(w(x)) T(x) |n.w| / d^2 dA`), splatted where it lands.
+    #[allow(clippy::too_many_arguments)]
+    fn sample(
+        &self,
+        root: u32,
+        key: u64,
+        p: &[Vec3; 3],
+        chains: &[u32],
+        stake: Float,
+        u: &mut Unit,
+    ) {
+        if chains.is_empty() {
+            return;
+        }
+        u.stats.unresolved += 1;
+        let mut rng = Pcg32::new(SEED ^ u64::from(root), key);
+        let survive = if self.roulette > 0.0 {
+            (stake / self.roulette).clamp(MIN_SURVIVAL, 1.0)
+        } else {
+            1.0
+        };
+        if survive < 1.0 && rng.uniform() >= survive {
+            return;
+        }
+        let light = self.light(root);
+        let cam = &self.world.scene.camera;
+        let e = (p[1] - p[0]).cross(&(p[2] - p[0]));
+        let area = 0.5 * e.norm();
+        if area <= 0.0 {
+            return;
+        }
+        let n = e / (2.0 * area);
+        let area = area / survive;
+        for _ in 0..SAMPLES {
+            let (a, b) = (rng.uniform().sqrt(), rng.uniform());
+            let x = p[0] * (1.0 - a) + p[1] * (a * (1.0 - b)) + p[2] * (a * b);
+            let corner = self.trace(root, x, &mut u.stats);
+            u.stats.points += 1;
+            let d = x - light.position;
+            let d2 = d.norm_squared();
+            let dir = d / d2.sqrt();
+            let f =
+                light.intensity_towards(dir) * (area * n.dot(&dir).abs() / d2 / SAMPLES as Float);
+            for &chain in chains {
+                let Some(l) = corner.of(chain) else { continue };
+                let (Some(w), Some((x, y))) = (l.weight, l.raster) else {
+                    continue;
+                };
+                if x >= 0.0 && y >= 0.0 && x < cam.width as Float && y < cam.height as Float {
+                    u.out.push((y as u32 * cam.width + x as u32, f * w));
+                }
+            }
+        }
+    }
+
+    /// True when a corner's path passes within [`BORDER_REACH`] beam widths
+    /// (as seen from the light) of an open mesh's border.
+    fn near_border(&self, light: &PointLight, p: &[Vec3; 3], c: &[Corner; 3]) -> bool {
+        let margin = c.iter().map(|x| x.margin).fold(Float::INFINITY, Float::min);
+        if margin.is_infinite() {
+            return false;
+        }
+        let o = light.position;
+        let near = p
+            .iter()
+            .map(|x| (x - o).norm())
+            .fold(Float::INFINITY, Float::min);
+        let width = (0..3)
+            .map(|i| (p[i] - p[(i + 1) % 3]).norm())
+            .fold(0.0, Float::max);
+        margin < BORDER_REACH * width / near.max(1e-300)
+    }
+
+    /// True when the camera's image of the sub-triangle `p` itself (not of
+    /// its landings) is wider than `dark_edge` pixels: light may still pass
+    /// between its corners (past the edge of an occluder) unseen by them.
+    fn seen_wide(&self, p: &[Vec3; 3]) -> bool {
+        let cam = &self.world.scene.camera;
+        let [Some(r0), Some(r1), Some(r2)] = p.map(|x| cam.raster(x)) else {
+            return false;
+        };
+        let r = [r0, r1, r2];
+        (0..3).any(|i| {
+            let (a, b) = (r[i], r[(i + 1) % 3]);
+            (a.0 - b.0).hypot(a.1 - b.1) > self.options.dark_edge
+        })
+    }
+
+    /// Spreads a seen beam over the pixels its landing triangle covers.
+    fn splat_beam(
+        &self,
+        light: &PointLight,
+        p: &[Vec3; 3],
+        tri: [(Float, Float); 3],
+        w: &[Rgb; 3],
+        u: &mut Unit,
+    ) {
+        u.stats.beams += 1;
+        let value = light.beam_flux(p) * (w[0] + w[1] + w[2]) * (1.0 / 3.0);
+        if value.is_black() {
+            return;
+        }
+        let cam = &self.world.scene.camera;
+        coverage(tri, cam.width, cam.height, &mut |i, f| {
+            u.out.push((i, value * f));
+        });
+    }
+}
+
+/// Adds a unit's splats to the image, its counts to `stats` and its open
+/// sub-triangles to `open`, in order.
+fn absorb(film: &mut Film, stats: &mut SplatStats, open: &mut Vec<Open>, u: Unit) {
+    for (i, v) in u.out {
+        film.pixels[i as usize] += v;
+    }
+    stats.add(&u.stats);
+    open.extend(u.open);
+}
