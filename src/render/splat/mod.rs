@@ -343,6 +343,8 @@ pub fn splat_scheduled(
             options,
             weights: &weights,
             roots: roots(world),
+            deadline: beams_until
+                .map(|u| schedule.start + std::time::Duration::from_secs_f64(u.max(0.0))),
             roulette: options.tolerance * census.total()
                 / (cam.width as Float * cam.height as Float),
         };
@@ -381,6 +383,9 @@ struct Ctx<'a, 'w> {
     /// Per major chain, the census' mean weight.
     weights: &'a [Float],
     roots: Vec<(usize, u32)>,
+    /// With a budget: past this instant nothing splits any more (the
+    /// depth-first policy reads it between sub-triangles).
+    deadline: Option<std::time::Instant>,
     /// A completion photon of smaller stake is traced with probability
     /// `stake / roulette` (at least [`MIN_SURVIVAL`]) and weighted by its
     /// inverse: Russian roulette with a seeded pattern.
@@ -619,7 +624,12 @@ impl Ctx<'_, '_> {
             must,
         };
         match policy {
-            Policy::Local(floor) if must || error >= floor => self.split(open, policy, u),
+            Policy::Local(floor)
+                if (must || error >= floor)
+                    && self.deadline.is_none_or(|d| std::time::Instant::now() < d) =>
+            {
+                self.split(open, policy, u)
+            }
             Policy::Local(_) => self.complete(&open, u),
             _ => u.open.push(open),
         }
