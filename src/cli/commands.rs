@@ -280,10 +280,18 @@ pub fn render(a: RenderArgs) -> Result<()> {
         render::caustics::TupleFinder::Hybrid(h) => Some(&h.photons),
         _ => None,
     };
+    // The gather builds photon tuples only where camera samples gather:
+    // with the light-side splat, behind the camera's bounces, for the
+    // census' major chains (at most the render's chains).
+    let gathered: &[ChainType] = match (a.splat, camera_depth) {
+        (true, 0) => &[],
+        (true, _) => &chains[..chains.len().min(render::MAJOR_CHAINS_FROM)],
+        _ => &chains,
+    };
     if let Some(o) = photon_options {
         need.add(
             "photon tuples",
-            super::limits::photon_bytes(o.photons, scene.point_lights().count(), &chains),
+            super::limits::photon_bytes(o.photons, scene.point_lights().count(), gathered),
         );
     }
     need.check(max_memory())?;

@@ -194,7 +194,7 @@ pub fn render(
 
 /// With more chains than this, the gather behind camera bounces takes the
 /// census' major chains only ([`splat::major_chains`]).
-const MAJOR_CHAINS_FROM: usize = 6;
+pub const MAJOR_CHAINS_FROM: usize = 6;
 
 /// True for a pixel value the renderer may write: finite and not negative.
 fn valid_pixel(v: Rgb) -> bool {

@@ -171,6 +171,14 @@ const PART_EDGE: Float = 0.125;
 /// occluder's edge.
 const DARK_STAKE: Float = 0.1;
 
+/// Without a budget, a beam whose image is too wide counts its stake over
+/// this share as its error: spread whole it errs where its landing map
+/// bends, which the stake alone does not see, so it splits while its stake
+/// is at least this share of the tolerance. (Under a budget the stake
+/// alone orders it: on the tuning slab at 4 s, relMSE 1.6e-4 against
+/// 2.0e-4 with the boost.)
+pub const WIDE_FLOOR: Float = 0.1;
+
 /// The least survival probability of a completion photon's roulette.
 const MIN_SURVIVAL: Float = 1.0 / 256.0;
 
@@ -235,8 +243,6 @@ struct Open {
     chains: Vec<u32>,
     /// The flux at stake (infinite: must split, below `min_depth`).
     error: Float,
-    /// Without a budget, split whatever the threshold (an image too wide).
-    must: bool,
 }
 
 /// What [`Ctx::make`] does with a sub-triangle that stays open.
@@ -458,7 +464,7 @@ impl Ctx<'_, '_> {
         };
         let mut theta = open.iter().map(|o| o.error).fold(0.0, Float::max);
         'rounds: while !open.is_empty() && scale > 0.0 && !stopped(until) {
-            let take = |o: &Open| (fixed && o.must) || (o.error >= theta && theta >= floor);
+            let take = |o: &Open| o.error >= theta && theta >= floor;
             if !open.iter().any(take) {
                 if theta < floor {
                     break;
@@ -547,7 +553,7 @@ impl Ctx<'_, '_> {
         let deeper = depth < o.max_depth;
         let border = depth + BORDER_SLACK < o.max_depth && self.near_border(light, &p, &c);
         let (mut keep, mut dark, mut finish) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut error, mut must) = (0.0, false);
+        let mut error = 0.0;
         let mut rest = 0.0;
         for &chain in chains {
             if depth < o.min_depth {
@@ -569,8 +575,14 @@ impl Ctx<'_, '_> {
                     });
                     if wide && deeper {
                         keep.push(chain);
-                        error += self.stake(flux, &c, chain);
-                        must = true;
+                        // Without a budget a wide beam splits further
+                        // than the tolerance alone would take it.
+                        let boost = if self.deadline.is_none() {
+                            WIDE_FLOOR
+                        } else {
+                            1.0
+                        };
+                        error += self.stake(flux, &c, chain) / boost;
                     } else {
                         u.stats.partial += u64::from(part);
                         self.splat_beam(light, &p, r, &w, u);
@@ -621,11 +633,10 @@ impl Ctx<'_, '_> {
             c,
             chains: keep,
             error,
-            must,
         };
         match policy {
             Policy::Local(floor)
-                if (must || error >= floor)
+                if error >= floor
                     && self.deadline.is_none_or(|d| std::time::Instant::now() < d) =>
             {
                 self.split(open, policy, u)
