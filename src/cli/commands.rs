@@ -216,33 +216,19 @@ pub fn render(a: RenderArgs) -> Result<()> {
     let scene = load_scene_sized(&a.scene, a.size)?;
     let a = super::render_flags::with_scene_integrator(a, &scene.render.integrator)?;
     let chains = match (a.chains.as_deref(), a.max_specular) {
-        (_, Some(k)) => {
-            let mats = &scene.materials;
-            let reflect = mats.iter().any(|m| m.can_reflect());
-            let refract = mats.iter().any(|m| m.can_refract());
-            crate::scene::chain::all_chains(k as usize, reflect, refract)
-        }
+        (_, Some(k)) => crate::scene::chain::chains_up_to(k as usize, &scene.materials),
         (Some([one]), None) if one == "none" => Vec::new(),
         (Some(list), None) => parse_chains(list)?,
         (None, None) if scene.render.chains_named => scene.render.chains.clone(),
-        // Every chain up to the depth that the scene's materials allow.
-        (None, None) => {
-            let mats = &scene.materials;
-            let reflect = mats.iter().any(|m| m.can_reflect());
-            let refract = mats.iter().any(|m| m.can_refract());
-            let k = a.max_depth.unwrap_or(scene.render.max_depth);
-            let k = k.min(crate::scene::mitsuba::MAX_CHAIN_VERTICES) as usize;
-            crate::scene::chain::all_chains(k, reflect, refract)
-        }
+        (None, None) => chains_to_depth(&scene, a.max_depth),
     };
     let camera_depth = a
         .camera_specular_depth
         .or(a.max_depth)
         .unwrap_or(scene.render.max_depth);
     super::render_flags::refuse_moot_flags(&a, &chains, camera_depth)?;
-    // The light-side splat is the default wherever there are chains.
     let a = RenderArgs {
-        splat: !a.gather && !chains.is_empty() && a.false_color.is_none(),
+        splat: super::render_flags::splats(&a, &chains),
         ..a
     };
     let solve = crate::solve::SolveOptions {
@@ -643,6 +629,15 @@ pub fn generate(a: GenerateArgs) -> Result<()> {
     Ok(())
 }
 
+/// Every chain the scene's materials allow up to `depth` specular vertices
+/// (default: the scene's depth), at most
+/// [`scene::mitsuba::MAX_CHAIN_VERTICES`].
+fn chains_to_depth(scene: &Scene, depth: Option<u32>) -> Vec<ChainType> {
+    let k = depth.unwrap_or(scene.render.max_depth);
+    let k = k.min(scene::mitsuba::MAX_CHAIN_VERTICES) as usize;
+    scene::chain::chains_up_to(k, &scene.materials)
+}
+
 /// Parses chain types given on the command line.
 pub fn parse_chains(list: &[String]) -> Result<Vec<ChainType>> {
     list.iter()
@@ -683,12 +678,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
     let scene = load_scene_sized(&a.scene, a.size)?;
     let mut chains = a.chains.as_deref().map(parse_chains).transpose()?;
     if a.caustics {
-        let mats = &scene.materials;
-        let reflect = mats.iter().any(|m| m.can_reflect());
-        let refract = mats.iter().any(|m| m.can_refract());
-        let k = a.max_depth.unwrap_or(scene.render.max_depth);
-        let k = k.min(crate::scene::mitsuba::MAX_CHAIN_VERTICES) as usize;
-        chains = Some(crate::scene::chain::all_chains(k, reflect, refract));
+        chains = Some(chains_to_depth(&scene, a.max_depth));
     }
     if a.direct
         && let Some(cs) = &mut chains

@@ -47,6 +47,13 @@ pub(crate) fn with_scene_integrator(
     })
 }
 
+/// Whether the render splats the directly seen caustics from the light
+/// side: the default wherever there are chains, unless `--gather` (or
+/// `--false-color`, which counts the gather's work).
+pub(crate) fn splats(a: &RenderArgs, chains: &[ChainType]) -> bool {
+    !a.gather && !chains.is_empty() && a.false_color.is_none()
+}
+
 /// Refuses a render flag that does not apply to the render the other
 /// flags (and the scene) ask for, saying why, instead of ignoring it:
 /// `chains` and `camera_depth` are the resolved chains and camera bounces.
@@ -55,8 +62,7 @@ pub(crate) fn refuse_moot_flags(
     chains: &[ChainType],
     camera_depth: u32,
 ) -> Result<()> {
-    // The light-side splat is the default wherever there are chains.
-    let splat = !a.gather && !chains.is_empty() && a.false_color.is_none();
+    let splat = splats(a, chains);
     let refuse = |flag: &str, why: String| {
         Err(Error::Invalid(format!(
             "{flag} does not apply: {why}; leave it out (of the command line or the scene's [integrator] table)"

@@ -10,7 +10,6 @@ use super::reference::{self, ReferenceOptions, ReferenceStats};
 use super::schedule::Schedule;
 use super::splat::{self, SplatOptions};
 use super::{Film, RenderStats, TileDone, World, valid_pixel};
-use crate::scene::ChainType;
 
 /// An estimator of the camera image.
 pub trait Integrator {
@@ -31,8 +30,8 @@ pub trait Integrator {
 pub struct Splat<'w, 's> {
     /// The scene.
     pub world: &'w World<'s>,
-    /// The chains to splat.
-    pub chains: &'w [ChainType],
+    /// The chains to splat, split by their census.
+    pub split: &'w splat::ChainSplit,
     /// The beams' subdivision.
     pub options: SplatOptions,
 }
@@ -45,7 +44,7 @@ impl Integrator for Splat<'_, '_> {
         stats: &mut RenderStats,
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {
-        let (f, s) = splat::splat_scheduled(self.world, self.chains, &self.options, schedule);
+        let (f, s) = splat::splat_scheduled(self.world, self.split, &self.options, schedule);
         let w = film.width;
         for (i, (p, v)) in film.pixels.iter_mut().zip(&f.pixels).enumerate() {
             if stats.first_invalid.is_none() && !valid_pixel(*v) {

@@ -150,14 +150,19 @@ pub fn render(
     let cam = &world.scene.camera;
     let mut film = Film::new(cam.width, cam.height);
     let mut stats = RenderStats::default();
-    // Behind the camera's own specular bounces the gather takes the major
-    // chains only: the tail's chains each bring under a per cent of the
-    // directly seen image, and their tuples would cost the most.
-    let gather_options = match (&options.splat, &options.caustics) {
-        (Some(_), Some(c)) if options.path.max_depth > 0 && c.chains.len() > MAJOR_CHAINS_FROM => {
+    // The census runs once: the splat's beams and tail, and behind the
+    // camera's own specular bounces the gather's chains (the major ones
+    // where there are many: the tail's chains each bring under a per cent
+    // of the directly seen image, and their tuples would cost the most).
+    let split = match (&options.splat, &options.caustics) {
+        (Some(_), Some(c)) => Some(splat::split_chains(world, &c.chains)),
+        _ => None,
+    };
+    let gather_options = match (&split, &options.caustics) {
+        (Some(s), Some(c)) if options.path.max_depth > 0 && c.chains.len() > MAJOR_CHAINS_FROM => {
             let mut o = options.clone();
             if let Some(c) = o.caustics.as_mut() {
-                c.chains = splat::major_chains(world, &c.chains);
+                c.chains = s.majors.clone();
             }
             o
         }
@@ -165,10 +170,10 @@ pub fn render(
     };
     let gather = gather::Gather::new(world, &gather_options);
     stats.setup_seconds = schedule.elapsed();
-    let splat = match (&options.splat, &options.caustics) {
-        (Some(o), Some(c)) => Some(integrators::Splat {
+    let splat = match (&options.splat, &split) {
+        (Some(o), Some(split)) => Some(integrators::Splat {
             world,
-            chains: &c.chains,
+            split,
             options: *o,
         }),
         _ => None,
@@ -193,7 +198,7 @@ pub fn render(
 }
 
 /// With more chains than this, the gather behind camera bounces takes the
-/// census' major chains only ([`splat::major_chains`]).
+/// census' major chains only ([`splat::split_chains`]).
 pub const MAJOR_CHAINS_FROM: usize = 6;
 
 /// True for a pixel value the renderer may write: finite and not negative.

@@ -400,7 +400,7 @@ pub(crate) fn trace_photon(
 }
 
 /// Connects a diffuse landing point to the pinhole camera.
-fn splat(
+pub(crate) fn splat(
     world: &World,
     x: &Vec3,
     ng: Vec3,

@@ -73,6 +73,14 @@ pub fn all_chains(k: usize, reflect: bool, refract: bool) -> Vec<ChainType> {
     out
 }
 
+/// Every chain of 1..=k vertices that `materials` allow ([`all_chains`]:
+/// reflections where one reflects, refractions where one refracts).
+pub fn chains_up_to(k: usize, materials: &[crate::scene::Material]) -> Vec<ChainType> {
+    let reflect = materials.iter().any(|m| m.can_reflect());
+    let refract = materials.iter().any(|m| m.can_refract());
+    all_chains(k, reflect, refract)
+}
+
 /// Longest chain accepted anywhere (the talk's longest experiment is 30).
 pub const MAX_CHAIN_LEN: usize = 64;
 

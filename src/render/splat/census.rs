@@ -17,9 +17,8 @@ use std::collections::HashMap;
 
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
 use crate::scene::{ChainType, Interaction};
-use crate::transport;
 
-use super::super::reference::{emission_cone, trace_photon};
+use super::super::reference::{emission_cone, splat, trace_photon};
 use super::super::world::World;
 
 /// The least share of the caustics' image a chain brings to be integrated
@@ -35,7 +34,7 @@ const SEED: u64 = 0x00c0_ffee;
 
 /// What the census found.
 #[derive(Clone, Debug, Default)]
-pub(super) struct Census {
+struct Census {
     /// Per chain: the image's luminance sum the chain's photons added.
     pub mass: Vec<Float>,
     /// Per chain: the mean pixel value per unit of emitted flux of the
@@ -71,11 +70,53 @@ impl Census {
     }
 }
 
+/// The render's chains as the census splits them: the major ones, for the
+/// beams (and for the gather behind the camera's bounces), and the tail.
+#[derive(Clone, Debug, Default)]
+pub struct ChainSplit {
+    /// Chains of at least [`MAJOR_SHARE`] of the caustics' image.
+    pub majors: Vec<ChainType>,
+    /// The others, light-traced.
+    pub minors: Vec<ChainType>,
+    /// Per major chain, the census' mean weight ([`Census::weight`]).
+    pub(super) weights: Vec<Float>,
+    /// The share of the caustics' image the minor chains bring.
+    pub tail_share: Float,
+    /// The caustics' image luminance summed over the pixels.
+    pub(super) mass: Float,
+    /// The longest chain's vertices.
+    pub(super) depth: u32,
+}
+
+/// Runs the census over `chains` (the empty chain left out) and splits them.
+pub fn split_chains(world: &World, chains: &[ChainType]) -> ChainSplit {
+    let chains: Vec<ChainType> = chains.iter().filter(|c| !c.is_empty()).cloned().collect();
+    let depth = chains.iter().map(|c| c.len()).max().unwrap_or(0) as u32;
+    if chains.is_empty() {
+        return ChainSplit::default();
+    }
+    let census = census(world, &chains, depth);
+    let mut split = ChainSplit {
+        tail_share: census.tail_share(),
+        mass: census.total(),
+        depth,
+        ..ChainSplit::default()
+    };
+    for (c, chain) in chains.into_iter().enumerate() {
+        if census.is_major(c) {
+            split.majors.push(chain);
+            split.weights.push(census.weight[c]);
+        } else {
+            split.minors.push(chain);
+        }
+    }
+    split
+}
+
 /// Traces the census' photons from every light of `world` towards the
 /// specular objects and sums their pixel values per chain of `chains`.
-pub(super) fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
+fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
     let scene = world.scene;
-    let cam = &scene.camera;
     let index: HashMap<&[Interaction], usize> = chains
         .iter()
         .enumerate()
@@ -91,7 +132,7 @@ pub(super) fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Cen
     let mut hit = 0u64;
     let lights = world.lights.len().max(1) as u64;
     let per_light = (PHOTONS / lights).max(256);
-    let mut history = Vec::new();
+    let (mut history, mut seen) = (Vec::new(), Vec::new());
     for (li, light) in world.lights.iter().enumerate() {
         let (axis, cos_max) = emission_cone(light.position, Some(specular));
         let frame = Frame::from_normal(axis);
@@ -121,11 +162,10 @@ pub(super) fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Cen
                     hit += 1;
                     let Some(&c) = index.get(h) else { return };
                     taken[c] += 1;
-                    if cam.project(*p).is_none() {
-                        return;
-                    }
-                    if let Some(cw) = transport::camera_weight(world, p, ng, ns, wi) {
-                        mass[c] += (w * cw).luminance();
+                    seen.clear();
+                    splat(world, p, ng, ns, wi, w, &mut seen);
+                    if let Some((_, v)) = seen.first() {
+                        mass[c] += v.luminance();
                         flux_seen[c] += f0.luminance();
                     }
                 },

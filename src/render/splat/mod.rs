@@ -55,7 +55,7 @@ mod beam;
 mod census;
 mod coverage;
 
-pub use census::MAJOR_SHARE;
+pub use census::{ChainSplit, MAJOR_SHARE, split_chains};
 pub use coverage::coverage;
 
 use rayon::prelude::*;
@@ -216,20 +216,8 @@ pub fn splat_caustics(
     chains: &[ChainType],
     options: &SplatOptions,
 ) -> (Film, SplatStats) {
-    splat_scheduled(world, chains, options, &Schedule::new(1, None, None))
-}
-
-/// The chains of `chains` that the census finds bringing at least
-/// [`MAJOR_SHARE`] of the directly seen caustics' image: the ones the
-/// camera samples gather behind specular bounces too.
-pub fn major_chains(world: &World, chains: &[ChainType]) -> Vec<ChainType> {
-    let chains: Vec<ChainType> = chains.iter().filter(|c| !c.is_empty()).cloned().collect();
-    let depth = chains.iter().map(|c| c.len()).max().unwrap_or(0) as u32;
-    let census = census::census(world, &chains, depth);
-    (0..chains.len())
-        .filter(|&c| census.is_major(c))
-        .map(|c| chains[c].clone())
-        .collect()
+    let split = split_chains(world, chains);
+    splat_scheduled(world, &split, options, &Schedule::new(1, None, None))
 }
 
 /// An open sub-triangle of a root: its corners and the chains still open.
@@ -263,11 +251,12 @@ struct Unit {
     stats: SplatStats,
 }
 
-/// [`splat_caustics`] under `schedule`: its time budget shared as
-/// [`BEAM_SHARE`] says, its stop flag honoured between groups.
+/// [`splat_caustics`] of the chains `split` under `schedule`: its time
+/// budget shared as [`BEAM_SHARE`] says, its stop flag honoured between
+/// groups.
 pub fn splat_scheduled(
     world: &World,
-    chains: &[ChainType],
+    split: &ChainSplit,
     options: &SplatOptions,
     schedule: &Schedule,
 ) -> (Film, SplatStats) {
@@ -275,41 +264,17 @@ pub fn splat_scheduled(
     let scene = world.scene;
     let cam = &scene.camera;
     let mut film = Film::new(cam.width, cam.height);
-    let chains: Vec<ChainType> = chains.iter().filter(|c| !c.is_empty()).cloned().collect();
-    let mut stats = SplatStats::default();
-    if chains.is_empty() {
-        return (film, stats);
-    }
-    let depth = chains.iter().map(|c| c.len()).max().unwrap_or(0) as u32;
-    let census = census::census(world, &chains, depth);
-    let major: Vec<bool> = (0..chains.len()).map(|c| census.is_major(c)).collect();
-    let majors: Vec<ChainType> = (0..chains.len())
-        .filter(|&c| major[c])
-        .map(|c| chains[c].clone())
-        .collect();
-    let weights: Vec<Float> = (0..chains.len())
-        .filter(|&c| major[c])
-        .map(|c| census.weight[c])
-        .collect();
-    stats.major_chains = majors.iter().map(|c| c.to_string()).collect();
-    stats.tail_share = census.tail_share();
+    let mut stats = SplatStats {
+        major_chains: split.majors.iter().map(|c| c.to_string()).collect(),
+        tail_share: split.tail_share,
+        ..SplatStats::default()
+    };
     let budget = schedule.seconds;
     let beams_until = budget.map(|t| BEAM_SHARE * t);
-    let stopped = |until: Option<Float>| {
-        until.is_some_and(|u| schedule.elapsed() >= u)
-            || schedule
-                .stop
-                .as_ref()
-                .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
-    };
     // The tail first, for its share of a budget: the minor chains,
     // light-traced.
-    let minors: Vec<ChainType> = (0..chains.len())
-        .filter(|&c| !major[c])
-        .map(|c| chains[c].clone())
-        .collect();
-    if !minors.is_empty() {
-        let share = stats.tail_share;
+    if !split.minors.is_empty() {
+        let share = split.tail_share;
         let seconds = budget.map(|t| TAIL_SHARE * t * (share / 0.01).clamp(0.25, 1.0));
         let photons = if seconds.is_some() {
             1 << 40
@@ -321,8 +286,8 @@ pub fn splat_scheduled(
             &ReferenceOptions {
                 photons,
                 seed: SEED,
-                chains: Some(minors),
-                max_depth: depth,
+                chains: Some(split.minors.clone()),
+                max_depth: split.depth,
                 seconds,
                 stop: schedule.stop.clone(),
             },
@@ -333,8 +298,10 @@ pub fn splat_scheduled(
             *p += *v;
         }
     }
-    if !majors.is_empty() {
-        let trie = Trie::new(&majors);
+    if !split.majors.is_empty() {
+        // The mean caustic pixel: the scale of every stake.
+        let scale = split.mass / (cam.width as Float * cam.height as Float);
+        let trie = Trie::new(&split.majors);
         let adjacency = Adjacency::build(&scene.triangles);
         let patches = beam::smooth_patches(&scene.triangles, &adjacency);
         let ctx = Ctx {
@@ -347,15 +314,15 @@ pub fn splat_scheduled(
                 margin_px: options.max_edge,
             },
             options,
-            weights: &weights,
+            weights: &split.weights,
             roots: roots(world),
+            stop: schedule.stop.as_deref(),
             deadline: beams_until
                 .map(|u| schedule.start + std::time::Duration::from_secs_f64(u.max(0.0))),
-            roulette: options.tolerance * census.total()
-                / (cam.width as Float * cam.height as Float),
+            // (In this order: the images are recorded bit for bit.)
+            roulette: options.tolerance * split.mass / (cam.width as Float * cam.height as Float),
         };
-        let scale = census.total() / (cam.width as Float * cam.height as Float);
-        ctx.refine(&mut film, &mut stats, scale, &stopped, beams_until);
+        ctx.refine(&mut film, &mut stats, scale);
     }
     stats.seconds = start.elapsed().as_secs_f64();
     (film, stats)
@@ -389,8 +356,11 @@ struct Ctx<'a, 'w> {
     /// Per major chain, the census' mean weight.
     weights: &'a [Float],
     roots: Vec<(usize, u32)>,
+    /// Ctrl-C: nothing splits any more once it is raised.
+    stop: Option<&'a std::sync::atomic::AtomicBool>,
     /// With a budget: past this instant nothing splits any more (the
-    /// depth-first policy reads it between sub-triangles).
+    /// rounds read it between groups, the depth-first policy between
+    /// sub-triangles). `None`: no budget.
     deadline: Option<std::time::Instant>,
     /// A completion photon of smaller stake is traced with probability
     /// `stake / roulette` (at least [`MIN_SURVIVAL`]) and weighted by its
@@ -408,6 +378,15 @@ impl Ctx<'_, '_> {
         (p[0] + p[1] + p[2]) / 3.0
     }
 
+    /// True once the beams' budget is spent or the stop flag raised.
+    fn stopped(&self) -> bool {
+        self.deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+            || self
+                .stop
+                .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+    }
+
     fn trace(&self, root: u32, x: Vec3, stats: &mut SplatStats) -> Corner {
         stats.corners += 1;
         let c = self.tracer.trace(self.light(root), self.centroid(root), x);
@@ -417,17 +396,9 @@ impl Ctx<'_, '_> {
 
     /// The roots, then rounds of splits by falling thresholds, then the
     /// completion of what is still open.
-    fn refine(
-        &self,
-        film: &mut Film,
-        stats: &mut SplatStats,
-        scale: Float,
-        stopped: &dyn Fn(Option<Float>) -> bool,
-        until: Option<Float>,
-    ) {
+    fn refine(&self, film: &mut Film, stats: &mut SplatStats, scale: Float) {
         let all: Vec<u32> = (0..self.weights.len() as u32).collect();
-        let fixed = until.is_none();
-        let first = Policy::Queue;
+        let fixed = self.deadline.is_none();
         let mut open: Vec<Open> = Vec::new();
         let ids: Vec<u32> = (0..self.roots.len() as u32).collect();
         for chunk in ids.chunks(ROOTS_PER_CHUNK) {
@@ -438,7 +409,7 @@ impl Ctx<'_, '_> {
                     u.stats.roots = 1;
                     let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
                     let c = p.map(|x| self.trace(root, x, &mut u.stats));
-                    self.make(root, 0, 0, p, c, &all, first, &mut u);
+                    self.make(root, 0, 0, p, c, &all, Policy::Queue, &mut u);
                     u
                 })
                 .collect();
@@ -463,7 +434,7 @@ impl Ctx<'_, '_> {
             1e-12 * scale
         };
         let mut theta = open.iter().map(|o| o.error).fold(0.0, Float::max);
-        'rounds: while !open.is_empty() && scale > 0.0 && !stopped(until) {
+        'rounds: while !open.is_empty() && scale > 0.0 && !self.stopped() {
             let take = |o: &Open| o.error >= theta && theta >= floor;
             if !open.iter().any(take) {
                 if theta < floor {
@@ -477,7 +448,7 @@ impl Ctx<'_, '_> {
             let policy = if rest.len() + 4 * selected.len() > MAX_OPEN {
                 Policy::Local(if fixed { floor } else { theta.max(floor) })
             } else {
-                first
+                Policy::Queue
             };
             open = rest;
             stats.rounds += 1;
@@ -498,7 +469,7 @@ impl Ctx<'_, '_> {
                 for u in units {
                     absorb(film, stats, &mut open, u);
                 }
-                if stopped(until) {
+                if self.stopped() {
                     open.extend(selected);
                     break 'rounds;
                 }
@@ -553,8 +524,9 @@ impl Ctx<'_, '_> {
         let deeper = depth < o.max_depth;
         let border = depth + BORDER_SLACK < o.max_depth && self.near_border(light, &p, &c);
         let (mut keep, mut dark, mut finish) = (Vec::new(), Vec::new(), Vec::new());
-        let mut error = 0.0;
-        let mut rest = 0.0;
+        // The flux at stake: of what stays open, of what is completed now,
+        // and of the dark chains (which follow either).
+        let (mut error, mut finish_stake, mut dark_stake) = (0.0, 0.0, 0.0);
         for &chain in chains {
             if depth < o.min_depth {
                 keep.push(chain);
@@ -594,7 +566,7 @@ impl Ctx<'_, '_> {
                 }
                 Beam::Dark => {
                     dark.push(chain);
-                    rest += DARK_STAKE * flux * self.weights[chain as usize];
+                    dark_stake += DARK_STAKE * flux * self.weights[chain as usize];
                 }
                 Beam::Mixed if deeper => {
                     keep.push(chain);
@@ -602,7 +574,7 @@ impl Ctx<'_, '_> {
                 }
                 Beam::Mixed => {
                     finish.push(chain);
-                    rest += self.stake(flux, &c, chain);
+                    finish_stake += self.stake(flux, &c, chain);
                 }
             }
         }
@@ -611,15 +583,18 @@ impl Ctx<'_, '_> {
             // tells, without bias.
             finish.extend(dark);
             finish.sort_unstable();
-            self.sample(root, key, &p, &finish, rest, u);
+            self.sample(root, key, &p, &finish, finish_stake + dark_stake, u);
             return;
         }
         if !finish.is_empty() {
-            let dark_stake: Float = dark
-                .iter()
-                .map(|&ch| DARK_STAKE * flux * self.weights[ch as usize])
-                .sum();
-            self.sample(root, key, &p, &finish, rest - dark_stake, u);
+            self.sample(
+                root,
+                key,
+                &p,
+                &finish,
+                (finish_stake + dark_stake) - dark_stake,
+                u,
+            );
         }
         // The corners are traced for every chain anyway: a chain dark at
         // all three corners follows the others down.
@@ -635,10 +610,7 @@ impl Ctx<'_, '_> {
             error,
         };
         match policy {
-            Policy::Local(floor)
-                if error >= floor
-                    && self.deadline.is_none_or(|d| std::time::Instant::now() < d) =>
-            {
+            Policy::Local(floor) if error >= floor && !self.stopped() => {
                 self.split(open, policy, u)
             }
             Policy::Local(_) => self.complete(&open, u),

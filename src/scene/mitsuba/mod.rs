@@ -285,9 +285,7 @@ fn read_integrator(
             format!("max_depth {d}: chains are limited to {MAX_CHAIN_VERTICES} specular vertices"),
         );
     }
-    let reflect = materials.iter().any(Material::can_reflect);
-    let refract = materials.iter().any(Material::can_refract);
-    render.chains = crate::scene::chain::all_chains(k, reflect, refract);
+    render.chains = crate::scene::chain::chains_up_to(k, materials);
     render.max_depth = k as u32;
     Ok(())
 }
