@@ -280,3 +280,65 @@ fn a_splat_stopped_early_is_complete() {
     assert!(e.relmse > f.relmse, "refinement did not help");
     assert!(e.bias.abs() < 0.02, "early bias {}", e.bias);
 }
+
+/// Stopped at once, the ring's beams are still wide when they are spread
+/// whole, across the ring's own silhouette: none of their light may land
+/// on a pixel where the camera sees no diffuse surface (tested at the
+/// 9 x 9 points `(i + a/8, j + b/8)` of each pixel), while the caustic's
+/// total stays the light tracer's.
+#[test]
+fn wide_beams_put_no_light_where_the_receiver_is_hidden() {
+    use pathcuts::scene::Material;
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+    let (s, _d) = common::ring(48);
+    let c = chains("R");
+    let world = World::new(&s);
+    let mut o = options(&c, Some(SplatOptions::default()), 0);
+    o.stop = Some(Arc::new(AtomicBool::new(true)));
+    let (early, st) = render::render(&world, &o, &|_| {});
+    assert_eq!(st.splat.rounds, 0, "the stop flag was not honoured");
+    assert!(st.splat.masked > 0, "no beam was spread wide");
+    let cam = &s.camera;
+    let (mut hidden, mut leaked, mut total) = (0, 0.0, 0.0);
+    for j in 0..cam.height {
+        for i in 0..cam.width {
+            let v = early.pixels[(j * cam.width + i) as usize].luminance();
+            total += v;
+            let floor = (0..=8).any(|a| {
+                (0..=8).any(|b| {
+                    let r = cam.ray(i as f64 + a as f64 / 8.0, j as f64 + b as f64 / 8.0);
+                    world
+                        .intersect(&r)
+                        .is_some_and(|h| matches!(world.material(&h), Material::Diffuse { .. }))
+                })
+            });
+            if !floor {
+                hidden += 1;
+                leaked += v;
+            }
+        }
+    }
+    eprintln!("{hidden} pixels see no floor; they hold {leaked:.3e} of {total:.3e}");
+    assert!(hidden > 50, "the ring hides too little to judge");
+    assert!(
+        leaked <= 1e-4 * total,
+        "{leaked} of {total} on hidden pixels"
+    );
+    let ro = ReferenceOptions {
+        photons: 1 << 21,
+        seed: 13,
+        chains: Some(c.clone()),
+        max_depth: 64,
+        ..ReferenceOptions::default()
+    };
+    let (r, _) = light_trace_halves(&world, &ro, &|_| {});
+    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    let m = compare(&early, &r, 0.01 * max).unwrap();
+    eprintln!(
+        "early ring: relmse {:.3e}, bias {:+.3}%",
+        m.relmse,
+        100.0 * m.bias
+    );
+    assert!(m.bias.abs() < 0.02, "early bias {}", m.bias);
+}

@@ -269,6 +269,9 @@ pub fn render(a: RenderArgs) -> Result<()> {
     // The gather builds photon tuples only where camera samples gather:
     // with the light-side splat, behind the camera's bounces, for the
     // census' major chains (at most the render's chains).
+    if a.splat {
+        need.add("splat camera probes", render::splat::mask_bytes(w, h));
+    }
     let gathered: &[ChainType] = match (a.splat, camera_depth) {
         (true, 0) => &[],
         (true, _) => &chains[..chains.len().min(render::MAJOR_CHAINS_FROM)],
@@ -398,13 +401,14 @@ pub fn render(a: RenderArgs) -> Result<()> {
     let sp = &stats.splat;
     if sp.roots > 0 {
         eprintln!(
-            "splat: {} root triangles, {} corners traced ({} rays, {:.2} M/s), {} beams ({} seen in part), {} rounds, {} open at the end, {} completed by photons ({} traced after roulette) in {:.2} s",
+            "splat: {} root triangles, {} corners traced ({} rays, {:.2} M/s), {} beams ({} seen in part; {} camera probes), {} rounds, {} open at the end, {} completed by photons ({} traced after roulette) in {:.2} s",
             sp.roots,
             sp.corners,
             sp.segments,
             1e-6 * sp.segments as f64 / sp.seconds.max(1e-9),
             sp.beams,
             sp.partial,
+            sp.probes,
             sp.rounds,
             sp.open,
             sp.unresolved,

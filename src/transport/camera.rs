@@ -16,6 +16,15 @@ use crate::render::world::World;
 /// where the camera does not see `x` (behind it, from the back side, or
 /// occluded). The image bounds are not checked.
 pub fn camera_weight(world: &World, x: &Vec3, ng: Vec3, ns: Vec3, wi: Vec3) -> Option<Float> {
+    let w = camera_importance(world, x, ng, ns, wi)?;
+    let cam = &world.scene.camera;
+    world.visible(*x + ng * world.eps, cam.origin).then_some(w)
+}
+
+/// [`camera_weight`] without the occlusion test: `None` only behind the
+/// camera or from the back side. For estimators that resolve visibility
+/// themselves (the splat's per-pixel visibility).
+pub fn camera_importance(world: &World, x: &Vec3, ng: Vec3, ns: Vec3, wi: Vec3) -> Option<Float> {
     let cam = &world.scene.camera;
     let to_eye = cam.origin - x;
     let d2 = to_eye.norm_squared();
@@ -25,7 +34,7 @@ pub fn camera_weight(world: &World, x: &Vec3, ng: Vec3, ns: Vec3, wi: Vec3) -> O
         return None;
     }
     let cos_c = (-wo).dot(&cam.forward);
-    if cos_c <= 0.0 || !world.visible(*x + ng * world.eps, cam.origin) {
+    if cos_c <= 0.0 {
         return None;
     }
     let correction = ns.dot(&wi).abs() / ng.dot(&wi).abs().max(1e-300);

@@ -8,5 +8,5 @@
 pub mod camera;
 pub mod scatter;
 
-pub use camera::camera_weight;
+pub use camera::{camera_importance, camera_weight};
 pub use scatter::{Branch, Carried, branches, fresnel_weight, scatter};

@@ -7,6 +7,7 @@ use crate::transport::{self, Carried};
 use crate::tuples::walk::Adjacency;
 
 use super::super::world::{SurfaceHit, World};
+use super::mask::Receiver;
 
 /// The chain types as a trie over interactions, light side first: node 0
 /// is the root; `next[0]` follows a reflection, `next[1]` a refraction.
@@ -52,10 +53,25 @@ pub(super) struct Landing {
     pub signature: u64,
     /// Raster position of the landing point (`None` behind the camera).
     pub raster: Option<(Float, Float)>,
-    /// Pixel value per unit of emitted flux: Fresnel throughput times
-    /// albedo times the camera weight; `None` where the camera does not
-    /// see the point.
+    /// Pixel value per unit of emitted flux, occlusion aside: Fresnel
+    /// throughput times albedo times the camera's importance; `None` off
+    /// the image, behind the camera or on the back side.
     pub weight: Option<Rgb>,
+    /// Whether the camera sees the point (`weight` is `Some` and nothing
+    /// occludes it).
+    pub seen: bool,
+    /// The landing point.
+    pub point: Vec3,
+    /// The smooth patch of the receiver.
+    pub patch: u32,
+}
+
+impl Landing {
+    /// The pixel value per unit of emitted flux where the camera sees the
+    /// point.
+    pub fn seen_weight(&self) -> Option<Rgb> {
+        self.weight.filter(|_| self.seen)
+    }
 }
 
 /// One traced corner: where each chain lands, and how close the path came
@@ -70,6 +86,9 @@ pub(super) struct Corner {
     /// Rays traced for it (segments of its paths).
     pub rays: u32,
 }
+
+/// The three corners of a sub-triangle, shared with its neighbours.
+pub(super) type Corners = [std::sync::Arc<Corner>; 3];
 
 impl Corner {
     /// The landing of `chain`, if it lands.
@@ -203,14 +222,18 @@ impl Tracer<'_, '_> {
                 x > -m && y > -m && x < cam.width as Float + m && y < cam.height as Float + m
             });
             let weight = on_image
-                .then(|| transport::camera_weight(world, &hit.p, fc.ng, fc.ns, -fc.d))
+                .then(|| transport::camera_importance(world, &hit.p, fc.ng, fc.ns, -fc.d))
                 .flatten()
                 .map(|w| through * *albedo * w);
+            let seen = weight.is_some() && world.visible(hit.p + fc.ng * world.eps, cam.origin);
             out.lands.push(Landing {
                 chain,
                 signature,
                 raster,
                 weight,
+                seen,
+                point: hit.p,
+                patch: self.patches[hit.tri as usize],
             });
             return;
         }
@@ -242,30 +265,61 @@ impl Tracer<'_, '_> {
 /// What the corners of a beam say about one chain.
 pub(super) enum Beam {
     /// All three land on one smooth piece in front of the camera, and it
-    /// sees at least one: their raster positions, their weights (zero
-    /// where unseen), and whether some are unseen. Past a visibility edge
-    /// the blend of the weights is the edge's sub-pixel estimate once the
-    /// beam is narrow enough.
-    Seen([(Float, Float); 3], [Rgb; 3], bool),
+    /// sees at least one.
+    Seen(Seen),
     /// All three land on one piece unseen, or none lands.
     Dark,
     /// They disagree.
     Mixed,
 }
 
+/// A beam whose corners land on one smooth piece.
+pub(super) struct Seen {
+    /// The corners' raster positions.
+    pub raster: [(Float, Float); 3],
+    /// Their weights, occlusion aside (zero on the back side).
+    pub weight: [Rgb; 3],
+    /// Whether the camera sees each.
+    pub seen: [bool; 3],
+    /// Where they landed ([`super::mask`] tells, pixel by pixel, where the
+    /// camera sees it).
+    pub receiver: Receiver,
+}
+
+impl Seen {
+    /// True when the camera does not see some corner.
+    pub fn part(&self) -> bool {
+        self.seen.iter().any(|s| !s)
+    }
+
+    /// The longest edge of the landing triangle on the image, in pixels.
+    pub fn width(&self) -> Float {
+        let r = &self.raster;
+        (0..3)
+            .map(|i| {
+                let (a, b) = (r[i], r[(i + 1) % 3]);
+                (a.0 - b.0).hypot(a.1 - b.1)
+            })
+            .fold(0.0, Float::max)
+    }
+}
+
 /// What the corners `c` say about `chain`.
-pub(super) fn beam(c: &[Corner; 3], chain: u32) -> Beam {
+pub(super) fn beam(c: &Corners, chain: u32) -> Beam {
     let l = c.each_ref().map(|v| v.of(chain).copied());
     match l {
         [None, None, None] => Beam::Dark,
         [Some(a), Some(b), Some(d)] if a.signature == b.signature && a.signature == d.signature => {
             let l = [a, b, d];
-            if l.iter().all(|x| x.weight.is_none()) {
+            if l.iter().all(|x| !x.seen) {
                 Beam::Dark
             } else if let [Some(ra), Some(rb), Some(rd)] = l.map(|x| x.raster) {
-                let w = l.map(|x| x.weight);
-                let part = w.iter().any(|x| x.is_none());
-                Beam::Seen([ra, rb, rd], w.map(|x| x.unwrap_or(Rgb::ZERO)), part)
+                Beam::Seen(Seen {
+                    raster: [ra, rb, rd],
+                    weight: l.map(|x| x.weight.unwrap_or(Rgb::ZERO)),
+                    seen: l.map(|x| x.seen),
+                    receiver: Receiver::new(a.patch, &l.map(|x| x.point)),
+                })
             } else {
                 Beam::Mixed
             }

@@ -30,8 +30,7 @@ pub fn coverage(t: [(Float, Float); 3], w: u32, h: u32, f: &mut dyn FnMut(u32, F
         }
         return;
     }
-    let area =
-        0.5 * ((t[1].0 - t[0].0) * (t[2].1 - t[0].1) - (t[2].0 - t[0].0) * (t[1].1 - t[0].1)).abs();
+    let area = area(&t);
     // Below this the clipped areas are rounding noise (in pixels squared).
     if area <= 1e-12 * (1.0 + (x1 - x0) * (y1 - y0)) {
         for c in t.into_iter().filter(|&c| inside(c)) {
@@ -43,7 +42,7 @@ pub fn coverage(t: [(Float, Float); 3], w: u32, h: u32, f: &mut dyn FnMut(u32, F
     while j <= j1 {
         let mut i = i0;
         while i <= i1 {
-            let a = clipped_area(&t, (i, j));
+            let a = clipped_area(&t, (i, j), 1.0);
             if a > 0.0 {
                 f(j as u32 * w + i as u32, a / area);
             }
@@ -53,40 +52,51 @@ pub fn coverage(t: [(Float, Float); 3], w: u32, h: u32, f: &mut dyn FnMut(u32, F
     }
 }
 
-/// The area of triangle `t` inside the unit square with corner `(i, j)`
-/// (Sutherland-Hodgman clipping against its four sides, then the shoelace
-/// formula).
-fn clipped_area(t: &[(Float, Float); 3], (i, j): (Float, Float)) -> Float {
-    let mut poly: Vec<(Float, Float)> = t.to_vec();
+/// The area of the raster triangle `t`.
+pub(super) fn area(t: &[(Float, Float); 3]) -> Float {
+    0.5 * ((t[1].0 - t[0].0) * (t[2].1 - t[0].1) - (t[2].0 - t[0].0) * (t[1].1 - t[0].1)).abs()
+}
+
+/// The area of triangle `t` inside the square of side `size` with lower
+/// corner `(i, j)` (Sutherland-Hodgman clipping against its four sides,
+/// then the shoelace formula).
+pub(super) fn clipped_area(t: &[(Float, Float); 3], (i, j): (Float, Float), size: Float) -> Float {
+    // A triangle clipped by four half-planes keeps at most seven corners
+    // (room is left for rounding's slivers).
+    let mut poly = [(0.0, 0.0); 16];
+    poly[..3].copy_from_slice(t);
+    let mut len = 3;
     // Each side as (axis, bound, keep the side above the bound).
     for (axis, bound, above) in [
         (0, i, true),
-        (0, i + 1.0, false),
+        (0, i + size, false),
         (1, j, true),
-        (1, j + 1.0, false),
+        (1, j + size, false),
     ] {
         let coord = |p: &(Float, Float)| if axis == 0 { p.0 } else { p.1 };
         let keep = |p: &(Float, Float)| (coord(p) >= bound) == above || coord(p) == bound;
-        let mut next = Vec::with_capacity(poly.len() + 2);
-        for k in 0..poly.len() {
-            let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+        let mut next = [(0.0, 0.0); 16];
+        let mut n = 0;
+        for k in 0..len.min(14) {
+            let (a, b) = (poly[k], poly[(k + 1) % len]);
             if keep(&a) {
-                next.push(a);
+                next[n] = a;
+                n += 1;
             }
             if keep(&a) != keep(&b) {
                 let s = (bound - coord(&a)) / (coord(&b) - coord(&a));
-                next.push((a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1)));
+                next[n] = (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1));
+                n += 1;
             }
         }
-        poly = next;
-        if poly.len() < 3 {
+        (poly, len) = (next, n);
+        if len < 3 {
             return 0.0;
         }
     }
-    let n = poly.len();
-    0.5 * (0..n)
+    0.5 * (0..len)
         .map(|k| {
-            let (a, b) = (poly[k], poly[(k + 1) % n]);
+            let (a, b) = (poly[k], poly[(k + 1) % len]);
             a.0 * b.1 - b.0 * a.1
         })
         .sum::<Float>()

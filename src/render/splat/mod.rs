@@ -33,12 +33,14 @@
 //! threshold that halves each round: the largest errors first, from one
 //! global order. Without a time budget the rounds stop at a threshold of
 //! `tolerance` times the image's mean caustic pixel; with one they go on
-//! until the time is spent. Every sub-triangle still open at the end is
-//! *completed without bias*: a smooth one is splatted as a beam, the rest
-//! by seeded photons uniform over the sub-triangle, each carrying
-//! `I(w) cos / d^2 * area / n` (the sub-triangle's flux integral written
-//! over its area), so a budget trades noise on discontinuities for time,
-//! never bias.
+//! until the time is spent, less what the completion will take (timed each
+//! round). Every sub-triangle still open at the end is *completed without
+//! bias*: a smooth one is splatted as a beam (where the camera's probes see
+//! its receiver, [`mask`]: a wide beam may hide an occluder's silhouette
+//! between its corners), the rest by seeded photons uniform over the
+//! sub-triangle, each carrying `I(w) cos / d^2 * area / n` (the
+//! sub-triangle's flux integral written over its area), so a budget trades
+//! noise on discontinuities for time, never bias.
 //!
 //! **The tail.** The minor chains are light-traced
 //! ([`super::reference::light_trace`], restricted to their chain types),
@@ -54,9 +56,13 @@
 mod beam;
 mod census;
 mod coverage;
+mod mask;
 
 pub use census::{ChainSplit, MAJOR_SHARE, split_chains};
 pub use coverage::coverage;
+pub use mask::bytes as mask_bytes;
+
+use std::sync::Arc;
 
 use rayon::prelude::*;
 
@@ -64,7 +70,8 @@ use crate::math::{Float, Pcg32, Rgb, Vec3};
 use crate::scene::{ChainType, PointLight};
 use crate::tuples::walk::Adjacency;
 
-use beam::{Beam, Corner, Tracer, Trie, beam};
+use beam::{Beam, Corner, Corners, Tracer, Trie, beam};
+use mask::Mask;
 
 use super::film::Film;
 use super::reference::{self, ReferenceOptions};
@@ -117,8 +124,12 @@ pub struct SplatStats {
     /// Rays traced for the corners and the completion photons (segments
     /// of their paths; camera visibility rays not counted).
     pub segments: u64,
+    /// Camera rays probing what each pixel sees (the beams' visibility).
+    pub probes: u64,
     /// Beams spread over the pixels as triangles.
     pub beams: u64,
+    /// Pixels of wide beams that [`mask`] weighed.
+    pub masked: u64,
     /// Of the beams, those the camera sees in part (blended).
     pub partial: u64,
     /// Open sub-triangles completed by seeded photons.
@@ -148,6 +159,7 @@ impl SplatStats {
         self.corners += o.corners;
         self.segments += o.segments;
         self.beams += o.beams;
+        self.masked += o.masked;
         self.partial += o.partial;
         self.unresolved += o.unresolved;
         self.points += o.points;
@@ -162,14 +174,14 @@ const BORDER_REACH: Float = 2.0;
 /// Beams near a border split to `max_depth - BORDER_SLACK` only.
 const BORDER_SLACK: u32 = 2;
 
-/// The share of `max_edge` below which a beam that the camera sees in part
-/// is blended rather than split.
-const PART_EDGE: Float = 0.125;
-
 /// The stake of a dark sub-triangle, as a share of its flux times the
 /// chain's mean weight: light passes between its corners only near an
 /// occluder's edge.
 const DARK_STAKE: Float = 0.1;
+
+/// The share of `max_edge` below which a beam that the camera sees in part
+/// is blended rather than split.
+const PART_EDGE: Float = 0.125;
 
 /// Without a budget, a beam whose image is too wide counts its stake over
 /// this share as its error: spread whole it errs where its landing map
@@ -194,6 +206,10 @@ const ROOTS_PER_CHUNK: usize = 4096;
 /// Open sub-triangles split between two looks at the clock.
 const GROUP: usize = 4096;
 
+/// Open sub-triangles completed (and thrown away) each round to time the
+/// completion.
+const COST_PROBES: usize = 1024;
+
 /// Tail photons per light for a tail of 1% of the image (without a budget).
 const TAIL_PHOTONS: u64 = 1 << 22;
 
@@ -203,10 +219,15 @@ const SEED: u64 = 0x005e_ed0f_bea3;
 /// Shares of a time budget `T` (counted from the render's start, setup
 /// included): the tail traces for `TAIL_SHARE * clamp(tail / 1%, 1/4, 1) T`,
 /// then the beams refine until `BEAM_SHARE * T` (their completion after
-/// it), and the camera's passes have the rest.
+/// it, ending by `(1 - CAMERA_SHARE) T`), and the camera's passes have the
+/// rest.
 pub const BEAM_SHARE: Float = 0.6;
 /// See [`BEAM_SHARE`].
 pub const TAIL_SHARE: Float = 0.2;
+/// The least share of a budget left to the camera's passes (the direct
+/// light): the rounds stop early enough for the beams' completion to end
+/// before it (at 4 s on the tuning scenes, 16 or more passes).
+pub const CAMERA_SHARE: Float = 0.15;
 
 /// Light-side splatting of every chain's caustic onto the diffuse points
 /// the camera sees directly, with no time budget. Returns the image (the
@@ -227,7 +248,7 @@ struct Open {
     key: u64,
     depth: u32,
     p: [Vec3; 3],
-    c: [Corner; 3],
+    c: Corners,
     chains: Vec<u32>,
     /// The flux at stake (infinite: must split, below `min_depth`).
     error: Float,
@@ -315,14 +336,21 @@ pub fn splat_scheduled(
             },
             options,
             weights: &split.weights,
+            mask: Mask::build(world, &patches),
             roots: roots(world),
             stop: schedule.stop.as_deref(),
             deadline: beams_until
                 .map(|u| schedule.start + std::time::Duration::from_secs_f64(u.max(0.0))),
+            complete_by: budget.map(|t| {
+                schedule.start
+                    + std::time::Duration::from_secs_f64((1.0 - CAMERA_SHARE) * t.max(0.0))
+            }),
             // (In this order: the images are recorded bit for bit.)
             roulette: options.tolerance * split.mass / (cam.width as Float * cam.height as Float),
+            reserve: std::sync::atomic::AtomicU64::new(0),
         };
         ctx.refine(&mut film, &mut stats, scale);
+        stats.probes = ctx.mask.rays();
     }
     stats.seconds = start.elapsed().as_secs_f64();
     (film, stats)
@@ -355,6 +383,8 @@ struct Ctx<'a, 'w> {
     options: &'a SplatOptions,
     /// Per major chain, the census' mean weight.
     weights: &'a [Float],
+    /// What the camera sees in each pixel.
+    mask: Mask,
     roots: Vec<(usize, u32)>,
     /// Ctrl-C: nothing splits any more once it is raised.
     stop: Option<&'a std::sync::atomic::AtomicBool>,
@@ -366,6 +396,12 @@ struct Ctx<'a, 'w> {
     /// `stake / roulette` (at least [`MIN_SURVIVAL`]) and weighted by its
     /// inverse: Russian roulette with a seeded pattern.
     roulette: Float,
+    /// With a budget: the completion of what is open ends by this instant
+    /// (the camera's passes keep [`CAMERA_SHARE`] of the budget).
+    complete_by: Option<std::time::Instant>,
+    /// Under a budget, the estimated wall time (nanoseconds) of completing
+    /// what is open: the rounds stop that much before `complete_by`.
+    reserve: std::sync::atomic::AtomicU64,
 }
 
 impl Ctx<'_, '_> {
@@ -378,10 +414,16 @@ impl Ctx<'_, '_> {
         (p[0] + p[1] + p[2]) / 3.0
     }
 
-    /// True once the beams' budget is spent or the stop flag raised.
+    /// True once the beams' budget is spent, or the time left before
+    /// `complete_by` is what completing the open ones takes
+    /// ([`Self::reserve`]), or the stop flag raised.
     fn stopped(&self) -> bool {
-        self.deadline
-            .is_some_and(|d| std::time::Instant::now() >= d)
+        let reserve = std::time::Duration::from_nanos(
+            self.reserve.load(std::sync::atomic::Ordering::Relaxed),
+        );
+        let now = std::time::Instant::now();
+        self.deadline.is_some_and(|d| now >= d)
+            || self.complete_by.is_some_and(|d| now + reserve >= d)
             || self
                 .stop
                 .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
@@ -408,7 +450,7 @@ impl Ctx<'_, '_> {
                     let mut u = Unit::default();
                     u.stats.roots = 1;
                     let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
-                    let c = p.map(|x| self.trace(root, x, &mut u.stats));
+                    let c = p.map(|x| Arc::new(self.trace(root, x, &mut u.stats)));
                     self.make(root, 0, 0, p, c, &all, Policy::Queue, &mut u);
                     u
                 })
@@ -443,14 +485,17 @@ impl Ctx<'_, '_> {
                 theta *= 0.5;
                 continue;
             }
-            let (selected, rest): (Vec<Open>, Vec<Open>) = open.into_iter().partition(take);
+            // (In place: the open list may hold a million sub-triangles.)
+            let mut selected = Vec::with_capacity(open.iter().filter(|o| take(o)).count());
+            selected.extend(open.extract_if(.., |o| take(o)));
             // A full queue: the rest of the work goes depth first.
-            let policy = if rest.len() + 4 * selected.len() > MAX_OPEN {
+            let policy = if open.len() + 4 * selected.len() > MAX_OPEN {
                 Policy::Local(if fixed { floor } else { theta.max(floor) })
             } else {
                 Policy::Queue
             };
-            open = rest;
+            let per_open = self.completion_cost(&open, &[]);
+
             stats.rounds += 1;
             let mut selected = selected.into_iter();
             loop {
@@ -469,6 +514,10 @@ impl Ctx<'_, '_> {
                 for u in units {
                     absorb(film, stats, &mut open, u);
                 }
+                self.reserve.store(
+                    (per_open * (open.len() + selected.len()) as Float) as u64,
+                    std::sync::atomic::Ordering::Relaxed,
+                );
                 if self.stopped() {
                     open.extend(selected);
                     break 'rounds;
@@ -493,11 +542,46 @@ impl Ctx<'_, '_> {
         }
     }
 
+    /// Under a budget, the wall time in nanoseconds of completing one open
+    /// sub-triangle: evenly spaced ones of `open` and `next` are completed
+    /// (in parallel, as the completion is) and thrown away, the rest by
+    /// proportion. Zero without a budget.
+    fn completion_cost(&self, open: &[Open], next: &[Open]) -> Float {
+        if self.deadline.is_none() {
+            return 0.0;
+        }
+        let n = open.len() + next.len();
+        let probes = n.min(COST_PROBES);
+        if probes == 0 {
+            return 0.0;
+        }
+        (0..probes).into_par_iter().for_each(|k| {
+            let i = k * n / probes;
+            let o = if i < open.len() {
+                &open[i]
+            } else {
+                &next[i - open.len()]
+            };
+            self.complete(o, &mut Unit::default());
+        });
+        let start = std::time::Instant::now();
+        (0..probes).into_par_iter().for_each(|k| {
+            let i = k * n / probes;
+            let o = if i < open.len() {
+                &open[i]
+            } else {
+                &next[i - open.len()]
+            };
+            self.complete(o, &mut Unit::default());
+        });
+        start.elapsed().as_nanos() as Float / probes as Float
+    }
+
     /// The flux at stake of `chain` on the sub-triangle `p` with corners `c`.
-    fn stake(&self, flux: Float, c: &[Corner; 3], chain: u32) -> Float {
+    fn stake(&self, flux: Float, c: &Corners, chain: u32) -> Float {
         let w = c
             .iter()
-            .filter_map(|x| x.of(chain).and_then(|l| l.weight))
+            .filter_map(|x| x.of(chain).and_then(|l| l.seen_weight()))
             .map(|w| w.luminance())
             .fold(self.weights[chain as usize], Float::max);
         flux * w
@@ -513,7 +597,7 @@ impl Ctx<'_, '_> {
         key: u64,
         depth: u32,
         p: [Vec3; 3],
-        c: [Corner; 3],
+        c: Corners,
         chains: &[u32],
         policy: Policy,
         u: &mut Unit,
@@ -539,13 +623,9 @@ impl Ctx<'_, '_> {
                 continue;
             }
             match beam(&c, chain) {
-                Beam::Seen(r, w, part) => {
-                    let edge = o.max_edge * if part { PART_EDGE } else { 1.0 };
-                    let wide = (0..3).any(|i| {
-                        let (a, b) = (r[i], r[(i + 1) % 3]);
-                        (a.0 - b.0).hypot(a.1 - b.1) > edge
-                    });
-                    if wide && deeper {
+                Beam::Seen(b) => {
+                    let edge = o.max_edge * if b.part() { PART_EDGE } else { 1.0 };
+                    if b.width() > edge && deeper {
                         keep.push(chain);
                         // Without a budget a wide beam splits further
                         // than the tolerance alone would take it.
@@ -556,8 +636,7 @@ impl Ctx<'_, '_> {
                         };
                         error += self.stake(flux, &c, chain) / boost;
                     } else {
-                        u.stats.partial += u64::from(part);
-                        self.splat_beam(light, &p, r, &w, u);
+                        self.splat_beam(light, &p, &b, edge, u);
                     }
                 }
                 Beam::Dark if deeper && self.seen_wide(&p) => {
@@ -627,7 +706,7 @@ impl Ctx<'_, '_> {
             0.5 * (p[2] + p[0]),
         ];
         let [c0, c1, c2] = o.c;
-        let [m01, m12, m20] = m.map(|x| self.trace(o.root, x, &mut u.stats));
+        let [m01, m12, m20] = m.map(|x| Arc::new(self.trace(o.root, x, &mut u.stats)));
         let d = o.depth + 1;
         let k = 4 * o.key;
         let (r, ch) = (o.root, &o.chains);
@@ -673,9 +752,9 @@ impl Ctx<'_, '_> {
         let (mut rest, mut stake) = (Vec::new(), 0.0);
         for &chain in &o.chains {
             match beam(&o.c, chain) {
-                Beam::Seen(r, w, part) => {
-                    u.stats.partial += u64::from(part);
-                    self.splat_beam(light, &o.p, r, &w, u);
+                Beam::Seen(b) => {
+                    let edge = self.options.max_edge * if b.part() { PART_EDGE } else { 1.0 };
+                    self.splat_beam(light, &o.p, &b, edge, u);
                 }
                 Beam::Dark => {
                     rest.push(chain);
@@ -739,7 +818,7 @@ impl Ctx<'_, '_> {
                 light.intensity_towards(dir) * (area * n.dot(&dir).abs() / d2 / SAMPLES as Float);
             for &chain in chains {
                 let Some(l) = corner.of(chain) else { continue };
-                let (Some(w), Some((x, y))) = (l.weight, l.raster) else {
+                let (Some(w), Some((x, y))) = (l.seen_weight(), l.raster) else {
                     continue;
                 };
                 if x >= 0.0 && y >= 0.0 && x < cam.width as Float && y < cam.height as Float {
@@ -751,7 +830,7 @@ impl Ctx<'_, '_> {
 
     /// True when a corner's path passes within [`BORDER_REACH`] beam widths
     /// (as seen from the light) of an open mesh's border.
-    fn near_border(&self, light: &PointLight, p: &[Vec3; 3], c: &[Corner; 3]) -> bool {
+    fn near_border(&self, light: &PointLight, p: &[Vec3; 3], c: &Corners) -> bool {
         let margin = c.iter().map(|x| x.margin).fold(Float::INFINITY, Float::min);
         if margin.is_infinite() {
             return false;
@@ -783,22 +862,45 @@ impl Ctx<'_, '_> {
     }
 
     /// Spreads a seen beam over the pixels its landing triangle covers.
+    /// Once at most `edge` pixels wide, its corners tell where the camera
+    /// sees it: the mean of their weights where seen (past a visibility
+    /// edge the blend is the edge's sub-pixel estimate). A wider beam (an
+    /// open sub-triangle completed whole) may hide an occluder's silhouette
+    /// between its corners: the mean of their weights occlusion aside is
+    /// spread where [`Mask::seen`] finds its receiver.
     fn splat_beam(
         &self,
         light: &PointLight,
         p: &[Vec3; 3],
-        tri: [(Float, Float); 3],
-        w: &[Rgb; 3],
+        b: &beam::Seen,
+        edge: Float,
         u: &mut Unit,
     ) {
         u.stats.beams += 1;
+        u.stats.partial += u64::from(b.part());
+        let wide = b.width() > edge;
+        let w = &b.weight;
+        let w = if wide {
+            [w[0], w[1], w[2]]
+        } else {
+            std::array::from_fn(|i| if b.seen[i] { w[i] } else { Rgb::ZERO })
+        };
         let value = light.beam_flux(p) * (w[0] + w[1] + w[2]) * (1.0 / 3.0);
         if value.is_black() {
             return;
         }
         let cam = &self.world.scene.camera;
+        let tri = b.raster;
         coverage(tri, cam.width, cam.height, &mut |i, f| {
-            u.out.push((i, value * f));
+            let f = if wide {
+                u.stats.masked += 1;
+                self.mask.seen(cam, i, f, &tri, &b.receiver)
+            } else {
+                f
+            };
+            if f > 0.0 {
+                u.out.push((i, value * f));
+            }
         });
     }
 }
