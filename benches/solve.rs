@@ -1,6 +1,9 @@
 //! Stage 2 solver: time per converged solve and iterations, for chains of
 //! k = 1..30 refractions through the `plates` stack, per cost and
-//! least-squares method. Every vertex starts from (1/3, 1/3).
+//! least-squares method (full-path Newton); then full-path Newton against
+//! the walk from the first vertex (variable reduction) on the generator's
+//! hard plates, with their convergence rates. Every vertex starts from
+//! (1/3, 1/3).
 //!
 //! `cargo bench --bench solve -- --warm-up-time 1 --measurement-time 3`
 
@@ -8,8 +11,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion};
-use pathcuts::solve::testing::plates;
-use pathcuts::solve::{Cost, LeastSquares, Problem, SolveOptions, Workspace};
+use pathcuts::solve::testing::{Hard, hard_chains, plates};
+use pathcuts::solve::{Cost, LeastSquares, Method, Problem, SolveOptions, Workspace};
 
 const KS: [usize; 7] = [1, 2, 3, 5, 10, 20, 30];
 
@@ -21,9 +24,86 @@ fn options(p: &Problem, cost: Cost, solver: LeastSquares) -> SolveOptions {
     SolveOptions {
         cost,
         solver,
+        method: Method::FullPath,
         length_scale: p.extent(),
         ..Default::default()
     }
+}
+
+/// 200 hard plates of k refractions: per method, the rate at which it
+/// finds the traced path, and the chains every method solves.
+fn hard(k: usize) -> (Vec<(Method, usize)>, Vec<Problem>) {
+    let chains = hard_chains(k as u64, k, Hard::Plates, 200);
+    let mut ws = Workspace::new();
+    let methods = [Method::FullPath, Method::Reduced, Method::Auto];
+    let found = |ws: &mut Workspace, p: &Problem, truth: &[[f64; 2]], m: Method| {
+        let o = SolveOptions {
+            method: m,
+            ..options(p, Cost::NormalizationFree, LeastSquares::Banded)
+        };
+        ws.solve_from(p, &init(p), &o).is_ok_and(|s| {
+            s.points
+                .iter()
+                .zip(&p.points(truth))
+                .all(|(a, b)| (a - b).norm() < 1e-7 * p.extent())
+        })
+    };
+    let rates = methods
+        .iter()
+        .map(|&m| {
+            (
+                m,
+                chains
+                    .iter()
+                    .filter(|(p, t)| found(&mut ws, p, t, m))
+                    .count(),
+            )
+        })
+        .collect();
+    let both = chains
+        .iter()
+        .filter(|(p, t)| methods.iter().all(|&m| found(&mut ws, p, t, m)))
+        .map(|(p, _)| p.clone())
+        .collect();
+    (rates, both)
+}
+
+fn method_table() {
+    println!("| k | full-path | reduced | auto (of 200 hard plates) |");
+    println!("|---|---|---|---|");
+    for k in [1, 2, 5, 10, 30] {
+        let (rates, _) = hard(k);
+        println!("| {k} | {} | {} | {} |", rates[0].1, rates[1].1, rates[2].1);
+    }
+}
+
+fn bench_methods(c: &mut Criterion) {
+    let mut group = c.benchmark_group("solve/method");
+    for k in [1, 2, 5, 10, 30] {
+        let (_, ok) = hard(k);
+        if ok.is_empty() {
+            continue;
+        }
+        for method in [Method::FullPath, Method::Reduced] {
+            let mut ws = Workspace::new();
+            let inits: Vec<_> = ok.iter().map(init).collect();
+            let opts: Vec<_> = ok
+                .iter()
+                .map(|p| SolveOptions {
+                    method,
+                    ..options(p, Cost::NormalizationFree, LeastSquares::Banded)
+                })
+                .collect();
+            let mut i = 0;
+            group.bench_function(BenchmarkId::new(method.name(), k), |b| {
+                b.iter(|| {
+                    i = (i + 1) % ok.len();
+                    black_box(ws.solve_from(&ok[i], &inits[i], &opts[i]).is_ok())
+                })
+            });
+        }
+    }
+    group.finish();
 }
 
 /// 32 solvable problems of k refractions, and those that `cost` solves.
@@ -97,11 +177,13 @@ fn bench(c: &mut Criterion) {
 
 fn main() {
     convergence_table();
+    method_table();
     let mut c = Criterion::default()
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(1))
         .sample_size(20)
         .configure_from_args();
     bench(&mut c);
+    bench_methods(&mut c);
     c.final_summary();
 }

@@ -547,7 +547,17 @@ fn json_interface() {
     assert_eq!(out["solutions"].as_array().unwrap().len(), 1);
     assert_eq!(out["rejected"].as_array().unwrap().len(), 0);
 
+    // The walk from the first vertex finds the same refraction point.
+    let reduced = with_init.replace(r#""cost""#, r#""method": "reduced", "cost""#);
+    let out = solve_json(&reduced).unwrap();
+    let x = out["solutions"][0]["points"][0][0].as_f64().unwrap();
+    assert!((x - a).abs() < 1e-10, "{x} vs {a}");
+
     for (bad, field) in [
+        (
+            text.replace("\"cost\"", "\"method\": \"walk\", \"cost\""),
+            "method",
+        ),
         (text.replace("\"cost\"", "\"costs\""), "costs"),
         (text.replace("[0, 0, 1]", "[0, 1]"), "start"),
         (text.replace("[[-10,-10,0],", "["), "vertices[0].positions"),

@@ -226,6 +226,11 @@ pub struct RenderArgs {
     /// The least-squares solver of each Newton step (default auto).
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
+    /// How each start is solved: full-path Newton restarted by the walk
+    /// from the first vertex where it ends rejected (auto), either alone
+    /// (default auto).
+    #[arg(long, value_enum)]
+    pub solve_method: Option<MethodArg>,
     /// Where Newton starts on a photon-found tuple: at the photon's
     /// barycentrics, or at the solver's seed grid (the centroid (1/3, 1/3)),
     /// the talk's start for comparing the costs (default photon).
@@ -364,6 +369,17 @@ pub enum CostArg {
     NormalizationFree,
     /// The Path Cuts cost `n_hat - h / |h|`.
     PathCuts,
+}
+
+/// Solve methods (see `solve::Method`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// Full-path Newton, restarted by the walk where it ends rejected.
+    Auto,
+    /// Full-path Newton only (the talk's solver).
+    FullPath,
+    /// The walk from the first vertex only (variable reduction).
+    Reduced,
 }
 
 /// Least-squares solvers (see `solve::LeastSquares`).

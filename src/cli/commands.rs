@@ -243,6 +243,11 @@ pub fn render(a: RenderArgs) -> Result<()> {
             SolverArg::Svd => crate::solve::LeastSquares::Svd,
             SolverArg::Banded => crate::solve::LeastSquares::Banded,
         },
+        method: match a.solve_method.unwrap_or(super::args::MethodArg::Auto) {
+            super::args::MethodArg::Auto => crate::solve::Method::Auto,
+            super::args::MethodArg::FullPath => crate::solve::Method::FullPath,
+            super::args::MethodArg::Reduced => crate::solve::Method::Reduced,
+        },
         ..Default::default()
     };
     let start = match a.newton_start.unwrap_or(super::args::StartArg::Photon) {
@@ -826,6 +831,8 @@ pub fn solve_stats_json(s: &crate::solve::SolveStats) -> serde_json::Value {
         "starts": s.starts,
         "solutions": s.solutions,
         "iterations": s.iterations,
+        "restarts": s.restarts,
+        "restarted": s.restarted,
         "rejected": rejected,
     })
 }

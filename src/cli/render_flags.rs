@@ -88,6 +88,7 @@ pub(crate) fn refuse_moot_flags(
         ("--newton-start", a.newton_start.is_some()),
         ("--cost", a.cost.is_some()),
         ("--solver", a.solver.is_some()),
+        ("--solve-method", a.solve_method.is_some()),
     ];
     let given = |list: &[(&'static str, bool)]| list.iter().find(|(_, g)| *g).map(|(f, _)| *f);
     if chains.is_empty() {

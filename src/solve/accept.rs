@@ -96,6 +96,11 @@ pub struct SolveStats {
     pub solutions: u64,
     /// Trial steps over all starts.
     pub iterations: u64,
+    /// Starts that ended rejected and were restarted by the walk from the
+    /// first vertex ([`super::Method::Auto`]), one count per restart.
+    pub restarts: u64,
+    /// Of them, those the walk turned into an accepted solution.
+    pub restarted: u64,
     /// Rejections, indexed like [`RejectReason::ALL`].
     pub rejected: [u64; RejectReason::ALL.len()],
 }
@@ -121,6 +126,8 @@ impl SolveStats {
         self.starts += other.starts;
         self.solutions += other.solutions;
         self.iterations += other.iterations;
+        self.restarts += other.restarts;
+        self.restarted += other.restarted;
         for (a, b) in self.rejected.iter_mut().zip(&other.rejected) {
             *a += b;
         }

@@ -4,8 +4,8 @@
 //! `{"start": [x,y,z], "end": [x,y,z], "vertices": [{"kind": "R"|"T",
 //! "eta": 1.5, "positions": [[..],[..],[..]], "normals": [[..],[..],[..]]}, ..],
 //! "cost": "normalization-free"|"path-cuts", "solver": "auto"|"qr"|"normal-equations"|"svd"|"banded",
-//! "init": [[u,v], ..], "seed_grid": n}` (the last four optional; normals used
-//! as given). Output: `{"solutions": [{"uv", "points", "iterations",
+//! "method": "auto"|"full-path"|"reduced", "init": [[u,v], ..], "seed_grid": n}`
+//! (the last five optional; normals used as given). Output: `{"solutions": [{"uv", "points", "iterations",
 //! "residual"}], "rejected": [{"reason", "start", "uv", "iterations", "vertex"}]}`.
 
 use serde_json::{Map, Value, json};
@@ -14,6 +14,7 @@ use super::accept::SolveStats;
 use super::chain::{Problem, SpecularVertex};
 use super::cost::Cost;
 use super::lstsq::LeastSquares;
+use super::method::Method;
 use super::newton::{SolveOptions, Workspace};
 use super::starts::seed_grid;
 use crate::math::{Float, Vec3};
@@ -116,6 +117,7 @@ pub fn parse_problem(text: &str) -> Result<ParsedProblem, String> {
         "vertices",
         "cost",
         "solver",
+        "method",
         "init",
         "seed_grid",
     ];
@@ -149,6 +151,11 @@ pub fn parse_problem(text: &str) -> Result<ParsedProblem, String> {
                     "solver: expected \"auto\", \"qr\", \"normal-equations\", \"svd\" or \"banded\", got {s}"
                 )
             })?;
+    }
+    if let Some(m) = o.get("method") {
+        options.method = m.as_str().and_then(Method::from_name).ok_or_else(|| {
+            format!("method: expected \"auto\", \"full-path\" or \"reduced\", got {m}")
+        })?;
     }
     let mut init = None;
     if let Some(v) = o.get("init") {

@@ -31,8 +31,11 @@ pub mod chain;
 pub mod cost;
 pub mod jacobian;
 pub mod json;
+mod lm;
 pub mod lstsq;
+pub mod method;
 pub mod newton;
+mod reduced;
 pub mod starts;
 pub mod testing;
 
@@ -43,5 +46,6 @@ pub use jacobian::{BlockTridiagonal, ConstraintJacobian, constraint_jacobian};
 pub use json::solve_json;
 
 pub use lstsq::{LeastSquares, LstsqWorkspace, SingularMatrix};
+pub use method::Method;
 pub use newton::{Solution, SolveOptions, Workspace, solve_from};
 pub use starts::{seed_grid, solve};

@@ -4,11 +4,12 @@
 //! the step while `|C|^2` does not decrease, double it back (up to 1) after
 //! a success.
 
-use super::accept::{Attempt, RejectReason, angular_residual, check};
+use super::accept::{Attempt, RejectReason, SolveStats, angular_residual, check};
 use super::chain::Problem;
 use super::cost::Cost;
 use super::jacobian::{BlockTridiagonal, residuals, residuals_and_jacobian};
 use super::lstsq::{LeastSquares, LstsqWorkspace};
+use super::method::Method;
 use crate::math::{Float, Vec3};
 
 /// Settings of the solver.
@@ -18,6 +19,9 @@ pub struct SolveOptions {
     pub cost: Cost,
     /// The least-squares method of each step.
     pub solver: LeastSquares,
+    /// The solver of each start: full-path Newton, the walk from the first
+    /// vertex, or both ([`Method`]).
+    pub method: Method,
     /// Trial steps allowed (each cost evaluation after a linear solve counts;
     /// the original Path Cuts stopped after 5).
     pub max_iterations: u32,
@@ -47,6 +51,7 @@ impl Default for SolveOptions {
         SolveOptions {
             cost: Cost::NormalizationFree,
             solver: LeastSquares::Auto,
+            method: Method::Auto,
             max_iterations: 50,
             tolerance: 1e-11,
             length_scale: 1.0,
@@ -83,6 +88,7 @@ pub struct Workspace {
     c_trial: Vec<Float>,
     dq: Vec<Float>,
     points: Vec<Vec3>,
+    floor: Vec<Float>,
     jac: BlockTridiagonal,
     lstsq: LstsqWorkspace,
 }
@@ -93,14 +99,15 @@ impl Workspace {
         Self::default()
     }
 
-    /// Gauss-Newton from `init` (one `[u, v]` per vertex), then acceptance.
+    /// One start from `init` (one `[u, v]` per vertex) by
+    /// `options.method`, then acceptance.
     pub fn solve_from(
         &mut self,
         problem: &Problem,
         init: &[[Float; 2]],
         options: &SolveOptions,
     ) -> Result<Solution, RejectReason> {
-        let a = self.attempt(problem, init, options);
+        let a = self.attempt_by_method(problem, init, options, &mut SolveStats::default());
         a.result.map(|()| Solution {
             points: problem.points(&a.uv),
             uv: a.uv,
@@ -155,6 +162,11 @@ impl Workspace {
         if !f.is_finite() {
             return (0, Err(RejectReason::DegenerateSegment));
         }
+        // The guard against the normalization-free cost's degenerate roots:
+        // no segment may shrink below COLLAPSE of its length at the start.
+        self.floor.clear();
+        self.floor
+            .extend((0..=k).map(|j| COLLAPSE * segment(problem, &self.points, j)));
         if f == 0.0 {
             return (0, Ok(()));
         }
@@ -205,13 +217,16 @@ impl Workspace {
                 continue;
             }
             left_domain = false;
-            let f_new = residuals(
+            let mut f_new = residuals(
                 problem,
                 &self.trial,
                 cost,
                 &mut self.points,
                 &mut self.c_trial,
             );
+            if (0..=k).any(|j| segment(problem, &self.points, j) < self.floor[j]) {
+                f_new = Float::INFINITY;
+            }
             if moved <= step_tol && f_new.is_finite() {
                 // Converged: the step no longer moves any vertex.
                 if f_new <= f {
@@ -245,6 +260,17 @@ impl Workspace {
         };
         (it, Err(reason))
     }
+}
+
+/// A trial step may not shrink a segment of the path below this share of
+/// its length at the start: where two consecutive vertices meet,
+/// `w_t x (x_{i+1} - x_i)` vanishes with the segment, a root of the
+/// normalization-free cost that is no path.
+pub(super) const COLLAPSE: Float = 1e-3;
+
+/// The length of segment `j` (`0..=k`) of the path through `points`.
+pub(super) fn segment(problem: &Problem, points: &[Vec3], j: usize) -> Float {
+    (problem.path_point(points, j + 1) - problem.path_point(points, j)).norm()
 }
 
 /// [`Workspace::solve_from`] with a temporary workspace.

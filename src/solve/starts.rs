@@ -111,7 +111,7 @@ impl Workspace {
         found: &[Solution],
     ) -> Result<Solution, Attempt> {
         stats.starts += 1;
-        let mut a = self.attempt(problem, init, options);
+        let mut a = self.attempt_by_method(problem, init, options, stats);
         stats.iterations += u64::from(a.iterations);
         if a.result.is_ok() {
             let sol = Solution {

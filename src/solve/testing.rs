@@ -215,6 +215,30 @@ impl Plates {
     }
 }
 
+/// The corners of a random triangle about `size` across in the plane
+/// normal to `g` (unit), around the origin, ordered so that
+/// `(P1 - P0) x (P2 - P0)` points along `g`.
+fn corners(rng: &mut Rng, g: &Vec3, size: Float) -> [Vec3; 3] {
+    let f = Frame::from_normal(*g);
+    let rot = rng.range(0.0, std::f64::consts::TAU);
+    let mut local = [Vec3::zeros(); 3];
+    for (j, l) in local.iter_mut().enumerate() {
+        let a = rot + j as Float * std::f64::consts::TAU / 3.0 + rng.range(-0.3, 0.3);
+        let r = size * rng.range(0.45, 0.6);
+        *l = f.s * (r * a.cos()) + f.t * (r * a.sin());
+    }
+    if (local[1] - local[0]).cross(&(local[2] - local[0])).dot(g) < 0.0 {
+        local.swap(1, 2);
+    }
+    local
+}
+
+/// The triangle `local` moved so that its barycentrics `(u, v)` fall on `x`.
+fn place(local: &[Vec3; 3], x: Vec3, u: Float, v: Float) -> [Vec3; 3] {
+    let at = local[0] + (local[1] - local[0]) * u + (local[2] - local[0]) * v;
+    local.map(|l| x + l - at)
+}
+
 /// A random solvable chain of the given kinds on small curved triangles
 /// (flat triangles of size 0.3 to 0.8 whose vertex normals fan out like a
 /// sphere's, convex or concave, tilted up to 35 degrees from the ray), with
@@ -237,22 +261,9 @@ pub fn curved_chain(rng: &mut Rng, kinds: &[Interaction]) -> Option<(Problem, Ve
         let axis = if facing { -d } else { d };
         let g = rng.cone(&axis, 35f64.to_radians());
         let size = rng.range(0.3, 0.8);
-        let f = Frame::from_normal(g);
-        let rot = rng.range(0.0, std::f64::consts::TAU);
-        let mut local = [Vec3::zeros(); 3];
-        for (j, l) in local.iter_mut().enumerate() {
-            let a = rot + j as Float * std::f64::consts::TAU / 3.0 + rng.range(-0.3, 0.3);
-            let r = size * rng.range(0.45, 0.6);
-            *l = f.s * (r * a.cos()) + f.t * (r * a.sin());
-        }
-        // Put x at barycentrics (u, v) and orient the corners so that
-        // (P1-P0) x (P2-P0) points along g.
-        if (local[1] - local[0]).cross(&(local[2] - local[0])).dot(&g) < 0.0 {
-            local.swap(1, 2);
-        }
+        let local = corners(rng, &g, size);
         let (u, v) = (rng.range(0.1, 0.6), rng.range(0.1, 0.35));
-        let at = local[0] + (local[1] - local[0]) * u + (local[2] - local[0]) * v;
-        let p = local.map(|l| x + l - at);
+        let p = place(&local, x, u, v);
         let curvature = rng.range(-0.6, 0.6) / size;
         let centre = (p[0] + p[1] + p[2]) / 3.0;
         let n = p.map(|pj| (g + (pj - centre) * curvature).normalize());
@@ -287,4 +298,151 @@ pub fn flat_triangle(kind: Interaction, eta: Float) -> SpecularVertex {
         ],
         [up; 3],
     )
+}
+
+/// The families of [`hard_chain`]: chains that defeat a plain Newton start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Hard {
+    /// Glass plates in air (0.5 to 1.5 apart, 0.5 to 1 thick), faces tilted
+    /// up to 4 degrees from the ray, vertex normals perturbed by up to 0.02.
+    Plates,
+    /// Thin curved shells: glass 0.002 to 0.02 thick between two parallel
+    /// faces whose normals fan out like a sphere's (the two vertices of a
+    /// shell nearly meet: the normalization-free cost's degenerate roots
+    /// lie close by).
+    Shells,
+    /// Plates, one of whose faces the path leaves within 0.5 to 3 degrees
+    /// of the critical angle, its point within 0.03 of the centroid (a
+    /// small step turns the refraction into total internal reflection).
+    NearTir,
+    /// Plates with mirrors: in air, one vertex in four reflects (tilted up
+    /// to 30 degrees).
+    Mixed,
+}
+
+impl Hard {
+    /// Every family.
+    pub const ALL: [Hard; 4] = [Hard::Plates, Hard::Shells, Hard::NearTir, Hard::Mixed];
+
+    /// The family's name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Hard::Plates => "plates",
+            Hard::Shells => "shells",
+            Hard::NearTir => "near-tir",
+            Hard::Mixed => "mixed",
+        }
+    }
+}
+
+/// A seeded hard chain of `k` vertices of `family`, built by tracing a ray
+/// forward (so its solution is known: the returned barycentrics). Each
+/// triangle is 3 to 6 units across with the path's point within 0.15 of
+/// the centroid in each barycentric (up to about a unit away), so that
+/// `(1/3, 1/3)` starts off the solution at every vertex. `None` when
+/// the trace failed a side condition or met total internal reflection
+/// (draw again).
+pub fn hard_chain(rng: &mut Rng, k: usize, family: Hard) -> Option<(Problem, Vec<[Float; 2]>)> {
+    let start = Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 2.0);
+    let mut o = start;
+    let mut d = rng.cone(&Vec3::new(0.0, 0.0, -1.0), 10f64.to_radians());
+    let mut inside = false;
+    let mut vertices = Vec::with_capacity(k);
+    let mut uv = Vec::with_capacity(k);
+    let eta = rng.range(1.3, 1.8);
+    // The vertex that passes near the critical angle (a leaving one).
+    let near = 2 * (rng.uniform() * (k / 2) as Float) as usize + 1;
+    let mut entered = Vec3::zeros();
+    for i in 0..k {
+        let mirror = family == Hard::Mixed && !inside && rng.uniform() < 0.25;
+        let kind = if mirror {
+            Interaction::Reflect
+        } else {
+            Interaction::Refract
+        };
+        let gap = match (family, inside) {
+            (Hard::Shells, true) => rng.range(0.002, 0.02),
+            (_, true) => rng.range(0.5, 1.0),
+            (_, false) => rng.range(0.5, 1.5),
+        };
+        let x = o + d * gap;
+        // The geometric normal: towards the ray for a mirror or a face the
+        // path enters, along it for a face it leaves; tilted off the ray.
+        let axis = if inside { d } else { -d };
+        let near_tir = family == Hard::NearTir && inside && i == near;
+        let g = if family == Hard::Shells && inside {
+            // The shell's far face is parallel to its near one.
+            -entered
+        } else if near_tir {
+            let critical = (1.0 / eta).asin();
+            let theta = critical - rng.range(0.5, 3.0).to_radians();
+            let f = Frame::from_normal(axis);
+            let phi = rng.range(0.0, std::f64::consts::TAU);
+            f.to_world(Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            ))
+        } else {
+            let tilt = match family {
+                Hard::Shells => 10.0,
+                _ if mirror => 30.0,
+                _ => 4.0,
+            };
+            rng.cone(&axis, f64::to_radians(tilt))
+        };
+        let size = rng.range(3.0, 6.0);
+        let local = corners(rng, &g, size);
+        let off = if near_tir { 0.03 } else { 0.15 };
+        let (u, v) = (
+            1.0 / 3.0 + rng.range(-off, off),
+            1.0 / 3.0 + rng.range(-off, off),
+        );
+        let p = place(&local, x, u, v);
+        let centre = (p[0] + p[1] + p[2]) / 3.0;
+        let n = if family == Hard::Shells {
+            let curvature = rng.range(-0.3, 0.3) / size;
+            p.map(|pj| (g + (pj - centre) * curvature).normalize())
+        } else {
+            p.map(|_| {
+                let e = Vec3::new(
+                    rng.range(-0.02, 0.02),
+                    rng.range(-0.02, 0.02),
+                    rng.range(-0.02, 0.02),
+                );
+                (g + e).normalize()
+            })
+        };
+        let vx = SpecularVertex::new(kind, if mirror { 1.0 } else { eta }, p, n);
+        d = scatter(&vx, u, v, &d)?;
+        o = x;
+        if !mirror {
+            inside = !inside;
+        }
+        entered = g;
+        vertices.push(vx);
+        uv.push([u, v]);
+    }
+    Some((
+        Problem::new(start, o + d * rng.range(0.5, 1.5), vertices),
+        uv,
+    ))
+}
+
+/// `count` hard chains of `k` vertices of `family` from `seed` (failed
+/// draws are drawn again).
+pub fn hard_chains(
+    seed: u64,
+    k: usize,
+    family: Hard,
+    count: usize,
+) -> Vec<(Problem, Vec<[Float; 2]>)> {
+    let mut rng = Rng::new(seed);
+    let mut out = Vec::with_capacity(count);
+    while out.len() < count {
+        if let Some(c) = hard_chain(&mut rng, k, family) {
+            out.push(c);
+        }
+    }
+    out
 }

@@ -1,0 +1,125 @@
+//! How one start is solved (a closed set): Newton on the whole path, the
+//! walk from the first vertex ([`super::reduced`]), or the whole path with
+//! the walk as its restart.
+//!
+//! The normalization-free cost has roots that are no specular path: a
+//! vertex outside its triangle, on the wrong side, or two consecutive
+//! vertices that meet (`w_t x (x_{i+1} - x_i)` vanishes with the segment).
+//! Gauss-Newton can slide into them from `(1/3, 1/3)` (its steps keep every
+//! segment above a thousandth of its starting length, which turns the slide
+//! into a stall), and near total internal reflection its steps overshoot.
+//! A start that ends rejected is restarted: by Levenberg-Marquardt from the
+//! same start ([`super::lm`]), whose damped steps turn where Newton's stall,
+//! then by the walk, whose iterates are specular paths but for the last
+//! segment, from the start's first vertex and from where Newton left it.
+
+use super::accept::{Attempt, RejectReason, SolveStats};
+use super::chain::Problem;
+use super::lm::solve_lm;
+use super::newton::{SolveOptions, Workspace};
+use super::reduced::solve_reduced;
+use crate::math::Float;
+
+/// The solver of each start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Method {
+    /// Gauss-Newton on all `2k` barycentrics; a start that ends rejected is
+    /// restarted by Levenberg-Marquardt, then by the walk from the first
+    /// vertex.
+    #[default]
+    Auto,
+    /// Gauss-Newton on all `2k` barycentrics only (the talk's solver).
+    FullPath,
+    /// The walk from the first vertex only: 2 unknowns for any chain.
+    Reduced,
+}
+
+impl Method {
+    /// Every method, for benchmarks and tests.
+    pub const ALL: [Method; 3] = [Method::Auto, Method::FullPath, Method::Reduced];
+
+    /// The name used in JSON and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Auto => "auto",
+            Method::FullPath => "full-path",
+            Method::Reduced => "reduced",
+        }
+    }
+
+    /// The method named `name` (see [`Method::name`]).
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+impl Workspace {
+    /// One start by `options.method`, counting restarts in `stats`.
+    pub(crate) fn attempt_by_method(
+        &mut self,
+        problem: &Problem,
+        init: &[[Float; 2]],
+        options: &SolveOptions,
+        stats: &mut SolveStats,
+    ) -> Attempt {
+        match options.method {
+            Method::FullPath => self.attempt(problem, init, options),
+            Method::Reduced => match init.first() {
+                Some(&q) if init.len() == problem.len() => solve_reduced(problem, q, options),
+                _ => self.attempt(problem, init, options),
+            },
+            Method::Auto => {
+                let a = self.attempt(problem, init, options);
+                let restart = matches!(a.result, Err(r) if r != RejectReason::InvalidStart);
+                if !restart || problem.is_empty() {
+                    return a;
+                }
+                // Levenberg-Marquardt from the same start, then the walk
+                // from the start's first vertex and from where Newton and
+                // Levenberg-Marquardt left it (pulled back into its
+                // triangle).
+                let mut iterations = a.iterations;
+                let mut rescued = |b: Attempt, stats: &mut SolveStats| {
+                    stats.restarts += 1;
+                    iterations += b.iterations;
+                    b.result.is_ok().then(|| {
+                        stats.restarted += 1;
+                        Attempt { iterations, ..b }
+                    })
+                };
+                let lm = solve_lm(problem, init, options);
+                let end = |a: &Attempt| {
+                    a.uv.first()
+                        .copied()
+                        .filter(|q| q.iter().all(|c| c.is_finite()))
+                        .map(into_triangle)
+                };
+                let starts = [Some(init[0]), end(&a), end(&lm)];
+                if let Some(b) = rescued(lm, stats) {
+                    return b;
+                }
+                for (n, q) in starts.into_iter().flatten().enumerate() {
+                    if n > 0 && q == init[0] {
+                        continue;
+                    }
+                    if let Some(b) = rescued(solve_reduced(problem, q, options), stats) {
+                        return b;
+                    }
+                }
+                Attempt { iterations, ..a }
+            }
+        }
+    }
+}
+
+/// The closest point of the triangle to barycentrics `q` (in barycentric
+/// coordinates, near enough for a start).
+fn into_triangle(q: [Float; 2]) -> [Float; 2] {
+    let (mut u, mut v) = (q[0].max(0.0), q[1].max(0.0));
+    let s = u + v;
+    if s > 1.0 {
+        u /= s;
+        v /= s;
+    }
+    [u, v]
+}

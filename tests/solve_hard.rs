@@ -1,0 +1,86 @@
+//! Hard chains from the seeded generator (`solve::testing::hard_chain`):
+//! tilted plates with perturbed normals, thin curved shells whose vertices
+//! nearly meet, paths that leave the glass near the critical angle, and
+//! mirrors mixed in. Each is traced forward, so convergence is judged
+//! against the known path, not by a small residual alone.
+
+use pathcuts::math::Float;
+use pathcuts::solve::testing::{Hard, hard_chains};
+use pathcuts::solve::{Cost, LeastSquares, Method, Problem, SolveOptions, Workspace};
+
+/// Solves each chain from `(1/3, 1/3)` at every vertex: how many were
+/// accepted, and how many equal the traced path (every vertex within
+/// `1e-7` of the chain's extent).
+fn rate(chains: &[(Problem, Vec<[Float; 2]>)], cost: Cost, method: Method) -> (usize, usize) {
+    let mut ws = Workspace::new();
+    let (mut ok, mut matched) = (0, 0);
+    for (p, truth) in chains {
+        let o = SolveOptions {
+            cost,
+            method,
+            solver: LeastSquares::Banded,
+            length_scale: p.extent(),
+            ..SolveOptions::default()
+        };
+        let init = vec![[1.0 / 3.0, 1.0 / 3.0]; p.len()];
+        if let Ok(s) = ws.solve_from(p, &init, &o) {
+            ok += 1;
+            let traced = p.points(truth);
+            if s.points
+                .iter()
+                .zip(&traced)
+                .all(|(a, b)| (a - b).norm() < 1e-7 * p.extent())
+            {
+                matched += 1;
+            }
+        }
+    }
+    (ok, matched)
+}
+
+/// 1,000 chains of 30 refractions (plates, shells, near-TIR): the default
+/// solver finds the traced path of at least 98.5% from the centroid alone
+/// (989 of 1,000 when this was written; full-path Newton alone 740).
+#[test]
+fn thirty_refractions_converge_from_the_centroid() {
+    let mut chains = hard_chains(1, 30, Hard::Plates, 334);
+    chains.extend(hard_chains(2, 30, Hard::Shells, 333));
+    chains.extend(hard_chains(3, 30, Hard::NearTir, 333));
+    let mut default = (0, 0);
+    for method in Method::ALL {
+        for cost in Cost::ALL {
+            let (ok, matched) = rate(&chains, cost, method);
+            println!(
+                "T^30, {} / {}: {ok}/{} accepted, {matched} equal to the traced path",
+                method.name(),
+                cost.name(),
+                chains.len()
+            );
+            if (method, cost) == (Method::default(), Cost::default()) {
+                default = (ok, matched);
+            }
+        }
+    }
+    assert!(
+        default.1 * 1000 >= 985 * chains.len(),
+        "default solver: {} of {} traced paths found",
+        default.1,
+        chains.len()
+    );
+}
+
+/// Chains of 1 to 30 vertices with mirrors mixed in: the default solver
+/// finds the traced path of at least 99% at every length.
+#[test]
+fn mixed_chains_of_every_length_converge() {
+    for (seed, k) in [1usize, 2, 5, 10, 30].into_iter().enumerate() {
+        let chains = hard_chains(10 + seed as u64, k, Hard::Mixed, 200);
+        let (ok, matched) = rate(&chains, Cost::default(), Method::default());
+        let (fp, _) = rate(&chains, Cost::default(), Method::FullPath);
+        println!("k = {k}: {matched}/{ok}/200 (full path alone: {fp})");
+        assert!(
+            matched * 100 >= 99 * chains.len(),
+            "k = {k}: {matched} of 200"
+        );
+    }
+}
