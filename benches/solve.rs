@@ -30,57 +30,52 @@ fn options(p: &Problem, cost: Cost, solver: LeastSquares) -> SolveOptions {
     }
 }
 
-/// 200 hard plates of k refractions: per method, the rate at which it
-/// finds the traced path, and the chains every method solves.
-fn hard(k: usize) -> (Vec<(Method, usize)>, Vec<Problem>) {
+/// Chain lengths of the method comparison.
+const METHOD_KS: [usize; 5] = [1, 2, 5, 10, 30];
+
+/// 200 hard plates of k refractions, each solved once per method: how
+/// many traced paths each method finds (full path, reduced, auto), and the
+/// chains every method solves.
+fn hard(k: usize) -> ([usize; 3], Vec<Problem>) {
     let chains = hard_chains(k as u64, k, Hard::Plates, 200);
     let mut ws = Workspace::new();
     let methods = [Method::FullPath, Method::Reduced, Method::Auto];
-    let found = |ws: &mut Workspace, p: &Problem, truth: &[[f64; 2]], m: Method| {
-        let o = SolveOptions {
-            method: m,
-            ..options(p, Cost::NormalizationFree, LeastSquares::Banded)
-        };
-        ws.solve_from(p, &init(p), &o).is_ok_and(|s| {
-            s.points
-                .iter()
-                .zip(&p.points(truth))
-                .all(|(a, b)| (a - b).norm() < 1e-7 * p.extent())
-        })
-    };
-    let rates = methods
-        .iter()
-        .map(|&m| {
-            (
-                m,
-                chains
+    let mut rates = [0; 3];
+    let mut both = Vec::new();
+    for (p, truth) in &chains {
+        let found = methods.map(|m| {
+            let o = SolveOptions {
+                method: m,
+                ..options(p, Cost::NormalizationFree, LeastSquares::Banded)
+            };
+            ws.solve_from(p, &init(p), &o).is_ok_and(|s| {
+                s.points
                     .iter()
-                    .filter(|(p, t)| found(&mut ws, p, t, m))
-                    .count(),
-            )
-        })
-        .collect();
-    let both = chains
-        .iter()
-        .filter(|(p, t)| methods.iter().all(|&m| found(&mut ws, p, t, m)))
-        .map(|(p, _)| p.clone())
-        .collect();
+                    .zip(&p.points(truth))
+                    .all(|(a, b)| (a - b).norm() < 1e-7 * p.extent())
+            })
+        });
+        for (r, f) in rates.iter_mut().zip(found) {
+            *r += usize::from(f);
+        }
+        if found.iter().all(|&f| f) {
+            both.push(p.clone());
+        }
+    }
     (rates, both)
 }
 
-fn method_table() {
+fn method_table(hard: &[([usize; 3], Vec<Problem>)]) {
     println!("| k | full-path | reduced | auto (of 200 hard plates) |");
     println!("|---|---|---|---|");
-    for k in [1, 2, 5, 10, 30] {
-        let (rates, _) = hard(k);
-        println!("| {k} | {} | {} | {} |", rates[0].1, rates[1].1, rates[2].1);
+    for (k, (rates, _)) in METHOD_KS.iter().zip(hard) {
+        println!("| {k} | {} | {} | {} |", rates[0], rates[1], rates[2]);
     }
 }
 
-fn bench_methods(c: &mut Criterion) {
+fn bench_methods(c: &mut Criterion, hard: &[([usize; 3], Vec<Problem>)]) {
     let mut group = c.benchmark_group("solve/method");
-    for k in [1, 2, 5, 10, 30] {
-        let (_, ok) = hard(k);
+    for (k, (_, ok)) in METHOD_KS.iter().zip(hard) {
         if ok.is_empty() {
             continue;
         }
@@ -177,13 +172,14 @@ fn bench(c: &mut Criterion) {
 
 fn main() {
     convergence_table();
-    method_table();
+    let hard: Vec<_> = METHOD_KS.iter().map(|&k| hard(k)).collect();
+    method_table(&hard);
     let mut c = Criterion::default()
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(1))
         .sample_size(20)
         .configure_from_args();
     bench(&mut c);
-    bench_methods(&mut c);
+    bench_methods(&mut c, &hard);
     c.final_summary();
 }

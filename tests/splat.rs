@@ -39,6 +39,21 @@ fn splatted(scene: &Scene, chains: &[ChainType], o: SplatOptions) -> (Film, Rend
     render::render(&world, &options(chains, Some(o), 0), &|_| {})
 }
 
+/// The light tracer restricted to `chains` (seed 13, two halves): its
+/// image, the noise of that image, and its brightest pixel's luminance.
+fn light_traced(world: &World, chains: &[ChainType], photons: u64) -> (Film, f64, f64) {
+    let ro = ReferenceOptions {
+        photons,
+        seed: 13,
+        chains: Some(chains.to_vec()),
+        max_depth: 64,
+        ..ReferenceOptions::default()
+    };
+    let (r, rs) = light_trace_halves(world, &ro, &|_| {});
+    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    (r, rs.noise.unwrap(), max)
+}
+
 fn check(name: &str, scene: &Scene, chains: &[ChainType], o: SplatOptions, photons: u64) {
     let (det, stats) = splatted(scene, chains, o);
     assert!(det.is_valid(), "{name}: invalid pixel");
@@ -48,16 +63,7 @@ fn check(name: &str, scene: &Scene, chains: &[ChainType], o: SplatOptions, photo
         "{name}: a camera sample gathered"
     );
     let world = World::new(scene);
-    let ro = ReferenceOptions {
-        photons,
-        seed: 13,
-        chains: Some(chains.to_vec()),
-        max_depth: 64,
-        ..ReferenceOptions::default()
-    };
-    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
-    let noise = rs.noise.unwrap();
-    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    let (r, noise, max) = light_traced(&world, chains, photons);
     assert!(max > 0.0, "{name}: the reference has no caustic");
     let m = compare(&det, &r, 0.01 * max).unwrap();
     eprintln!(
@@ -258,15 +264,7 @@ fn a_splat_stopped_early_is_complete() {
     assert_eq!(st.splat.rounds, 0, "the stop flag was not honoured");
     assert!(st.splat.open > 0);
     let (full, _) = splatted(&s, &c, SplatOptions::default());
-    let ro = ReferenceOptions {
-        photons: 1 << 21,
-        seed: 13,
-        chains: Some(c.clone()),
-        max_depth: 64,
-        ..ReferenceOptions::default()
-    };
-    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
-    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    let (r, noise, max) = light_traced(&world, &c, 1 << 21);
     let e = compare(&early, &r, 0.01 * max).unwrap();
     let f = compare(&full, &r, 0.01 * max).unwrap();
     eprintln!(
@@ -275,7 +273,7 @@ fn a_splat_stopped_early_is_complete() {
         100.0 * e.bias,
         f.relmse,
         100.0 * f.bias,
-        rs.noise.unwrap()
+        noise
     );
     assert!(e.relmse > f.relmse, "refinement did not help");
     assert!(e.bias.abs() < 0.02, "early bias {}", e.bias);
@@ -325,15 +323,7 @@ fn wide_beams_put_no_light_where_the_receiver_is_hidden() {
         leaked <= 1e-4 * total,
         "{leaked} of {total} on hidden pixels"
     );
-    let ro = ReferenceOptions {
-        photons: 1 << 21,
-        seed: 13,
-        chains: Some(c.clone()),
-        max_depth: 64,
-        ..ReferenceOptions::default()
-    };
-    let (r, _) = light_trace_halves(&world, &ro, &|_| {});
-    let max = r.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+    let (r, _, max) = light_traced(&world, &c, 1 << 21);
     let m = compare(&early, &r, 0.01 * max).unwrap();
     eprintln!(
         "early ring: relmse {:.3e}, bias {:+.3}%",

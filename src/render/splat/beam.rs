@@ -262,6 +262,10 @@ impl Tracer<'_, '_> {
     }
 }
 
+/// The share of `max_edge` below which a beam that the camera sees in part
+/// is blended rather than split.
+const PART_EDGE: Float = 0.125;
+
 /// What the corners of a beam say about one chain.
 pub(super) enum Beam {
     /// All three land on one smooth piece in front of the camera, and it
@@ -281,15 +285,29 @@ pub(super) struct Seen {
     pub weight: [Rgb; 3],
     /// Whether the camera sees each.
     pub seen: [bool; 3],
-    /// Where they landed ([`super::mask`] tells, pixel by pixel, where the
-    /// camera sees it).
-    pub receiver: Receiver,
+    /// Where they landed.
+    pub points: [Vec3; 3],
+    /// The smooth patch they landed on.
+    pub patch: u32,
 }
 
 impl Seen {
     /// True when the camera does not see some corner.
     pub fn part(&self) -> bool {
         self.seen.iter().any(|s| !s)
+    }
+
+    /// The widest the beam may be on the image, in pixels, to be splatted
+    /// with its corners' own visibility: `max_edge`, or
+    /// [`PART_EDGE`] of it when the camera sees it in part.
+    pub fn final_edge(&self, max_edge: Float) -> Float {
+        max_edge * if self.part() { PART_EDGE } else { 1.0 }
+    }
+
+    /// Where the beam landed, for [`super::mask`] to tell, pixel by pixel,
+    /// where the camera sees it.
+    pub fn receiver(&self) -> Receiver {
+        Receiver::new(self.patch, &self.points)
     }
 
     /// The longest edge of the landing triangle on the image, in pixels.
@@ -318,7 +336,8 @@ pub(super) fn beam(c: &Corners, chain: u32) -> Beam {
                     raster: [ra, rb, rd],
                     weight: l.map(|x| x.weight.unwrap_or(Rgb::ZERO)),
                     seen: l.map(|x| x.seen),
-                    receiver: Receiver::new(a.patch, &l.map(|x| x.point)),
+                    points: l.map(|x| x.point),
+                    patch: a.patch,
                 })
             } else {
                 Beam::Mixed

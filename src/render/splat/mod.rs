@@ -179,10 +179,6 @@ const BORDER_SLACK: u32 = 2;
 /// occluder's edge.
 const DARK_STAKE: Float = 0.1;
 
-/// The share of `max_edge` below which a beam that the camera sees in part
-/// is blended rather than split.
-const PART_EDGE: Float = 0.125;
-
 /// Without a budget, a beam whose image is too wide counts its stake over
 /// this share as its error: spread whole it errs where its landing map
 /// bends, which the stake alone does not see, so it splits while its stake
@@ -494,7 +490,7 @@ impl Ctx<'_, '_> {
             } else {
                 Policy::Queue
             };
-            let per_open = self.completion_cost(&open, &[]);
+            let per_open = self.completion_cost(&open);
 
             stats.rounds += 1;
             let mut selected = selected.into_iter();
@@ -543,37 +539,23 @@ impl Ctx<'_, '_> {
     }
 
     /// Under a budget, the wall time in nanoseconds of completing one open
-    /// sub-triangle: evenly spaced ones of `open` and `next` are completed
-    /// (in parallel, as the completion is) and thrown away, the rest by
-    /// proportion. Zero without a budget.
-    fn completion_cost(&self, open: &[Open], next: &[Open]) -> Float {
-        if self.deadline.is_none() {
+    /// sub-triangle: [`COST_PROBES`] evenly spaced ones of `open` are
+    /// completed (in parallel, as the completion is) and thrown away, once
+    /// to warm the caches (cold, the estimate was twice the time taken) and
+    /// once timed. Zero without a budget.
+    fn completion_cost(&self, open: &[Open]) -> Float {
+        let probes = open.len().min(COST_PROBES);
+        if self.deadline.is_none() || probes == 0 {
             return 0.0;
         }
-        let n = open.len() + next.len();
-        let probes = n.min(COST_PROBES);
-        if probes == 0 {
-            return 0.0;
-        }
-        (0..probes).into_par_iter().for_each(|k| {
-            let i = k * n / probes;
-            let o = if i < open.len() {
-                &open[i]
-            } else {
-                &next[i - open.len()]
-            };
-            self.complete(o, &mut Unit::default());
-        });
+        let run = || {
+            (0..probes).into_par_iter().for_each(|k| {
+                self.complete(&open[k * open.len() / probes], &mut Unit::default());
+            })
+        };
+        run();
         let start = std::time::Instant::now();
-        (0..probes).into_par_iter().for_each(|k| {
-            let i = k * n / probes;
-            let o = if i < open.len() {
-                &open[i]
-            } else {
-                &next[i - open.len()]
-            };
-            self.complete(o, &mut Unit::default());
-        });
+        run();
         start.elapsed().as_nanos() as Float / probes as Float
     }
 
@@ -624,8 +606,7 @@ impl Ctx<'_, '_> {
             }
             match beam(&c, chain) {
                 Beam::Seen(b) => {
-                    let edge = o.max_edge * if b.part() { PART_EDGE } else { 1.0 };
-                    if b.width() > edge && deeper {
+                    if b.width() > b.final_edge(o.max_edge) && deeper {
                         keep.push(chain);
                         // Without a budget a wide beam splits further
                         // than the tolerance alone would take it.
@@ -636,7 +617,7 @@ impl Ctx<'_, '_> {
                         };
                         error += self.stake(flux, &c, chain) / boost;
                     } else {
-                        self.splat_beam(light, &p, &b, edge, u);
+                        self.splat_beam(light, &p, &b, u);
                     }
                 }
                 Beam::Dark if deeper && self.seen_wide(&p) => {
@@ -752,10 +733,7 @@ impl Ctx<'_, '_> {
         let (mut rest, mut stake) = (Vec::new(), 0.0);
         for &chain in &o.chains {
             match beam(&o.c, chain) {
-                Beam::Seen(b) => {
-                    let edge = self.options.max_edge * if b.part() { PART_EDGE } else { 1.0 };
-                    self.splat_beam(light, &o.p, &b, edge, u);
-                }
+                Beam::Seen(b) => self.splat_beam(light, &o.p, &b, u),
                 Beam::Dark => {
                     rest.push(chain);
                     stake += DARK_STAKE * flux * self.weights[chain as usize];
@@ -862,23 +840,18 @@ impl Ctx<'_, '_> {
     }
 
     /// Spreads a seen beam over the pixels its landing triangle covers.
-    /// Once at most `edge` pixels wide, its corners tell where the camera
+    /// Once at most [`beam::Seen::final_edge`] pixels wide, its corners tell where the camera
     /// sees it: the mean of their weights where seen (past a visibility
     /// edge the blend is the edge's sub-pixel estimate). A wider beam (an
     /// open sub-triangle completed whole) may hide an occluder's silhouette
     /// between its corners: the mean of their weights occlusion aside is
     /// spread where [`Mask::seen`] finds its receiver.
-    fn splat_beam(
-        &self,
-        light: &PointLight,
-        p: &[Vec3; 3],
-        b: &beam::Seen,
-        edge: Float,
-        u: &mut Unit,
-    ) {
+    fn splat_beam(&self, light: &PointLight, p: &[Vec3; 3], b: &beam::Seen, u: &mut Unit) {
         u.stats.beams += 1;
         u.stats.partial += u64::from(b.part());
-        let wide = b.width() > edge;
+        // Only a wide beam needs its receiver (a cross product, a norm).
+        let receiver = (b.width() > b.final_edge(self.options.max_edge)).then(|| b.receiver());
+        let wide = receiver.is_some();
         let w = &b.weight;
         let w = if wide {
             [w[0], w[1], w[2]]
@@ -892,11 +865,12 @@ impl Ctx<'_, '_> {
         let cam = &self.world.scene.camera;
         let tri = b.raster;
         coverage(tri, cam.width, cam.height, &mut |i, f| {
-            let f = if wide {
-                u.stats.masked += 1;
-                self.mask.seen(cam, i, f, &tri, &b.receiver)
-            } else {
-                f
+            let f = match &receiver {
+                Some(r) => {
+                    u.stats.masked += 1;
+                    self.mask.seen(cam, i, f, &tri, r)
+                }
+                None => f,
             };
             if f > 0.0 {
                 u.out.push((i, value * f));
