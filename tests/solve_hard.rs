@@ -39,8 +39,8 @@ fn rate(chains: &[(Problem, Vec<[Float; 2]>)], cost: Cost, method: Method) -> (u
 }
 
 /// 1,000 chains of 30 refractions (plates, shells, near-TIR): the default
-/// solver finds the traced path of at least 98.5% from the centroid alone
-/// (989 of 1,000 when this was written; full-path Newton alone 740).
+/// solver finds the traced path of at least 99% from the centroid alone
+/// (990 of 1,000 when this was written; full-path Newton alone 740).
 #[test]
 fn thirty_refractions_converge_from_the_centroid() {
     let mut chains = hard_chains(1, 30, Hard::Plates, 334);
@@ -62,7 +62,7 @@ fn thirty_refractions_converge_from_the_centroid() {
         }
     }
     assert!(
-        default.1 * 1000 >= 985 * chains.len(),
+        default.1 * 100 >= 99 * chains.len(),
         "default solver: {} of {} traced paths found",
         default.1,
         chains.len()

@@ -1,7 +1,7 @@
 //! The Specular Polynomials test cases (`../shared/scenes/spoly/sp_plane`,
 //! the gold slab with a wavy top over a floor; skipped where absent): every
 //! path that full-path Newton finds from a 21-start seed grid, the default
-//! solver finds from the centroid alone, but for at most 1 in 20. Chains R (the scene's own) and TT
+//! solver finds from the centroid alone. Chains R (the scene's own) and TT
 //! (the slab as glass, eta 1.5, over a flat bottom face 0.1 below it: in
 //! through the wavy top, out through the bottom, as in Specular
 //! Polynomials' slab), every tuple, towards a 12 x 12 grid of points on the
@@ -134,9 +134,9 @@ fn every_grid_solution_is_found_from_the_centroid() {
         let (miss, total) = missed(problems);
         println!("{chain}: {total} paths from the grid, {miss} missed from the centroid");
         assert!(total > 0, "{chain}: the grid found no path");
-        // One R path (at (0.05, 0.14), near an edge) is missed when this
-        // was written: from the centroid Newton, Levenberg-Marquardt and
-        // the walk all end at a root outside the triangle.
-        assert!(miss * 20 <= total, "{chain}: {miss} of {total} missed");
+        // The R path at barycentrics (0.05, 0.14), near an edge, is found
+        // only by the walk from the spread starts: from the centroid Newton,
+        // Levenberg-Marquardt and the walk all end outside the triangle.
+        assert_eq!(miss, 0, "{chain}: {miss} of {total} missed");
     }
 }

@@ -11,7 +11,10 @@
 //! A start that ends rejected is restarted: by Levenberg-Marquardt from the
 //! same start ([`super::lm`]), whose damped steps turn where Newton's stall,
 //! then by the walk, whose iterates are specular paths but for the last
-//! segment, from the start's first vertex and from where Newton left it.
+//! segment, from the start's first vertex, from where Newton and
+//! Levenberg-Marquardt left it, and from three points spread over the
+//! first triangle (near total internal reflection the walk's basin is a
+//! few hundredths of the triangle wide).
 
 use super::accept::{Attempt, RejectReason, SolveStats};
 use super::chain::Problem;
@@ -25,7 +28,8 @@ use crate::math::Float;
 pub enum Method {
     /// Gauss-Newton on all `2k` barycentrics; a start that ends rejected is
     /// restarted by Levenberg-Marquardt, then by the walk from the first
-    /// vertex.
+    /// vertex (from the start, from where the others ended, and from
+    /// [`SPREAD`]).
     #[default]
     Auto,
     /// Gauss-Newton on all `2k` barycentrics only (the talk's solver).
@@ -94,11 +98,14 @@ impl Workspace {
                         .filter(|q| q.iter().all(|c| c.is_finite()))
                         .map(into_triangle)
                 };
-                let starts = [Some(init[0]), end(&a), end(&lm)];
+                let starts = [Some(init[0]), end(&a), end(&lm)]
+                    .into_iter()
+                    .flatten()
+                    .chain(SPREAD);
                 if let Some(b) = rescued(lm, stats) {
                     return b;
                 }
-                for (n, q) in starts.into_iter().flatten().enumerate() {
+                for (n, q) in starts.enumerate() {
                     if n > 0 && q == init[0] {
                         continue;
                     }
@@ -111,6 +118,11 @@ impl Workspace {
         }
     }
 }
+
+/// Further first-vertex starts of the walk, spread over the triangle
+/// (barycentrics `(u, v)`): one towards each corner, at weight 0.6, a
+/// fixed pattern so renders stay deterministic. Only starts that every other restart lost come here.
+pub const SPREAD: [[Float; 2]; 3] = [[0.6, 0.2], [0.2, 0.6], [0.2, 0.2]];
 
 /// The closest point of the triangle to barycentrics `q` (in barycentric
 /// coordinates, near enough for a start).
