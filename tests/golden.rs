@@ -106,14 +106,15 @@ fn images(name: &str, scene: &scene::Scene) -> Vec<(&'static str, Film)> {
         world: &world,
         options: light,
     };
-    let mut film = Film::new(direct.width, direct.height);
+    let mut exact = render::exact_film(&world);
     let mut stats = render::RenderStats::default();
     tracer.render_into(
         &Schedule::new(1, None, None),
-        &mut film,
+        &mut exact,
         &mut stats,
         &|_| {},
     );
+    let film = exact.to_film();
     assert_eq!(film, direct);
     assert_eq!(stats.samples, 1 << 16);
     out.push(("light_tracer", film));

@@ -48,6 +48,26 @@ pub enum Command {
     Tuples(TuplesArgs),
     /// Write a scene as a Mitsuba 3 scene (XML and PLY meshes).
     Export(ExportArgs),
+    /// Add the parts of a render (`render --part i/n`) into one image.
+    Merge(MergeArgs),
+}
+
+/// `pathcuts merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The parts' EXR files, each written by `render --part i/n`: all n of
+    /// one render, each once, in any order.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Write the merged linear float OpenEXR here.
+    #[arg(long)]
+    pub exr: Option<PathBuf>,
+    /// Write a tone-mapped sRGB PNG here.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// PNG exposure in stops (needs -o).
+    #[arg(long, allow_negative_numbers = true)]
+    pub exposure: Option<f64>,
 }
 
 /// `pathcuts export`.
@@ -148,6 +168,12 @@ pub struct RenderArgs {
     /// Override the scene's resolution, WxH.
     #[arg(long, value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
+    /// Render only part `i` of `n` of the work (`i` from 0: the gather's
+    /// tiles, the splat's roots and batches dealt round-robin) into an EXR
+    /// that holds its exact sums; `pathcuts merge` adds the n parts into
+    /// the image one process makes, bit for bit. Needs `--exr`.
+    #[arg(long)]
+    pub part: Option<crate::render::Part>,
     /// Samples per pixel (a fixed stratified pattern).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub spp: Option<u32>,

@@ -9,8 +9,8 @@ use crate::render::{self, RenderOptions, World, output};
 use crate::scene::{self, ChainType, Light, Scene};
 
 use super::args::{
-    CompareArgs, CostArg, ExportArgs, FalseColorArg, GenerateArgs, InfoArgs, ReferenceArgs,
-    RenderArgs, SolveArgs, SolverArg, TupleMethod,
+    CompareArgs, CostArg, ExportArgs, FalseColorArg, GenerateArgs, InfoArgs, MergeArgs,
+    ReferenceArgs, RenderArgs, SolveArgs, SolverArg, TupleMethod,
 };
 
 static SCENE_OPTIONS: std::sync::OnceLock<scene::mitsuba::MitsubaOptions> =
@@ -193,6 +193,46 @@ fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
+/// `pathcuts merge`: the parts of a render added into its image.
+pub fn merge(a: MergeArgs) -> Result<()> {
+    if a.output.is_none() && a.exr.is_none() {
+        return Err(Error::Invalid(
+            "nothing to write: give -o OUT.png and/or --exr OUT.exr".into(),
+        ));
+    }
+    let exposure = a.exposure.unwrap_or(0.0);
+    check_exposure(exposure)?;
+    if a.output.is_none() && a.exposure.is_some() {
+        return Err(Error::Invalid(
+            "--exposure sets the PNG's tone mapping and no PNG is written (-o)".into(),
+        ));
+    }
+    if let Some(p) = &a.output {
+        check_output(p, "png")?;
+    }
+    if let Some(p) = &a.exr {
+        check_output(p, "exr")?;
+    }
+    let (film, info) = render::parts::merge(&a.parts)?;
+    let info = output::ImageInfo {
+        comment: command_line(),
+        ..info
+    };
+    if let Some(p) = &a.exr {
+        output::write_exr(p, &film, &info)?;
+    }
+    if let Some(p) = &a.output {
+        output::write_png(p, &film, exposure)?;
+    }
+    eprintln!(
+        "merged {} parts into {}x{}",
+        a.parts.len(),
+        film.width,
+        film.height
+    );
+    Ok(())
+}
+
 /// `pathcuts render`.
 pub fn render(a: RenderArgs) -> Result<()> {
     if a.output.is_none() && a.exr.is_none() {
@@ -215,6 +255,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
     }
     let scene = load_scene_sized(&a.scene, a.size)?;
     let a = super::render_flags::with_scene_integrator(a, &scene.render.integrator)?;
+    super::render_flags::refuse_with_part(&a)?;
     let chains = match (a.chains.as_deref(), a.max_specular) {
         (_, Some(k)) => crate::scene::chain::chains_up_to(k as usize, &scene.materials),
         (Some([one]), None) if one == "none" => Vec::new(),
@@ -319,11 +360,12 @@ pub fn render(a: RenderArgs) -> Result<()> {
             tolerance: a.splat_tolerance.unwrap_or(render::splat::TOLERANCE),
             ..render::splat::SplatOptions::default()
         }),
+        part: a.part.unwrap_or_default(),
         ..RenderOptions::default()
     };
     options.path.max_depth = camera_depth;
     let spec = render::spec::RenderSpec::of(&options, scene_options().area_light_points).to_json();
-    let (film, stats) = with_threads(a.threads, || {
+    let (exact, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
         let per_pass = w as u64 * h as u64;
         let bar_len = per_pass * (options.passes.min(1 << 20) as u64);
@@ -335,7 +377,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         let start = std::time::Instant::now();
         let tuples = std::sync::atomic::AtomicU64::new(0);
         let solutions = std::sync::atomic::AtomicU64::new(0);
-        let r = render::render(&world, &options, &|t: &render::TileDone| {
+        let r = render::render_exact(&world, &options, &|t: &render::TileDone| {
             use std::sync::atomic::Ordering::Relaxed;
             let n = tuples.fetch_add(t.tuples, Relaxed) + t.tuples;
             let m = solutions.fetch_add(t.solutions, Relaxed) + t.solutions;
@@ -357,6 +399,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         )));
     }
     let film = match &stats.counts {
+        _ if a.part.is_some() => exact.to_film(),
         Some(c) => {
             eprintln!(
                 "false colour: brightest = {:.1} {} per sample (99th percentile; largest {:.1})",
@@ -369,15 +412,20 @@ pub fn render(a: RenderArgs) -> Result<()> {
             );
             c.to_film(None)
         }
-        None => film,
+        None => exact.to_film(),
     };
     let info = output::ImageInfo {
         comment: command_line(),
         passes: stats.passes,
         spec: spec.to_string(),
     };
-    if let Some(p) = &a.exr {
-        output::write_exr(p, &film, &info)?;
+    match (&a.exr, a.part) {
+        (Some(p), Some(part)) => {
+            let fp = render::parts::fingerprint(&scene, &spec.to_string());
+            render::parts::write_part(p, &exact, &info, part, &fp)?;
+        }
+        (Some(p), None) => output::write_exr(p, &film, &info)?,
+        _ => {}
     }
     if let Some(p) = &a.output {
         output::write_png(p, &film, exposure)?;
@@ -725,6 +773,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         max_depth,
         seconds: a.seconds,
         stop: Some(interrupt_flag()),
+        part: render::Part::WHOLE,
     };
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);

@@ -51,6 +51,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Command::Solve(a) => commands::solve(a),
         Command::Tuples(a) => tuples::tuples(a),
         Command::Export(a) => commands::export(a),
+        Command::Merge(a) => commands::merge(a),
     }
 }
 

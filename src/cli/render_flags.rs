@@ -160,3 +160,31 @@ pub(crate) fn refuse_moot_flags(
     }
     Ok(())
 }
+
+/// Refuses what a part of a render (`--part`) cannot do: its file is an
+/// EXR of exact sums for `pathcuts merge`, and adaptive refinement and
+/// false colour read neighbouring pixels or whole-image statistics that
+/// another part holds.
+pub(crate) fn refuse_with_part(a: &RenderArgs) -> Result<()> {
+    let Some(part) = a.part else {
+        return Ok(());
+    };
+    let refuse = |why: &str| Err(Error::Invalid(format!("--part {part}: {why}")));
+    if a.exr.is_none() {
+        return refuse("a part is written as an EXR of exact sums: give --exr PART.exr");
+    }
+    if a.output.is_some() {
+        return refuse(
+            "a part's image is a share of the work, not a picture: leave out -o and give it to `pathcuts merge -o`",
+        );
+    }
+    if a.adaptive.unwrap_or(0) > 0 {
+        return refuse(
+            "adaptive refinement compares pixels with neighbours that other parts render: leave out --adaptive",
+        );
+    }
+    if a.false_color.is_some() {
+        return refuse("false colour counts per pixel are not merged: leave out --false-color");
+    }
+    Ok(())
+}

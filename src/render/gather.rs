@@ -12,8 +12,8 @@ use crate::math::{Float, Rgb};
 use super::integrators::Integrator;
 use super::schedule::{Schedule, tile_origins};
 use super::{
-    CountImage, FalseColor, Film, RenderOptions, RenderStats, TileDone, World, adaptive, caustics,
-    integrator, sampling, valid_pixel,
+    CountImage, ExactFilm, FalseColor, Film, RenderOptions, RenderStats, TileDone, World, adaptive,
+    caustics, integrator, sampling, valid_pixel,
 };
 
 /// One tile's result: its origin, pixel values, counts and caustic work.
@@ -48,11 +48,12 @@ impl<'w, 's> Gather<'w, 's> {
 impl Integrator for Gather<'_, '_> {
     /// The mean of the passes done (each `options.spp` samples per pixel in
     /// a pattern shifted per pass), refined per pass with
-    /// `options.adaptive`; the passes stop at `schedule`'s budget.
+    /// `options.adaptive`; the passes stop at `schedule`'s budget. Only the
+    /// tiles `options.part` owns are rendered (the others stay black).
     fn render_into(
         &self,
         schedule: &Schedule,
-        film: &mut Film,
+        film: &mut ExactFilm,
         stats: &mut RenderStats,
         progress: &(dyn Fn(&TileDone) + Sync),
     ) {
@@ -60,7 +61,16 @@ impl Integrator for Gather<'_, '_> {
         let cam = &world.scene.camera;
         let (w, h) = (cam.width, cam.height);
         let ts = options.tile.max(1);
-        let tiles = tile_origins(w, h, ts);
+        let tiles: Vec<(u32, u32)> = tile_origins(w, h, ts)
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| options.part.owns(*i as u64))
+            .map(|(_, t)| t)
+            .collect();
+        let owned_pixels: u64 = tiles
+            .iter()
+            .map(|&(x0, y0)| u64::from((x0 + ts).min(w) - x0) * u64::from((y0 + ts).min(h) - y0))
+            .sum();
         let spp = options.spp.max(1);
         let caustics = self.caustics.as_ref();
         let mut sum = Film::new(w, h);
@@ -127,10 +137,12 @@ impl Integrator for Gather<'_, '_> {
             cstats.photons.merge(c.photon_stats());
         }
         let inv = 1.0 / passes as Float;
-        for (f, p) in film.pixels.iter_mut().zip(&sum.pixels) {
-            *f += *p * inv;
+        for (i, p) in sum.pixels.iter().enumerate() {
+            if !p.is_black() {
+                film.add(i, *p * inv);
+            }
         }
-        stats.samples += w as u64 * h as u64 * spp as u64 * passes as u64 + astats.samples;
+        stats.samples += owned_pixels * spp as u64 * passes as u64 + astats.samples;
         stats.passes = passes;
         stats.counts = options.count.map(|_| CountImage {
             width: w,

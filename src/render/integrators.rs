@@ -9,17 +9,18 @@
 use super::reference::{self, ReferenceOptions, ReferenceStats};
 use super::schedule::Schedule;
 use super::splat::{self, SplatOptions};
-use super::{Film, RenderStats, TileDone, World, valid_pixel};
+use super::{ExactFilm, Part, RenderStats, TileDone, World, valid_pixel};
 
 /// An estimator of the camera image.
 pub trait Integrator {
-    /// Adds this integrator's estimate into `film` (the camera's size) and
-    /// its work into `stats`, stopping as `schedule` says; `progress` is
-    /// told of each finished tile of camera samples.
+    /// Adds this integrator's estimate into `film` (the camera's size;
+    /// exact sums, so that no integrator's order or split changes the
+    /// image) and its work into `stats`, stopping as `schedule` says;
+    /// `progress` is told of each finished tile of camera samples.
     fn render_into(
         &self,
         schedule: &Schedule,
-        film: &mut Film,
+        film: &mut ExactFilm,
         stats: &mut RenderStats,
         progress: &(dyn Fn(&TileDone) + Sync),
     );
@@ -34,27 +35,33 @@ pub struct Splat<'w, 's> {
     pub split: &'w splat::ChainSplit,
     /// The beams' subdivision.
     pub options: SplatOptions,
+    /// The share of the roots (and of the tail's batches) to splat.
+    pub part: Part,
 }
 
 impl Integrator for Splat<'_, '_> {
     fn render_into(
         &self,
         schedule: &Schedule,
-        film: &mut Film,
+        film: &mut ExactFilm,
         stats: &mut RenderStats,
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {
-        let (f, s) = splat::splat_scheduled(self.world, self.split, &self.options, schedule);
+        let (f, s) =
+            splat::splat_scheduled(self.world, self.split, &self.options, schedule, self.part);
         let w = film.width;
-        for (i, (p, v)) in film.pixels.iter_mut().zip(&f.pixels).enumerate() {
-            if stats.first_invalid.is_none() && !valid_pixel(*v) {
-                let (x, y) = (i as u32 % w, i as u32 / w);
-                stats.first_invalid = Some(format!(
-                    "pixel ({x}, {y}) of the splatted caustics is {v:?}"
-                ));
-            }
-            *p += *v;
+        let floats = f.to_film();
+        if let Some(i) = f
+            .overflow
+            .or_else(|| floats.pixels.iter().position(|v| !valid_pixel(*v)))
+        {
+            let (x, y) = (i as u32 % w, i as u32 / w);
+            stats.first_invalid = Some(format!(
+                "pixel ({x}, {y}) of the splatted caustics is {:?}",
+                floats.pixels[i]
+            ));
         }
+        film.merge(&f);
         stats.splat = s;
     }
 }
@@ -71,16 +78,14 @@ pub struct LightTracer<'w, 's> {
 impl LightTracer<'_, '_> {
     /// Traces into `film`, under `schedule` (its seconds and stop flag),
     /// returning the tracer's own counts.
-    pub fn trace_into(&self, schedule: &Schedule, film: &mut Film) -> ReferenceStats {
+    pub fn trace_into(&self, schedule: &Schedule, film: &mut ExactFilm) -> ReferenceStats {
         let options = ReferenceOptions {
             seconds: schedule.seconds.or(self.options.seconds),
             stop: schedule.stop.clone().or(self.options.stop.clone()),
             ..self.options.clone()
         };
-        let (f, s) = reference::light_trace(self.world, &options, &|_| {});
-        for (p, v) in film.pixels.iter_mut().zip(&f.pixels) {
-            *p += *v;
-        }
+        let (f, s) = reference::light_trace_exact(self.world, &options, &|_| {});
+        film.merge(&f);
         s
     }
 }
@@ -89,7 +94,7 @@ impl Integrator for LightTracer<'_, '_> {
     fn render_into(
         &self,
         schedule: &Schedule,
-        film: &mut Film,
+        film: &mut ExactFilm,
         stats: &mut RenderStats,
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {

@@ -7,12 +7,14 @@
 pub mod adaptive;
 pub mod caustics;
 pub mod compare;
+pub mod exact;
 pub mod false_color;
 pub mod film;
 pub mod gather;
 pub mod integrator;
 pub mod integrators;
 pub mod output;
+pub mod parts;
 pub mod reference;
 pub mod sampling;
 pub mod schedule;
@@ -20,7 +22,9 @@ pub mod spec;
 pub mod splat;
 pub mod world;
 
+pub use exact::ExactFilm;
 pub use film::Film;
+pub use parts::Part;
 pub use world::World;
 
 use std::sync::Arc;
@@ -65,6 +69,11 @@ pub struct RenderOptions {
     /// at the camera samples, which then gather caustics only behind the
     /// camera's own specular bounces; `None`: gather everywhere.
     pub splat: Option<splat::SplatOptions>,
+    /// The share of the work to do ([`parts`]): the gather's tiles, the
+    /// splat's roots and its tail's batches. Adaptive refinement reads
+    /// neighbouring pixels across tiles, so a part of several must leave
+    /// it off (the command line refuses the pair).
+    pub part: Part,
 }
 
 impl RenderOptions {
@@ -89,6 +98,7 @@ impl Default for RenderOptions {
             count: None,
             adaptive: None,
             splat: None,
+            part: Part::WHOLE,
         }
     }
 }
@@ -145,10 +155,20 @@ pub fn render(
     options: &RenderOptions,
     progress: &(dyn Fn(&TileDone) + Sync),
 ) -> (Film, RenderStats) {
+    let (f, s) = render_exact(world, options, progress);
+    (f.to_film(), s)
+}
+
+/// [`render`] as exact sums ([`exact`]), of the share `options.part`: the
+/// parts of a render add up to its [`render_exact`] bit for bit.
+pub fn render_exact(
+    world: &World,
+    options: &RenderOptions,
+    progress: &(dyn Fn(&TileDone) + Sync),
+) -> (ExactFilm, RenderStats) {
     use integrators::Integrator;
     let schedule = schedule::Schedule::new(options.passes, options.seconds, options.stop.clone());
-    let cam = &world.scene.camera;
-    let mut film = Film::new(cam.width, cam.height);
+    let mut film = exact_film(world);
     let mut stats = RenderStats::default();
     // The census runs once: the splat's beams and tail, and behind the
     // camera's own specular bounces the gather's chains (the major ones
@@ -175,26 +195,45 @@ pub fn render(
             world,
             split,
             options: *o,
+            part: options.part,
         }),
         _ => None,
     };
-    // The splat runs first but is added last (the sum is the same: two
-    // terms per pixel), so that the gather's pixels are checked first.
-    let mut splatted = Film::new(cam.width, cam.height);
+    // The splat runs first (its share of a time budget comes first), its
+    // statistics after the gather's, so that the gather's pixels are
+    // checked first; the sums are exact, so the order does not change them.
     let mut splat_stats = RenderStats::default();
     if let Some(s) = &splat {
-        s.render_into(&schedule, &mut splatted, &mut splat_stats, progress);
+        s.render_into(&schedule, &mut film, &mut splat_stats, progress);
     }
     gather.render_into(&schedule, &mut film, &mut stats, progress);
     if splat.is_some() {
-        for (p, v) in film.pixels.iter_mut().zip(&splatted.pixels) {
-            *p += *v;
-        }
         stats.first_invalid = stats.first_invalid.take().or(splat_stats.first_invalid);
         stats.splat = splat_stats.splat;
     }
+    if let (None, Some(i)) = (&stats.first_invalid, film.overflow) {
+        let w = film.width as usize;
+        stats.first_invalid = Some(format!(
+            "pixel ({}, {}) left the range of the exact sums",
+            i % w,
+            i / w
+        ));
+    }
     stats.seconds = schedule.elapsed();
     (film, stats)
+}
+
+/// A black exact film of the camera's size, its unit set by the scene's
+/// brightest light ([`ExactFilm::exponent_for`]).
+pub fn exact_film(world: &World) -> ExactFilm {
+    let flux = world
+        .scene
+        .lights
+        .iter()
+        .map(|l| l.flux().max_channel())
+        .fold(0.0, Float::max);
+    let cam = &world.scene.camera;
+    ExactFilm::new(cam.width, cam.height, ExactFilm::exponent_for(flux))
 }
 
 /// With more chains than this, the gather behind camera bounces takes the

@@ -97,13 +97,29 @@ pub fn write_png(path: &Path, film: &Film, exposure: Float) -> Result<()> {
 
 /// Writes a linear `f32` RGB OpenEXR file, with `info` as attributes.
 pub fn write_exr(path: &Path, film: &Film, info: &ImageInfo) -> Result<()> {
-    use exr::meta::attribute::{AttributeValue, Text};
     use exr::prelude::*;
     let w = film.width as usize;
     let pixels = |pos: Vec2<usize>| {
         let p = film.pixels[pos.y() * w + pos.x()];
         (p.0[0] as f32, p.0[1] as f32, p.0[2] as f32)
     };
+    let layer = Layer::new(
+        (w, film.height as usize),
+        layer_attributes(info)?,
+        Encoding::SMALL_LOSSLESS,
+        SpecificChannels::rgb(pixels),
+    );
+    let image = Image::from_layer(layer);
+    write_atomically(path, |wr| {
+        image.write().to_buffered(wr).map_err(|e| e.to_string())
+    })
+}
+
+/// The EXR layer attributes of an image pathcuts writes: the software,
+/// `info`'s comment, passes and settings ([`SPEC_ATTRIBUTE`]).
+pub(crate) fn layer_attributes(info: &ImageInfo) -> Result<exr::prelude::LayerAttributes> {
+    use exr::meta::attribute::{AttributeValue, Text};
+    use exr::prelude::*;
     let mut attrs = LayerAttributes::named("rgb");
     attrs.software_name = Some(Text::from("pathcuts"));
     if !info.comment.is_empty() {
@@ -120,16 +136,7 @@ pub fn write_exr(path: &Path, film: &Film, info: &ImageInfo) -> Result<()> {
             .other
             .insert(Text::from(SPEC_ATTRIBUTE), AttributeValue::Text(spec));
     }
-    let layer = Layer::new(
-        (w, film.height as usize),
-        attrs,
-        Encoding::SMALL_LOSSLESS,
-        SpecificChannels::rgb(pixels),
-    );
-    let image = Image::from_layer(layer);
-    write_atomically(path, |wr| {
-        image.write().to_buffered(wr).map_err(|e| e.to_string())
-    })
+    Ok(attrs)
 }
 
 /// Reads the first RGB(A) layer of an EXR file into a film.

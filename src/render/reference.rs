@@ -21,8 +21,10 @@
 //! renderer's box-filtered pixel.
 //!
 //! Determinism: photons are traced in fixed batches, each with its own
-//! random stream; each batch's splats are added in batch order, so the
-//! image depends on the seed and photon count only, never on threads.
+//! random stream, and their splats are summed exactly ([`super::exact`]),
+//! so the image depends on the seed and photon count only, never on
+//! threads; the batches of a [`Part`] add up with the other parts' to the
+//! whole's image bit for bit.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -33,7 +35,9 @@ use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Rgb, Vec3};
 use crate::scene::{AreaLight, ChainType, Interaction, Light, Material, PointLight};
 use crate::transport::{self, Carried};
 
+use super::exact::ExactFilm;
 use super::film::Film;
+use super::parts::Part;
 use super::world::World;
 
 /// Photons per batch: a 64 x 64 stratified grid of emission directions.
@@ -56,6 +60,9 @@ pub struct ReferenceOptions {
     /// Stop at the next round of batches once this flag is set (Ctrl-C);
     /// the image is rescaled to the photons traced, like `seconds`.
     pub stop: Option<Arc<AtomicBool>>,
+    /// The share of the batches to trace (each photon still carries its
+    /// share of the whole count's flux).
+    pub part: Part,
 }
 
 impl Default for ReferenceOptions {
@@ -67,6 +74,7 @@ impl Default for ReferenceOptions {
             max_depth: 16,
             seconds: None,
             stop: None,
+            part: Part::WHOLE,
         }
     }
 }
@@ -117,10 +125,20 @@ pub fn light_trace(
     options: &ReferenceOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> (Film, ReferenceStats) {
+    let (f, s) = light_trace_exact(world, options, progress);
+    (f.to_film(), s)
+}
+
+/// [`light_trace`] as exact sums, of the batches `options.part` owns.
+pub fn light_trace_exact(
+    world: &World,
+    options: &ReferenceOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (ExactFilm, ReferenceStats) {
     let start = std::time::Instant::now();
     let scene = world.scene;
     let cam = &scene.camera;
-    let mut film = Film::new(cam.width, cam.height);
+    let mut film = super::exact_film(world);
     let batches = options.photons.div_ceil(BATCH).max(1);
     // Photons that can only count after a specular interaction are aimed at
     // the specular objects; direct light (the empty chain) needs the sphere.
@@ -135,16 +153,15 @@ pub fn light_trace(
             .filter(|t| scene.materials[t.material as usize].is_specular())
             .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
     });
-    let mut done = 0u64;
+    let owned: Vec<u64> = (0..batches).filter(|&b| options.part.owns(b)).collect();
+    let mut done = 0usize;
     let mut splats = 0u64;
     // Rounds of batches, so that a time budget is checked between rounds.
-    let round = (rayon::current_num_threads() as u64 * 4).max(8);
-    let mut b0 = 0u64;
-    while b0 < batches {
-        let b1 = (b0 + round).min(batches);
-        let results: Vec<Vec<(u32, Rgb)>> = (b0..b1)
-            .into_par_iter()
-            .map(|b| {
+    let round = (rayon::current_num_threads() * 4).max(8);
+    for chunk in owned.chunks(round) {
+        let results: Vec<Vec<(u32, Rgb)>> = chunk
+            .par_iter()
+            .map(|&b| {
                 let mut out = Vec::new();
                 for (li, light) in scene.lights.iter().enumerate() {
                     let stream = b * scene.lights.len() as u64 + li as u64;
@@ -170,25 +187,22 @@ pub fn light_trace(
         for r in results {
             splats += r.len() as u64;
             for (i, v) in r {
-                film.pixels[i as usize] += v;
+                film.add(i as usize, v);
             }
         }
-        done = b1;
-        b0 = b1;
+        done += chunk.len();
         if super::schedule::should_stop(start, options.seconds, options.stop.as_deref()) {
             break;
         }
     }
     // Each batch's photons carried flux for the full count: rescale when
     // the time budget stopped early.
-    if done < batches {
-        let s = batches as Float / done as Float;
-        for p in &mut film.pixels {
-            *p *= s;
-        }
+    if done < owned.len() && done > 0 {
+        film.scale(owned.len() as Float / done as Float);
     }
+    debug_assert_eq!((film.width, film.height), (cam.width, cam.height));
     let stats = ReferenceStats {
-        photons: done * BATCH,
+        photons: done as u64 * BATCH,
         splats,
         seconds: start.elapsed().as_secs_f64(),
         noise: None,

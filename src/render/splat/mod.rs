@@ -73,7 +73,9 @@ use crate::tuples::walk::Adjacency;
 use beam::{Beam, Corner, Corners, Tracer, Trie, beam};
 use mask::Mask;
 
+use super::exact::ExactFilm;
 use super::film::Film;
+use super::parts::Part;
 use super::reference::{self, ReferenceOptions};
 use super::schedule::Schedule;
 use super::world::World;
@@ -234,7 +236,14 @@ pub fn splat_caustics(
     options: &SplatOptions,
 ) -> (Film, SplatStats) {
     let split = split_chains(world, chains);
-    splat_scheduled(world, &split, options, &Schedule::new(1, None, None))
+    let (f, s) = splat_scheduled(
+        world,
+        &split,
+        options,
+        &Schedule::new(1, None, None),
+        Part::WHOLE,
+    );
+    (f.to_film(), s)
 }
 
 /// An open sub-triangle of a root: its corners and the chains still open.
@@ -260,7 +269,7 @@ enum Policy {
     Local(Float),
 }
 
-/// The work of one unit, added to the image in the unit's order.
+/// The work of one unit, added to the image (exact sums: in any order).
 #[derive(Default)]
 struct Unit {
     out: Vec<(u32, Rgb)>,
@@ -270,17 +279,22 @@ struct Unit {
 
 /// [`splat_caustics`] of the chains `split` under `schedule`: its time
 /// budget shared as [`BEAM_SHARE`] says, its stop flag honoured between
-/// groups.
+/// groups; of the roots and the tail's batches `part` owns, as exact sums.
+///
+/// Without a budget every sub-triangle splits exactly when its stake is at
+/// least the tolerance's floor, whatever the other roots hold, so that
+/// the parts' images add up to the whole's.
 pub fn splat_scheduled(
     world: &World,
     split: &ChainSplit,
     options: &SplatOptions,
     schedule: &Schedule,
-) -> (Film, SplatStats) {
+    part: Part,
+) -> (ExactFilm, SplatStats) {
     let start = std::time::Instant::now();
     let scene = world.scene;
     let cam = &scene.camera;
-    let mut film = Film::new(cam.width, cam.height);
+    let mut film = super::exact_film(world);
     let mut stats = SplatStats {
         major_chains: split.majors.iter().map(|c| c.to_string()).collect(),
         tail_share: split.tail_share,
@@ -298,7 +312,7 @@ pub fn splat_scheduled(
         } else {
             ((TAIL_PHOTONS as Float * share / 0.01) as u64).clamp(1 << 18, 1 << 24)
         };
-        let (f, s) = reference::light_trace(
+        let (f, s) = reference::light_trace_exact(
             world,
             &ReferenceOptions {
                 photons,
@@ -307,13 +321,12 @@ pub fn splat_scheduled(
                 max_depth: split.depth,
                 seconds,
                 stop: schedule.stop.clone(),
+                part,
             },
             &|_| {},
         );
         stats.tail_photons = s.photons;
-        for (p, v) in film.pixels.iter_mut().zip(&f.pixels) {
-            *p += *v;
-        }
+        film.merge(&f);
     }
     if !split.majors.is_empty() {
         // The mean caustic pixel: the scale of every stake.
@@ -334,6 +347,7 @@ pub fn splat_scheduled(
             weights: &split.weights,
             mask: Mask::build(world, &patches),
             roots: roots(world),
+            part,
             stop: schedule.stop.as_deref(),
             deadline: beams_until
                 .map(|u| schedule.start + std::time::Duration::from_secs_f64(u.max(0.0))),
@@ -382,6 +396,8 @@ struct Ctx<'a, 'w> {
     /// What the camera sees in each pixel.
     mask: Mask,
     roots: Vec<(usize, u32)>,
+    /// The share of the roots to splat (by their index in `roots`).
+    part: Part,
     /// Ctrl-C: nothing splits any more once it is raised.
     stop: Option<&'a std::sync::atomic::AtomicBool>,
     /// With a budget: past this instant nothing splits any more (the
@@ -434,37 +450,37 @@ impl Ctx<'_, '_> {
 
     /// The roots, then rounds of splits by falling thresholds, then the
     /// completion of what is still open.
-    fn refine(&self, film: &mut Film, stats: &mut SplatStats, scale: Float) {
-        let all: Vec<u32> = (0..self.weights.len() as u32).collect();
+    fn refine(&self, film: &mut ExactFilm, stats: &mut SplatStats, scale: Float) {
         let fixed = self.deadline.is_none();
         let mut open: Vec<Open> = Vec::new();
-        let ids: Vec<u32> = (0..self.roots.len() as u32).collect();
+        let ids: Vec<u32> = (0..self.roots.len() as u32)
+            .filter(|&r| self.part.owns(u64::from(r)))
+            .collect();
         for chunk in ids.chunks(ROOTS_PER_CHUNK) {
-            let units: Vec<Unit> = chunk
-                .par_iter()
-                .map(|&root| {
-                    let mut u = Unit::default();
-                    u.stats.roots = 1;
-                    let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
-                    let c = p.map(|x| Arc::new(self.trace(root, x, &mut u.stats)));
-                    self.make(root, 0, 0, p, c, &all, Policy::Queue, &mut u);
-                    u
-                })
-                .collect();
-            for u in units {
+            for u in self.root_units(chunk) {
                 absorb(film, stats, &mut open, u);
             }
         }
-        // A census that saw nothing: the roots' own stakes set the scale.
+        // A census that saw nothing: the roots' own stakes set the scale,
+        // summed over all the roots in their order (a part's too, so that
+        // every part has the same).
         let scale = if scale > 0.0 {
             scale
         } else {
             let cam = &self.world.scene.camera;
-            open.iter()
-                .map(|o| o.error)
-                .filter(|e| e.is_finite())
-                .sum::<Float>()
-                / (cam.width as Float * cam.height as Float)
+            let all: Vec<u32> = (0..self.roots.len() as u32).collect();
+            let mut sum = 0.0;
+            for chunk in all.chunks(ROOTS_PER_CHUNK) {
+                for u in self.root_units(chunk) {
+                    sum += u
+                        .open
+                        .iter()
+                        .map(|o| o.error)
+                        .filter(|e| e.is_finite())
+                        .sum::<Float>();
+                }
+            }
+            sum / (cam.width as Float * cam.height as Float)
         };
         let floor = if fixed {
             self.options.tolerance * scale
@@ -519,8 +535,10 @@ impl Ctx<'_, '_> {
                     break 'rounds;
                 }
             }
+            // (Never below the floor: the last round splits at the floor
+            // itself, whatever the largest stake was.)
             let top = open.iter().map(|o| o.error).fold(0.0, Float::max);
-            theta = (0.5 * theta).min(top);
+            theta = (0.5 * theta).min(top).max(floor);
         }
         stats.threshold = theta;
         stats.open = open.len() as u64;
@@ -536,6 +554,23 @@ impl Ctx<'_, '_> {
         for u in units {
             absorb(film, stats, &mut none, u);
         }
+    }
+
+    /// The roots `chunk` (indices into `roots`), each traced at its
+    /// corners and made: what is final splatted, the rest open.
+    fn root_units(&self, chunk: &[u32]) -> Vec<Unit> {
+        let all: Vec<u32> = (0..self.weights.len() as u32).collect();
+        chunk
+            .par_iter()
+            .map(|&root| {
+                let mut u = Unit::default();
+                u.stats.roots = 1;
+                let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
+                let c = p.map(|x| Arc::new(self.trace(root, x, &mut u.stats)));
+                self.make(root, 0, 0, p, c, &all, Policy::Queue, &mut u);
+                u
+            })
+            .collect()
     }
 
     /// Under a budget, the wall time in nanoseconds of completing one open
@@ -881,9 +916,9 @@ impl Ctx<'_, '_> {
 
 /// Adds a unit's splats to the image, its counts to `stats` and its open
 /// sub-triangles to `open`, in order.
-fn absorb(film: &mut Film, stats: &mut SplatStats, open: &mut Vec<Open>, u: Unit) {
+fn absorb(film: &mut ExactFilm, stats: &mut SplatStats, open: &mut Vec<Open>, u: Unit) {
     for (i, v) in u.out {
-        film.pixels[i as usize] += v;
+        film.add(i as usize, v);
     }
     stats.add(&u.stats);
     open.extend(u.open);
