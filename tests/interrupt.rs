@@ -1,8 +1,10 @@
-//! Interruption: Ctrl-C (SIGINT) during `render` or `reference` finishes
-//! the current pass and writes a valid image of the passes done (their
-//! number in the EXR metadata); a second Ctrl-C exits at once with status
-//! 130 and leaves no file, partial or temporary. (Unix: signals are sent
-//! with `kill`.)
+//! Interruption: Ctrl-C (SIGINT) during `render` stops every stage (the
+//! setup, the splat, a long pass) within a second or two and writes a
+//! valid image of the work done, with its stop point in the EXR metadata:
+//! `render --stop-at` that EXR renders the same image bit for bit. During
+//! `reference` it writes the photons traced. A second Ctrl-C exits at once
+//! with status 130 and leaves no file, partial or temporary. (Unix:
+//! signals are sent with `kill`.)
 #![cfg(unix)]
 
 use std::path::Path;
@@ -118,7 +120,9 @@ fn a_second_ctrl_c_exits_at_once_without_output() {
     ]);
     wait_a_little(&mut child, Duration::from_millis(2000));
     sigint(&child);
-    std::thread::sleep(Duration::from_millis(300));
+    // (Before the first stop is done: that takes at least the work in
+    // flight, a group of beams.)
+    std::thread::sleep(Duration::from_millis(40));
     let t = Instant::now();
     sigint(&child);
     let out = child.wait_with_output().unwrap();
@@ -126,4 +130,120 @@ fn a_second_ctrl_c_exits_at_once_without_output() {
     assert_eq!(out.status.code(), Some(130));
     let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert!(left.is_empty(), "left files behind: {left:?}");
+}
+
+/// Renders `args` (plus `--exr`), interrupts it after `after`, and checks
+/// that it exits within 2 s with a valid image whose stop point passes
+/// `check`, and that `--stop-at` renders the same pixels again.
+fn interrupt_and_replay(
+    args: &[&str],
+    after: Duration,
+    check: impl Fn(&pathcuts::render::schedule::StopPoint) -> bool,
+) {
+    use pathcuts::render::output::{STOP_ATTRIBUTE, read_exr, read_exr_json};
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("stopped.exr");
+    let exr_s = exr.display().to_string();
+    let mut first: Vec<&str> = args.to_vec();
+    first.extend(["--exr", &exr_s]);
+    let mut child = spawn(&first);
+    wait_a_little(&mut child, after);
+    sigint(&child);
+    let t = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    let took = t.elapsed();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        took < Duration::from_secs(2),
+        "took {took:?} to stop: {err}"
+    );
+    let film = read_exr(&exr).unwrap();
+    assert!(film.is_valid());
+    let point: pathcuts::render::schedule::StopPoint = read_exr_json(&exr, STOP_ATTRIBUTE)
+        .unwrap()
+        .expect("a stop point");
+    assert!(check(&point), "{point:?}");
+    let again = dir.path().join("again.exr");
+    let again_s = again.display().to_string();
+    let mut replay: Vec<&str> = args.to_vec();
+    replay.extend(["--stop-at", &exr_s, "--exr", &again_s]);
+    let out = Command::new(env!("CARGO_BIN_EXE_pathcuts"))
+        .args(&replay)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(read_exr(&again).unwrap(), film, "{point:?}");
+    let p2: pathcuts::render::schedule::StopPoint =
+        read_exr_json(&again, STOP_ATTRIBUTE).unwrap().unwrap();
+    assert_eq!(p2, point);
+}
+
+#[test]
+fn ctrl_c_during_the_setup_stops_and_replays() {
+    let s = scene("sphere");
+    interrupt_and_replay(
+        &["render", &s, "--size", "512x512"],
+        Duration::from_millis(300),
+        |p| p.setup,
+    );
+}
+
+#[test]
+fn ctrl_c_during_the_splat_stops_and_replays() {
+    let s = scene("sphere");
+    interrupt_and_replay(
+        &["render", &s, "--size", "512x512", "--spp", "64"],
+        Duration::from_millis(4000),
+        |p| !p.setup && p.root_chunks > 0 && p.tiles == 0,
+    );
+}
+
+#[test]
+fn ctrl_c_during_a_long_pass_stops_and_replays() {
+    // One pass of 4096 samples per pixel: minutes, stopped in its tiles.
+    let s = scene("sphere");
+    interrupt_and_replay(
+        &[
+            "render", &s, "--size", "256x256", "--spp", "4096", "--chains", "none",
+        ],
+        Duration::from_millis(3000),
+        |p| p.tiles > 0 && p.tiles < 256,
+    );
+}
+
+#[test]
+fn stop_at_refuses_a_file_of_another_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.exr");
+    let s = scene("ring");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_pathcuts"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let a_s = a.display().to_string();
+    assert!(
+        run(&["render", &s, "--size", "8x8", "--exr", &a_s])
+            .status
+            .success()
+    );
+    let b = dir.path().join("b.exr").display().to_string();
+    let o = run(&[
+        "render",
+        &s,
+        "--size",
+        "8x8",
+        "--stop-at",
+        &a_s,
+        "--exr",
+        &b,
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not an interrupted render"));
 }

@@ -30,6 +30,8 @@ pub struct Cli {
 }
 
 /// The subcommands.
+// (Parsed once per process: the size of the largest variant costs nothing.)
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Render a scene to PNG and/or EXR.
@@ -199,6 +201,11 @@ pub struct RenderArgs {
     /// defaults to unlimited.
     #[arg(long)]
     pub seconds: Option<f64>,
+    /// Render to the point where the render that wrote this EXR was
+    /// interrupted (its `pathcuts.stop` attribute; same scene and flags):
+    /// the same image, bit for bit.
+    #[arg(long, conflicts_with = "seconds")]
+    pub stop_at: Option<PathBuf>,
     /// Write a false-colour image of Newton iterations or accepted solutions
     /// per camera sample instead of the radiance (`--exr` holds the counts).
     #[arg(long, value_enum)]

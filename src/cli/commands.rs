@@ -164,7 +164,7 @@ pub fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
             if f.swap(true, Ordering::SeqCst) {
                 std::process::exit(130);
             }
-            eprintln!("\ninterrupted: finishing the current pass (Ctrl-C again to quit)");
+            eprintln!("\ninterrupted: stopping, to write the work done (Ctrl-C again to quit)");
         });
         flag
     })
@@ -231,6 +231,28 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         film.height
     );
     Ok(())
+}
+
+/// The stop point the EXR `file` of an interrupted render holds, checked
+/// to be of a render with the settings `spec`.
+fn stop_point_of(file: &Path, spec: &serde_json::Value) -> Result<render::schedule::StopPoint> {
+    let point: Option<render::schedule::StopPoint> =
+        output::read_exr_json(file, output::STOP_ATTRIBUTE)?;
+    let point = point.ok_or_else(|| {
+        Error::Invalid(format!(
+            "{}: not an interrupted render (no {} attribute)",
+            file.display(),
+            output::STOP_ATTRIBUTE
+        ))
+    })?;
+    if output::read_exr_spec(file)?.as_ref() != Some(spec) {
+        return Err(Error::Invalid(format!(
+            "{}: rendered with other settings than these (its {} differs): give the same scene and flags",
+            file.display(),
+            output::SPEC_ATTRIBUTE
+        )));
+    }
+    Ok(point)
 }
 
 /// `pathcuts render`.
@@ -365,6 +387,10 @@ pub fn render(a: RenderArgs) -> Result<()> {
     };
     options.path.max_depth = camera_depth;
     let spec = render::spec::RenderSpec::of(&options, scene_options().area_light_points).to_json();
+    let until = match &a.stop_at {
+        Some(f) => Some(stop_point_of(f, &spec)?),
+        None => None,
+    };
     let (exact, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
         let per_pass = w as u64 * h as u64;
@@ -377,7 +403,10 @@ pub fn render(a: RenderArgs) -> Result<()> {
         let start = std::time::Instant::now();
         let tuples = std::sync::atomic::AtomicU64::new(0);
         let solutions = std::sync::atomic::AtomicU64::new(0);
-        let r = render::render_exact(&world, &options, &|t: &render::TileDone| {
+        let mut schedule =
+            render::schedule::Schedule::new(options.passes, options.seconds, options.stop.clone());
+        schedule.until = until;
+        let r = render::render_scheduled(&world, &options, &schedule, &|t: &render::TileDone| {
             use std::sync::atomic::Ordering::Relaxed;
             let n = tuples.fetch_add(t.tuples, Relaxed) + t.tuples;
             let m = solutions.fetch_add(t.solutions, Relaxed) + t.solutions;
@@ -418,6 +447,10 @@ pub fn render(a: RenderArgs) -> Result<()> {
         comment: command_line(),
         passes: stats.passes,
         spec: spec.to_string(),
+        stop: stats
+            .stopped
+            .map(|p| serde_json::to_string(&p).unwrap_or_default())
+            .unwrap_or_default(),
     };
     match (&a.exr, a.part) {
         (Some(p), Some(part)) => {
@@ -560,14 +593,14 @@ fn stage_shares(stats: &render::RenderStats) -> [(&'static str, f64); 6] {
 /// `pathcuts info`.
 pub fn info(a: InfoArgs) -> Result<()> {
     let scene = load_scene(&a.scene)?;
-    println!("scene: {}", a.scene.display());
-    println!(
+    outln!("scene: {}", a.scene.display());
+    outln!(
         "triangles: {} in {} meshes",
         scene.triangles.len(),
         scene.meshes.len()
     );
     for m in &scene.meshes {
-        println!(
+        outln!(
             "  mesh {:<16} triangles {:>8} (ids {}..{})  material {}{}{}",
             m.name,
             m.triangle_count,
@@ -586,23 +619,23 @@ pub fn info(a: InfoArgs) -> Result<()> {
             }
         );
     }
-    println!("materials:");
+    outln!("materials:");
     for (name, mat) in scene.material_names.iter().zip(&scene.materials) {
-        println!("  {name:<16} {}", mat.describe());
+        outln!("  {name:<16} {}", mat.describe());
     }
-    println!("lights:");
+    outln!("lights:");
     for l in &scene.lights {
         match l {
             Light::Point(l) => {
                 let (p, i) = (l.position, l.intensity.0);
-                println!(
+                outln!(
                     "  point at ({}, {}, {}) intensity ({}, {}, {}) W/sr",
                     p.x, p.y, p.z, i[0], i[1], i[2]
                 );
             }
             Light::Area(a) => {
                 let (r, f) = (a.radiance.0, l.flux().0);
-                println!(
+                outln!(
                     "  area '{}': {} triangles, area {:.6}, radiance ({}, {}, {}) W/(m^2 sr), flux ({:.6}, {:.6}, {:.6}) W, one-sided; {} cosine-lobe points",
                     a.name,
                     a.triangles.len(),
@@ -619,22 +652,22 @@ pub fn info(a: InfoArgs) -> Result<()> {
         }
     }
     let c = &scene.camera;
-    println!(
+    outln!(
         "camera: {}x{}, fov {} ({:?}), at ({}, {}, {})",
         c.width, c.height, c.fov, c.fov_axis, c.origin.x, c.origin.y, c.origin.z
     );
     let chains: Vec<String> = scene.render.chains.iter().map(|c| c.to_string()).collect();
-    println!("chains: [{}]", chains.join(", "));
+    outln!("chains: [{}]", chains.join(", "));
     let start = std::time::Instant::now();
     let world = World::new(&scene);
-    println!(
+    outln!(
         "bvh: {} (built in {:.1} ms)",
         world.bvh.stats(),
         start.elapsed().as_secs_f64() * 1e3
     );
     if let Some(id) = a.triangle {
         match scene.locate(id) {
-            Some((m, face)) => println!("triangle {id}: mesh {} face {face}", m.name),
+            Some((m, face)) => outln!("triangle {id}: mesh {} face {face}", m.name),
             None => {
                 return Err(Error::Invalid(format!(
                     "triangle id {id} is out of range (the scene has {})",
@@ -774,6 +807,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         seconds: a.seconds,
         stop: Some(interrupt_flag()),
         part: render::Part::WHOLE,
+        until_batches: None,
     };
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
@@ -806,6 +840,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
             }
         ),
         passes: (stats.photons / render::reference::BATCH) as u32,
+        stop: String::new(),
     };
     output::write_exr(&a.exr, &film, &info)?;
     if let Some(p) = &a.output {
@@ -825,7 +860,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         );
     }
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::json!({
                 "photons": stats.photons,
@@ -849,14 +884,14 @@ pub fn compare(a: CompareArgs) -> Result<()> {
     let m = render::compare::compare(&fa, &fb, a.threshold)
         .map_err(|e| Error::Invalid(format!("{} vs {}: {e}", a.a.display(), a.b.display())))?;
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::json!({"rmse": m.rmse, "relmse": m.relmse, "bias": m.bias})
         );
     } else {
-        println!("rmse   {:.6e}", m.rmse);
-        println!("relmse {:.6e}", m.relmse);
-        println!(
+        outln!("rmse   {:.6e}", m.rmse);
+        outln!("relmse {:.6e}", m.relmse);
+        outln!(
             "bias   {:+.4}% over {} pixels above {}",
             100.0 * m.bias,
             m.pixels_above,
@@ -897,7 +932,7 @@ pub fn solve(a: SolveArgs) -> Result<()> {
         std::fs::read_to_string(&a.problem).map_err(|e| Error::io(&a.problem, e))?
     };
     let out = crate::solve::solve_json(&text).map_err(|m| Error::parse(&a.problem, None, m))?;
-    println!(
+    outln!(
         "{}",
         serde_json::to_string_pretty(&out).map_err(|e| Error::Invalid(e.to_string()))?
     );

@@ -2,6 +2,15 @@
 //! every subcommand is a function here that returns an [`Error`] for bad
 //! input, which `main` prints and turns into exit status 2.
 
+/// `println!` that ends quietly when stdout is closed (`pathcuts compare
+/// a b | head -1`) instead of panicking, as a Unix tool does.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod args;
 mod commands;
 pub mod limits;

@@ -182,7 +182,7 @@ fn tile(
         },
         "superset": superset,
     });
-    println!(
+    outln!(
         "{}",
         serde_json::to_string(&json).map_err(|e| Error::Invalid(e.to_string()))?
     );
@@ -270,7 +270,7 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
         "solved": solved,
         "solution_points": solutions,
     });
-    println!(
+    outln!(
         "{}",
         serde_json::to_string(&json).map_err(|e| Error::Invalid(e.to_string()))?
     );

@@ -344,7 +344,10 @@ pub(crate) fn refine_tile(
         options.spp.max(1),
         offset,
         astats,
-        &mut |p| super::gather::estimate(world, options, caustics, p, 1, cstats, &|_| 0).0,
+        &mut |p| {
+            super::gather::estimate(world, options, caustics, p, 1, cstats, &|_| 0, &|| false)
+                .map_or_else(Vec::new, |e| e.0)
+        },
     );
     trees
         .iter()

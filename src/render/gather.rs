@@ -67,10 +67,6 @@ impl Integrator for Gather<'_, '_> {
             .filter(|(i, _)| options.part.owns(*i as u64))
             .map(|(_, t)| t)
             .collect();
-        let owned_pixels: u64 = tiles
-            .iter()
-            .map(|&(x0, y0)| u64::from((x0 + ts).min(w) - x0) * u64::from((y0 + ts).min(h) - y0))
-            .sum();
         let spp = options.spp.max(1);
         let caustics = self.caustics.as_ref();
         let mut sum = Film::new(w, h);
@@ -80,25 +76,50 @@ impl Integrator for Gather<'_, '_> {
         let mut tile_ns = 0;
         let mut first_invalid = None;
         let mut astats = adaptive::AdaptiveStats::default();
-        while passes < schedule.passes {
+        // Per pixel, the passes whose tile was done (a stop mid-pass leaves
+        // the pass's later tiles out).
+        let mut done_passes = vec![0u32; w as usize * h as usize];
+        let mut tiles_done = 0u64;
+        let limit = schedule.until.map(|u| u.tiles);
+        let mut stopped = false;
+        while passes < schedule.passes && !stopped {
             let offset = sampling::pass_offset(passes);
-            let results: Vec<(TileResult, u64)> = tiles
+            let first = tiles_done;
+            let results: Vec<Option<(TileResult, u64)>> = tiles
                 .par_iter()
-                .map(|&(x0, y0)| {
+                .enumerate()
+                .map(|(k, &(x0, y0))| {
+                    // Stop now: a tile not begun or not finished is left out.
+                    if limit.is_some_and(|l| first + k as u64 >= l) {
+                        return None;
+                    }
+                    let stop = || limit.is_none() && schedule.should_stop();
+                    if stop() {
+                        return None;
+                    }
                     let t = std::time::Instant::now();
-                    let r = render_tile(world, options, caustics, (x0, y0), spp, offset);
+                    let r = render_tile(world, options, caustics, (x0, y0), spp, offset, &stop)?;
                     let ns = t.elapsed().as_nanos() as u64;
                     progress(&TileDone {
                         pixels: r.1.len() as u64,
                         tuples: r.3.admitted(),
                         solutions: r.3.accepted,
                     });
-                    (r, ns)
+                    Some((r, ns))
                 })
                 .collect();
+            // The pass's tiles up to the first left out (those done after
+            // it are dropped too: the stop point is a count in a fixed order).
+            let kept = results
+                .iter()
+                .position(Option::is_none)
+                .unwrap_or(results.len());
+            stopped = kept < results.len();
+            tiles_done += kept as u64;
             // Tiles are added in a fixed order: the sum does not depend on threads.
             let mut pass = Film::new(w, h);
-            for (((x0, y0), px, cn, cs), ns) in results {
+            let mut covered = vec![false; w as usize * h as usize];
+            for (((x0, y0), px, cn, cs), ns) in results.into_iter().take(kept).flatten() {
                 cstats.merge(&cs);
                 tile_ns += ns;
                 let x1 = (x0 + ts).min(w);
@@ -107,11 +128,15 @@ impl Integrator for Gather<'_, '_> {
                     for x in x0..x1 {
                         *pass.get_mut(x, y) = px[i];
                         counts[(y * w + x) as usize] += cn[i];
+                        covered[(y * w + x) as usize] = true;
                         i += 1;
                     }
                 }
             }
-            if let Some(a) = &options.adaptive {
+            if stopped && kept == 0 {
+                break;
+            }
+            if let Some(a) = options.adaptive.as_ref().filter(|_| !stopped) {
                 let (cs, st, ns) =
                     adaptive::refine_pass(world, options, caustics, a, &mut pass, offset, progress);
                 cstats.merge(&cs);
@@ -120,15 +145,20 @@ impl Integrator for Gather<'_, '_> {
             }
             for y in 0..h {
                 for x in 0..w {
+                    let i = (y * w + x) as usize;
+                    if !covered[i] {
+                        continue;
+                    }
                     let v = pass.get(x, y);
                     if first_invalid.is_none() && !valid_pixel(v) {
                         first_invalid = Some(format!("pixel ({x}, {y}) of pass {passes} is {v:?}"));
                     }
                     *sum.get_mut(x, y) += v;
+                    done_passes[i] += 1;
                 }
             }
-            passes += 1;
-            if schedule.should_stop() {
+            passes += u32::from(!stopped);
+            if schedule.should_stop() || limit.is_some_and(|l| tiles_done >= l) {
                 break;
             }
         }
@@ -136,18 +166,28 @@ impl Integrator for Gather<'_, '_> {
             // The one-off photon tracing counts (the gathers are counted per point).
             cstats.photons.merge(c.photon_stats());
         }
-        let inv = 1.0 / passes as Float;
+        // Each pixel the mean of the passes it got.
+        let inv = |i: usize| 1.0 / done_passes[i].max(1) as Float;
         for (i, p) in sum.pixels.iter().enumerate() {
             if !p.is_black() {
-                film.add(i, *p * inv);
+                film.add(i, *p * inv(i));
             }
         }
-        stats.samples += owned_pixels * spp as u64 * passes as u64 + astats.samples;
+        let pixel_passes: u64 = tiles
+            .iter()
+            .map(|&(x0, y0)| u64::from(done_passes[(y0 * w + x0) as usize]))
+            .zip(tiles.iter().map(|&(x0, y0)| {
+                u64::from((x0 + ts).min(w) - x0) * u64::from((y0 + ts).min(h) - y0)
+            }))
+            .map(|(p, n)| p * n)
+            .sum();
+        stats.samples += pixel_passes * spp as u64 + astats.samples;
+        stats.tiles = tiles_done;
         stats.passes = passes;
         stats.counts = options.count.map(|_| CountImage {
             width: w,
             height: h,
-            counts: counts.iter().map(|c| c * inv).collect(),
+            counts: counts.iter().enumerate().map(|(i, c)| c * inv(i)).collect(),
         });
         stats.tile_ns += tile_ns;
         stats.first_invalid = stats
@@ -178,7 +218,8 @@ fn sample_position((x, y): (u32, u32), s: u32, spp: u32, offset: (Float, Float))
 }
 
 /// One pass over one tile: the mean radiance of `spp` samples per pixel and
-/// the counted work per sample.
+/// the counted work per sample; `None` once `stop` says so (checked
+/// between pixels: the tile is then dropped whole).
 fn render_tile(
     world: &World,
     options: &RenderOptions,
@@ -186,7 +227,8 @@ fn render_tile(
     (x0, y0): (u32, u32),
     spp: u32,
     offset: (Float, Float),
-) -> TileResult {
+    stop: &dyn Fn() -> bool,
+) -> Option<TileResult> {
     let cam = &world.scene.camera;
     let ts = options.tile.max(1);
     let x1 = (x0 + ts).min(cam.width);
@@ -209,8 +251,9 @@ fn render_tile(
         spp as usize,
         &mut cstats,
         &count,
-    );
-    ((x0, y0), out, counts, cstats)
+        stop,
+    )?;
+    Some(((x0, y0), out, counts, cstats))
 }
 
 /// The point estimator every gathering integrator calls: the radiance of
@@ -226,6 +269,7 @@ fn render_tile(
 /// its end vertex, and each point re-tests only those tuples: the same
 /// image as a traversal per point (`tests/path_cuts.rs`: a tile's tuples
 /// hold every tuple with a solution at each of its points).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn estimate(
     world: &World,
     options: &RenderOptions,
@@ -234,7 +278,8 @@ pub(crate) fn estimate(
     per_slot: usize,
     cstats: &mut caustics::CausticStats,
     count: &dyn Fn(&caustics::CausticStats) -> u64,
-) -> (Vec<Rgb>, Vec<Float>) {
+    stop: &dyn Fn() -> bool,
+) -> Option<(Vec<Rgb>, Vec<Float>)> {
     let cam = &world.scene.camera;
     let per_slot = per_slot.max(1);
     let n = per_slot as Float;
@@ -243,6 +288,9 @@ pub(crate) fn estimate(
     let mut counts = Vec::with_capacity(slots.len());
     let Some(c) = caustics.filter(|c| c.per_tile()) else {
         for slot in slots {
+            if stop() {
+                return None;
+            }
             let before = count(cstats);
             let mut sum = Rgb::ZERO;
             for &(x, y) in slot {
@@ -258,10 +306,13 @@ pub(crate) fn estimate(
             out.push(sum / n);
             counts.push((count(cstats) - before) as Float / n);
         }
-        return (out, counts);
+        return Some((out, counts));
     };
     let mut points: Vec<(usize, Rgb, integrator::DiffusePoint)> = Vec::new();
     for (i, slot) in slots.enumerate() {
+        if stop() {
+            return None;
+        }
         let mut sum = Rgb::ZERO;
         for &(x, y) in slot {
             let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
@@ -282,11 +333,14 @@ pub(crate) fn estimate(
     let xs: Vec<_> = points.iter().map(|p| p.2.hit.p).collect();
     let tiles = c.all_tile_tuples(&xs, cstats);
     counts.resize(out.len(), 0.0);
-    for (i, t, dp) in &points {
+    for (k, (i, t, dp)) in points.iter().enumerate() {
+        if k % 64 == 0 && stop() {
+            return None;
+        }
         let before = count(cstats);
         let l = c.radiance_in_tile(dp, &tiles, cstats);
         out[*i] += *t * l / n;
         counts[*i] += (count(cstats) - before) as Float / n;
     }
-    (out, counts)
+    Some((out, counts))
 }

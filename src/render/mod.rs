@@ -132,6 +132,12 @@ pub struct RenderStats {
     pub adaptive: adaptive::AdaptiveStats,
     /// Light-side splatting's work (zero without it).
     pub splat: splat::SplatStats,
+    /// Camera tiles done, pass by pass.
+    pub tiles: u64,
+    /// Where the render stopped, when Ctrl-C stopped it (or it was told to
+    /// stop where another did, [`schedule::Schedule::until`]): rendering
+    /// to the same point gives the same image.
+    pub stopped: Option<schedule::StopPoint>,
 }
 
 /// What a finished tile reports to the progress callback.
@@ -166,8 +172,21 @@ pub fn render_exact(
     options: &RenderOptions,
     progress: &(dyn Fn(&TileDone) + Sync),
 ) -> (ExactFilm, RenderStats) {
-    use integrators::Integrator;
     let schedule = schedule::Schedule::new(options.passes, options.seconds, options.stop.clone());
+    render_scheduled(world, options, &schedule, progress)
+}
+
+/// [`render_exact`] under `schedule`: its stop flag or its stop point
+/// ([`schedule::Schedule::until`]) stops every stage at its next unit of
+/// work (a Ctrl-C during the setup leaves the image black), and the image
+/// holds the work done, each pixel the mean of the camera samples it got.
+pub fn render_scheduled(
+    world: &World,
+    options: &RenderOptions,
+    schedule: &schedule::Schedule,
+    progress: &(dyn Fn(&TileDone) + Sync),
+) -> (ExactFilm, RenderStats) {
+    use integrators::Integrator;
     let mut film = exact_film(world);
     let mut stats = RenderStats::default();
     // The census runs once: the splat's beams and tail, and behind the
@@ -190,6 +209,15 @@ pub fn render_exact(
     };
     let gather = gather::Gather::new(world, &gather_options);
     stats.setup_seconds = schedule.elapsed();
+    let interrupted = |s: &schedule::Schedule| s.interrupted() || s.until.is_some();
+    if schedule.interrupted() || schedule.until.is_some_and(|u| u.setup) {
+        stats.stopped = Some(schedule::StopPoint {
+            setup: true,
+            ..Default::default()
+        });
+        stats.seconds = schedule.elapsed();
+        return (film, stats);
+    }
     let splat = match (&options.splat, &split) {
         (Some(o), Some(split)) => Some(integrators::Splat {
             world,
@@ -204,9 +232,9 @@ pub fn render_exact(
     // checked first; the sums are exact, so the order does not change them.
     let mut splat_stats = RenderStats::default();
     if let Some(s) = &splat {
-        s.render_into(&schedule, &mut film, &mut splat_stats, progress);
+        s.render_into(schedule, &mut film, &mut splat_stats, progress);
     }
-    gather.render_into(&schedule, &mut film, &mut stats, progress);
+    gather.render_into(schedule, &mut film, &mut stats, progress);
     if splat.is_some() {
         stats.first_invalid = stats.first_invalid.take().or(splat_stats.first_invalid);
         stats.splat = splat_stats.splat;
@@ -218,6 +246,12 @@ pub fn render_exact(
             i % w,
             i / w
         ));
+    }
+    if interrupted(schedule) {
+        stats.stopped = Some(schedule::StopPoint {
+            tiles: stats.tiles,
+            ..stats.splat.reached
+        });
     }
     stats.seconds = schedule.elapsed();
     (film, stats)

@@ -21,10 +21,17 @@ pub struct ImageInfo {
     /// The resolved render settings as JSON ([`super::spec`]), written as
     /// the text attribute [`SPEC_ATTRIBUTE`]; empty: none.
     pub spec: String,
+    /// Where an interrupted render stopped, as JSON
+    /// ([`super::schedule::StopPoint`]), written as [`STOP_ATTRIBUTE`];
+    /// empty: it did not stop early.
+    pub stop: String,
 }
 
 /// The EXR header attribute holding a render's resolved settings.
 pub const SPEC_ATTRIBUTE: &str = "pathcuts.spec";
+
+/// The EXR header attribute holding an interrupted render's stop point.
+pub const STOP_ATTRIBUTE: &str = "pathcuts.stop";
 
 /// The sRGB transfer function of a linear value in [0, 1] (IEC 61966-2-1).
 pub fn srgb_encode(c: Float) -> Float {
@@ -129,12 +136,15 @@ pub(crate) fn layer_attributes(info: &ImageInfo) -> Result<exr::prelude::LayerAt
         Text::from("passes"),
         AttributeValue::I32(info.passes.min(i32::MAX as u32) as i32),
     );
-    if !info.spec.is_empty() {
-        let spec = Text::new_or_none(info.spec.as_str())
-            .ok_or_else(|| crate::Error::Invalid("the render spec is not EXR text".into()))?;
+    for (key, value) in [(SPEC_ATTRIBUTE, &info.spec), (STOP_ATTRIBUTE, &info.stop)] {
+        if value.is_empty() {
+            continue;
+        }
+        let text = Text::new_or_none(value.as_str())
+            .ok_or_else(|| crate::Error::Invalid(format!("{key} is not EXR text")))?;
         attrs
             .other
-            .insert(Text::from(SPEC_ATTRIBUTE), AttributeValue::Text(spec));
+            .insert(Text::from(key), AttributeValue::Text(text));
     }
     Ok(attrs)
 }
@@ -178,19 +188,31 @@ pub fn read_exr_passes(path: &Path) -> Result<Option<u32>> {
 /// The resolved render settings an EXR file that pathcuts wrote carries
 /// ([`SPEC_ATTRIBUTE`]), parsed, or `None` when it has none.
 pub fn read_exr_spec(path: &Path) -> Result<Option<serde_json::Value>> {
+    read_exr_json(path, SPEC_ATTRIBUTE)
+}
+
+/// The JSON text attribute `key` of an EXR file, parsed, or `None` when it
+/// has none.
+pub fn read_exr_json<T: serde::de::DeserializeOwned>(path: &Path, key: &str) -> Result<Option<T>> {
     use exr::meta::attribute::{AttributeValue, Text};
+    if !path.exists() {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+        ));
+    }
     let meta = exr::meta::MetaData::read_from_file(path, false)
         .map_err(|e| Error::parse(path, None, format!("not a readable EXR image: {e}")))?;
     let Some(AttributeValue::Text(t)) = meta
         .headers
         .first()
-        .and_then(|h| h.own_attributes.other.get(&Text::from(SPEC_ATTRIBUTE)))
+        .and_then(|h| h.own_attributes.other.get(&Text::from(key)))
     else {
         return Ok(None);
     };
     serde_json::from_str(&t.to_string())
         .map(Some)
-        .map_err(|e| Error::parse(path, None, format!("its {SPEC_ATTRIBUTE} is not JSON: {e}")))
+        .map_err(|e| Error::parse(path, None, format!("its {key} is not valid: {e}")))
 }
 
 #[cfg(test)]

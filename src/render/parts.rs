@@ -299,6 +299,7 @@ pub fn read_part(path: &Path) -> Result<PartFile> {
             _ => 0,
         },
         spec: text(output::SPEC_ATTRIBUTE).unwrap_or_default(),
+        stop: text(output::STOP_ATTRIBUTE).unwrap_or_default(),
     };
     Ok(PartFile {
         part,

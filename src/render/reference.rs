@@ -43,6 +43,9 @@ use super::world::World;
 /// Photons per batch: a 64 x 64 stratified grid of emission directions.
 pub const BATCH: u64 = 4096;
 
+/// Batches per round, between checks of the time budget and stop flag.
+const ROUND: usize = 16;
+
 /// Options of the light tracer.
 #[derive(Clone, Debug)]
 pub struct ReferenceOptions {
@@ -63,6 +66,9 @@ pub struct ReferenceOptions {
     /// The share of the batches to trace (each photon still carries its
     /// share of the whole count's flux).
     pub part: Part,
+    /// Trace at most this many of the part's batches (an interrupted
+    /// render's stop point; the image is rescaled as for `seconds`).
+    pub until_batches: Option<u64>,
 }
 
 impl Default for ReferenceOptions {
@@ -75,6 +81,7 @@ impl Default for ReferenceOptions {
             seconds: None,
             stop: None,
             part: Part::WHOLE,
+            until_batches: None,
         }
     }
 }
@@ -156,9 +163,11 @@ pub fn light_trace_exact(
     let owned: Vec<u64> = (0..batches).filter(|&b| options.part.owns(b)).collect();
     let mut done = 0usize;
     let mut splats = 0u64;
-    // Rounds of batches, so that a time budget is checked between rounds.
-    let round = (rayon::current_num_threads() * 4).max(8);
-    for chunk in owned.chunks(round) {
+    let limit = options.until_batches.map_or(owned.len(), |l| l as usize);
+    // Rounds of batches, so that a time budget and the stop flag are
+    // checked between rounds (a fixed number, so that where a stop leaves
+    // the trace does not depend on the threads).
+    for chunk in owned[..limit.min(owned.len())].chunks(ROUND) {
         let results: Vec<Vec<(u32, Rgb)>> = chunk
             .par_iter()
             .map(|&b| {

@@ -12,7 +12,31 @@ use std::time::Instant;
 
 use crate::math::Float;
 
-/// When a render stops: a budget of passes, of seconds, and a stop flag.
+/// Where a render stopped early, in the fixed order of its work: the
+/// image depends on nothing else, so a render told to stop at the same
+/// point ([`Schedule::until`]) gives the same image bit for bit. Work in
+/// flight when the stop came (a tile, a group of beams) is dropped, not
+/// kept half done.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopPoint {
+    /// The stop came during the setup: nothing was rendered.
+    pub setup: bool,
+    /// Photon batches of the splat's light-traced tail done (of the part's).
+    pub tail_batches: u64,
+    /// Chunks of the splat's root triangles made.
+    pub root_chunks: u64,
+    /// Groups of the splat's refinement rounds split.
+    pub groups: u64,
+    /// Chunks of the splat's completion of what was open done (none once
+    /// the rounds were stopped: what is open then is dropped).
+    pub completion_chunks: u64,
+    /// Camera tiles done, pass by pass (a pass's tiles in their order).
+    pub tiles: u64,
+}
+
+/// When a render stops: a budget of passes, of seconds, a stop flag, and
+/// a stop point to render to.
 #[derive(Clone, Debug)]
 pub struct Schedule {
     /// When the render started (setup included).
@@ -23,6 +47,8 @@ pub struct Schedule {
     pub seconds: Option<Float>,
     /// Stop once this flag is raised.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Stop where an interrupted render stopped (its [`StopPoint`]).
+    pub until: Option<StopPoint>,
 }
 
 impl Schedule {
@@ -33,7 +59,16 @@ impl Schedule {
             passes: passes.max(1),
             seconds,
             stop,
+            until: None,
         }
+    }
+
+    /// True once the stop flag is raised (Ctrl-C): every stage stops at
+    /// its next unit of work.
+    pub fn interrupted(&self) -> bool {
+        self.stop
+            .as_deref()
+            .is_some_and(|f| f.load(Ordering::SeqCst))
     }
 
     /// True once the time budget is spent or the stop flag raised.

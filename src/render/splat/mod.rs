@@ -77,7 +77,7 @@ use super::exact::ExactFilm;
 use super::film::Film;
 use super::parts::Part;
 use super::reference::{self, ReferenceOptions};
-use super::schedule::Schedule;
+use super::schedule::{Schedule, StopPoint};
 use super::world::World;
 
 /// Options of the splatting pass.
@@ -151,6 +151,9 @@ pub struct SplatStats {
     pub tail_share: Float,
     /// Photons light-traced for the tail, per light.
     pub tail_photons: u64,
+    /// Where the splat got to ([`StopPoint`]'s splat fields: tail batches,
+    /// root chunks, groups, completion chunks).
+    pub reached: StopPoint,
     /// Wall time, seconds.
     pub seconds: Float,
 }
@@ -322,10 +325,12 @@ pub fn splat_scheduled(
                 seconds,
                 stop: schedule.stop.clone(),
                 part,
+                until_batches: schedule.until.map(|u| u.tail_batches),
             },
             &|_| {},
         );
         stats.tail_photons = s.photons;
+        stats.reached.tail_batches = s.photons / reference::BATCH;
         film.merge(&f);
     }
     if !split.majors.is_empty() {
@@ -349,6 +354,7 @@ pub fn splat_scheduled(
             roots: roots(world),
             part,
             stop: schedule.stop.as_deref(),
+            until: schedule.until,
             deadline: beams_until
                 .map(|u| schedule.start + std::time::Duration::from_secs_f64(u.max(0.0))),
             complete_by: budget.map(|t| {
@@ -400,6 +406,8 @@ struct Ctx<'a, 'w> {
     part: Part,
     /// Ctrl-C: nothing splits any more once it is raised.
     stop: Option<&'a std::sync::atomic::AtomicBool>,
+    /// The stop point to splat to (an interrupted render's).
+    until: Option<StopPoint>,
     /// With a budget: past this instant nothing splits any more (the
     /// rounds read it between groups, the depth-first policy between
     /// sub-triangles). `None`: no budget.
@@ -441,6 +449,14 @@ impl Ctx<'_, '_> {
                 .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
     }
 
+    /// True once Ctrl-C was raised, or the stop point's count `reached`
+    /// says the work to render to is done.
+    fn halted(&self, reached: impl Fn(&StopPoint) -> bool) -> bool {
+        self.stop
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+            || self.until.as_ref().is_some_and(reached)
+    }
+
     fn trace(&self, root: u32, x: Vec3, stats: &mut SplatStats) -> Corner {
         stats.corners += 1;
         let c = self.tracer.trace(self.light(root), self.centroid(root), x);
@@ -456,10 +472,19 @@ impl Ctx<'_, '_> {
         let ids: Vec<u32> = (0..self.roots.len() as u32)
             .filter(|&r| self.part.owns(u64::from(r)))
             .collect();
+        // Stopped (Ctrl-C or the stop point): what is open is dropped, not
+        // completed, and no work in flight is kept half done.
+        let mut halted = false;
         for chunk in ids.chunks(ROOTS_PER_CHUNK) {
+            let n = stats.reached.root_chunks;
+            if self.halted(|u| n >= u.root_chunks) {
+                halted = true;
+                break;
+            }
             for u in self.root_units(chunk) {
                 absorb(film, stats, &mut open, u);
             }
+            stats.reached.root_chunks += 1;
         }
         // A census that saw nothing: the roots' own stakes set the scale,
         // summed over all the roots in their order (a part's too, so that
@@ -488,7 +513,7 @@ impl Ctx<'_, '_> {
             1e-12 * scale
         };
         let mut theta = open.iter().map(|o| o.error).fold(0.0, Float::max);
-        'rounds: while !open.is_empty() && scale > 0.0 && !self.stopped() {
+        'rounds: while !halted && !open.is_empty() && scale > 0.0 && !self.stopped() {
             let take = |o: &Open| o.error >= theta && theta >= floor;
             if !open.iter().any(take) {
                 if theta < floor {
@@ -515,6 +540,11 @@ impl Ctx<'_, '_> {
                 if group.is_empty() {
                     break;
                 }
+                let n = stats.reached.groups;
+                if self.halted(|u| n >= u.groups) {
+                    halted = true;
+                    break 'rounds;
+                }
                 let units: Vec<Unit> = group
                     .into_par_iter()
                     .map(|o| {
@@ -523,9 +553,16 @@ impl Ctx<'_, '_> {
                         u
                     })
                     .collect();
+                // Interrupted while the group was split: it is dropped (its
+                // depth-first splits may have stopped part way).
+                if self.halted(|_| false) {
+                    halted = true;
+                    break 'rounds;
+                }
                 for u in units {
                     absorb(film, stats, &mut open, u);
                 }
+                stats.reached.groups += 1;
                 self.reserve.store(
                     (per_open * (open.len() + selected.len()) as Float) as u64,
                     std::sync::atomic::Ordering::Relaxed,
@@ -542,17 +579,27 @@ impl Ctx<'_, '_> {
         }
         stats.threshold = theta;
         stats.open = open.len() as u64;
-        let units: Vec<Unit> = open
-            .par_iter()
-            .map(|o| {
-                let mut u = Unit::default();
-                self.complete(o, &mut u);
-                u
-            })
-            .collect();
+        if halted {
+            return;
+        }
         let mut none = Vec::new();
-        for u in units {
-            absorb(film, stats, &mut none, u);
+        for chunk in open.chunks(GROUP) {
+            let n = stats.reached.completion_chunks;
+            if self.halted(|u| n >= u.completion_chunks) {
+                return;
+            }
+            let units: Vec<Unit> = chunk
+                .par_iter()
+                .map(|o| {
+                    let mut u = Unit::default();
+                    self.complete(o, &mut u);
+                    u
+                })
+                .collect();
+            for u in units {
+                absorb(film, stats, &mut none, u);
+            }
+            stats.reached.completion_chunks += 1;
         }
     }
 
