@@ -184,7 +184,8 @@ fn max_specular_enumerates_the_chains_the_materials_allow() {
     assert_eq!(a, b);
 }
 
-/// `--seconds` writes whole passes, and says how many in the stats.
+/// `--seconds` writes at least one whole pass (and may stop in a later
+/// one), and says how many in the stats.
 #[test]
 fn a_time_budget_writes_whole_passes() {
     let dir = tempfile::tempdir().unwrap();
@@ -206,7 +207,11 @@ fn a_time_budget_writes_whole_passes() {
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
     let passes = s["passes"].as_u64().unwrap();
     assert!(passes >= 1);
-    assert_eq!(s["samples"].as_u64().unwrap(), 16 * 16 * passes);
+    let samples = s["samples"].as_u64().unwrap();
+    assert!(
+        (16 * 16 * passes..16 * 16 * (passes + 1)).contains(&samples),
+        "{samples}"
+    );
     assert!(pathcuts::render::output::read_exr(&exr).unwrap().is_valid());
 }
 
@@ -627,5 +632,32 @@ fn reference_follows_the_chains_depth() {
         "{}",
         stderr(&o)
     );
+    assert!(!exr.exists());
+}
+
+/// The memory estimate checked before a render allocates counts the
+/// splat's open sub-triangles (bounded by its queue, whatever
+/// `--splat-depth` allows) and the camera probes, and refuses a limit
+/// below it, naming each part, without writing anything.
+#[test]
+fn the_memory_estimate_counts_the_splat() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("m.exr");
+    let o = pathcuts(&[
+        "--max-memory",
+        "64M",
+        "render",
+        &scene("ring"),
+        "--size",
+        "16x16",
+        "--splat-depth",
+        "16",
+        "--exr",
+        exr.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("splat open sub-triangles"), "{err}");
+    assert!(err.contains("splat camera probes"), "{err}");
     assert!(!exr.exists());
 }

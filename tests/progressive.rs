@@ -57,11 +57,12 @@ fn passes_converge_to_the_supersampled_image() {
     assert!(eight.relmse < 0.25 * one.relmse);
 }
 
-/// A time budget or a raised stop flag ends the render after whole passes:
-/// with the budget spent at once, exactly one pass, the same image as a
-/// one-pass render.
+/// A time budget ends the render after its first whole pass: spent at
+/// once, exactly one pass, the same image as a one-pass render. A stop
+/// flag raised before the start stops in the setup: nothing is rendered,
+/// and the stop point says so.
 #[test]
-fn a_spent_budget_or_a_stop_gives_one_whole_pass() {
+fn a_spent_budget_gives_one_whole_pass_and_a_stop_none() {
     let (s, _d) = ring(16);
     let single = run(&s, &with_caustics(&s)).0;
     let mut o = with_caustics(&s);
@@ -74,8 +75,9 @@ fn a_spent_budget_or_a_stop_gives_one_whole_pass() {
     o.passes = 1000;
     o.stop = Some(Arc::new(AtomicBool::new(true)));
     let (f, st) = run(&s, &o);
-    assert_eq!(st.passes, 1);
-    assert_eq!(f, single);
+    assert_eq!(st.passes, 0);
+    assert!(st.stopped.is_some_and(|p| p.setup));
+    assert!(f.pixels.iter().all(|p| p.is_black()));
 }
 
 /// The per-pixel counts add up to the render's own totals.

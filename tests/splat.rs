@@ -253,15 +253,15 @@ fn deep_chains_split_between_beams_and_the_tail() {
 /// but its total is the light tracer's.
 #[test]
 fn a_splat_stopped_early_is_complete() {
-    use std::sync::Arc;
-    use std::sync::atomic::AtomicBool;
     let (s, _d) = common::coarse("slab", 4, 32);
     let c = chains("TT");
     let world = World::new(&s);
     let mut o = options(&c, Some(SplatOptions::default()), 0);
-    o.stop = Some(Arc::new(AtomicBool::new(true)));
+    // A budget spent at once: the roots, then the completion of what is
+    // open, with no round of splits.
+    o.seconds = Some(1e-9);
     let (early, st) = render::render(&world, &o, &|_| {});
-    assert_eq!(st.splat.rounds, 0, "the stop flag was not honoured");
+    assert_eq!(st.splat.rounds, 0, "the budget was not honoured");
     assert!(st.splat.open > 0);
     let (full, _) = splatted(&s, &c, SplatOptions::default());
     let (r, noise, max) = light_traced(&world, &c, 1 << 21);
@@ -287,15 +287,15 @@ fn a_splat_stopped_early_is_complete() {
 #[test]
 fn wide_beams_put_no_light_where_the_receiver_is_hidden() {
     use pathcuts::scene::Material;
-    use std::sync::Arc;
-    use std::sync::atomic::AtomicBool;
     let (s, _d) = common::ring(48);
     let c = chains("R");
     let world = World::new(&s);
     let mut o = options(&c, Some(SplatOptions::default()), 0);
-    o.stop = Some(Arc::new(AtomicBool::new(true)));
+    // A budget spent at once: the roots, then the completion of what is
+    // open, with no round of splits.
+    o.seconds = Some(1e-9);
     let (early, st) = render::render(&world, &o, &|_| {});
-    assert_eq!(st.splat.rounds, 0, "the stop flag was not honoured");
+    assert_eq!(st.splat.rounds, 0, "the budget was not honoured");
     assert!(st.splat.masked > 0, "no beam was spread wide");
     let cam = &s.camera;
     let (mut hidden, mut leaked, mut total) = (0, 0.0, 0.0);
@@ -331,4 +331,57 @@ fn wide_beams_put_no_light_where_the_receiver_is_hidden() {
         100.0 * m.bias
     );
     assert!(m.bias.abs() < 0.02, "early bias {}", m.bias);
+}
+
+/// Coincident faces: the ring's gold surface twice, as a second mesh on
+/// the first. The light tracer's photon reflects off one of them once; the
+/// splat's corners are accepted by the root triangle they hit, not by the
+/// distance to it, so the twins carry the caustic once between them (by
+/// distance, both would, and the caustic would be twice as bright).
+#[test]
+fn coincident_faces_carry_the_light_once() {
+    let (mut s, _d) = common::coarse("ring", 48, 32);
+    let mesh = s.meshes.len() as u32;
+    let twins: Vec<_> = s
+        .triangles
+        .iter()
+        .filter(|t| s.materials[t.material as usize].is_specular())
+        .map(|t| pathcuts::scene::Triangle { mesh, ..*t })
+        .collect();
+    assert!(!twins.is_empty());
+    s.triangles.extend(twins);
+    check(
+        "ring twice",
+        &s,
+        &chains("R"),
+        SplatOptions::default(),
+        1 << 21,
+    );
+}
+
+/// A light inside a glass ball: every path leaves the glass by one
+/// refraction (T, the inner reflection TIR-limited) or reflects inside
+/// first (RT); the splat's roots are the inside faces the light sees.
+#[test]
+fn a_light_inside_glass_matches_the_light_tracer() {
+    let (mut s, _d) = common::coarse("sphere", 16, 48);
+    let glass: Vec<_> = s
+        .triangles
+        .iter()
+        .filter(|t| s.materials[t.material as usize].is_specular())
+        .flat_map(|t| t.p)
+        .collect();
+    let centre = glass
+        .iter()
+        .fold(pathcuts::math::Vec3::zeros(), |a, p| a + p)
+        / glass.len() as f64;
+    let light = s.lights[0].as_point_mut().expect("a point light");
+    light.position = centre;
+    check(
+        "light inside the ball",
+        &s,
+        &chains("T"),
+        SplatOptions::default(),
+        1 << 21,
+    );
 }

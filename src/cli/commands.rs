@@ -338,7 +338,13 @@ pub fn render(a: RenderArgs) -> Result<()> {
     // with the light-side splat, behind the camera's bounces, for the
     // census' major chains (at most the render's chains).
     if a.splat {
-        need.add("splat camera probes", render::splat::mask_bytes(w, h));
+        need.add("splat camera probes", render::splat::mask_bytes(w, h))
+            .add(
+                "splat open sub-triangles",
+                // (The census' major chains: those of at least 1% of the
+                // image, a few where there are many.)
+                render::splat::open_bytes(chains.len().min(8)),
+            );
     }
     let gathered: &[ChainType] = match (a.splat, camera_depth) {
         (true, 0) => &[],
@@ -619,6 +625,12 @@ pub fn info(a: InfoArgs) -> Result<()> {
             }
         );
     }
+    let adjacency = crate::tuples::walk::Adjacency::build(&scene.triangles);
+    outln!(
+        "edges: {} paired by welding (end points within {:e} of the extent, not bit for bit; 0: every shared vertex is shared)",
+        adjacency.welded(),
+        crate::tuples::walk::WELD
+    );
     outln!("materials:");
     for (name, mat) in scene.material_names.iter().zip(&scene.materials) {
         outln!("  {name:<16} {}", mat.describe());
@@ -630,7 +642,12 @@ pub fn info(a: InfoArgs) -> Result<()> {
                 let (p, i) = (l.position, l.intensity.0);
                 outln!(
                     "  point at ({}, {}, {}) intensity ({}, {}, {}) W/sr",
-                    p.x, p.y, p.z, i[0], i[1], i[2]
+                    p.x,
+                    p.y,
+                    p.z,
+                    i[0],
+                    i[1],
+                    i[2]
                 );
             }
             Light::Area(a) => {
@@ -654,7 +671,13 @@ pub fn info(a: InfoArgs) -> Result<()> {
     let c = &scene.camera;
     outln!(
         "camera: {}x{}, fov {} ({:?}), at ({}, {}, {})",
-        c.width, c.height, c.fov, c.fov_axis, c.origin.x, c.origin.y, c.origin.z
+        c.width,
+        c.height,
+        c.fov,
+        c.fov_axis,
+        c.origin.x,
+        c.origin.y,
+        c.origin.z
     );
     let chains: Vec<String> = scene.render.chains.iter().map(|c| c.to_string()).collect();
     outln!("chains: [{}]", chains.join(", "));

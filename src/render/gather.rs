@@ -48,8 +48,11 @@ impl<'w, 's> Gather<'w, 's> {
 impl Integrator for Gather<'_, '_> {
     /// The mean of the passes done (each `options.spp` samples per pixel in
     /// a pattern shifted per pass), refined per pass with
-    /// `options.adaptive`; the passes stop at `schedule`'s budget. Only the
-    /// tiles `options.part` owns are rendered (the others stay black).
+    /// `options.adaptive`; the passes stop at `schedule`'s budget (after
+    /// the first pass, in the pass in flight) or flag (at once, between
+    /// pixels), dropping the tile in flight: each pixel is the mean of the
+    /// passes it got. Only the tiles `options.part` owns are rendered (the
+    /// others stay black).
     fn render_into(
         &self,
         schedule: &Schedule,
@@ -85,6 +88,7 @@ impl Integrator for Gather<'_, '_> {
         while passes < schedule.passes && !stopped {
             let offset = sampling::pass_offset(passes);
             let first = tiles_done;
+            let first_pass = passes == 0;
             let results: Vec<Option<(TileResult, u64)>> = tiles
                 .par_iter()
                 .enumerate()
@@ -93,7 +97,12 @@ impl Integrator for Gather<'_, '_> {
                     if limit.is_some_and(|l| first + k as u64 >= l) {
                         return None;
                     }
-                    let stop = || limit.is_none() && schedule.should_stop();
+                    // Ctrl-C stops at once; a spent budget only after the
+                    // first pass, so that every pixel has its direct light.
+                    let stop = || {
+                        limit.is_none()
+                            && (schedule.interrupted() || (!first_pass && schedule.should_stop()))
+                    };
                     if stop() {
                         return None;
                     }

@@ -8,7 +8,9 @@
 //! where a vertex crossed an edge.
 //!
 //! [`Adjacency`] holds each triangle's neighbour across each edge (triangles
-//! of one mesh and material sharing both end points, bit for bit);
+//! of one mesh and material sharing both end points, welded by position
+//! within [`WELD`] of the scene's extent, so that an unwelded export pairs
+//! its edges too);
 //! [`Adjacency::step`] moves every vertex that lies outside its triangle to
 //! the neighbour across its most violated edge, with the barycentrics of the
 //! same point on the neighbour's plane as Newton's next start. The photon
@@ -37,24 +39,94 @@ pub struct Adjacency {
     /// `neighbours[t][e]`: the triangle across the edge opposite vertex `e`
     /// of triangle `t`, or [`NONE`].
     neighbours: Vec<[u32; 3]>,
+    /// Edges paired whose end points are not the same bit for bit (welded
+    /// within [`WELD`]).
+    welded: u64,
 }
 
-/// An edge: its two end points (bit patterns, sorted), mesh and material.
-type EdgeKey = ([u64; 3], [u64; 3], u32, u32);
+/// Vertices this close, as a share of the scene's extent (the diagonal of
+/// its box), are one for pairing edges: an OBJ or PLY export that repeats
+/// a vertex per face, rounded, keeps its edges.
+pub const WELD: Float = 1e-7;
 
-/// The bit pattern of a position, for exact matching of shared vertices.
-fn key(p: &Vec3) -> [u64; 3] {
-    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+/// An edge: its two end points (welded vertex ids, sorted), mesh and material.
+type EdgeKey = (u32, u32, u32, u32);
+
+/// Welded vertex ids: points within `tol` of a first-seen representative
+/// take its id (a hash grid of cell `tol`, the 27 cells around a point
+/// searched), in triangle order, so the ids do not depend on anything else.
+struct Welder {
+    tol: Float,
+    cells: HashMap<[i64; 3], Vec<(Vec3, u32)>>,
+    exact: HashMap<[u64; 3], u32>,
+    next: u32,
+}
+
+impl Welder {
+    fn id(&mut self, p: &Vec3) -> u32 {
+        let bits = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+        if let Some(&id) = self.exact.get(&bits) {
+            return id;
+        }
+        let cell = p.map(|c| (c / self.tol).floor() as i64);
+        let mut found = None;
+        'search: for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let c = [cell.x + dx, cell.y + dy, cell.z + dz];
+                    if let Some(reps) = self.cells.get(&c)
+                        && let Some(&(_, id)) =
+                            reps.iter().find(|(q, _)| (q - p).norm() <= self.tol)
+                    {
+                        found = Some(id);
+                        break 'search;
+                    }
+                }
+            }
+        }
+        let id = found.unwrap_or_else(|| {
+            let id = self.next;
+            self.next += 1;
+            self.cells
+                .entry([cell.x, cell.y, cell.z])
+                .or_default()
+                .push((*p, id));
+            id
+        });
+        self.exact.insert(bits, id);
+        id
+    }
 }
 
 impl Adjacency {
-    /// The adjacency of `triangles` (linear time, one hash map of edges).
+    /// The adjacency of `triangles` (linear time: hash maps of welded
+    /// vertices and of edges).
     pub fn build(triangles: &[Triangle]) -> Self {
+        let (lo, hi) = triangles.iter().flat_map(|t| t.p.iter()).fold(
+            (
+                Vec3::repeat(Float::INFINITY),
+                Vec3::repeat(Float::NEG_INFINITY),
+            ),
+            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+        );
+        let extent = (hi - lo).norm();
+        let tol = if extent.is_finite() && extent > 0.0 {
+            WELD * extent
+        } else {
+            Float::MIN_POSITIVE
+        };
+        let mut welder = Welder {
+            tol,
+            cells: HashMap::new(),
+            exact: HashMap::new(),
+            next: 0,
+        };
         let mut edges: HashMap<EdgeKey, Vec<(u32, u8)>> = HashMap::new();
         for (t, tri) in triangles.iter().enumerate() {
+            let ids = tri.p.map(|p| welder.id(&p));
             for e in 0..3 {
-                let (a, b) = (key(&tri.p[(e + 1) % 3]), key(&tri.p[(e + 2) % 3]));
-                let (a, b) = if a <= b { (a, b) } else { (b, a) };
+                let (a, b) = (ids[(e + 1) % 3], ids[(e + 2) % 3]);
+                let (a, b) = (a.min(b), a.max(b));
                 edges
                     .entry((a, b, tri.mesh, tri.material))
                     .or_default()
@@ -62,13 +134,29 @@ impl Adjacency {
             }
         }
         let mut neighbours = vec![[NONE; 3]; triangles.len()];
+        let mut welded = 0;
+        let ends = |t: u32, e: u8| {
+            let p = &triangles[t as usize].p;
+            let (a, b) = (p[(e as usize + 1) % 3], p[(e as usize + 2) % 3]);
+            [a, b]
+        };
         for sides in edges.values() {
             if let [(t0, e0), (t1, e1)] = sides[..] {
                 neighbours[t0 as usize][e0 as usize] = t1;
                 neighbours[t1 as usize][e1 as usize] = t0;
+                let ([a0, b0], [a1, b1]) = (ends(t0, e0), ends(t1, e1));
+                if !((a0 == b1 && b0 == a1) || (a0 == a1 && b0 == b1)) {
+                    welded += 1;
+                }
             }
         }
-        Adjacency { neighbours }
+        Adjacency { neighbours, welded }
+    }
+
+    /// Edges paired by position within [`WELD`] whose end points differ
+    /// bit for bit (0 for a mesh whose shared vertices are shared).
+    pub fn welded(&self) -> u64 {
+        self.welded
     }
 
     /// The triangle across the edge opposite vertex `edge` of `t`.
@@ -169,6 +257,31 @@ mod tests {
         // A 4 x 4 grid of quads has 2 * 16 triangles and 3 * 16 + ... interior
         // edges: 16 diagonals + 2 * 4 * 3 grid lines = 40, each seen twice.
         assert_eq!(interior, 80);
+    }
+
+    /// An unwelded export (each face's vertices nudged by up to 1e-9 of
+    /// the extent, as a rounding exporter leaves them) keeps every interior
+    /// edge, all counted as welded; a gap of 1e-3 is a border.
+    #[test]
+    fn unwelded_vertices_pair_their_edges() {
+        let exact = Adjacency::build(&grid_triangles(4));
+        assert_eq!(exact.welded(), 0);
+        let mut rng = crate::math::Pcg32::new(9, 0);
+        let mut nudged = grid_triangles(4);
+        for t in &mut nudged {
+            for p in &mut t.p {
+                *p += Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 1e-9;
+            }
+        }
+        let welded = Adjacency::build(&nudged);
+        assert_eq!(welded.neighbours, exact.neighbours);
+        assert_eq!(welded.welded(), 40);
+        let mut apart = grid_triangles(4);
+        for p in &mut apart[0].p {
+            *p += Vec3::new(0.0, 1e-3, 0.0);
+        }
+        let gap = Adjacency::build(&apart);
+        assert!((0..3).all(|e| gap.neighbour(0, e).is_none()));
     }
 
     #[test]

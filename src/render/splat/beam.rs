@@ -146,11 +146,14 @@ pub(super) struct Tracer<'a, 'w> {
 }
 
 impl Tracer<'_, '_> {
-    /// Traces the chains from `light` through `target` (on a specular
-    /// triangle that must be the first thing the light sees that way),
-    /// nudged a hair towards the root's `centroid`, so that corners on an
-    /// open mesh's border still hit their root.
-    pub fn trace(&self, light: &PointLight, centroid: Vec3, target: Vec3) -> Corner {
+    /// Traces the chains from `light` through `target` (on the specular
+    /// triangle `root`, which must be the first thing the light hits that
+    /// way: a corner is accepted by the triangle it hits, not by the
+    /// distance, so that of two coincident faces only the one a photon
+    /// would hit carries the light), nudged a hair towards the root's
+    /// `centroid`, so that corners on an open mesh's border still hit
+    /// their root.
+    pub fn trace(&self, light: &PointLight, root: u32, centroid: Vec3, target: Vec3) -> Corner {
         let mut out = Corner {
             lands: Vec::new(),
             margin: Float::INFINITY,
@@ -167,7 +170,7 @@ impl Tracer<'_, '_> {
         let Some(hit) = self.world.intersect(&Ray::new(from, dir)) else {
             return out;
         };
-        if (hit.t - dist).abs() > 1e-6 * dist + 4.0 * self.world.eps {
+        if hit.tri != root {
             return out;
         }
         let path = (Rgb::ONE, 0.0, 0xcbf2_9ce4_8422_2325);

@@ -62,6 +62,16 @@ pub use census::{ChainSplit, MAJOR_SHARE, split_chains};
 pub use coverage::coverage;
 pub use mask::bytes as mask_bytes;
 
+/// The most memory the refinement's open sub-triangles take, in bytes,
+/// for `chains` major chains: the queue holds at most [`MAX_OPEN`] (past
+/// that the work goes depth first, whatever `--splat-depth` allows), each
+/// with its chains and a share of three traced corners.
+pub fn open_bytes(chains: usize) -> u64 {
+    let corner = std::mem::size_of::<Corner>() + chains * std::mem::size_of::<beam::Landing>();
+    let per = std::mem::size_of::<Open>() + chains * 4 + 2 * corner;
+    ((MAX_OPEN + 4 * GROUP) * per) as u64
+}
+
 use std::sync::Arc;
 
 use rayon::prelude::*;
@@ -459,7 +469,10 @@ impl Ctx<'_, '_> {
 
     fn trace(&self, root: u32, x: Vec3, stats: &mut SplatStats) -> Corner {
         stats.corners += 1;
-        let c = self.tracer.trace(self.light(root), self.centroid(root), x);
+        let tri = self.roots[root as usize].1;
+        let c = self
+            .tracer
+            .trace(self.light(root), tri, self.centroid(root), x);
         stats.segments += u64::from(c.rays);
         c
     }
