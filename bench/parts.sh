@@ -8,7 +8,7 @@
 #
 #   bash bench/parts.sh > bench/results/parts.md
 #
-# Per scene and size: the whole render's wall time; n = 1, 2, 8 parts
+# Per scene and size: the whole render's wall time; n = 1 and 4 parts
 # run one after another (sum and largest part); the setup per part from
 # the fit t(n) = S + W / n over the parts' mean times; and n = 2 parts run
 # at once with --threads 1 each against the whole with --threads 2. Every
@@ -23,7 +23,7 @@ secs() { /usr/bin/time -f %e "$@" 2>&1 >/dev/null | tail -1; }
 
 echo "| scene | size | whole (s) | n | parts, sum (s) | largest part (s) | mean part (s) | merged = whole |"
 echo "|---|---|---|---|---|---|---|---|"
-for spec in "40000 512x512" "120000 512x512" "40000 1024x1024"; do
+for spec in "10000 128x128" "10000 256x256" "20000 256x256"; do
   set -- $spec
   tri=$1 size=$2
   dir="$D/slab-$tri"
@@ -31,11 +31,11 @@ for spec in "40000 512x512" "120000 512x512" "40000 1024x1024"; do
   scene=$(ls "$dir"/*.toml | head -1)
   whole=$(secs $P render "$scene" --size "$size" --threads 2 --exr "$D/whole.exr")
   fit=""
-  for n in 1 2 8; do
+  for n in 1 4; do
     sum=0 max=0
     for ((i = 0; i < n; i++)); do
       t=$(secs $P render "$scene" --size "$size" --threads 2 --part "$i/$n" --exr "$D/p$i.exr")
-      sum=$(python3 -c "print($sum + $t)")
+      sum=$(python3 -c "print(round($sum + $t, 2))")
       max=$(python3 -c "print(max($max, $t))")
     done
     $P merge "$D"/p?.exr --exr "$D/m.exr" 2>/dev/null

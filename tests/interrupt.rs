@@ -119,10 +119,25 @@ fn a_second_ctrl_c_exits_at_once_without_output() {
         png.to_str().unwrap(),
     ]);
     wait_a_little(&mut child, Duration::from_millis(2000));
+    // The second signal goes once the first was handled (two signals sent
+    // before the handler runs are one), and before the stop is done: that
+    // takes at least the work in flight, a group of beams.
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(stderr)
+            .lines()
+            .map_while(Result::ok)
+        {
+            if line.contains("interrupted") {
+                let _ = tx.send(());
+            }
+        }
+    });
     sigint(&child);
-    // (Before the first stop is done: that takes at least the work in
-    // flight, a group of beams.)
-    std::thread::sleep(Duration::from_millis(40));
+    rx.recv_timeout(Duration::from_secs(10))
+        .expect("the first Ctrl-C was not handled");
     let t = Instant::now();
     sigint(&child);
     let out = child.wait_with_output().unwrap();

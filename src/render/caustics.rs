@@ -192,7 +192,17 @@ pub struct Caustics<'w, 's> {
 
 impl<'w, 's> Caustics<'w, 's> {
     /// Prepares the tuple finders of `world`'s scene.
-    pub fn new(world: &'w World<'s>, mut settings: CausticSettings) -> Self {
+    pub fn new(world: &'w World<'s>, settings: CausticSettings) -> Self {
+        Self::new_until(world, settings, None)
+    }
+
+    /// [`Caustics::new`] whose photon tracing stops early once `stop` is
+    /// raised (the render is then not drawn).
+    pub fn new_until(
+        world: &'w World<'s>,
+        mut settings: CausticSettings,
+        stop: Option<&std::sync::atomic::AtomicBool>,
+    ) -> Self {
         settings.solve.length_scale = world.scene.bounds().diagonal().max(1e-300);
         let hierarchy = match settings.tuples {
             TupleFinder::PathCuts(_) | TupleFinder::Hybrid(_) => {
@@ -201,8 +211,10 @@ impl<'w, 's> Caustics<'w, 's> {
             _ => SpecularHierarchy::default(),
         };
         let photons = match &settings.tuples {
-            TupleFinder::Photons(o) => PhotonTuples::trace(world, &settings.chains, o),
-            TupleFinder::Hybrid(o) => PhotonTuples::trace(world, &settings.chains, &o.photons),
+            TupleFinder::Photons(o) => PhotonTuples::trace_until(world, &settings.chains, o, stop),
+            TupleFinder::Hybrid(o) => {
+                PhotonTuples::trace_until(world, &settings.chains, &o.photons, stop)
+            }
             _ => PhotonTuples::default(),
         };
         let adjacency = match &settings.tuples {

@@ -36,7 +36,7 @@ impl<'w, 's> Gather<'w, 's> {
             .caustics
             .clone()
             .filter(|c| !c.chains.is_empty() && gathers)
-            .map(|c| caustics::Caustics::new(world, c));
+            .map(|c| caustics::Caustics::new_until(world, c, options.stop.as_deref()));
         Gather {
             world,
             options,

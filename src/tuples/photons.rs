@@ -322,6 +322,18 @@ impl PhotonTuples {
     /// Deterministic for a seed: batch `b` traces points `4096 b ..` of the
     /// group's shifted Sobol' sequence, and batches are concatenated in order.
     pub fn trace(world: &World, chains: &[ChainType], options: &PhotonOptions) -> Self {
+        Self::trace_until(world, chains, options, None)
+    }
+
+    /// [`PhotonTuples::trace`] that leaves out every batch not begun once
+    /// `stop` is raised (Ctrl-C during the setup: the render that asked
+    /// for them is then not drawn, so the tuples need not be whole).
+    pub fn trace_until(
+        world: &World,
+        chains: &[ChainType],
+        options: &PhotonOptions,
+        stop: Option<&std::sync::atomic::AtomicBool>,
+    ) -> Self {
         let clock = std::time::Instant::now();
         let scene = world.scene;
         let specular = scene
@@ -344,7 +356,12 @@ impl PhotonTuples {
                 let members: Vec<&ChainType> = family.iter().map(|&ci| &chains[ci]).collect();
                 let parts: Vec<Vec<PhotonGroup>> = (0..batches)
                     .into_par_iter()
-                    .map(|b| trace_batch(world, &members, light.position, cone, shift, b))
+                    .map(|b| {
+                        if stop.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+                            return vec![PhotonGroup::default(); members.len()];
+                        }
+                        trace_batch(world, &members, light.position, cone, shift, b)
+                    })
                     .collect();
                 for (j, &ci) in family.iter().enumerate() {
                     let mut g = PhotonGroup {
