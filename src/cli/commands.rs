@@ -193,25 +193,36 @@ fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
-/// `pathcuts merge`: the parts of a render added into its image.
-pub fn merge(a: MergeArgs) -> Result<()> {
-    if a.output.is_none() && a.exr.is_none() {
+/// Checks an image command's outputs (a PNG `-o`, an EXR, at least one)
+/// and PNG exposure before any work; returns the exposure.
+fn check_image_outputs(
+    png: Option<&Path>,
+    exr: Option<&Path>,
+    exposure: Option<f64>,
+) -> Result<f64> {
+    if png.is_none() && exr.is_none() {
         return Err(Error::Invalid(
             "nothing to write: give -o OUT.png and/or --exr OUT.exr".into(),
         ));
     }
-    let exposure = a.exposure.unwrap_or(0.0);
+    let exposure = exposure.unwrap_or(0.0);
     check_exposure(exposure)?;
+    if let Some(p) = png {
+        check_output(p, "png")?;
+    }
+    if let Some(p) = exr {
+        check_output(p, "exr")?;
+    }
+    Ok(exposure)
+}
+
+/// `pathcuts merge`: the parts of a render added into its image.
+pub fn merge(a: MergeArgs) -> Result<()> {
+    let exposure = check_image_outputs(a.output.as_deref(), a.exr.as_deref(), a.exposure)?;
     if a.output.is_none() && a.exposure.is_some() {
         return Err(Error::Invalid(
             "--exposure sets the PNG's tone mapping and no PNG is written (-o)".into(),
         ));
-    }
-    if let Some(p) = &a.output {
-        check_output(p, "png")?;
-    }
-    if let Some(p) = &a.exr {
-        check_output(p, "exr")?;
     }
     let (film, info) = render::parts::merge(&a.parts)?;
     let info = output::ImageInfo {
@@ -257,19 +268,7 @@ fn stop_point_of(file: &Path, spec: &serde_json::Value) -> Result<render::schedu
 
 /// `pathcuts render`.
 pub fn render(a: RenderArgs) -> Result<()> {
-    if a.output.is_none() && a.exr.is_none() {
-        return Err(Error::Invalid(
-            "nothing to write: give -o OUT.png and/or --exr OUT.exr".into(),
-        ));
-    }
-    let exposure = a.exposure.unwrap_or(0.0);
-    check_exposure(exposure)?;
-    if let Some(p) = &a.output {
-        check_output(p, "png")?;
-    }
-    if let Some(p) = &a.exr {
-        check_output(p, "exr")?;
-    }
+    let exposure = check_image_outputs(a.output.as_deref(), a.exr.as_deref(), a.exposure)?;
     if let Some(t) = a.seconds
         && !(t.is_finite() && t > 0.0)
     {
