@@ -385,3 +385,32 @@ fn a_light_inside_glass_matches_the_light_tracer() {
         1 << 21,
     );
 }
+
+/// The camera inside the ring, its back to the wall that reflects the
+/// light: every beam starts behind the camera, and its corners land in
+/// front of it, behind it (no raster position) or off the image; such
+/// beams are split by their landing, and the caustic in view is the light
+/// tracer's.
+#[test]
+fn a_mirror_behind_the_camera_matches_the_light_tracer() {
+    use pathcuts::math::Vec3;
+    use pathcuts::scene::camera::{Camera, FovAxis};
+    let (mut s, _d) = common::coarse("ring", 48, 32);
+    s.camera = Camera::look_at(
+        Vec3::new(-0.7, 0.6, 0.0),
+        Vec3::new(0.6, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        70.0,
+        FovAxis::X,
+        32,
+        32,
+    )
+    .unwrap();
+    check(
+        "ring from inside",
+        &s,
+        &chains("R"),
+        SplatOptions::default(),
+        1 << 21,
+    );
+}

@@ -715,7 +715,7 @@ impl Ctx<'_, '_> {
                         self.splat_beam(light, &p, &b, u);
                     }
                 }
-                Beam::Dark if deeper && self.seen_wide(&p) => {
+                Beam::Dark if deeper && (self.seen_wide(&p) || self.landing_wide(&c, chain)) => {
                     keep.push(chain);
                     error += DARK_STAKE * flux * self.weights[chain as usize];
                 }
@@ -932,6 +932,41 @@ impl Ctx<'_, '_> {
             let (a, b) = (r[i], r[(i + 1) % 3]);
             (a.0 - b.0).hypot(a.1 - b.1) > self.options.dark_edge
         })
+    }
+
+    /// True when `chain`'s landings at the three corners (on one smooth
+    /// piece, none seen) lie more than `dark_edge` pixels apart as the
+    /// camera sees them, and their cone of directions from the camera meets
+    /// the image's: the beam may cross the image between its corners. By
+    /// the landings' directions, not their raster positions, so that a
+    /// beam whose corners land behind the camera or off the image, or
+    /// whose mirror is behind the camera ([`Self::seen_wide`] cannot tell
+    /// then), is split where it may light what the camera sees.
+    fn landing_wide(&self, c: &Corners, chain: u32) -> bool {
+        let cam = &self.world.scene.camera;
+        let [Some(a), Some(b), Some(d)] = c.each_ref().map(|x| x.of(chain).map(|l| l.point)) else {
+            return false;
+        };
+        let dirs = [a, b, d].map(|p| (p - cam.origin).normalize());
+        if dirs.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
+            return false;
+        }
+        let angle = |u: &Vec3, v: &Vec3| u.dot(v).clamp(-1.0, 1.0).acos();
+        let (tx, ty) = cam.tan_half_fov();
+        let per_radian = cam.width as Float / (2.0 * tx.atan());
+        let spread = (0..3)
+            .map(|i| angle(&dirs[i], &dirs[(i + 1) % 3]))
+            .fold(0.0, Float::max);
+        if spread * per_radian <= self.options.dark_edge {
+            return false;
+        }
+        let sum = dirs[0] + dirs[1] + dirs[2];
+        if sum.norm() < 1e-9 {
+            return true;
+        }
+        let axis = sum.normalize();
+        let half = dirs.iter().map(|v| angle(&axis, v)).fold(0.0, Float::max);
+        angle(&axis, &cam.forward) <= half + tx.hypot(ty).atan()
     }
 
     /// Spreads a seen beam over the pixels its landing triangle covers.
