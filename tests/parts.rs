@@ -199,3 +199,48 @@ fn render_refuses_what_a_part_cannot_do() {
     );
     assert!(!Path::new(&exr).exists());
 }
+
+/// The light tracer's batches split the same way: `reference --part`
+/// merged is the whole reference, bit for bit.
+#[test]
+fn reference_parts_merge_into_the_whole_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("ring");
+    let run = |extra: &[&str], out: &Path| {
+        let out = out.display().to_string();
+        let mut args = vec![
+            "reference",
+            s.as_str(),
+            "--size",
+            "32x32",
+            "--photons",
+            "300000",
+            "--caustics",
+            "--exr",
+            out.as_str(),
+        ];
+        args.extend(extra);
+        ok(&args);
+    };
+    let whole = dir.path().join("whole.exr");
+    run(&[], &whole);
+    let files: Vec<PathBuf> = (0..3)
+        .map(|i| {
+            let f = dir.path().join(format!("r{i}.exr"));
+            run(&["--part", &format!("{i}/3")], &f);
+            f
+        })
+        .collect();
+    let out = dir.path().join("merged.exr");
+    let o = merge(&files, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let want = read_exr(&whole).unwrap();
+    assert!(want.pixels.iter().any(|p| !p.is_black()));
+    assert_eq!(read_exr(&out).unwrap(), want);
+    // A render's part is foreign to a reference's.
+    let render_part = dir.path().join("render_part.exr");
+    render("ring", Some("2/3"), &render_part, &[]);
+    let mixed = [files[0].clone(), files[1].clone(), render_part];
+    let msg = String::from_utf8_lossy(&merge(&mixed, &out).stderr).into_owned();
+    assert!(msg.contains("not a part of the same render"), "{msg}");
+}

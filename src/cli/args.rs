@@ -504,6 +504,10 @@ pub struct ReferenceArgs {
     /// report the mean's noise, relMSE(A, B) / 4 (also in the EXR comment).
     #[arg(long)]
     pub halves: bool,
+    /// Trace only part `i` of `n` of the photon batches (`i` from 0) into
+    /// an EXR of exact sums, for `pathcuts merge` (not with `--halves`).
+    #[arg(long, conflicts_with = "halves")]
+    pub part: Option<crate::render::Part>,
     /// Print the run's statistics as one JSON object on stdout
     /// (`photons`, `splats`, `seconds`, and `noise` with `--halves`).
     #[arg(long)]

@@ -771,6 +771,11 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
     if let Some(p) = &a.output {
         check_output(p, "png")?;
     }
+    if let (Some(part), Some(_)) = (a.part, &a.output) {
+        return Err(Error::Invalid(format!(
+            "--part {part}: a part's image is a share of the photons, not a picture: leave out -o and give it to `pathcuts merge -o`"
+        )));
+    }
     if a.photons == 0 || a.photons > 1 << 40 {
         return Err(Error::Invalid(format!(
             "photon count {} is outside 1..=2^40",
@@ -828,9 +833,39 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         max_depth,
         seconds: a.seconds,
         stop: Some(interrupt_flag()),
-        part: render::Part::WHOLE,
+        part: a.part.unwrap_or_default(),
         until_batches: None,
     };
+    // What the parts of one reference must agree on.
+    let spec = serde_json::json!({
+        "reference": {
+            "photons": options.photons,
+            "seed": options.seed,
+            "chains": options.chains.as_ref().map(|cs| cs.iter().map(|c| c.to_string()).collect::<Vec<_>>()),
+            "max_depth": options.max_depth,
+            "seconds": options.seconds,
+        }
+    })
+    .to_string();
+    if let Some(part) = a.part {
+        let (exact, stats) = with_threads(a.threads, || {
+            let world = World::new(&scene);
+            render::reference::light_trace_exact(&world, &options, &|_| {})
+        })?;
+        let info = output::ImageInfo {
+            spec: spec.clone(),
+            comment: command_line(),
+            passes: (stats.photons / render::reference::BATCH) as u32,
+            stop: String::new(),
+        };
+        let fp = render::parts::fingerprint(&scene, &spec);
+        render::parts::write_part(&a.exr, &exact, &info, part, &fp)?;
+        eprintln!(
+            "traced part {part}: {} photons per light in {:.2} s",
+            stats.photons, stats.seconds
+        );
+        return Ok(());
+    }
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
         let batch = render::reference::BATCH;
