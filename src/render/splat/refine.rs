@@ -1,0 +1,278 @@
+//! The refinement of the splat's beams, in three phases of fixed chunks:
+//! the roots, then rounds of splits by falling thresholds of flux at
+//! stake (the global order under a budget; without one exactly at the
+//! tolerance's floor), then the completion of what is still open by
+//! seeded photons; and the tests of geometry that split a sub-triangle
+//! beyond what its corners say (near a mesh's border, wide on the image,
+//! landing wide). A stop (Ctrl-C, or the stop point to render to) leaves
+//! each phase at a count of chunks or groups, dropping the one in flight.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use crate::math::{Float, Vec3};
+use crate::scene::PointLight;
+
+use super::super::exact::ExactFilm;
+use super::beam::Corners;
+use super::{
+    BORDER_REACH, COST_PROBES, Ctx, GROUP, MAX_OPEN, Open, Policy, ROOTS_PER_CHUNK, SplatStats,
+    Unit,
+};
+
+impl Ctx<'_, '_> {
+    /// The roots, then rounds of splits by falling thresholds, then the
+    /// completion of what is still open.
+    pub(super) fn refine(&self, film: &mut ExactFilm, stats: &mut SplatStats, scale: Float) {
+        let fixed = self.deadline.is_none();
+        let mut open: Vec<Open> = Vec::new();
+        let ids: Vec<u32> = (0..self.roots.len() as u32)
+            .filter(|&r| self.part.owns(u64::from(r)))
+            .collect();
+        // Stopped (Ctrl-C or the stop point): what is open is dropped, not
+        // completed, and no work in flight is kept half done.
+        let mut halted = false;
+        for chunk in ids.chunks(ROOTS_PER_CHUNK) {
+            let n = stats.reached.root_chunks;
+            if self.halted(|u| n >= u.root_chunks) {
+                halted = true;
+                break;
+            }
+            for u in self.root_units(chunk) {
+                absorb(film, stats, &mut open, u);
+            }
+            stats.reached.root_chunks += 1;
+        }
+        // A census that saw nothing: the roots' own stakes set the scale,
+        // summed over all the roots in their order (a part's too, so that
+        // every part has the same).
+        let scale = if scale > 0.0 {
+            scale
+        } else {
+            let cam = &self.world.scene.camera;
+            let all: Vec<u32> = (0..self.roots.len() as u32).collect();
+            let mut sum = 0.0;
+            for chunk in all.chunks(ROOTS_PER_CHUNK) {
+                for u in self.root_units(chunk) {
+                    sum += u
+                        .open
+                        .iter()
+                        .map(|o| o.error)
+                        .filter(|e| e.is_finite())
+                        .sum::<Float>();
+                }
+            }
+            sum / (cam.width as Float * cam.height as Float)
+        };
+        let floor = if fixed {
+            self.options.tolerance * scale
+        } else {
+            1e-12 * scale
+        };
+        let mut theta = open.iter().map(|o| o.error).fold(0.0, Float::max);
+        'rounds: while !halted && !open.is_empty() && scale > 0.0 && !self.stopped() {
+            let take = |o: &Open| o.error >= theta && theta >= floor;
+            if !open.iter().any(take) {
+                if theta < floor {
+                    break;
+                }
+                theta *= 0.5;
+                continue;
+            }
+            // (In place: the open list may hold a million sub-triangles.)
+            let mut selected = Vec::with_capacity(open.iter().filter(|o| take(o)).count());
+            selected.extend(open.extract_if(.., |o| take(o)));
+            // A full queue: the rest of the work goes depth first.
+            let policy = if open.len() + 4 * selected.len() > MAX_OPEN {
+                Policy::Local(if fixed { floor } else { theta.max(floor) })
+            } else {
+                Policy::Queue
+            };
+            let per_open = self.completion_cost(&open);
+
+            stats.rounds += 1;
+            let mut selected = selected.into_iter();
+            loop {
+                let group: Vec<Open> = selected.by_ref().take(GROUP).collect();
+                if group.is_empty() {
+                    break;
+                }
+                let n = stats.reached.groups;
+                if self.halted(|u| n >= u.groups) {
+                    halted = true;
+                    break 'rounds;
+                }
+                let units: Vec<Unit> = group
+                    .into_par_iter()
+                    .map(|o| {
+                        let mut u = Unit::default();
+                        self.split(o, policy, &mut u);
+                        u
+                    })
+                    .collect();
+                // Interrupted while the group was split: it is dropped (its
+                // depth-first splits may have stopped part way).
+                if self.halted(|_| false) {
+                    halted = true;
+                    break 'rounds;
+                }
+                for u in units {
+                    absorb(film, stats, &mut open, u);
+                }
+                stats.reached.groups += 1;
+                self.reserve.store(
+                    (per_open * (open.len() + selected.len()) as Float) as u64,
+                    std::sync::atomic::Ordering::Relaxed,
+                );
+                if self.stopped() {
+                    open.extend(selected);
+                    break 'rounds;
+                }
+            }
+            // (Never below the floor: the last round splits at the floor
+            // itself, whatever the largest stake was.)
+            let top = open.iter().map(|o| o.error).fold(0.0, Float::max);
+            theta = (0.5 * theta).min(top).max(floor);
+        }
+        stats.threshold = theta;
+        stats.open = open.len() as u64;
+        if halted {
+            return;
+        }
+        let mut none = Vec::new();
+        for chunk in open.chunks(GROUP) {
+            let n = stats.reached.completion_chunks;
+            if self.halted(|u| n >= u.completion_chunks) {
+                return;
+            }
+            let units: Vec<Unit> = chunk
+                .par_iter()
+                .map(|o| {
+                    let mut u = Unit::default();
+                    self.complete(o, &mut u);
+                    u
+                })
+                .collect();
+            for u in units {
+                absorb(film, stats, &mut none, u);
+            }
+            stats.reached.completion_chunks += 1;
+        }
+    }
+
+    /// The roots `chunk` (indices into `roots`), each traced at its
+    /// corners and made: what is final splatted, the rest open.
+    fn root_units(&self, chunk: &[u32]) -> Vec<Unit> {
+        let all: Vec<u32> = (0..self.weights.len() as u32).collect();
+        chunk
+            .par_iter()
+            .map(|&root| {
+                let mut u = Unit::default();
+                u.stats.roots = 1;
+                let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
+                let c = p.map(|x| Arc::new(self.trace(root, x, &mut u.stats)));
+                self.make(root, 0, 0, p, c, &all, Policy::Queue, &mut u);
+                u
+            })
+            .collect()
+    }
+
+    /// Under a budget, the wall time in nanoseconds of completing one open
+    /// sub-triangle: [`COST_PROBES`] evenly spaced ones of `open` are
+    /// completed (in parallel, as the completion is) and thrown away, once
+    /// to warm the caches (cold, the estimate was twice the time taken) and
+    /// once timed. Zero without a budget.
+    fn completion_cost(&self, open: &[Open]) -> Float {
+        let probes = open.len().min(COST_PROBES);
+        if self.deadline.is_none() || probes == 0 {
+            return 0.0;
+        }
+        let run = || {
+            (0..probes).into_par_iter().for_each(|k| {
+                self.complete(&open[k * open.len() / probes], &mut Unit::default());
+            })
+        };
+        run();
+        let start = std::time::Instant::now();
+        run();
+        start.elapsed().as_nanos() as Float / probes as Float
+    }
+    /// True when a corner's path passes within [`BORDER_REACH`] beam widths
+    /// (as seen from the light) of an open mesh's border.
+    pub(super) fn near_border(&self, light: &PointLight, p: &[Vec3; 3], c: &Corners) -> bool {
+        let margin = c.iter().map(|x| x.margin).fold(Float::INFINITY, Float::min);
+        if margin.is_infinite() {
+            return false;
+        }
+        let o = light.position;
+        let near = p
+            .iter()
+            .map(|x| (x - o).norm())
+            .fold(Float::INFINITY, Float::min);
+        let width = (0..3)
+            .map(|i| (p[i] - p[(i + 1) % 3]).norm())
+            .fold(0.0, Float::max);
+        margin < BORDER_REACH * width / near.max(1e-300)
+    }
+
+    /// True when the camera's image of the sub-triangle `p` itself (not of
+    /// its landings) is wider than `dark_edge` pixels: light may still pass
+    /// between its corners (past the edge of an occluder) unseen by them.
+    pub(super) fn seen_wide(&self, p: &[Vec3; 3]) -> bool {
+        let cam = &self.world.scene.camera;
+        let [Some(r0), Some(r1), Some(r2)] = p.map(|x| cam.raster(x)) else {
+            return false;
+        };
+        let r = [r0, r1, r2];
+        (0..3).any(|i| {
+            let (a, b) = (r[i], r[(i + 1) % 3]);
+            (a.0 - b.0).hypot(a.1 - b.1) > self.options.dark_edge
+        })
+    }
+
+    /// True when `chain`'s landings at the three corners (on one smooth
+    /// piece, none seen) lie more than `dark_edge` pixels apart as the
+    /// camera sees them, and their cone of directions from the camera meets
+    /// the image's: the beam may cross the image between its corners. By
+    /// the landings' directions, not their raster positions, so that a
+    /// beam whose corners land behind the camera or off the image, or
+    /// whose mirror is behind the camera ([`Self::seen_wide`] cannot tell
+    /// then), is split where it may light what the camera sees.
+    pub(super) fn landing_wide(&self, c: &Corners, chain: u32) -> bool {
+        let cam = &self.world.scene.camera;
+        let [Some(a), Some(b), Some(d)] = c.each_ref().map(|x| x.of(chain).map(|l| l.point)) else {
+            return false;
+        };
+        let dirs = [a, b, d].map(|p| (p - cam.origin).normalize());
+        if dirs.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
+            return false;
+        }
+        let angle = |u: &Vec3, v: &Vec3| u.dot(v).clamp(-1.0, 1.0).acos();
+        let (tx, ty) = cam.tan_half_fov();
+        let per_radian = cam.width as Float / (2.0 * tx.atan());
+        let spread = (0..3)
+            .map(|i| angle(&dirs[i], &dirs[(i + 1) % 3]))
+            .fold(0.0, Float::max);
+        if spread * per_radian <= self.options.dark_edge {
+            return false;
+        }
+        let sum = dirs[0] + dirs[1] + dirs[2];
+        if sum.norm() < 1e-9 {
+            return true;
+        }
+        let axis = sum.normalize();
+        let half = dirs.iter().map(|v| angle(&axis, v)).fold(0.0, Float::max);
+        angle(&axis, &cam.forward) <= half + tx.hypot(ty).atan()
+    }
+}
+
+/// Adds a unit's splats to the image, its counts to `stats` and its open
+/// sub-triangles to `open`, in order.
+fn absorb(film: &mut ExactFilm, stats: &mut SplatStats, open: &mut Vec<Open>, u: Unit) {
+    for (i, v) in u.out {
+        film.add(i as usize, v);
+    }
+    stats.add(&u.stats);
+    open.extend(u.open);
+}
