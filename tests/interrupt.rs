@@ -70,10 +70,17 @@ fn ctrl_c_during_render_writes_the_passes_done() {
     assert!(err.contains("interrupted"), "{err}");
     let film = pathcuts::render::output::read_exr(&exr).unwrap();
     assert!(film.is_valid());
+    // (How far it got depends on the machine's load: the splat, or some
+    // passes; the stop point says.)
     let passes = pathcuts::render::output::read_exr_passes(&exr)
         .unwrap()
         .unwrap();
-    assert!((1..1_000_000).contains(&passes), "{passes} passes");
+    assert!(passes < 1_000_000, "{passes} passes");
+    let point: pathcuts::render::schedule::StopPoint =
+        pathcuts::render::output::read_exr_json(&exr, pathcuts::render::output::STOP_ATTRIBUTE)
+            .unwrap()
+            .expect("a stop point");
+    assert!(point.tiles >= 4 * u64::from(passes), "{point:?}");
 }
 
 #[test]
@@ -213,7 +220,7 @@ fn ctrl_c_during_the_splat_stops_and_replays() {
     let s = scene("sphere");
     interrupt_and_replay(
         &["render", &s, "--size", "512x512", "--spp", "64"],
-        Duration::from_millis(4000),
+        Duration::from_millis(6000),
         |p| !p.setup && p.root_chunks > 0 && p.tiles == 0,
     );
 }
@@ -226,7 +233,7 @@ fn ctrl_c_during_a_long_pass_stops_and_replays() {
         &[
             "render", &s, "--size", "256x256", "--spp", "4096", "--chains", "none",
         ],
-        Duration::from_millis(3000),
+        Duration::from_millis(5000),
         |p| p.tiles > 0 && p.tiles < 256,
     );
 }

@@ -14,6 +14,7 @@ macro_rules! outln {
 mod args;
 mod commands;
 pub mod limits;
+mod render;
 mod render_flags;
 mod tuples;
 
@@ -52,7 +53,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
     });
     commands::set_max_memory(cli.max_memory);
     match cli.command {
-        Command::Render(a) => commands::render(a),
+        Command::Render(a) => render::render(a),
         Command::Info(a) => commands::info(a),
         Command::Generate(a) => commands::generate(a),
         Command::Reference(a) => commands::reference(a),
@@ -60,7 +61,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Command::Solve(a) => commands::solve(a),
         Command::Tuples(a) => tuples::tuples(a),
         Command::Export(a) => commands::export(a),
-        Command::Merge(a) => commands::merge(a),
+        Command::Merge(a) => render::merge(a),
     }
 }
 
