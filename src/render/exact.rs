@@ -63,7 +63,7 @@ impl ExactFilm {
 
     /// Adds `v` to pixel `i` (each channel rounded to the nearest unit).
     pub fn add(&mut self, i: usize, v: Rgb) {
-        let scale = (-self.exponent as Float).exp2();
+        let scale = pow2(-self.exponent);
         let mut bad = false;
         for (s, c) in self.sums[i].iter_mut().zip(v.0) {
             let x = (c * scale).round();
@@ -122,7 +122,7 @@ impl ExactFilm {
 
     /// The image in floats: each sum times the unit.
     pub fn to_film(&self) -> Film {
-        let unit = (self.exponent as Float).exp2();
+        let unit = pow2(self.exponent);
         Film {
             width: self.width,
             height: self.height,
@@ -133,6 +133,15 @@ impl ExactFilm {
                 .collect(),
         }
     }
+}
+
+/// `2^e` for the exponents of a unit (`|e| <= 980`, well inside the
+/// normal range), built from its bits: exact, and cheap enough for every
+/// contribution.
+#[inline]
+fn pow2(e: i32) -> Float {
+    debug_assert!(e.abs() <= 1000);
+    Float::from_bits(((1023 + e) as u64) << 52)
 }
 
 #[cfg(test)]
@@ -189,6 +198,13 @@ mod tests {
                     b.0[c]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn units_are_powers_of_two() {
+        for e in [-980, -80, -1, 0, 1, 820] {
+            assert_eq!(pow2(e), (e as Float).exp2());
         }
     }
 

@@ -182,14 +182,8 @@ impl Integrator for Gather<'_, '_> {
                 film.add(i, *p * inv(i));
             }
         }
-        let pixel_passes: u64 = tiles
-            .iter()
-            .map(|&(x0, y0)| u64::from(done_passes[(y0 * w + x0) as usize]))
-            .zip(tiles.iter().map(|&(x0, y0)| {
-                u64::from((x0 + ts).min(w) - x0) * u64::from((y0 + ts).min(h) - y0)
-            }))
-            .map(|(p, n)| p * n)
-            .sum();
+        // (Pixels of tiles other parts own have none.)
+        let pixel_passes: u64 = done_passes.iter().map(|&p| u64::from(p)).sum();
         stats.samples += pixel_passes * spp as u64 + astats.samples;
         stats.tiles = tiles_done;
         stats.passes = passes;

@@ -209,7 +209,6 @@ pub fn render_scheduled(
     };
     let gather = gather::Gather::new(world, &gather_options);
     stats.setup_seconds = schedule.elapsed();
-    let interrupted = |s: &schedule::Schedule| s.interrupted() || s.until.is_some();
     if schedule.interrupted() || schedule.until.is_some_and(|u| u.setup) {
         stats.stopped = Some(schedule::StopPoint {
             setup: true,
@@ -247,7 +246,7 @@ pub fn render_scheduled(
             i / w
         ));
     }
-    if interrupted(schedule) {
+    if schedule.interrupted() || schedule.until.is_some() {
         stats.stopped = Some(schedule::StopPoint {
             tiles: stats.tiles,
             ..stats.splat.reached

@@ -144,7 +144,6 @@ pub fn light_trace_exact(
 ) -> (ExactFilm, ReferenceStats) {
     let start = std::time::Instant::now();
     let scene = world.scene;
-    let cam = &scene.camera;
     let mut film = super::exact_film(world);
     let batches = options.photons.div_ceil(BATCH).max(1);
     // Photons that can only count after a specular interaction are aimed at
@@ -209,7 +208,6 @@ pub fn light_trace_exact(
     if done < owned.len() && done > 0 {
         film.scale(owned.len() as Float / done as Float);
     }
-    debug_assert_eq!((film.width, film.height), (cam.width, cam.height));
     let stats = ReferenceStats {
         photons: done as u64 * BATCH,
         splats,

@@ -45,25 +45,29 @@ impl Ctx<'_, '_> {
             stats.reached.root_chunks += 1;
         }
         // A census that saw nothing: the roots' own stakes set the scale,
-        // summed over all the roots in their order (a part's too, so that
-        // every part has the same).
-        let scale = if scale > 0.0 {
+        // summed per root and then over all the roots in their order (a
+        // part traces the others' roots for it, so that every part has the
+        // same).
+        let scale = if scale > 0.0 || halted {
             scale
         } else {
             let cam = &self.world.scene.camera;
-            let all: Vec<u32> = (0..self.roots.len() as u32).collect();
-            let mut sum = 0.0;
-            for chunk in all.chunks(ROOTS_PER_CHUNK) {
+            let mut per_root = vec![0.0; self.roots.len()];
+            let mut add = |open: &[Open]| {
+                for o in open.iter().filter(|o| o.error.is_finite()) {
+                    per_root[o.root as usize] += o.error;
+                }
+            };
+            add(&open);
+            let others: Vec<u32> = (0..self.roots.len() as u32)
+                .filter(|&r| !self.part.owns(u64::from(r)))
+                .collect();
+            for chunk in others.chunks(ROOTS_PER_CHUNK) {
                 for u in self.root_units(chunk) {
-                    sum += u
-                        .open
-                        .iter()
-                        .map(|o| o.error)
-                        .filter(|e| e.is_finite())
-                        .sum::<Float>();
+                    add(&u.open);
                 }
             }
-            sum / (cam.width as Float * cam.height as Float)
+            per_root.iter().sum::<Float>() / (cam.width as Float * cam.height as Float)
         };
         let floor = if fixed {
             self.options.tolerance * scale
