@@ -79,18 +79,26 @@ fn bench_methods(c: &mut Criterion, hard: &[([usize; 3], Vec<Problem>)]) {
         if ok.is_empty() {
             continue;
         }
-        for method in [Method::FullPath, Method::Reduced] {
+        for (name, method, solver) in [
+            ("full-path", Method::FullPath, LeastSquares::Banded),
+            (
+                "full-path-normal",
+                Method::FullPath,
+                LeastSquares::BandedNormalEquations,
+            ),
+            ("reduced", Method::Reduced, LeastSquares::Banded),
+        ] {
             let mut ws = Workspace::new();
             let inits: Vec<_> = ok.iter().map(init).collect();
             let opts: Vec<_> = ok
                 .iter()
                 .map(|p| SolveOptions {
                     method,
-                    ..options(p, Cost::NormalizationFree, LeastSquares::Banded)
+                    ..options(p, Cost::NormalizationFree, solver)
                 })
                 .collect();
             let mut i = 0;
-            group.bench_function(BenchmarkId::new(method.name(), k), |b| {
+            group.bench_function(BenchmarkId::new(name, k), |b| {
                 b.iter(|| {
                     i = (i + 1) % ok.len();
                     black_box(ws.solve_from(&ok[i], &inits[i], &opts[i]).is_ok())

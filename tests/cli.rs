@@ -661,3 +661,59 @@ fn the_memory_estimate_counts_the_splat() {
     assert!(err.contains("splat camera probes"), "{err}");
     assert!(!exr.exists());
 }
+
+/// Behind the camera's own bounces the gather solves only the census'
+/// major chains where there are many; `--stats` says how many chains it
+/// left out and the share of the directly seen caustics they bring (the
+/// splat's tail share), and says nothing where the camera has no bounces.
+#[test]
+fn stats_report_the_chains_left_out_behind_camera_bounces() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let o = pathcuts(&[
+        "generate",
+        "glass-ball",
+        "--triangles",
+        "300",
+        "--seed",
+        "3",
+        "--out",
+        d,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = dir.path().join("glass-ball-300-s3.toml");
+    let toml = toml.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let stats = dir.path().join("s.json");
+        let exr = dir.path().join("b.exr");
+        let mut args = vec![
+            "render",
+            toml,
+            "--size",
+            "24x24",
+            "--exr",
+            exr.to_str().unwrap(),
+            "--stats",
+            stats.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = pathcuts(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+        (s, stderr(&o))
+    };
+    let (s, err) = run(&[]);
+    let chains = s["ungathered"]["chains"].as_u64().expect("chains left out");
+    // Depth 6 of a closed glass ball: R, TT and far more chains in all.
+    assert!(chains > 20, "{s}");
+    let share = s["ungathered"]["share"].as_f64().unwrap();
+    assert_eq!(share, s["splat"]["tail_share"].as_f64().unwrap());
+    assert!(share > 0.0 && share < 0.05, "{share}");
+    assert!(
+        err.contains(&format!("the tail's {chains} chains not gathered")),
+        "{err}"
+    );
+    let (s, err) = run(&["--camera-specular-depth", "0"]);
+    assert!(s["ungathered"].is_null(), "{s}");
+    assert!(!err.contains("behind camera bounces"), "{err}");
+}

@@ -388,8 +388,8 @@ fn least_squares_solvers_agree() {
     }
 }
 
-/// `Auto` is QR up to three vertices and the banded QR above: bit for bit
-/// the same step as the method it picks.
+/// `Auto` is QR up to three vertices and the banded normal equations
+/// above: bit for bit the same step as the method it picks.
 #[test]
 fn auto_picks_qr_for_short_chains_and_banded_for_long() {
     let mut rng = Rng::new(22);
@@ -400,7 +400,7 @@ fn auto_picks_qr_for_short_chains_and_banded_for_long() {
         let picked = if k <= 3 {
             LeastSquares::Qr
         } else {
-            LeastSquares::Banded
+            LeastSquares::BandedNormalEquations
         };
         assert_eq!(LeastSquares::Auto.resolve(k), picked);
         let (mut x, mut y) = (vec![0.0; 2 * k], vec![0.0; 2 * k]);
@@ -425,6 +425,7 @@ fn rank_deficient_systems_are_reported() {
         LeastSquares::Qr,
         LeastSquares::NormalEquations,
         LeastSquares::Banded,
+        LeastSquares::BandedNormalEquations,
     ] {
         assert!(m.solve(&j, &b, &mut x, &mut ws).is_err(), "{m:?}");
     }

@@ -193,7 +193,9 @@ pub struct RenderArgs {
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
     pub camera_specular_depth: Option<u32>,
     /// Progressive passes of `--spp` samples per pixel each (the pattern
-    /// shifts per pass); the image is their mean.
+    /// shifts per pass); the image is their mean. One pass without
+    /// `--seconds` or `--adaptive` integrates the direct light over the
+    /// pixels where it has an edge (an 8x8 grid of rays there).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub passes: u32,
     /// Stop after the pass during which this many seconds have passed and

@@ -202,6 +202,14 @@ pub fn render(a: RenderArgs) -> Result<()> {
             tuples,
         }),
         direct_light: !a.no_direct_light,
+        // One pass without a budget: the direct light is integrated over
+        // the pixels where it has an edge (progressive passes and adaptive
+        // refinement integrate it themselves).
+        direct_edges: (a.seconds.is_none()
+            && a.passes == 1
+            && a.adaptive.unwrap_or(0) == 0
+            && !a.no_direct_light)
+            .then(render::direct_edges::DirectEdges::default),
         adaptive: (a.adaptive.unwrap_or(0) > 0).then_some(render::adaptive::Adaptive {
             levels: a.adaptive.unwrap_or(0),
             threshold: a.adaptive_threshold.unwrap_or(0.05),
@@ -339,6 +347,19 @@ pub fn render(a: RenderArgs) -> Result<()> {
             sp.tail_photons
         );
     }
+    if stats.edge_pixels > 0 {
+        eprintln!(
+            "direct light: {} pixels on an edge integrated ({} camera rays)",
+            stats.edge_pixels, stats.edge_rays
+        );
+    }
+    if let Some(u) = &stats.ungathered {
+        eprintln!(
+            "behind camera bounces: the tail's {} chains not gathered ({:.2}% of the directly seen caustics: about that share of the caustics seen through the camera's bounces is missing)",
+            u.chains,
+            100.0 * u.share
+        );
+    }
     let c = &stats.caustics;
     let admitted = c.admitted();
     if admitted > 0 {
@@ -368,6 +389,9 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "samples": stats.samples,
             "adaptive": stats.adaptive,
             "splat": stats.splat,
+            "ungathered": stats.ungathered,
+            "edge_pixels": stats.edge_pixels,
+            "edge_rays": stats.edge_rays,
             "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
             "stage_thread_seconds": {
                 "tiles": stats.tile_ns as f64 * 1e-9,

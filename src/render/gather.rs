@@ -13,11 +13,18 @@ use super::integrators::Integrator;
 use super::schedule::{Schedule, tile_origins};
 use super::{
     CountImage, ExactFilm, FalseColor, Film, RenderOptions, RenderStats, TileDone, World, adaptive,
-    caustics, integrator, sampling, valid_pixel,
+    caustics, direct_edges, integrator, sampling, valid_pixel,
 };
 
-/// One tile's result: its origin, pixel values, counts and caustic work.
-type TileResult = ((u32, u32), Vec<Rgb>, Vec<Float>, caustics::CausticStats);
+/// One tile's result: its origin, pixel values, counts, caustic work, and
+/// the edge integration's pixels and rays.
+type TileResult = (
+    (u32, u32),
+    Vec<Rgb>,
+    Vec<Float>,
+    caustics::CausticStats,
+    (u64, u64),
+);
 
 /// The gather, prepared: the caustics' tuple finders built (hierarchies,
 /// photon tuples) for the chains the camera samples gather.
@@ -83,6 +90,7 @@ impl Integrator for Gather<'_, '_> {
         // the pass's later tiles out).
         let mut done_passes = vec![0u32; w as usize * h as usize];
         let mut tiles_done = 0u64;
+        let (mut edge_pixels, mut edge_rays) = (0, 0);
         let limit = schedule.until.map(|u| u.tiles);
         let mut stopped = false;
         while passes < schedule.passes && !stopped {
@@ -128,8 +136,10 @@ impl Integrator for Gather<'_, '_> {
             // Tiles are added in a fixed order: the sum does not depend on threads.
             let mut pass = Film::new(w, h);
             let mut covered = vec![false; w as usize * h as usize];
-            for (((x0, y0), px, cn, cs), ns) in results.into_iter().take(kept).flatten() {
+            for (((x0, y0), px, cn, cs, (ep, er)), ns) in results.into_iter().take(kept).flatten() {
                 cstats.merge(&cs);
+                edge_pixels += ep;
+                edge_rays += er;
                 tile_ns += ns;
                 let x1 = (x0 + ts).min(w);
                 let mut i = 0;
@@ -186,6 +196,8 @@ impl Integrator for Gather<'_, '_> {
         let pixel_passes: u64 = done_passes.iter().map(|&p| u64::from(p)).sum();
         stats.samples += pixel_passes * spp as u64 + astats.samples;
         stats.tiles = tiles_done;
+        stats.edge_pixels += edge_pixels;
+        stats.edge_rays += edge_rays;
         stats.passes = passes;
         stats.counts = options.count.map(|_| CountImage {
             width: w,
@@ -246,7 +258,7 @@ fn render_tile(
         .flat_map(|p| (0..spp).map(move |s| sample_position(p, s, spp, offset)))
         .collect();
     let mut cstats = caustics::CausticStats::default();
-    let (out, counts) = estimate(
+    let (mut out, counts) = estimate(
         world,
         options,
         caustics,
@@ -256,7 +268,16 @@ fn render_tile(
         &count,
         stop,
     )?;
-    Some(((x0, y0), out, counts, cstats))
+    let edges = direct_edges::integrate(
+        world,
+        options,
+        (x0, y0, x1, y1),
+        &positions,
+        spp as usize,
+        &mut out,
+        stop,
+    )?;
+    Some(((x0, y0), out, counts, cstats, edges))
 }
 
 /// The point estimator every gathering integrator calls: the radiance of

@@ -7,6 +7,7 @@
 pub mod adaptive;
 pub mod caustics;
 pub mod compare;
+pub mod direct_edges;
 pub mod exact;
 pub mod false_color;
 pub mod film;
@@ -64,6 +65,9 @@ pub struct RenderOptions {
     /// their neighbours over a quadtree of cells ([`adaptive`]); `None`: the
     /// fixed pattern only.
     pub adaptive: Option<adaptive::Adaptive>,
+    /// Integrate the direct light over the pixels where it has an edge
+    /// ([`direct_edges`]); `None`: the samples' direct light only.
+    pub direct_edges: Option<direct_edges::DirectEdges>,
     /// Integrate the caustics at the diffuse points the camera sees
     /// directly from the light side over each pixel ([`splat`]) instead of
     /// at the camera samples, which then gather caustics only behind the
@@ -97,6 +101,7 @@ impl Default for RenderOptions {
             direct_light: true,
             count: None,
             adaptive: None,
+            direct_edges: None,
             splat: None,
             part: Part::WHOLE,
         }
@@ -138,6 +143,29 @@ pub struct RenderStats {
     /// stop where another did, [`schedule::Schedule::until`]): rendering
     /// to the same point gives the same image.
     pub stopped: Option<schedule::StopPoint>,
+    /// The chains the gather behind the camera's own specular bounces left
+    /// out (with the splat and more than [`MAJOR_CHAINS_FROM`] chains); `None`
+    /// where it gathers every chain.
+    pub ungathered: Option<Ungathered>,
+    /// Pixels whose direct light was integrated over an edge
+    /// ([`RenderOptions::direct_edges`]), summed over passes.
+    pub edge_pixels: u64,
+    /// Camera rays the edge test and integration traced.
+    pub edge_rays: u64,
+}
+
+/// The splat's tail chains, which the gather behind the camera's specular
+/// bounces does not solve: a bias, towards dark, of the caustics seen
+/// through those bounces.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Ungathered {
+    /// How many chains.
+    pub chains: usize,
+    /// Their share of the directly seen caustics' flux, by the census
+    /// ([`splat::ChainSplit::tail_share`]): the estimate of the share the
+    /// caustics behind the bounces miss, were their mix of chains the same
+    /// (dimensionless, 0 to 1).
+    pub share: Float,
 }
 
 /// What a finished tile reports to the progress callback.
@@ -197,8 +225,14 @@ pub fn render_scheduled(
         (Some(_), Some(c)) => Some(splat::split_chains(world, &c.chains)),
         _ => None,
     };
+    let majors_only = split.is_some()
+        && options.path.max_depth > 0
+        && options
+            .caustics
+            .as_ref()
+            .is_some_and(|c| c.chains.len() > MAJOR_CHAINS_FROM);
     let gather_options = match (&split, &options.caustics) {
-        (Some(s), Some(c)) if options.path.max_depth > 0 && c.chains.len() > MAJOR_CHAINS_FROM => {
+        (Some(s), Some(_)) if majors_only => {
             let mut o = options.clone();
             if let Some(c) = o.caustics.as_mut() {
                 c.chains = s.majors.clone();
@@ -234,6 +268,12 @@ pub fn render_scheduled(
         s.render_into(schedule, &mut film, &mut splat_stats, progress);
     }
     gather.render_into(schedule, &mut film, &mut stats, progress);
+    if let Some(s) = split.as_ref().filter(|_| majors_only) {
+        stats.ungathered = Some(Ungathered {
+            chains: s.minors.len(),
+            share: s.tail_share,
+        });
+    }
     if splat.is_some() {
         stats.first_invalid = stats.first_invalid.take().or(splat_stats.first_invalid);
         stats.splat = splat_stats.splat;

@@ -15,8 +15,9 @@ use super::jacobian::BlockTridiagonal;
 use super::lstsq::{SINGULAR_RELATIVE, SingularMatrix};
 use crate::math::Float;
 
-/// Columns of the stack: 3 blocks of 2, then the right-hand side.
-const W: usize = 7;
+/// Columns of the stack: 3 blocks of 2, the right-hand side, and a zero
+/// column that pads a row to two 4-lane vectors.
+const W: usize = 8;
 const RHS: usize = 6;
 
 /// Scratch space of the banded QR: R's block rows and `Q^T b`.
@@ -40,6 +41,8 @@ impl BandedQr {
         // The carry starts as block row 0: diagonal and upper blocks.
         let mut carry = [[0.0; W]; 4];
         let mut nc = 3;
+        // Block row 0 is dense; every later carry is upper trapezoidal.
+        let mut tri = 0;
         for row in 0..3 {
             let blk = &jac.blocks[0];
             carry[row] = [
@@ -50,6 +53,7 @@ impl BandedQr {
                 0.0,
                 0.0,
                 b[row],
+                0.0,
             ];
         }
         let mut max_diag: Float = 0.0;
@@ -68,11 +72,12 @@ impl BandedQr {
                         blk[2][(row, 0)],
                         blk[2][(row, 1)],
                         b[3 * (j + 1) + row],
+                        0.0,
                     ];
                     nr += 1;
                 }
             }
-            householder(&mut s, nr, ncols);
+            householder(&mut s, tri, nr, ncols);
             if nr < 2 {
                 return Err(SingularMatrix);
             }
@@ -80,8 +85,9 @@ impl BandedQr {
             max_diag = max_diag.max(s[0][0].abs()).max(s[1][1].abs());
             // Carry rows 2..6 shifted one block left.
             nc = nr.min(6).saturating_sub(2);
+            tri = nc;
             for (c, row) in carry.iter_mut().zip(&s[2..2 + nc]) {
-                *c = [row[2], row[3], row[4], row[5], 0.0, 0.0, row[RHS]];
+                *c = [row[2], row[3], row[4], row[5], 0.0, 0.0, row[RHS], 0.0];
             }
         }
         if max_diag.is_nan() || max_diag <= 0.0 {
@@ -109,35 +115,103 @@ impl BandedQr {
     }
 }
 
-/// In-place Householder triangularization of the first `nr` rows and
-/// `ncols` columns of `s`, applied to the right-hand side column too.
+/// In-place Householder triangularization of the first `ncols` columns of
+/// the stack's `nr` rows, applied to the right-hand side column too.
+///
+/// Rows `0..tri` (the carry) are upper trapezoidal, row t zero left of
+/// column t; rows `tri..nr` are dense. Column c's reflection therefore
+/// acts on its pivot row c and on the dense rows below it only: the
+/// carried rows between are zero in column c, and skipping them leaves
+/// every sum and update as the full reflection computes them (the same
+/// result bit for bit, with fewer rows per reflection).
 #[inline]
-fn householder(s: &mut [[Float; W]; 7], nr: usize, ncols: usize) {
+fn householder(s: &mut [[Float; W]; 7], tri: usize, nr: usize, ncols: usize) {
     for c in 0..ncols.min(nr) {
-        let norm = (c..nr).map(|r| s[r][c] * s[r][c]).sum::<Float>().sqrt();
+        let mut rows = [c; 7];
+        let mut m = 1;
+        for r in tri.max(c + 1)..nr {
+            rows[m] = r;
+            m += 1;
+        }
+        let rows = &rows[..m];
+        let norm = rows
+            .iter()
+            .map(|&r| s[r][c] * s[r][c])
+            .sum::<Float>()
+            .sqrt();
         if norm == 0.0 {
             continue;
         }
         let alpha = if s[c][c] > 0.0 { -norm } else { norm };
         let mut v = [0.0; 7];
-        for r in c..nr {
-            v[r] = s[r][c];
+        for (vi, &r) in v.iter_mut().zip(rows) {
+            *vi = s[r][c];
         }
-        v[c] -= alpha;
-        let vv: Float = (c..nr).map(|r| v[r] * v[r]).sum();
+        v[0] -= alpha;
+        let vv: Float = v[..m].iter().map(|x| x * x).sum();
         if vv == 0.0 {
             continue;
         }
-        for col in (c + 1..ncols).chain(std::iter::once(RHS)) {
-            let dot: Float = (c..nr).map(|r| v[r] * s[r][col]).sum();
-            let t = 2.0 * dot / vv;
-            for r in c..nr {
-                s[r][col] -= t * v[r];
+        // The reflection `s -= v (2 / v.v) (v^T s)` on whole rows: the
+        // columns left of c and right of ncols are zero in every active row
+        // (their update subtracts zero), and column c is set below.
+        let mut t = [0.0; W];
+        for (vi, &r) in v[..m].iter().zip(rows) {
+            for (tc, sc) in t.iter_mut().zip(&s[r]) {
+                *tc += vi * sc;
+            }
+        }
+        for tc in &mut t {
+            *tc = 2.0 * *tc / vv;
+        }
+        for (vi, &r) in v[..m].iter().zip(rows) {
+            for (sc, tc) in s[r].iter_mut().zip(&t) {
+                *sc -= tc * vi;
             }
         }
         s[c][c] = alpha;
-        for row in s.iter_mut().take(nr).skip(c + 1) {
-            row[c] = 0.0;
+        for &r in &rows[1..] {
+            s[r][c] = 0.0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::testing::Rng;
+
+    /// The plain Householder triangularization over every row `0..nr`.
+    fn householder_all_rows(s: &mut [[Float; W]; 7], nr: usize, ncols: usize) {
+        householder(s, 0, nr, ncols);
+    }
+
+    /// Skipping the carry's zero rows changes no bit: random stacks of a
+    /// trapezoidal carry (0 to 4 rows) over 3 dense rows, every column count.
+    #[test]
+    fn skipping_zero_rows_is_exact() {
+        let mut rng = Rng::new(3);
+        for _ in 0..2000 {
+            let tri = (rng.uniform() * 5.0) as usize;
+            let ncols = 2 * (1 + (rng.uniform() * 3.0) as usize);
+            let nr = tri + 3;
+            let mut s = [[0.0; W]; 7];
+            for (r, row) in s.iter_mut().enumerate().take(nr) {
+                for (c, e) in row.iter_mut().enumerate() {
+                    let dense = r >= tri || c >= r;
+                    if dense && (c < ncols || c == RHS) {
+                        *e = rng.range(-1.0, 1.0);
+                    }
+                }
+            }
+            let mut a = s;
+            householder(&mut a, tri, nr, ncols);
+            householder_all_rows(&mut s, nr, ncols);
+            for (ra, rs) in a.iter().zip(&s) {
+                for (x, y) in ra.iter().zip(rs) {
+                    assert_eq!(x.to_bits(), y.to_bits(), "tri {tri} ncols {ncols}");
+                }
+            }
         }
     }
 }

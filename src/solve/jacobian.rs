@@ -4,14 +4,17 @@
 //!
 //! Vertex i's 3 residuals depend on the barycentrics of vertices i-1, i and
 //! i+1 only, so `J = dC/dq` (3k x 2k, `q = (u_1, v_1, .., u_k, v_k)`) is
-//! block tridiagonal; each block row is differentiated over its 6 local
-//! unknowns with one `DualSVec64<6>` evaluation.
+//! block tridiagonal. The normalization-free cost's block rows come from
+//! closed-form partials ([`super::nf_jacobian`]); any other cost's block row
+//! is differentiated over its 6 local unknowns with one `DualSVec64<6>`
+//! evaluation.
 
 use nalgebra::{DMatrix, Matrix3, Matrix3x2, SVector, Vector3};
 use num_dual::{Derivative, DualSVec64};
 
 use super::chain::Problem;
 use super::cost::{Cost, vertex_residual};
+use super::nf_jacobian::{Tangents, columns, vertex_blocks};
 use crate::math::{Float, Vec3};
 
 type D6 = DualSVec64<6>;
@@ -78,6 +81,23 @@ impl BlockTridiagonal {
                 }
             }
             out[3 * i..3 * i + 3].copy_from_slice(r.as_slice());
+        }
+    }
+}
+
+impl BlockTridiagonal {
+    /// `out += J^T y` (`y` of length 3k, `out` of length 2k).
+    pub fn mul_transpose_vec(&self, y: &[Float], out: &mut [Float]) {
+        let k = self.len();
+        for (i, b) in self.blocks.iter().enumerate() {
+            let yi = Vector3::new(y[3 * i], y[3 * i + 1], y[3 * i + 2]);
+            for (s, blk) in b.iter().enumerate() {
+                if let Some(j) = (i + s).checked_sub(1).filter(|j| *j < k) {
+                    let t = blk.tr_mul(&yi);
+                    out[2 * j] += t[0];
+                    out[2 * j + 1] += t[1];
+                }
+            }
         }
     }
 }
@@ -208,9 +228,77 @@ fn dual_point(problem: &Problem, uv: &[[Float; 2]], j: usize, s: usize) -> Vecto
     seeded(vx.point(u, v), vx.p[1] - vx.p[0], vx.p[2] - vx.p[0], s)
 }
 
+/// The residuals into `out` and their Jacobian into `jac` (resized to k):
+/// the normalization-free cost's partials in closed form
+/// ([`super::nf_jacobian`]), any other cost by forward-mode duals.
+pub(crate) fn residuals_and_jacobian(
+    problem: &Problem,
+    uv: &[[Float; 2]],
+    cost: Cost,
+    jac: &mut BlockTridiagonal,
+    out: &mut [Float],
+) {
+    match cost {
+        Cost::NormalizationFree => closed_form(problem, uv, jac, out),
+        Cost::PathCuts => by_duals(problem, uv, cost, jac, out),
+    }
+}
+
+/// The normalization-free residuals and Jacobian from the closed-form
+/// partials: block row i is `dr_i/dx_prev E_{i-1}`, `dr_i/dx E_i + dr_i/dn
+/// N_i` and `dr_i/dx_next E_{i+1}` with `E_j`, `N_j` triangle j's edge and
+/// normal differences (the derivatives of point and normal in `(u, v)`).
+fn closed_form(
+    problem: &Problem,
+    uv: &[[Float; 2]],
+    jac: &mut BlockTridiagonal,
+    out: &mut [Float],
+) {
+    let k = problem.len();
+    jac.resize(k);
+    let vs = &problem.vertices;
+    let point = |j: usize| vs[j].point(uv[j][0], uv[j][1]);
+    let edges = |j: usize| columns(vs[j].p[1] - vs[j].p[0], vs[j].p[2] - vs[j].p[0]);
+    let mut x = if k > 0 { point(0) } else { problem.start };
+    let mut prev = problem.start;
+    let mut t = Tangents {
+        prev: Matrix3x2::zeros(),
+        x: if k > 0 { edges(0) } else { Matrix3x2::zeros() },
+        n: Matrix3x2::zeros(),
+        next: Matrix3x2::zeros(),
+    };
+    for i in 0..k {
+        let vx = &vs[i];
+        let (next, e_next) = if i + 1 == k {
+            (problem.end, Matrix3x2::zeros())
+        } else {
+            (point(i + 1), edges(i + 1))
+        };
+        t.n = columns(vx.n[1] - vx.n[0], vx.n[2] - vx.n[0]);
+        t.next = e_next;
+        let [u, v] = uv[i];
+        let d = vertex_blocks(
+            vx.kind,
+            vx.eta,
+            &prev,
+            &x,
+            &next,
+            &vx.shading_normal(u, v),
+            &vx.geometric_normal(),
+            &t,
+        );
+        out[3 * i..3 * i + 3].copy_from_slice(d.r.as_slice());
+        jac.blocks[i] = d.blocks;
+        prev = x;
+        x = next;
+        t.prev = t.x;
+        t.x = e_next;
+    }
+}
+
 /// The residuals into `out` and their Jacobian into `jac` (resized to k),
 /// one 6-variable forward-mode evaluation per vertex.
-pub(crate) fn residuals_and_jacobian(
+pub(crate) fn by_duals(
     problem: &Problem,
     uv: &[[Float; 2]],
     cost: Cost,

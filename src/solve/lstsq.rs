@@ -2,12 +2,14 @@
 //! (the talk, "Solving normal equation"): Householder QR (`R x = Q^T b`),
 //! the normal equations `J^T J x = J^T b` with Cholesky (what the original
 //! Path Cuts did; squares the condition number), SVD (pseudo-inverse, the
-//! robust fallback), and a banded block-tridiagonal QR whose cost is linear
-//! in the chain length k ([`super::banded`]).
+//! robust fallback), and two solvers on the block band whose cost is linear
+//! in the chain length k: Householder QR ([`super::banded`]) and the normal
+//! equations by `LDL^T` with one refinement step ([`super::banded_normal`]).
 
 use nalgebra::{DMatrix, DVector};
 
 use super::banded::BandedQr;
+use super::banded_normal::BandedNormal;
 use super::jacobian::BlockTridiagonal;
 use crate::math::Float;
 
@@ -15,7 +17,7 @@ use crate::math::Float;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum LeastSquares {
     /// [`LeastSquares::recommended`] for each problem's chain length: QR up
-    /// to three vertices, banded above (the default).
+    /// to three vertices, the banded normal equations above (the default).
     #[default]
     Auto,
     /// Dense Householder QR (nalgebra): stable, `O(k^3)`; the choice for short chains.
@@ -26,6 +28,9 @@ pub enum LeastSquares {
     Svd,
     /// Householder QR on the block band, no dense matrix: `O(k)` time and memory.
     Banded,
+    /// The normal equations on the block band, `LDL^T` with one step of
+    /// refinement ([`super::banded_normal`]): `O(k)`, no square root.
+    BandedNormalEquations,
 }
 
 /// Relative size below which a pivot (R diagonal, singular value) counts as zero.
@@ -34,11 +39,12 @@ pub(crate) const SINGULAR_RELATIVE: Float = 1e-13;
 impl LeastSquares {
     /// Every concrete method, for benchmarks and tests ([`LeastSquares::Auto`]
     /// picks one of them).
-    pub const ALL: [LeastSquares; 4] = [
+    pub const ALL: [LeastSquares; 5] = [
         LeastSquares::Qr,
         LeastSquares::NormalEquations,
         LeastSquares::Svd,
         LeastSquares::Banded,
+        LeastSquares::BandedNormalEquations,
     ];
 
     /// The name used in JSON and on the command line.
@@ -49,6 +55,7 @@ impl LeastSquares {
             LeastSquares::NormalEquations => "normal-equations",
             LeastSquares::Svd => "svd",
             LeastSquares::Banded => "banded",
+            LeastSquares::BandedNormalEquations => "banded-normal-equations",
         }
     }
 
@@ -68,12 +75,15 @@ impl LeastSquares {
     }
 
     /// The fastest stable choice for a chain of `k` vertices (see BENCHMARKS.md):
-    /// dense QR for short chains, the banded QR for long ones.
+    /// dense QR for short chains, the banded normal equations for long ones
+    /// (refined once, they converge where the banded QR does on the hard
+    /// chain families, in the same steps, at about 0.6x its time on 30
+    /// vertices).
     pub fn recommended(k: usize) -> LeastSquares {
         if k <= 3 {
             LeastSquares::Qr
         } else {
-            LeastSquares::Banded
+            LeastSquares::BandedNormalEquations
         }
     }
 
@@ -93,6 +103,7 @@ impl LeastSquares {
         }
         match self.resolve(k) {
             LeastSquares::Banded => ws.banded.solve(jac, b, x),
+            LeastSquares::BandedNormalEquations => ws.banded_normal.solve(jac, b, x),
             // (`resolve` never gives `Auto`.)
             LeastSquares::Qr | LeastSquares::Auto => {
                 jac.write_dense(&mut ws.dense);
@@ -201,6 +212,7 @@ pub struct SingularMatrix;
 pub struct LstsqWorkspace {
     dense: DMatrix<Float>,
     banded: BandedQr,
+    banded_normal: BandedNormal,
 }
 
 impl Default for LstsqWorkspace {
@@ -208,6 +220,7 @@ impl Default for LstsqWorkspace {
         LstsqWorkspace {
             dense: DMatrix::zeros(0, 0),
             banded: BandedQr::default(),
+            banded_normal: BandedNormal::default(),
         }
     }
 }

@@ -6,7 +6,8 @@
 //! (the talk, "[Stage 2] root finding"). Gauss-Newton on 3k residuals in 2k
 //! unknowns ([`newton`]), with a per-vertex [`Cost`] (path cuts' half-vector
 //! cost or the talk's normalization-free cost), a block-tridiagonal Jacobian
-//! by forward-mode automatic differentiation ([`jacobian`]), a selectable
+//! in closed form or by forward-mode automatic differentiation
+//! ([`jacobian`]), a selectable
 //! least-squares step ([`LeastSquares`]), and acceptance checks ([`accept`]).
 //!
 //! ```
@@ -27,6 +28,7 @@
 
 pub mod accept;
 mod banded;
+mod banded_normal;
 pub mod chain;
 pub mod cost;
 pub mod jacobian;
@@ -35,6 +37,7 @@ mod lm;
 pub mod lstsq;
 pub mod method;
 pub mod newton;
+mod nf_jacobian;
 mod reduced;
 pub mod starts;
 pub mod testing;

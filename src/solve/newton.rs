@@ -90,6 +90,7 @@ pub struct Workspace {
     points: Vec<Vec3>,
     floor: Vec<Float>,
     jac: BlockTridiagonal,
+    jac_trial: BlockTridiagonal,
     lstsq: LstsqWorkspace,
 }
 
@@ -164,19 +165,29 @@ impl Workspace {
         }
         // The guard against the normalization-free cost's degenerate roots:
         // no segment may shrink below COLLAPSE of its length at the start.
+        // (Squared lengths: no square root per segment and trial.)
         self.floor.clear();
-        self.floor
-            .extend((0..=k).map(|j| COLLAPSE * segment(problem, &self.points, j)));
+        self.floor.extend(
+            (0..=k).map(|j| COLLAPSE * COLLAPSE * segment_squared(problem, &self.points, j)),
+        );
         if f == 0.0 {
             return (0, Ok(()));
         }
         let mut beta: Float = 1.0;
         let mut it = 0;
-        let mut need_jacobian = true;
+        let mut need_step = true;
+        // The closed-form Jacobian costs about two residual evaluations, so
+        // the normalization-free cost evaluates it with every trial's
+        // residuals: an accepted trial (most of them) has its next
+        // Jacobian ready.
+        let fused = cost == Cost::NormalizationFree;
+        let mut have_jacobian = false;
         let mut left_domain = false;
         while it < options.max_iterations {
-            if need_jacobian {
-                residuals_and_jacobian(problem, &self.q, cost, &mut self.jac, &mut self.c);
+            if need_step {
+                if !have_jacobian {
+                    residuals_and_jacobian(problem, &self.q, cost, &mut self.jac, &mut self.c);
+                }
                 // A rank-deficient step falls back to SVD's minimum-norm step.
                 let ok = |s: LeastSquares, ws: &mut Self| {
                     s.solve(&ws.jac, &ws.c, &mut ws.dq, &mut ws.lstsq).is_ok()
@@ -188,17 +199,18 @@ impl Workspace {
                 {
                     return (it, Err(RejectReason::Singular));
                 }
-                need_jacobian = false;
+                need_step = false;
             }
             it += 1;
             self.trial.clear();
-            let mut moved: Float = 0.0;
+            let mut moved2: Float = 0.0;
             for (i, (q, vx)) in self.q.iter().zip(&problem.vertices).enumerate() {
                 let (du, dv) = (-beta * self.dq[2 * i], -beta * self.dq[2 * i + 1]);
                 self.trial.push([q[0] + du, q[1] + dv]);
                 let dx = (vx.p[1] - vx.p[0]) * du + (vx.p[2] - vx.p[0]) * dv;
-                moved = moved.max(dx.norm());
+                moved2 = moved2.max(dx.norm_squared());
             }
+            let moved = moved2.sqrt();
             // A trial leaving the domain fails like one that does not descend;
             // the step is cut back to inside the domain at once.
             let outside = self
@@ -217,14 +229,27 @@ impl Workspace {
                 continue;
             }
             left_domain = false;
-            let mut f_new = residuals(
-                problem,
-                &self.trial,
-                cost,
-                &mut self.points,
-                &mut self.c_trial,
-            );
-            if (0..=k).any(|j| segment(problem, &self.points, j) < self.floor[j]) {
+            let mut f_new = if fused {
+                residuals_and_jacobian(
+                    problem,
+                    &self.trial,
+                    cost,
+                    &mut self.jac_trial,
+                    &mut self.c_trial,
+                );
+                problem.points_into(&self.trial, &mut self.points);
+                let f: Float = self.c_trial.iter().map(|r| r * r).sum();
+                if f.is_finite() { f } else { Float::NAN }
+            } else {
+                residuals(
+                    problem,
+                    &self.trial,
+                    cost,
+                    &mut self.points,
+                    &mut self.c_trial,
+                )
+            };
+            if (0..=k).any(|j| segment_squared(problem, &self.points, j) < self.floor[j]) {
                 f_new = Float::INFINITY;
             }
             if moved <= step_tol && f_new.is_finite() {
@@ -237,9 +262,13 @@ impl Workspace {
             if f_new < f {
                 std::mem::swap(&mut self.q, &mut self.trial);
                 std::mem::swap(&mut self.c, &mut self.c_trial);
+                if fused {
+                    std::mem::swap(&mut self.jac, &mut self.jac_trial);
+                }
                 f = f_new;
                 beta = (2.0 * beta).min(1.0);
-                need_jacobian = true;
+                need_step = true;
+                have_jacobian = fused;
                 // Near the root (quadratic convergence), the angular residual
                 // saves the last Jacobian when it is already below tolerance.
                 if f == 0.0
@@ -270,7 +299,12 @@ pub(super) const COLLAPSE: Float = 1e-3;
 
 /// The length of segment `j` (`0..=k`) of the path through `points`.
 pub(super) fn segment(problem: &Problem, points: &[Vec3], j: usize) -> Float {
-    (problem.path_point(points, j + 1) - problem.path_point(points, j)).norm()
+    segment_squared(problem, points, j).sqrt()
+}
+
+/// The squared length of segment `j` of the path through `points`.
+fn segment_squared(problem: &Problem, points: &[Vec3], j: usize) -> Float {
+    (problem.path_point(points, j + 1) - problem.path_point(points, j)).norm_squared()
 }
 
 /// [`Workspace::solve_from`] with a temporary workspace.

@@ -1,0 +1,138 @@
+//! Direct light integrated over the pixels where it has an edge: shadow
+//! boundaries, object silhouettes, the rims of what the camera sees through
+//! its own specular bounces.
+//!
+//! A point light's direct light is smooth inside a surface and jumps at its
+//! edges, so one sample per pixel is exact up to second order except where
+//! an edge crosses the pixel; there it aliases (the error floor of a
+//! one-pass render against a pixel-integrated reference). A pixel is on an
+//! edge when its direct light at the centre differs from a 4-neighbour's by
+//! more than `threshold` of the larger. There the pixel's direct light is
+//! the mean of a `per_side x per_side` stratified grid of camera rays, the
+//! box-filtered pixel integral of `L_direct` (radiance units), instead of
+//! the mean of its samples:
+//!
+//! `L_pixel = mean_samples(L) - mean_samples(L_direct) + mean_grid(L_direct)`,
+//!
+//! so the caustics the samples gathered stay as they were. The centres are
+//! traced for every pixel of a tile and its one-pixel border, so the test
+//! reads no other tile's result: a part renders the same pixels as the
+//! whole.
+
+use crate::math::{Float, Rgb};
+
+use super::{RenderOptions, World, gather, integrator};
+
+/// Settings of the edge integration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DirectEdges {
+    /// Rays per pixel side on an edge (`per_side^2` rays).
+    pub per_side: u32,
+    /// Relative difference of the centres' direct light (luminance) that
+    /// makes an edge.
+    pub threshold: Float,
+}
+
+impl Default for DirectEdges {
+    /// 8 x 8 rays on an edge: a straight edge's coverage then errs by at
+    /// most about 1/8 of the pixel's jump. 16 x 16 took the shipped slab's
+    /// one-pass 256x256 render from 3.7 to 12.9 s, 8 x 8 to 5.4 s. Edges
+    /// are at a 5% step, the adaptive refinement's threshold. Chosen for
+    /// cost, not tuned for error on any scene.
+    fn default() -> Self {
+        DirectEdges {
+            per_side: 8,
+            threshold: 0.05,
+        }
+    }
+}
+
+/// The direct light (alone) of the camera ray through film position
+/// `(x, y)` (pixel units), after the camera's own specular bounces.
+fn direct_at(world: &World, options: &RenderOptions, (x, y): (Float, Float)) -> Rgb {
+    let ray = world.scene.camera.ray(x, y);
+    integrator::radiance(world, &ray, &options.path, &mut |dp| {
+        gather::direct(world, options, dp)
+    })
+}
+
+/// With [`RenderOptions::direct_edges`], replaces, in `out` (the tile
+/// `[x0, x1) x [y0, y1)`, row by row, each pixel the mean of its samples in
+/// `positions`, `per_pixel` of them), the direct light of the pixels on an
+/// edge by its pixel integral; returns the
+/// pixels integrated and the rays traced, or `None` once `stop` says so
+/// (checked between pixels).
+pub(crate) fn integrate(
+    world: &World,
+    options: &RenderOptions,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    positions: &[(Float, Float)],
+    per_pixel: usize,
+    out: &mut [Rgb],
+    stop: &dyn Fn() -> bool,
+) -> Option<(u64, u64)> {
+    let Some(edges) = options.direct_edges.filter(|_| options.direct_light) else {
+        return Some((0, 0));
+    };
+    let cam = &world.scene.camera;
+    // The centres of the tile and of its border inside the image.
+    let (bx0, by0) = (x0.saturating_sub(1), y0.saturating_sub(1));
+    let (bx1, by1) = ((x1 + 1).min(cam.width), (y1 + 1).min(cam.height));
+    let bw = (bx1 - bx0) as usize;
+    let mut centre = Vec::with_capacity(bw * (by1 - by0) as usize);
+    for y in by0..by1 {
+        for x in bx0..bx1 {
+            let l = direct_at(world, options, (x as Float + 0.5, y as Float + 0.5));
+            centre.push(l.luminance());
+        }
+    }
+    let mut rays = centre.len() as u64;
+    let at = |x: u32, y: u32| centre[(y - by0) as usize * bw + (x - bx0) as usize];
+    let differs = |a: Float, b: Float| {
+        let hi = a.max(b);
+        hi > 0.0 && (a - b).abs() > edges.threshold * hi
+    };
+    let n = edges.per_side.max(1);
+    let mut pixels = 0;
+    let mut i = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            if stop() {
+                return None;
+            }
+            let c = at(x, y);
+            let mut neighbours = [
+                (x.wrapping_sub(1), y),
+                (x + 1, y),
+                (x, y.wrapping_sub(1)),
+                (x, y + 1),
+            ]
+            .into_iter()
+            .filter(|&(nx, ny)| nx >= bx0 && nx < bx1 && ny >= by0 && ny < by1);
+            if neighbours.any(|(nx, ny)| differs(c, at(nx, ny))) {
+                let samples = &positions[i * per_pixel..(i + 1) * per_pixel];
+                let mut base = Rgb::ZERO;
+                for &p in samples {
+                    base += direct_at(world, options, p);
+                }
+                let mut grid = Rgb::ZERO;
+                for j in 0..n {
+                    for k in 0..n {
+                        let p = (
+                            x as Float + (k as Float + 0.5) / n as Float,
+                            y as Float + (j as Float + 0.5) / n as Float,
+                        );
+                        grid += direct_at(world, options, p);
+                    }
+                }
+                // (Clamped: the samples' own direct light cancels to rounding.)
+                let v = out[i] + grid / (n * n) as Float + base * (-1.0 / per_pixel as Float);
+                out[i] = v.map(|c| c.max(0.0));
+                pixels += 1;
+                rays += (samples.len() + (n * n) as usize) as u64;
+            }
+            i += 1;
+        }
+    }
+    Some((pixels, rays))
+}

@@ -1,0 +1,88 @@
+//! The direct light integrated over the pixels where it has an edge
+//! (`render::direct_edges`, the default of a one-pass `pathcuts render`):
+//! against the same renderer's 1024-sample pixel integral (a different
+//! pattern: the brute-force oracle), and a part of the image equal to the
+//! whole's pixels.
+
+use pathcuts::render::compare::compare;
+use pathcuts::render::direct_edges::DirectEdges;
+use pathcuts::render::parts::Part;
+use pathcuts::render::{self, Film, RenderOptions, RenderStats, World};
+use pathcuts::scene::Scene;
+
+/// The shipped scene `name` at `size`^2 pixels.
+fn shipped(name: &str, size: u32) -> Scene {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{name}.toml"));
+    let mut s = pathcuts::scene::load(&path).unwrap().scene;
+    s.camera.set_resolution(size, size).unwrap();
+    s
+}
+
+fn run(scene: &Scene, options: &RenderOptions) -> (Film, RenderStats) {
+    render::render(&World::new(scene), options, &|_| {})
+}
+
+/// Direct light only, seen directly and through the camera's bounces.
+fn direct(spp: u32, edges: Option<DirectEdges>) -> RenderOptions {
+    RenderOptions {
+        spp,
+        direct_edges: edges,
+        ..RenderOptions::default()
+    }
+}
+
+/// On every shipped scene (the sphere's and ring's shadows and
+/// silhouettes, the slab's and pool's refracted floor), integrating the
+/// edges cuts the error of one sample per pixel against the 1024-sample
+/// integral at least tenfold; every pixel off an edge is left as it was.
+#[test]
+fn edges_integrate_to_the_pixel_integral() {
+    for name in ["sphere", "ring", "slab", "pool"] {
+        let scene = shipped(name, 40);
+        let (reference, _) = run(&scene, &direct(1024, None));
+        let (one, _) = run(&scene, &direct(1, None));
+        let (edged, stats) = run(&scene, &direct(1, Some(DirectEdges::default())));
+        let e1 = compare(&one, &reference, 1e-3).unwrap().relmse;
+        let e2 = compare(&edged, &reference, 1e-3).unwrap().relmse;
+        println!(
+            "{name}: relMSE 1 spp {e1:.3e}, edges integrated {e2:.3e} ({} of {} pixels, {} rays)",
+            stats.edge_pixels,
+            one.pixels.len(),
+            stats.edge_rays
+        );
+        assert!(stats.edge_pixels > 0, "{name}");
+        assert!(e2 * 10.0 < e1, "{name}: {e2:e} vs {e1:e}");
+        let changed = one
+            .pixels
+            .iter()
+            .zip(&edged.pixels)
+            .filter(|(a, b)| a != b)
+            .count() as u64;
+        assert!(changed <= stats.edge_pixels, "{name}");
+    }
+}
+
+/// The edge test reads centres traced per tile (with a border), not the
+/// neighbouring tiles' results: the tiles of a 3-part render are the
+/// whole render's, bit for bit.
+#[test]
+fn a_part_integrates_the_same_edges() {
+    let scene = shipped("ring", 40);
+    let whole = run(&scene, &direct(1, Some(DirectEdges::default()))).0;
+    let mut sum = vec![pathcuts::math::Rgb::ZERO; whole.pixels.len()];
+    for i in 0..3 {
+        let o = RenderOptions {
+            part: Part::new(i, 3).unwrap(),
+            ..direct(1, Some(DirectEdges::default()))
+        };
+        for (s, p) in sum.iter_mut().zip(&run(&scene, &o).0.pixels) {
+            *s += *p;
+        }
+    }
+    let differing = sum
+        .iter()
+        .zip(&whole.pixels)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(differing, 0);
+}
