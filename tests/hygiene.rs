@@ -12,6 +12,7 @@ use pathcuts::render::{self, RenderOptions, World};
 use pathcuts::scene::{Camera, Scene};
 use pathcuts::solve::SolveOptions;
 use pathcuts::tuples::PhotonOptions;
+use rayon::prelude::*;
 
 /// A shipped scene at a coarse tessellation, 12x12 pixels (its files are
 /// loaded, so their directory may go).
@@ -112,37 +113,40 @@ fn perturbed_scenes_render_finite_non_negative_pixels() {
         ("sphere", coarse("sphere", 8)),
         ("plates", coarse("plates", 1)),
     ];
-    let mut cases = 0;
+    // The perturbations drawn in a fixed order, the renders on every core.
+    let mut cases = Vec::new();
     for round in 0..6 {
         for (name, base) in &bases {
             let mut s = base.clone();
             let what = perturb(&mut s, &mut rng);
-            let photons = TupleFinder::Photons(PhotonOptions {
-                photons: 1 << 13,
-                ..Default::default()
-            });
-            let film = render_with(&s, photons);
-            if let Some((i, p)) = film
-                .pixels
-                .iter()
-                .enumerate()
-                .find(|(_, p)| !(p.is_finite() && p.0.iter().all(|&c| c >= 0.0)))
-            {
-                panic!("{name}, round {round}, {what}: pixel {i} is {p:?}");
-            }
-            // Brute force on the one-vertex and two-vertex chains of the
-            // small scenes: every tuple, so every degenerate one too.
-            if s.render.chains.iter().all(|c| c.len() <= 2) && s.triangles.len() < 400 {
-                let film = render_with(&s, TupleFinder::Brute);
-                assert!(
-                    film.is_valid(),
-                    "{name}, round {round}, {what}: brute force"
-                );
-            }
-            cases += 1;
+            cases.push((round, *name, what, s));
         }
     }
-    assert_eq!(cases, 30);
+    assert_eq!(cases.len(), 30);
+    cases.par_iter().for_each(|(round, name, what, s)| {
+        let photons = TupleFinder::Photons(PhotonOptions {
+            photons: 1 << 13,
+            ..Default::default()
+        });
+        let film = render_with(s, photons);
+        if let Some((i, p)) = film
+            .pixels
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(p.is_finite() && p.0.iter().all(|&c| c >= 0.0)))
+        {
+            panic!("{name}, round {round}, {what}: pixel {i} is {p:?}");
+        }
+        // Brute force on the one-vertex and two-vertex chains of the
+        // small scenes: every tuple, so every degenerate one too.
+        if s.render.chains.iter().all(|c| c.len() <= 2) && s.triangles.len() < 400 {
+            let film = render_with(s, TupleFinder::Brute);
+            assert!(
+                film.is_valid(),
+                "{name}, round {round}, {what}: brute force"
+            );
+        }
+    });
 }
 
 /// A non-finite value is caught where it arises and named: a NaN light

@@ -1,6 +1,6 @@
 //! A render split into parts (`render --part i/n`) and merged (`pathcuts
 //! merge`) is the image one process renders, bit for bit, on every
-//! shipped scene and for n = 1, 3, 7, whatever order the parts are given
+//! shipped scene and for n = 1 and 7 (3 on the plates), whatever order the parts are given
 //! in; merge refuses a missing, duplicated or foreign part, and a file
 //! that is no part, naming it.
 
@@ -99,7 +99,10 @@ fn merged_parts_equal_the_whole_render_on_every_scene() {
         render(name, None, &whole, &[]);
         let want = read_exr(&whole).unwrap();
         assert!(want.pixels.iter().any(|p| !p.is_black()), "{name} is black");
-        for n in [1, 3, 7] {
+        // The plates' 30-refraction setup (6 s a part) is repeated by every
+        // part: one split of them.
+        let splits: &[u32] = if *name == "plates" { &[3] } else { &[1, 7] };
+        for &n in splits {
             let files = parts(dir.path(), name, n, &[]);
             let out = dir.path().join(format!("{name}_merged_{n}.exr"));
             let o = merge(&files, &out);

@@ -10,6 +10,7 @@ use pathcuts::render::caustics::{CausticSettings, CausticStats, Caustics, TupleF
 use pathcuts::scene::{self, Scene};
 use pathcuts::solve::SolveOptions;
 use pathcuts::tuples::{PhotonOptions, PhotonTuples};
+use rayon::prelude::*;
 
 fn slab() -> (Scene, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
@@ -84,10 +85,20 @@ fn walked_solutions_are_real_and_recover_missed_tuples() {
     let g = &map.groups[0];
     let (mut n_walk, mut n_still, mut n_brute, mut points) = (0, 0, 0, 0);
     let mut stats = CausticStats::default();
-    for i in (0..g.len()).step_by((g.len() / 40).max(1)) {
-        let p = g.positions[i];
-        let x = Vec3::new(p[0] as Float, p[1] as Float, p[2] as Float);
-        let want = solutions(&brute, &s, x, &mut CausticStats::default());
+    let at: Vec<Vec3> = (0..g.len())
+        .step_by((g.len() / 40).max(1))
+        .map(|i| {
+            let p = g.positions[i];
+            Vec3::new(p[0] as Float, p[1] as Float, p[2] as Float)
+        })
+        .collect();
+    // The oracle is the cost (every tuple of two triangles, 15 starts
+    // each): on every core.
+    let oracle: Vec<_> = at
+        .par_iter()
+        .map(|&x| solutions(&brute, &s, x, &mut CausticStats::default()))
+        .collect();
+    for (&x, want) in at.iter().zip(oracle) {
         let got = solutions(&walking, &s, x, &mut stats);
         let plain = solutions(&still, &s, x, &mut CausticStats::default());
         for (j, a) in got.iter().enumerate() {

@@ -55,6 +55,11 @@ fn light_traced(world: &World, chains: &[ChainType], photons: u64) -> (Film, f64
 }
 
 fn check(name: &str, scene: &Scene, chains: &[ChainType], o: SplatOptions, photons: u64) {
+    checked(name, scene, chains, o, photons);
+}
+
+/// Checks the splat against the light tracer and returns its image.
+fn checked(name: &str, scene: &Scene, chains: &[ChainType], o: SplatOptions, photons: u64) -> Film {
     let (det, stats) = splatted(scene, chains, o);
     assert!(det.is_valid(), "{name}: invalid pixel");
     assert!(stats.splat.beams > 0, "{name}: no beam splatted");
@@ -81,6 +86,7 @@ fn check(name: &str, scene: &Scene, chains: &[ChainType], o: SplatOptions, photo
         m.relmse
     );
     assert!(m.bias.abs() < 0.01, "{name}: bias {}", m.bias);
+    det
 }
 
 fn chains(s: &str) -> Vec<ChainType> {
@@ -113,39 +119,33 @@ fn sphere_splat_matches_light_tracer() {
     );
 }
 
+/// 15 plates of two open faces each: T^2k lands where the light passes k
+/// plates, T^1 and odd chains leak through the open borders, and the camera
+/// sees the floor in strips between the plates.
+///
+/// The plates' light passes some plates and not others in thin beams
+/// between the corners of the top plate's beams; with subdivision the
+/// image's total is the light tracer's to 1%. That agreement is not met by
+/// a coarse splat by chance: without subdivision (depth 0) the total is off
+/// by more than 10%.
 #[test]
-fn plates_splat_matches_light_tracer() {
-    // 15 plates of two open faces each: T^2k lands where the light passes
-    // k plates, T^1 and odd chains leak through the open borders, and the
-    // camera sees the floor in strips between the plates.
+fn plates_splat_matches_light_tracer_and_needs_subdivision() {
     let (s, _d) = common::coarse("plates", 1, 32);
     let all: Vec<String> = (1..=30).map(|k| format!("T^{k}")).collect();
+    let c = chains(&all.join(","));
     let o = SplatOptions {
         max_depth: 12,
         ..SplatOptions::default()
     };
-    check("plates", &s, &chains(&all.join(",")), o, 1 << 21);
-}
-
-/// The plates' light passes some plates and not others in thin beams
-/// between the corners of the top plate's beams; with subdivision the
-/// image's total is the light tracer's to 1% (checked above). This checks
-/// that the agreement is not met by a coarse splat by chance: without
-/// subdivision (depth 0) the total is off by more than 10%.
-#[test]
-fn plates_need_subdivision() {
-    let (s, _d) = common::coarse("plates", 1, 32);
-    let all: Vec<String> = (1..=30).map(|k| format!("T^{k}")).collect();
-    let c = chains(&all.join(","));
     let total = |f: &Film| f.pixels.iter().map(|p| p.luminance()).sum::<f64>();
-    let deep = total(&splatted(&s, &c, SplatOptions::default()).0);
+    let deep = total(&checked("plates", &s, &c, o, 1 << 21));
     let flat = SplatOptions {
         min_depth: 0,
         max_depth: 0,
         ..SplatOptions::default()
     };
     let shallow = total(&splatted(&s, &c, flat).0);
-    eprintln!("plates total: depth 9 {deep:.4}, depth 0 {shallow:.4}");
+    eprintln!("plates total: depth 12 {deep:.4}, depth 0 {shallow:.4}");
     assert!(deep > 0.0 && (shallow - deep).abs() > 0.1 * deep);
 }
 
