@@ -66,6 +66,12 @@ impl Part {
         let (c, i) = (u64::from(self.count), u64::from(self.index));
         n / c + u64::from(n % c > i)
     }
+
+    /// The `j`-th unit this part does, in increasing order.
+    #[inline]
+    pub fn unit(&self, j: u64) -> u64 {
+        u64::from(self.index) + j * u64::from(self.count)
+    }
 }
 
 impl Default for Part {
@@ -400,6 +406,9 @@ mod tests {
                 assert_eq!(total, m);
                 for p in &parts {
                     assert_eq!(p.share_of(m), (0..m).filter(|&u| p.owns(u)).count() as u64);
+                    let owned: Vec<u64> = (0..m).filter(|&u| p.owns(u)).collect();
+                    let dealt: Vec<u64> = (0..p.share_of(m)).map(|j| p.unit(j)).collect();
+                    assert_eq!(dealt, owned);
                 }
             }
         }

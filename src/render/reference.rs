@@ -159,14 +159,19 @@ pub fn light_trace_exact(
             .filter(|t| scene.materials[t.material as usize].is_specular())
             .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
     });
-    let owned: Vec<u64> = (0..batches).filter(|&b| options.part.owns(b)).collect();
-    let mut done = 0usize;
+    // The part's batches, dealt by index: under a time budget `photons`
+    // is 2^40 (2^28 batches), too many to list.
+    let owned = options.part.share_of(batches);
+    let mut done = 0u64;
     let mut splats = 0u64;
-    let limit = options.until_batches.map_or(owned.len(), |l| l as usize);
+    let limit = options.until_batches.map_or(owned, |l| l.min(owned));
     // Rounds of batches, so that a time budget and the stop flag are
     // checked between rounds (a fixed number, so that where a stop leaves
     // the trace does not depend on the threads).
-    for chunk in owned[..limit.min(owned.len())].chunks(ROUND) {
+    for first in (0..limit).step_by(ROUND) {
+        let chunk: Vec<u64> = (first..limit.min(first + ROUND as u64))
+            .map(|j| options.part.unit(j))
+            .collect();
         let results: Vec<Vec<(u32, Rgb)>> = chunk
             .par_iter()
             .map(|&b| {
@@ -198,18 +203,18 @@ pub fn light_trace_exact(
                 film.add(i as usize, v);
             }
         }
-        done += chunk.len();
+        done += chunk.len() as u64;
         if super::schedule::should_stop(start, options.seconds, options.stop.as_deref()) {
             break;
         }
     }
     // Each batch's photons carried flux for the full count: rescale when
     // the time budget stopped early.
-    if done < owned.len() && done > 0 {
-        film.scale(owned.len() as Float / done as Float);
+    if done < owned && done > 0 {
+        film.scale(owned as Float / done as Float);
     }
     let stats = ReferenceStats {
-        photons: done as u64 * BATCH,
+        photons: done * BATCH,
         splats,
         seconds: start.elapsed().as_secs_f64(),
         noise: None,

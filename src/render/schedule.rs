@@ -31,6 +31,10 @@ pub struct StopPoint {
     /// Chunks of the splat's completion of what was open done (none once
     /// the rounds were stopped: what is open then is dropped).
     pub completion_chunks: u64,
+    /// Photons per completed sub-triangle in the splat's completion (0:
+    /// the default; a budget may have allowed more).
+    #[serde(default)]
+    pub completion_samples: u32,
     /// Camera tiles done, pass by pass (a pass's tiles in their order).
     pub tiles: u64,
 }

@@ -229,7 +229,12 @@ impl Workspace {
                 continue;
             }
             left_domain = false;
-            let mut f_new = if fused {
+            // Near the root (quadratic convergence) a trial is most often
+            // the last: its residuals alone, and its Jacobian only if the
+            // angular residual below says that it is not.
+            let near = moved <= 1e-4 * options.length_scale;
+            let with_jacobian = fused && !near;
+            let mut f_new = if with_jacobian {
                 residuals_and_jacobian(
                     problem,
                     &self.trial,
@@ -262,17 +267,17 @@ impl Workspace {
             if f_new < f {
                 std::mem::swap(&mut self.q, &mut self.trial);
                 std::mem::swap(&mut self.c, &mut self.c_trial);
-                if fused {
+                if with_jacobian {
                     std::mem::swap(&mut self.jac, &mut self.jac_trial);
                 }
                 f = f_new;
                 beta = (2.0 * beta).min(1.0);
                 need_step = true;
-                have_jacobian = fused;
-                // Near the root (quadratic convergence), the angular residual
-                // saves the last Jacobian when it is already below tolerance.
+                have_jacobian = with_jacobian;
+                // Near the root, the angular residual saves the last
+                // Jacobian when it is already below tolerance.
                 if f == 0.0
-                    || (moved <= 1e-4 * options.length_scale
+                    || (near
                         && angular_residual(problem, &self.q, &mut self.points)
                             <= options.tolerance)
                 {

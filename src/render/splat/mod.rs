@@ -204,8 +204,14 @@ pub const WIDE_FLOOR: Float = 0.1;
 /// The least survival probability of a completion photon's roulette.
 const MIN_SURVIVAL: Float = 1.0 / 256.0;
 
-/// Photons per completed sub-triangle.
+/// Photons per completed sub-triangle, but under a budget: what the time
+/// left before the camera's share allows, up to [`MAX_SAMPLES`] (where the
+/// rounds stopped early, e.g. a short budget on deep chains, a few open
+/// roots completed by one photon each made a useless image).
 const SAMPLES: u32 = 1;
+
+/// The most photons per completed sub-triangle under a budget.
+const MAX_SAMPLES: u32 = 256;
 
 /// The most open sub-triangles held at once (about 1 KiB each).
 const MAX_OPEN: usize = 1 << 20;
@@ -373,6 +379,7 @@ pub fn splat_scheduled(
             // (In this order: the images are recorded bit for bit.)
             roulette: options.tolerance * split.mass / (cam.width as Float * cam.height as Float),
             reserve: std::sync::atomic::AtomicU64::new(0),
+            samples: std::sync::atomic::AtomicU32::new(SAMPLES),
         };
         ctx.refine(&mut film, &mut stats, scale);
         stats.probes = ctx.mask.rays();
@@ -431,6 +438,9 @@ struct Ctx<'a, 'w> {
     /// Under a budget, the estimated wall time (nanoseconds) of completing
     /// what is open: the rounds stop that much before `complete_by`.
     reserve: std::sync::atomic::AtomicU64,
+    /// Photons per completed sub-triangle ([`SAMPLES`], or what a budget
+    /// allows once the rounds end).
+    samples: std::sync::atomic::AtomicU32,
 }
 
 impl Ctx<'_, '_> {
@@ -648,8 +658,17 @@ impl Ctx<'_, '_> {
         let light = self.light(o.root);
         let flux = light.beam_flux(&o.p).luminance();
         let (mut rest, mut stake) = (Vec::new(), 0.0);
+        // With photons to spare (a budget's), a beam still wider than
+        // final is sampled too: spread whole it assumes the light between
+        // its corners lands as at them, a bias where it does not (2.5x on
+        // the plates' roots).
+        let spare = self.samples.load(std::sync::atomic::Ordering::Relaxed) > SAMPLES;
         for &chain in &o.chains {
             match beam(&o.c, chain) {
+                Beam::Seen(b) if spare && b.width() > b.final_edge(self.options.max_edge) => {
+                    rest.push(chain);
+                    stake += self.stake(flux, &o.c, chain);
+                }
                 Beam::Seen(b) => self.splat_beam(light, &o.p, &b, u),
                 Beam::Dark => {
                     rest.push(chain);
@@ -666,7 +685,7 @@ impl Ctx<'_, '_> {
         }
     }
 
-    /// The sub-triangle's flux for `chains` by [`SAMPLES`] seeded photons
+    /// The sub-triangle's flux for `chains` by [`Ctx::samples`] seeded photons
     /// uniform over its area: each carries `I(w) |n.w| / d^2 * area / n`
     /// (`Phi = int_A I(w(x)) T(x) |n.w| / d^2 dA`), splatted where it lands.
     #[allow(clippy::too_many_arguments)]
@@ -701,7 +720,8 @@ impl Ctx<'_, '_> {
         }
         let n = e / (2.0 * area);
         let area = area / survive;
-        for _ in 0..SAMPLES {
+        let samples = self.samples.load(std::sync::atomic::Ordering::Relaxed);
+        for _ in 0..samples {
             let (a, b) = (rng.uniform().sqrt(), rng.uniform());
             let x = p[0] * (1.0 - a) + p[1] * (a * (1.0 - b)) + p[2] * (a * b);
             let corner = self.trace(root, x, &mut u.stats);
@@ -710,7 +730,7 @@ impl Ctx<'_, '_> {
             let d2 = d.norm_squared();
             let dir = d / d2.sqrt();
             let f =
-                light.intensity_towards(dir) * (area * n.dot(&dir).abs() / d2 / SAMPLES as Float);
+                light.intensity_towards(dir) * (area * n.dot(&dir).abs() / d2 / samples as Float);
             for &chain in chains {
                 let Some(l) = corner.of(chain) else { continue };
                 let (Some(w), Some((x, y))) = (l.seen_weight(), l.raster) else {

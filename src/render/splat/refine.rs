@@ -17,8 +17,8 @@ use crate::scene::PointLight;
 use super::super::exact::ExactFilm;
 use super::beam::Corners;
 use super::{
-    BORDER_REACH, COST_PROBES, Ctx, GROUP, MAX_OPEN, Open, Policy, ROOTS_PER_CHUNK, SplatStats,
-    Unit,
+    BORDER_REACH, COST_PROBES, Ctx, GROUP, MAX_OPEN, MAX_SAMPLES, Open, Policy, ROOTS_PER_CHUNK,
+    SAMPLES, SplatStats, Unit,
 };
 
 impl Ctx<'_, '_> {
@@ -143,6 +143,24 @@ impl Ctx<'_, '_> {
         stats.open = open.len() as u64;
         if halted {
             return;
+        }
+        // Under a budget, the time left before the camera's share buys
+        // more photons per open sub-triangle (a stop point's own count in
+        // a replay).
+        let samples = match (&self.until, self.complete_by) {
+            (Some(u), _) if u.completion_samples > 0 => u.completion_samples,
+            (None, Some(by)) if !open.is_empty() => {
+                let per_open = self.completion_cost(&open) * open.len() as Float;
+                let left = by.saturating_duration_since(std::time::Instant::now());
+                let n = left.as_nanos() as Float / per_open.max(1.0);
+                (n.floor() as u32).clamp(SAMPLES, MAX_SAMPLES)
+            }
+            _ => SAMPLES,
+        };
+        self.samples
+            .store(samples, std::sync::atomic::Ordering::Relaxed);
+        if samples != SAMPLES {
+            stats.reached.completion_samples = samples;
         }
         let mut none = Vec::new();
         for chunk in open.chunks(GROUP) {
