@@ -658,12 +658,14 @@ impl Ctx<'_, '_> {
         let light = self.light(o.root);
         let flux = light.beam_flux(&o.p).luminance();
         let (mut rest, mut stake) = (Vec::new(), 0.0);
-        // Above the least depth (a budget ended before the first splits)
-        // a beam still wider than final is sampled too: spread whole it
-        // assumes the light between its corners lands as at them, a bias
-        // where it does not (2.5x on the plates' roots). Deeper ones are
-        // spread whole: sampled, the ring's error at 4 s doubled.
-        let shallow = o.depth < self.options.min_depth;
+        // Above the least depth (a budget ended before the first splits),
+        // with photons to spare, a beam still wider than final is sampled
+        // too: spread whole it assumes the light between its corners lands
+        // as at them, a bias where it does not (2.5x on the plates' roots).
+        // Deeper ones are spread whole (sampled, the ring's error at 4 s
+        // doubled), and so is every beam where one photon is all there is.
+        let shallow = o.depth < self.options.min_depth
+            && self.samples.load(std::sync::atomic::Ordering::Relaxed) > SAMPLES;
         for &chain in &o.chains {
             match beam(&o.c, chain) {
                 Beam::Seen(b) if shallow && b.width() > b.final_edge(self.options.max_edge) => {
