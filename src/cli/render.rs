@@ -202,11 +202,11 @@ pub fn render(a: RenderArgs) -> Result<()> {
             tuples,
         }),
         direct_light: !a.no_direct_light,
-        // One pass without a budget: the direct light is integrated over
-        // the pixels where it has an edge (progressive passes and adaptive
-        // refinement integrate it themselves).
-        direct_edges: (a.seconds.is_none()
-            && a.passes == 1
+        // One pass, or a budget (whose first pass may be all the splat
+        // leaves it): the direct light is integrated over the pixels where
+        // it has an edge (a fixed number of progressive passes and the
+        // adaptive refinement integrate it themselves).
+        direct_edges: ((a.seconds.is_some() || a.passes == 1)
             && a.adaptive.unwrap_or(0) == 0
             && !a.no_direct_light)
             .then(render::direct_edges::DirectEdges::default),

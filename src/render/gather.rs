@@ -13,7 +13,7 @@ use super::integrators::Integrator;
 use super::schedule::{Schedule, tile_origins};
 use super::{
     CountImage, ExactFilm, FalseColor, Film, RenderOptions, RenderStats, TileDone, World, adaptive,
-    caustics, direct_edges, integrator, sampling, valid_pixel,
+    caustics, direct_edges, integrator, sampling, splat, valid_pixel,
 };
 
 /// One tile's result: its origin, pixel values, counts, caustic work, and
@@ -50,7 +50,50 @@ impl<'w, 's> Gather<'w, 's> {
             caustics,
         }
     }
+
+    /// The share of `schedule`'s budget to leave to the passes after the
+    /// splat: [`splat::CAMERA_SHARE`] where they gather caustics or refine
+    /// pixels (their error falls with each pass), else the time of
+    /// [`splat::DIRECT_PASSES`] passes of direct light, estimated by
+    /// timing [`PROBE_TILES`] evenly spaced tiles of a pass (run twice,
+    /// the first to warm the caches, and thrown away), and at most
+    /// `CAMERA_SHARE`. `CAMERA_SHARE` without a budget.
+    pub fn camera_share(&self, schedule: &Schedule) -> Float {
+        let Some(t) = schedule.seconds.filter(|&t| t > 0.0) else {
+            return splat::CAMERA_SHARE;
+        };
+        if self.caustics.is_some() || self.options.adaptive.is_some() {
+            return splat::CAMERA_SHARE;
+        }
+        let (world, options) = (self.world, self.options);
+        let cam = &world.scene.camera;
+        let tiles: Vec<(u32, u32)> = tile_origins(cam.width, cam.height, options.tile.max(1))
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| options.part.owns(*i as u64))
+            .map(|(_, t)| t)
+            .collect();
+        let probes = tiles.len().min(PROBE_TILES);
+        if probes == 0 {
+            return 0.0;
+        }
+        let spp = options.spp.max(1);
+        let run = || {
+            (0..probes).into_par_iter().for_each(|k| {
+                let origin = tiles[k * tiles.len() / probes];
+                render_tile(world, options, None, origin, spp, (0.0, 0.0), &|| false);
+            })
+        };
+        run();
+        let start = std::time::Instant::now();
+        run();
+        let pass = start.elapsed().as_secs_f64() * tiles.len() as Float / probes as Float;
+        (Float::from(splat::DIRECT_PASSES) * pass / t).min(splat::CAMERA_SHARE)
+    }
 }
+
+/// Tiles timed to estimate a pass of direct light ([`Gather::camera_share`]).
+const PROBE_TILES: usize = 16;
 
 impl Integrator for Gather<'_, '_> {
     /// The mean of the passes done (each `options.spp` samples per pixel in

@@ -6,6 +6,8 @@
 //! with adaptive refinement inside its passes); the unbiased light tracer
 //! ([`LightTracer`]) is one too.
 
+use crate::math::Float;
+
 use super::reference::{self, ReferenceOptions, ReferenceStats};
 use super::schedule::Schedule;
 use super::splat::{self, SplatOptions};
@@ -37,6 +39,9 @@ pub struct Splat<'w, 's> {
     pub options: SplatOptions,
     /// The share of the roots (and of the tail's batches) to splat.
     pub part: Part,
+    /// The share of a time budget left to the camera's passes after the
+    /// splat (see [`splat::CAMERA_SHARE`]).
+    pub camera: Float,
 }
 
 impl Integrator for Splat<'_, '_> {
@@ -47,8 +52,14 @@ impl Integrator for Splat<'_, '_> {
         stats: &mut RenderStats,
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {
-        let (f, s) =
-            splat::splat_scheduled(self.world, self.split, &self.options, schedule, self.part);
+        let (f, s) = splat::splat_scheduled(
+            self.world,
+            self.split,
+            &self.options,
+            schedule,
+            self.camera,
+            self.part,
+        );
         let w = film.width;
         let floats = f.to_film();
         if let Some(i) = f

@@ -257,6 +257,7 @@ pub fn render_scheduled(
             split,
             options: *o,
             part: options.part,
+            camera: gather.camera_share(schedule),
         }),
         _ => None,
     };

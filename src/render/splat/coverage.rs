@@ -38,47 +38,81 @@ pub fn coverage(t: [(Float, Float); 3], w: u32, h: u32, f: &mut dyn FnMut(u32, F
         }
         return;
     }
+    cells(&t, (0.0, 0.0), 1.0, (i0, i1), (j0, j1), &mut |i, j, a| {
+        f(j * w + i, a / area)
+    });
+}
+
+/// Calls `f(i, j, area)` with the area of the triangle `t` inside each
+/// cell `(i, j)` of a grid of square cells of side `size` whose cell
+/// `(0, 0)` has its lower corner at `origin`, for the cells of columns
+/// `i0..=i1` and rows `j0..=j1` (given as whole numbers) that it meets.
+/// The triangle is clipped to each row's strip once, and that polygon to
+/// each cell of its span of columns (Sutherland-Hodgman, then the shoelace
+/// formula): a pixel the triangle misses costs nothing.
+pub(super) fn cells(
+    t: &[(Float, Float); 3],
+    origin: (Float, Float),
+    size: Float,
+    (i0, i1): (Float, Float),
+    (j0, j1): (Float, Float),
+    f: &mut dyn FnMut(u32, u32, Float),
+) {
     let mut j = j0;
     while j <= j1 {
-        let mut i = i0;
-        while i <= i1 {
-            let a = clipped_area(&t, (i, j), 1.0);
-            if a > 0.0 {
-                f(j as u32 * w + i as u32, a / area);
+        let y = origin.1 + j * size;
+        let mut row = Poly::new(t);
+        row.clip(1, y, true);
+        row.clip(1, y + size, false);
+        if row.len >= 3 {
+            let (lo, hi) = row.span(0);
+            let first = ((lo - origin.0) / size).floor().max(i0);
+            let last = ((hi - origin.0) / size).floor().min(i1);
+            let mut i = first;
+            while i <= last {
+                let x = origin.0 + i * size;
+                let mut cell = row;
+                cell.clip(0, x, true);
+                cell.clip(0, x + size, false);
+                let a = cell.area();
+                if a > 0.0 {
+                    f(i as u32, j as u32, a);
+                }
+                i += 1.0;
             }
-            i += 1.0;
         }
         j += 1.0;
     }
 }
 
-/// The area of the raster triangle `t`.
-pub(super) fn area(t: &[(Float, Float); 3]) -> Float {
-    0.5 * ((t[1].0 - t[0].0) * (t[2].1 - t[0].1) - (t[2].0 - t[0].0) * (t[1].1 - t[0].1)).abs()
+/// A convex polygon of at most 16 corners, clipped in place.
+#[derive(Clone, Copy)]
+struct Poly {
+    p: [(Float, Float); 16],
+    len: usize,
 }
 
-/// The area of triangle `t` inside the square of side `size` with lower
-/// corner `(i, j)` (Sutherland-Hodgman clipping against its four sides,
-/// then the shoelace formula).
-pub(super) fn clipped_area(t: &[(Float, Float); 3], (i, j): (Float, Float), size: Float) -> Float {
-    // A triangle clipped by four half-planes keeps at most seven corners
-    // (room is left for rounding's slivers).
-    let mut poly = [(0.0, 0.0); 16];
-    poly[..3].copy_from_slice(t);
-    let mut len = 3;
-    // Each side as (axis, bound, keep the side above the bound).
-    for (axis, bound, above) in [
-        (0, i, true),
-        (0, i + size, false),
-        (1, j, true),
-        (1, j + size, false),
-    ] {
+impl Poly {
+    fn new(t: &[(Float, Float); 3]) -> Self {
+        let mut p = [(0.0, 0.0); 16];
+        p[..3].copy_from_slice(t);
+        Poly { p, len: 3 }
+    }
+
+    /// Keeps the part with coordinate `axis` at least `bound` (`above`) or
+    /// at most `bound`. A triangle clipped by four half-planes keeps at
+    /// most seven corners (room is left for rounding's slivers).
+    fn clip(&mut self, axis: usize, bound: Float, above: bool) {
+        if self.len < 3 {
+            return;
+        }
         let coord = |p: &(Float, Float)| if axis == 0 { p.0 } else { p.1 };
         let keep = |p: &(Float, Float)| (coord(p) >= bound) == above || coord(p) == bound;
         let mut next = [(0.0, 0.0); 16];
         let mut n = 0;
+        let len = self.len;
         for k in 0..len.min(14) {
-            let (a, b) = (poly[k], poly[(k + 1) % len]);
+            let (a, b) = (self.p[k], self.p[(k + 1) % len]);
             if keep(&a) {
                 next[n] = a;
                 n += 1;
@@ -89,18 +123,39 @@ pub(super) fn clipped_area(t: &[(Float, Float); 3], (i, j): (Float, Float), size
                 n += 1;
             }
         }
-        (poly, len) = (next, n);
-        if len < 3 {
+        self.p = next;
+        self.len = n;
+    }
+
+    /// The least and greatest coordinate `axis` of the corners.
+    fn span(&self, axis: usize) -> (Float, Float) {
+        self.p[..self.len]
+            .iter()
+            .map(|p| if axis == 0 { p.0 } else { p.1 })
+            .fold((Float::INFINITY, Float::NEG_INFINITY), |(lo, hi), c| {
+                (lo.min(c), hi.max(c))
+            })
+    }
+
+    /// The area (shoelace formula); zero below three corners.
+    fn area(&self) -> Float {
+        if self.len < 3 {
             return 0.0;
         }
+        let len = self.len;
+        0.5 * (0..len)
+            .map(|k| {
+                let (a, b) = (self.p[k], self.p[(k + 1) % len]);
+                a.0 * b.1 - b.0 * a.1
+            })
+            .sum::<Float>()
+            .abs()
     }
-    0.5 * (0..len)
-        .map(|k| {
-            let (a, b) = (poly[k], poly[(k + 1) % len]);
-            a.0 * b.1 - b.0 * a.1
-        })
-        .sum::<Float>()
-        .abs()
+}
+
+/// The area of the raster triangle `t`.
+pub(super) fn area(t: &[(Float, Float); 3]) -> Float {
+    0.5 * ((t[1].0 - t[0].0) * (t[2].1 - t[0].1) - (t[2].0 - t[0].0) * (t[1].1 - t[0].1)).abs()
 }
 
 #[cfg(test)]
@@ -148,6 +203,59 @@ mod tests {
                 assert!(
                     (got[k] - want[k]).abs() < 0.02 + 0.02 * want[k],
                     "pixel {k}: {} vs {} for {t:?}",
+                    got[k],
+                    want[k]
+                );
+            }
+        }
+    }
+
+    /// On a grid of quarter cells offset from the origin, `cells` gives each
+    /// cell the area that point counting finds, and nothing outside the
+    /// columns and rows asked for.
+    #[test]
+    fn cells_match_point_counting_on_an_offset_grid() {
+        let mut rng = crate::math::Pcg32::new(11, 5);
+        let (origin, size) = ((0.3, -0.2), 0.25);
+        for _ in 0..50 {
+            let t: [(Float, Float); 3] =
+                std::array::from_fn(|_| (rng.uniform() * 1.6 - 0.2, rng.uniform() * 1.6 - 0.6));
+            let mut got = [0.0; 16];
+            cells(&t, origin, size, (0.0, 3.0), (0.0, 3.0), &mut |i, j, a| {
+                assert!(
+                    i < 4 && j < 4,
+                    "cell ({i}, {j}) outside the range asked for"
+                );
+                got[(j * 4 + i) as usize] += a;
+            });
+            let n = 200;
+            let mut want = [0.0; 16];
+            let cross = |p: (Float, Float), q: (Float, Float), r: (Float, Float)| {
+                (q.0 - p.0) * (r.1 - p.1) - (r.0 - p.0) * (q.1 - p.1)
+            };
+            let step = size / n as Float;
+            for j in 0..4 {
+                for i in 0..4 {
+                    for a in 0..n {
+                        for b in 0..n {
+                            let x = origin.0 + i as Float * size + (a as Float + 0.5) * step;
+                            let y = origin.1 + j as Float * size + (b as Float + 0.5) * step;
+                            let s = [
+                                cross(t[0], t[1], (x, y)),
+                                cross(t[1], t[2], (x, y)),
+                                cross(t[2], t[0], (x, y)),
+                            ];
+                            if s.iter().all(|&v| v >= 0.0) || s.iter().all(|&v| v <= 0.0) {
+                                want[j * 4 + i] += step * step;
+                            }
+                        }
+                    }
+                }
+            }
+            for k in 0..16 {
+                assert!(
+                    (got[k] - want[k]).abs() < 2e-3 * size * size,
+                    "cell {k}: {} vs {} for {t:?}",
                     got[k],
                     want[k]
                 );

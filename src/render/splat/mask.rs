@@ -22,7 +22,7 @@ use crate::math::{Float, Vec3};
 use crate::scene::Camera;
 
 use super::super::world::World;
-use super::coverage::{area, clipped_area};
+use super::coverage::{area, cells};
 
 /// Probes per side of a mixed pixel.
 pub(super) const SUB: u32 = 4;
@@ -198,15 +198,20 @@ impl Mask {
             };
         }
         let mut seen = 0.0;
-        for v in 0..SUB {
-            for u in 0..SUB {
-                let (x, y) = (px + u as Float * s, py + v as Float * s);
-                let part = clipped_area(tri, (x, y), s);
-                if part > 0.0 && sees(a + v * SUB + u, x + 0.5 * s, y + 0.5 * s) {
+        let last = (SUB - 1) as Float;
+        cells(
+            tri,
+            (px, py),
+            s,
+            (0.0, last),
+            (0.0, last),
+            &mut |u, v, part| {
+                let (x, y) = (px + (u as Float + 0.5) * s, py + (v as Float + 0.5) * s);
+                if sees(a + v * SUB + u, x, y) {
                     seen += part;
                 }
-            }
-        }
+            },
+        );
         // The sub-cells' shares of the beam sum to `share`.
         (seen / whole).min(share)
     }

@@ -224,7 +224,13 @@ const GROUP: usize = 4096;
 
 /// Open sub-triangles completed (and thrown away) each round to time the
 /// completion.
-const COST_PROBES: usize = 1024;
+const COST_PROBES: usize = 4096;
+
+/// The completion's timed cost ([`Ctx::reserve`]) is taken this many times
+/// over: its probes time the work on all threads but not the adding of
+/// its splats to the image, on one, and a sample of 4096 of a few hundred
+/// thousand open sub-triangles errs by some 10%.
+const COMPLETION_MARGIN: Float = 1.25;
 
 /// Tail photons per light for a tail of 1% of the image (without a budget).
 const TAIL_PHOTONS: u64 = 1 << 22;
@@ -234,16 +240,22 @@ const SEED: u64 = 0x005e_ed0f_bea3;
 
 /// Shares of a time budget `T` (counted from the render's start, setup
 /// included): the tail traces for `TAIL_SHARE * clamp(tail / 1%, 1/4, 1) T`,
-/// then the beams refine until `BEAM_SHARE * T` (their completion after
-/// it, ending by `(1 - CAMERA_SHARE) T`), and the camera's passes have the
-/// rest.
-pub const BEAM_SHARE: Float = 0.6;
-/// See [`BEAM_SHARE`].
+/// then the beams refine for as long as completing what is open still
+/// ends by `(1 - c) T`, then complete, and the camera's passes have the
+/// rest: at least the share `c` (see [`CAMERA_SHARE`]).
 pub const TAIL_SHARE: Float = 0.2;
-/// The least share of a budget left to the camera's passes (the direct
-/// light): the rounds stop early enough for the beams' completion to end
-/// before it (at 4 s on the tuning scenes, 16 or more passes).
+/// The share of a budget left to the camera's passes where they gather
+/// caustics or refine pixels adaptively (their error falls with each
+/// pass), and the most left to passes of direct light alone, which keep
+/// the time of [`DIRECT_PASSES`] passes.
 pub const CAMERA_SHARE: Float = 0.15;
+/// Passes of direct light alone that a budget keeps time for after the
+/// splat. With the edge pixels integrated over their area
+/// ([`crate::render::direct_edges`]) one pass is nearly exact (on the
+/// field's 40k slab a relMSE of 1.9e-7 against 256 stratified spp, where
+/// the caustics' error at 4 s is 1e-4 or more); the second is slack for
+/// the completion's estimated time.
+pub const DIRECT_PASSES: u32 = 2;
 
 /// Light-side splatting of every chain's caustic onto the diffuse points
 /// the camera sees directly, with no time budget. Returns the image (the
@@ -259,6 +271,7 @@ pub fn splat_caustics(
         &split,
         options,
         &Schedule::new(1, None, None),
+        CAMERA_SHARE,
         Part::WHOLE,
     );
     (f.to_film(), s)
@@ -296,7 +309,8 @@ struct Unit {
 }
 
 /// [`splat_caustics`] of the chains `split` under `schedule`: its time
-/// budget shared as [`BEAM_SHARE`] says, its stop flag honoured between
+/// budget shared as [`TAIL_SHARE`] says, the share `camera` of it left to
+/// the camera's passes, its stop flag honoured between
 /// groups; of the roots and the tail's batches `part` owns, as exact sums.
 ///
 /// Without a budget every sub-triangle splits exactly when its stake is at
@@ -307,6 +321,7 @@ pub fn splat_scheduled(
     split: &ChainSplit,
     options: &SplatOptions,
     schedule: &Schedule,
+    camera: Float,
     part: Part,
 ) -> (ExactFilm, SplatStats) {
     let start = std::time::Instant::now();
@@ -319,7 +334,6 @@ pub fn splat_scheduled(
         ..SplatStats::default()
     };
     let budget = schedule.seconds;
-    let beams_until = budget.map(|t| BEAM_SHARE * t);
     // The tail first, for its share of a budget: the minor chains,
     // light-traced.
     if !split.minors.is_empty() {
@@ -370,11 +384,11 @@ pub fn splat_scheduled(
             part,
             stop: schedule.stop.as_deref(),
             until: schedule.until,
-            deadline: beams_until
-                .map(|u| schedule.start + std::time::Duration::from_secs_f64(u.max(0.0))),
             complete_by: budget.map(|t| {
                 schedule.start
-                    + std::time::Duration::from_secs_f64((1.0 - CAMERA_SHARE) * t.max(0.0))
+                    + std::time::Duration::from_secs_f64(
+                        (1.0 - camera.clamp(0.0, 1.0)) * t.max(0.0),
+                    )
             }),
             // (In this order: the images are recorded bit for bit.)
             roulette: options.tolerance * split.mass / (cam.width as Float * cam.height as Float),
@@ -424,16 +438,14 @@ struct Ctx<'a, 'w> {
     stop: Option<&'a std::sync::atomic::AtomicBool>,
     /// The stop point to splat to (an interrupted render's).
     until: Option<StopPoint>,
-    /// With a budget: past this instant nothing splits any more (the
-    /// rounds read it between groups, the depth-first policy between
-    /// sub-triangles). `None`: no budget.
-    deadline: Option<std::time::Instant>,
     /// A completion photon of smaller stake is traced with probability
     /// `stake / roulette` (at least [`MIN_SURVIVAL`]) and weighted by its
     /// inverse: Russian roulette with a seeded pattern.
     roulette: Float,
-    /// With a budget: the completion of what is open ends by this instant
-    /// (the camera's passes keep [`CAMERA_SHARE`] of the budget).
+    /// With a budget: the completion of what is open ends by this instant,
+    /// so nothing splits once what is open would take the time left (the
+    /// rounds read it between groups, the depth-first policy between
+    /// sub-triangles). `None`: no budget.
     complete_by: Option<std::time::Instant>,
     /// Under a budget, the estimated wall time (nanoseconds) of completing
     /// what is open: the rounds stop that much before `complete_by`.
@@ -453,16 +465,15 @@ impl Ctx<'_, '_> {
         (p[0] + p[1] + p[2]) / 3.0
     }
 
-    /// True once the beams' budget is spent, or the time left before
-    /// `complete_by` is what completing the open ones takes
-    /// ([`Self::reserve`]), or the stop flag raised.
+    /// True once the time left before `complete_by` is what completing the
+    /// open ones takes ([`Self::reserve`]), or the stop flag raised.
     fn stopped(&self) -> bool {
         let reserve = std::time::Duration::from_nanos(
             self.reserve.load(std::sync::atomic::Ordering::Relaxed),
         );
         let now = std::time::Instant::now();
-        self.deadline.is_some_and(|d| now >= d)
-            || self.complete_by.is_some_and(|d| now + reserve >= d)
+        self.complete_by
+            .is_some_and(|d| now + reserve.mul_f64(COMPLETION_MARGIN) >= d)
             || self
                 .stop
                 .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
@@ -537,7 +548,7 @@ impl Ctx<'_, '_> {
                         keep.push(chain);
                         // Without a budget a wide beam splits further
                         // than the tolerance alone would take it.
-                        let boost = if self.deadline.is_none() {
+                        let boost = if self.complete_by.is_none() {
                             WIDE_FLOOR
                         } else {
                             1.0

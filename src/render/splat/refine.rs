@@ -25,7 +25,7 @@ impl Ctx<'_, '_> {
     /// The roots, then rounds of splits by falling thresholds, then the
     /// completion of what is still open.
     pub(super) fn refine(&self, film: &mut ExactFilm, stats: &mut SplatStats, scale: Float) {
-        let fixed = self.deadline.is_none();
+        let fixed = self.complete_by.is_none();
         let mut open: Vec<Open> = Vec::new();
         let ids: Vec<u32> = (0..self.roots.len() as u32)
             .filter(|&r| self.part.owns(u64::from(r)))
@@ -87,13 +87,25 @@ impl Ctx<'_, '_> {
             // (In place: the open list may hold a million sub-triangles.)
             let mut selected = Vec::with_capacity(open.iter().filter(|o| take(o)).count());
             selected.extend(open.extract_if(.., |o| take(o)));
+            // Under a budget the round may end part way: the largest
+            // stakes first (in a total order, so that a stop point replays
+            // it). Without one every selected sub-triangle splits, and the
+            // exact sums do not depend on the order.
+            if !fixed {
+                selected.sort_unstable_by(|a, b| {
+                    b.error
+                        .total_cmp(&a.error)
+                        .then(a.root.cmp(&b.root))
+                        .then(a.key.cmp(&b.key))
+                });
+            }
             // A full queue: the rest of the work goes depth first.
             let policy = if open.len() + 4 * selected.len() > MAX_OPEN {
                 Policy::Local(if fixed { floor } else { theta.max(floor) })
             } else {
                 Policy::Queue
             };
-            let per_open = self.completion_cost(&open);
+            let mut per_open = self.completion_cost(&open);
 
             stats.rounds += 1;
             let mut selected = selected.into_iter();
@@ -125,10 +137,21 @@ impl Ctx<'_, '_> {
                     absorb(film, stats, &mut open, u);
                 }
                 stats.reached.groups += 1;
-                self.reserve.store(
-                    (per_open * (open.len() + selected.len()) as Float) as u64,
-                    std::sync::atomic::Ordering::Relaxed,
-                );
+                let reserve = |per_open: Float, left: usize| {
+                    self.reserve.store(
+                        (per_open * (open.len() + left) as Float) as u64,
+                        std::sync::atomic::Ordering::Relaxed,
+                    )
+                };
+                reserve(per_open, selected.len());
+                // Before stopping for the completion's time, its cost is
+                // timed again on what is open now: the children of the
+                // round's splits cost less to complete than the open list
+                // it was timed on.
+                if self.stopped() && !fixed {
+                    per_open = self.completion_cost(&open);
+                    reserve(per_open, selected.len());
+                }
                 if self.stopped() {
                     open.extend(selected);
                     break 'rounds;
@@ -152,7 +175,7 @@ impl Ctx<'_, '_> {
             (None, Some(by)) if !open.is_empty() => {
                 let per_open = self.completion_cost(&open) * open.len() as Float;
                 let left = by.saturating_duration_since(std::time::Instant::now());
-                let n = left.as_nanos() as Float / per_open.max(1.0);
+                let n = left.as_nanos() as Float / (per_open * super::COMPLETION_MARGIN).max(1.0);
                 (n.floor() as u32).clamp(SAMPLES, MAX_SAMPLES)
             }
             _ => SAMPLES,
@@ -181,6 +204,7 @@ impl Ctx<'_, '_> {
             }
             stats.reached.completion_chunks += 1;
         }
+        free_aside(open);
     }
 
     /// The roots `chunk` (indices into `roots`), each traced at its
@@ -201,24 +225,29 @@ impl Ctx<'_, '_> {
     }
 
     /// Under a budget, the wall time in nanoseconds of completing one open
-    /// sub-triangle: [`COST_PROBES`] evenly spaced ones of `open` are
-    /// completed (in parallel, as the completion is) and thrown away, once
-    /// to warm the caches (cold, the estimate was twice the time taken) and
-    /// once timed. Zero without a budget.
+    /// sub-triangle on all threads: [`COST_PROBES`] evenly spaced ones of
+    /// `open` are completed and thrown away, once to warm the caches (cold,
+    /// the estimate was twice the time taken) and once timed, each probe by
+    /// itself, their sum shared by the threads. (The wall time of the whole
+    /// batch, a few milliseconds, varied 1.5 times from one batch to the
+    /// next with the threads' waking.) Zero without a budget.
     fn completion_cost(&self, open: &[Open]) -> Float {
         let probes = open.len().min(COST_PROBES);
-        if self.deadline.is_none() || probes == 0 {
+        if self.complete_by.is_none() || probes == 0 {
             return 0.0;
         }
-        let run = || {
-            (0..probes).into_par_iter().for_each(|k| {
-                self.complete(&open[k * open.len() / probes], &mut Unit::default());
-            })
+        let run = || -> u128 {
+            (0..probes)
+                .into_par_iter()
+                .map(|k| {
+                    let start = std::time::Instant::now();
+                    self.complete(&open[k * open.len() / probes], &mut Unit::default());
+                    start.elapsed().as_nanos()
+                })
+                .sum()
         };
         run();
-        let start = std::time::Instant::now();
-        run();
-        start.elapsed().as_nanos() as Float / probes as Float
+        run() as Float / (probes * rayon::current_num_threads().max(1)) as Float
     }
     /// True when a corner's path passes within [`BORDER_REACH`] beam widths
     /// (as seen from the light) of an open mesh's border.
@@ -287,6 +316,18 @@ impl Ctx<'_, '_> {
         let half = dirs.iter().map(|v| angle(&axis, v)).fold(0.0, Float::max);
         angle(&axis, &cam.forward) <= half + tx.hypot(ty).atan()
     }
+}
+
+/// Frees what was open on a thread of its own, beside the camera's passes
+/// that follow (dropped here, the 300k open sub-triangles of a 4 s budget
+/// on the field's 40k slab took 0.2 s on one thread, past the time the
+/// completion was given), or here if no thread can be started.
+fn free_aside(open: Vec<Open>) {
+    // (Where the thread cannot start, the closure and `open` with it are
+    // dropped here.)
+    let _ = std::thread::Builder::new()
+        .name("splat-free".into())
+        .spawn(move || drop(open));
 }
 
 /// Adds a unit's splats to the image, its counts to `stats` and its open
