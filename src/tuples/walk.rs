@@ -55,6 +55,9 @@ type EdgeKey = (u32, u32, u32, u32);
 /// Welded vertex ids: points within `tol` of a first-seen representative
 /// take its id (a hash grid of cell `tol`, the 27 cells around a point
 /// searched), in triangle order, so the ids do not depend on anything else.
+/// The welder's cells are this many welding distances wide.
+const CELL: Float = 4.0;
+
 struct Welder {
     tol: Float,
     cells: HashMap<[i64; 3], Vec<(Vec3, u32)>>,
@@ -68,11 +71,19 @@ impl Welder {
         if let Some(&id) = self.exact.get(&bits) {
             return id;
         }
-        let cell = p.map(|c| (c / self.tol).floor() as i64);
+        // Cells of side `CELL tol`: a point within `tol` of `p` lies in
+        // `p`'s cell or, along an axis where `p` is within `tol` of the
+        // cell's side, in the neighbour across it.
+        let side = CELL * self.tol;
+        let cell = p.map(|c| (c / side).floor() as i64);
+        let reach = |a: usize| {
+            let f = p[a] - cell[a] as Float * side;
+            (if f < self.tol { -1 } else { 0 })..=(if f > side - self.tol { 1 } else { 0 })
+        };
         let mut found = None;
-        'search: for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
+        'search: for dx in reach(0) {
+            for dy in reach(1) {
+                for dz in reach(2) {
                     let c = [cell.x + dx, cell.y + dy, cell.z + dz];
                     if let Some(reps) = self.cells.get(&c)
                         && let Some(&(_, id)) =
@@ -99,8 +110,8 @@ impl Welder {
 }
 
 impl Adjacency {
-    /// The adjacency of `triangles` (linear time: hash maps of welded
-    /// vertices and of edges).
+    /// The adjacency of `triangles` (a hash map of welded vertices, then
+    /// the edges sorted by their ends).
     pub fn build(triangles: &[Triangle]) -> Self {
         let (lo, hi) = triangles.iter().flat_map(|t| t.p.iter()).fold(
             (
@@ -121,18 +132,18 @@ impl Adjacency {
             exact: HashMap::new(),
             next: 0,
         };
-        let mut edges: HashMap<EdgeKey, Vec<(u32, u8)>> = HashMap::new();
+        // Every triangle's three edges by their welded ends, sorted: the
+        // sides of one edge are consecutive, in triangle order.
+        let mut edges: Vec<(EdgeKey, u32, u8)> = Vec::with_capacity(3 * triangles.len());
         for (t, tri) in triangles.iter().enumerate() {
             let ids = tri.p.map(|p| welder.id(&p));
             for e in 0..3 {
                 let (a, b) = (ids[(e + 1) % 3], ids[(e + 2) % 3]);
                 let (a, b) = (a.min(b), a.max(b));
-                edges
-                    .entry((a, b, tri.mesh, tri.material))
-                    .or_default()
-                    .push((t as u32, e as u8));
+                edges.push(((a, b, tri.mesh, tri.material), t as u32, e as u8));
             }
         }
+        edges.sort_unstable();
         let mut neighbours = vec![[NONE; 3]; triangles.len()];
         let mut welded = 0;
         let ends = |t: u32, e: u8| {
@@ -140,8 +151,8 @@ impl Adjacency {
             let (a, b) = (p[(e as usize + 1) % 3], p[(e as usize + 2) % 3]);
             [a, b]
         };
-        for sides in edges.values() {
-            if let [(t0, e0), (t1, e1)] = sides[..] {
+        for sides in edges.chunk_by(|x, y| x.0 == y.0) {
+            if let [(_, t0, e0), (_, t1, e1)] = *sides {
                 neighbours[t0 as usize][e0 as usize] = t1;
                 neighbours[t1 as usize][e1 as usize] = t0;
                 let ([a0, b0], [a1, b1]) = (ends(t0, e0), ends(t1, e1));

@@ -154,6 +154,23 @@ impl Tracer<'_, '_> {
     /// `centroid`, so that corners on an open mesh's border still hit
     /// their root.
     pub fn trace(&self, light: &PointLight, root: u32, centroid: Vec3, target: Vec3) -> Corner {
+        self.trace_accepted(light, root, centroid, target)
+            .unwrap_or(Corner {
+                lands: Vec::new(),
+                margin: Float::INFINITY,
+                rays: 1,
+            })
+    }
+
+    /// [`Self::trace`], `None` where the light's ray meets another
+    /// triangle than `root` first, or nothing.
+    pub fn trace_accepted(
+        &self,
+        light: &PointLight,
+        root: u32,
+        centroid: Vec3,
+        target: Vec3,
+    ) -> Option<Corner> {
         let mut out = Corner {
             lands: Vec::new(),
             margin: Float::INFINITY,
@@ -164,18 +181,16 @@ impl Tracer<'_, '_> {
         let d = target - from;
         let dist = d.norm();
         if dist <= 0.0 {
-            return out;
+            return None;
         }
         let dir = d / dist;
-        let Some(hit) = self.world.intersect(&Ray::new(from, dir)) else {
-            return out;
-        };
+        let hit = self.world.intersect(&Ray::new(from, dir))?;
         if hit.tri != root {
-            return out;
+            return None;
         }
         let path = (Rgb::ONE, 0.0, 0xcbf2_9ce4_8422_2325);
         self.walk(hit, dir, path, 0, &mut out);
-        out
+        Some(out)
     }
 
     /// The distance from `hit` to the nearest border edge of its triangle

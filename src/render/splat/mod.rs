@@ -58,6 +58,7 @@ mod census;
 mod coverage;
 mod mask;
 mod refine;
+mod shared;
 
 pub use census::{ChainSplit, MAJOR_SHARE, split_chains};
 pub use coverage::coverage;

@@ -7,8 +7,6 @@
 //! landing wide). A stop (Ctrl-C, or the stop point to render to) leaves
 //! each phase at a count of chunks or groups, dropping the one in flight.
 
-use std::sync::Arc;
-
 use rayon::prelude::*;
 
 use crate::math::{Float, Vec3};
@@ -16,6 +14,7 @@ use crate::scene::PointLight;
 
 use super::super::exact::ExactFilm;
 use super::beam::Corners;
+use super::shared::Shared;
 use super::{
     BORDER_REACH, COST_PROBES, Ctx, GROUP, MAX_OPEN, MAX_SAMPLES, Open, Policy, ROOTS_PER_CHUNK,
     SAMPLES, SplatStats, Unit,
@@ -33,13 +32,14 @@ impl Ctx<'_, '_> {
         // Stopped (Ctrl-C or the stop point): what is open is dropped, not
         // completed, and no work in flight is kept half done.
         let mut halted = false;
+        let shared = self.share_corners(&ids, stats);
         for chunk in ids.chunks(ROOTS_PER_CHUNK) {
             let n = stats.reached.root_chunks;
             if self.halted(|u| n >= u.root_chunks) {
                 halted = true;
                 break;
             }
-            for u in self.root_units(chunk) {
+            for u in self.root_units(&shared, chunk) {
                 absorb(film, stats, &mut open, u);
             }
             stats.reached.root_chunks += 1;
@@ -63,12 +63,13 @@ impl Ctx<'_, '_> {
                 .filter(|&r| !self.part.owns(u64::from(r)))
                 .collect();
             for chunk in others.chunks(ROOTS_PER_CHUNK) {
-                for u in self.root_units(chunk) {
+                for u in self.root_units(&shared, chunk) {
                     add(&u.open);
                 }
             }
             per_root.iter().sum::<Float>() / (cam.width as Float * cam.height as Float)
         };
+        drop(shared);
         let floor = if fixed {
             self.options.tolerance * scale
         } else {
@@ -209,7 +210,7 @@ impl Ctx<'_, '_> {
 
     /// The roots `chunk` (indices into `roots`), each traced at its
     /// corners and made: what is final splatted, the rest open.
-    fn root_units(&self, chunk: &[u32]) -> Vec<Unit> {
+    fn root_units(&self, shared: &Shared, chunk: &[u32]) -> Vec<Unit> {
         let all: Vec<u32> = (0..self.weights.len() as u32).collect();
         chunk
             .par_iter()
@@ -217,7 +218,7 @@ impl Ctx<'_, '_> {
                 let mut u = Unit::default();
                 u.stats.roots = 1;
                 let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
-                let c = p.map(|x| Arc::new(self.trace(root, x, &mut u.stats)));
+                let c = std::array::from_fn(|k| self.root_corner(shared, root, k, &mut u.stats));
                 self.make(root, 0, 0, p, c, &all, Policy::Queue, &mut u);
                 u
             })
