@@ -86,3 +86,44 @@ fn a_part_integrates_the_same_edges() {
         .count();
     assert_eq!(differing, 0);
 }
+
+/// Under a budget, where the camera's passes render direct light alone
+/// (the splat renders the caustics, the camera takes no specular bounce)
+/// they keep the timed cost of `splat::DIRECT_PASSES` passes, which on a
+/// 40 x 40 image is far below `splat::CAMERA_SHARE` of 1000 s; where they
+/// gather caustics behind the camera's bounces they keep the whole share,
+/// and so does a render without a budget.
+#[test]
+fn direct_light_alone_keeps_the_time_of_its_passes() {
+    use pathcuts::render::caustics::{CausticSettings, TupleFinder};
+    use pathcuts::render::gather::Gather;
+    use pathcuts::render::schedule::Schedule;
+    use pathcuts::render::splat::{self, SplatOptions};
+    let scene = shipped("slab", 40);
+    let world = World::new(&scene);
+    let budget = Schedule::new(u32::MAX, Some(1000.0), None);
+    let mut o = RenderOptions {
+        splat: Some(SplatOptions::default()),
+        caustics: Some(CausticSettings {
+            chains: vec!["TT".parse().unwrap()],
+            solve: pathcuts::solve::SolveOptions::default(),
+            tuples: TupleFinder::Photons(pathcuts::tuples::PhotonOptions::default()),
+        }),
+        direct_edges: Some(DirectEdges::default()),
+        ..RenderOptions::default()
+    };
+    o.path.max_depth = 0;
+    let alone = Gather::new(&world, &o).camera_share(&budget);
+    assert!(
+        alone > 0.0 && alone < splat::CAMERA_SHARE,
+        "direct light alone: {alone}"
+    );
+    let unbudgeted = Schedule::new(1, None, None);
+    assert_eq!(
+        Gather::new(&world, &o).camera_share(&unbudgeted),
+        splat::CAMERA_SHARE
+    );
+    o.path.max_depth = 4;
+    let gathering = Gather::new(&world, &o).camera_share(&budget);
+    assert_eq!(gathering, splat::CAMERA_SHARE);
+}

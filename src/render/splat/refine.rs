@@ -229,27 +229,48 @@ impl Ctx<'_, '_> {
     /// sub-triangle on all threads: [`COST_PROBES`] evenly spaced ones of
     /// `open` are completed and thrown away, once to warm the caches (cold,
     /// the estimate was twice the time taken) and once timed, each probe by
-    /// itself, their sum shared by the threads. (The wall time of the whole
+    /// itself, their sum shared by the threads (the wall time of the whole
     /// batch, a few milliseconds, varied 1.5 times from one batch to the
-    /// next with the threads' waking.) Zero without a budget.
+    /// next with the threads' waking), plus the time of adding their
+    /// splats to a scratch image on one thread, as the completion does.
+    /// Zero without a budget.
     fn completion_cost(&self, open: &[Open]) -> Float {
         let probes = open.len().min(COST_PROBES);
         if self.complete_by.is_none() || probes == 0 {
             return 0.0;
         }
-        let run = || -> u128 {
-            (0..probes)
+        let run = || -> (u128, Vec<Unit>) {
+            let done: Vec<(u128, Unit)> = (0..probes)
                 .into_par_iter()
                 .map(|k| {
                     let start = std::time::Instant::now();
-                    self.complete(&open[k * open.len() / probes], &mut Unit::default());
-                    start.elapsed().as_nanos()
+                    let mut u = Unit::default();
+                    self.complete(&open[k * open.len() / probes], &mut u);
+                    (start.elapsed().as_nanos(), u)
                 })
-                .sum()
+                .collect();
+            let ns = done.iter().map(|(ns, _)| ns).sum();
+            (ns, done.into_iter().map(|(_, u)| u).collect())
         };
-        run();
-        run() as Float / (probes * rayon::current_num_threads().max(1)) as Float
+        // The serial part: adding the splats to the image (a scratch one,
+        // its pages touched by the warming run's).
+        let mut scratch = super::super::exact_film(self.world);
+        let mut add = |units: Vec<Unit>| {
+            let start = std::time::Instant::now();
+            for u in units {
+                for (i, v) in u.out {
+                    scratch.add(i as usize, v);
+                }
+            }
+            start.elapsed().as_nanos()
+        };
+        add(run().1);
+        let (parallel, units) = run();
+        let serial = add(units);
+        (parallel as Float / rayon::current_num_threads().max(1) as Float + serial as Float)
+            / probes as Float
     }
+
     /// True when a corner's path passes within [`BORDER_REACH`] beam widths
     /// (as seen from the light) of an open mesh's border.
     pub(super) fn near_border(&self, light: &PointLight, p: &[Vec3; 3], c: &Corners) -> bool {
