@@ -59,15 +59,18 @@ fn direct_at(world: &World, options: &RenderOptions, (x, y): (Float, Float)) -> 
 /// With [`RenderOptions::direct_edges`], replaces, in `out` (the tile
 /// `[x0, x1) x [y0, y1)`, row by row, each pixel the mean of its samples in
 /// `positions`, `per_pixel` of them), the direct light of the pixels on an
-/// edge by its pixel integral; returns the
+/// edge by its pixel integral (the grid's strata shifted by the pass's
+/// `offset`, a fraction of a stratum); returns the
 /// pixels integrated and the rays traced, or `None` once `stop` says so
 /// (checked between pixels).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate(
     world: &World,
     options: &RenderOptions,
     (x0, y0, x1, y1): (u32, u32, u32, u32),
     positions: &[(Float, Float)],
     per_pixel: usize,
+    offset: (Float, Float),
     out: &mut [Rgb],
     stop: &dyn Fn() -> bool,
 ) -> Option<(u64, u64)> {
@@ -118,9 +121,13 @@ pub(crate) fn integrate(
                 let mut grid = Rgb::ZERO;
                 for j in 0..n {
                     for k in 0..n {
+                        // The grid's strata shifted by the pass's offset
+                        // (cyclically): over passes the mean converges to
+                        // the pixel integral; the first pass (no shift) is
+                        // the centred grid.
                         let p = (
-                            x as Float + (k as Float + 0.5) / n as Float,
-                            y as Float + (j as Float + 0.5) / n as Float,
+                            x as Float + ((k as Float + 0.5 + offset.0) / n as Float).fract(),
+                            y as Float + ((j as Float + 0.5 + offset.1) / n as Float).fract(),
                         );
                         grid += direct_at(world, options, p);
                     }

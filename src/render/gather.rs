@@ -317,6 +317,7 @@ fn render_tile(
         (x0, y0, x1, y1),
         &positions,
         spp as usize,
+        offset,
         &mut out,
         stop,
     )?;
