@@ -66,13 +66,7 @@ impl<'w, 's> Gather<'w, 's> {
             return splat::CAMERA_SHARE;
         }
         let (world, options) = (self.world, self.options);
-        let cam = &world.scene.camera;
-        let tiles: Vec<(u32, u32)> = tile_origins(cam.width, cam.height, options.tile.max(1))
-            .into_iter()
-            .enumerate()
-            .filter(|(i, _)| options.part.owns(*i as u64))
-            .map(|(_, t)| t)
-            .collect();
+        let tiles = self.owned_tiles();
         let probes = tiles.len().min(PROBE_TILES);
         if probes == 0 {
             return 0.0;
@@ -89,6 +83,17 @@ impl<'w, 's> Gather<'w, 's> {
         run();
         let pass = start.elapsed().as_secs_f64() * tiles.len() as Float / probes as Float;
         (Float::from(splat::DIRECT_PASSES) * pass / t).min(splat::CAMERA_SHARE)
+    }
+
+    /// The top-left pixels of the tiles that `options.part` owns, in order.
+    fn owned_tiles(&self) -> Vec<(u32, u32)> {
+        let cam = &self.world.scene.camera;
+        tile_origins(cam.width, cam.height, self.options.tile.max(1))
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| self.options.part.owns(*i as u64))
+            .map(|(_, t)| t)
+            .collect()
     }
 }
 
@@ -114,12 +119,7 @@ impl Integrator for Gather<'_, '_> {
         let cam = &world.scene.camera;
         let (w, h) = (cam.width, cam.height);
         let ts = options.tile.max(1);
-        let tiles: Vec<(u32, u32)> = tile_origins(w, h, ts)
-            .into_iter()
-            .enumerate()
-            .filter(|(i, _)| options.part.owns(*i as u64))
-            .map(|(_, t)| t)
-            .collect();
+        let tiles = self.owned_tiles();
         let spp = options.spp.max(1);
         let caustics = self.caustics.as_ref();
         let mut sum = Film::new(w, h);
