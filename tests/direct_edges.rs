@@ -127,3 +127,58 @@ fn direct_light_alone_keeps_the_time_of_its_passes() {
     let gathering = Gather::new(&world, &o).camera_share(&budget);
     assert_eq!(gathering, splat::CAMERA_SHARE);
 }
+
+/// The reserve of direct light alone estimates one pass's error from two
+/// probe passes of different patterns: on the shipped slab at 64 x 64
+/// (every tile probed) the estimate agrees within 3x with the mean of the
+/// two passes' relMSE against the 1024-sample pixel integral, measured on
+/// renders of one and of two passes; and it asks for the passes that
+/// bring that error to `splat::DIRECT_ERROR`.
+#[test]
+fn the_reserve_estimates_the_error_of_a_pass() {
+    use pathcuts::render::gather::Gather;
+    use pathcuts::render::splat::{self, SplatOptions};
+    let scene = shipped("slab", 64);
+    let world = World::new(&scene);
+    let mut edged = RenderOptions {
+        splat: Some(SplatOptions::default()),
+        direct_edges: Some(DirectEdges::default()),
+        ..RenderOptions::default()
+    };
+    edged.path.max_depth = 0;
+    let r = Gather::new(&world, &edged).direct_reserve().unwrap();
+    let mut reference = direct(1024, None);
+    reference.path.max_depth = 0;
+    let truth = run(&scene, &reference).0;
+    let mut direct_only = RenderOptions {
+        splat: None,
+        caustics: None,
+        ..edged.clone()
+    };
+    let first = run(&scene, &direct_only).0;
+    direct_only.passes = 2;
+    let both = run(&scene, &direct_only).0;
+    let mut second = both.clone();
+    for (s, (b, f)) in second
+        .pixels
+        .iter_mut()
+        .zip(both.pixels.iter().zip(&first.pixels))
+    {
+        *s = *b * 2.0 + *f * -1.0;
+    }
+    let e0 = compare(&first, &truth, 1e-3).unwrap().relmse;
+    let e1 = compare(&second, &truth, 1e-3).unwrap().relmse;
+    let measured = 0.5 * (e0 + e1);
+    println!(
+        "estimated {:.3e}, measured {e0:.3e} / {e1:.3e}; {} passes of {:.2e} s",
+        r.pass_error, r.passes, r.pass_seconds
+    );
+    assert!(
+        r.pass_error < 3.0 * measured && measured < 3.0 * r.pass_error,
+        "estimated {:e}, measured {measured:e}",
+        r.pass_error
+    );
+    let wanted = (r.pass_error / splat::DIRECT_ERROR).ceil() as u32;
+    assert_eq!(r.passes, wanted.max(splat::DIRECT_PASSES));
+    assert!(r.pass_seconds > 0.0);
+}

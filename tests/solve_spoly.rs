@@ -5,7 +5,8 @@
 //! (the slab as glass, eta 1.5, over a flat bottom face 0.1 below it: in
 //! through the wavy top, out through the bottom, as in Specular
 //! Polynomials' slab), every tuple, towards a 12 x 12 grid of points on the
-//! floor (R) or on a plane 1 below the bottom (TT).
+//! floor (R) or on a plane 1 below the bottom (TT); and the published pool
+//! water (T) and the several-solution mesh `multisol.obj` (R).
 
 use std::path::PathBuf;
 
@@ -139,4 +140,103 @@ fn every_grid_solution_is_found_from_the_centroid() {
         // Levenberg-Marquardt and the walk all end outside the triangle.
         assert_eq!(miss, 0, "{chain}: {miss} of {total} missed");
     }
+}
+
+/// The Specular Polynomials meshes folder (`../shared/scenes/spoly`).
+const SPOLY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/scenes/spoly");
+
+/// The triangles of the shared mesh `rel` (positions and unit per-vertex
+/// normals), or `None` where the file is absent.
+fn mesh(rel: &str) -> Option<Vec<([Vec3; 3], [Vec3; 3])>> {
+    let file = PathBuf::from(SPOLY).join(rel);
+    if !file.is_file() {
+        println!("skipped: {} absent", file.display());
+        return None;
+    }
+    let raw = pathcuts::scene::load::load_mesh_file(&file).unwrap();
+    let normals = raw.normals.as_ref().expect("the mesh has normals");
+    Some(
+        raw.indices
+            .iter()
+            .map(|ix| {
+                let p = ix.map(|i| raw.positions[i as usize]);
+                let n = ix.map(|i| normals[i as usize].normalize());
+                (p, n)
+            })
+            .collect(),
+    )
+}
+
+/// The Specular Polynomials pool (`sp_pool`, chain T: the light at
+/// (0, -0.25, 2) above a water surface, eta 1.33). Its own water mesh
+/// (`opsr_new.obj`) was never published; the published
+/// `mesh_pool_rotate/water_plane(fined).obj` (1,034 triangles, smooth
+/// normals) stands in, with receivers on a 12 x 12 grid of a plane 1 below
+/// the water's lowest point, over its extent.
+#[test]
+fn pool_water_paths_are_found_from_the_centroid() {
+    let Some(water) = mesh("mesh_pool_rotate/water_plane(fined).obj") else {
+        return;
+    };
+    let light = Vec3::new(0.0, -0.25, 2.0);
+    let (lo, hi) = water.iter().flat_map(|t| t.0).fold(
+        (
+            Vec3::repeat(Float::INFINITY),
+            Vec3::repeat(-Float::INFINITY),
+        ),
+        |(lo, hi), p| (lo.inf(&p), hi.sup(&p)),
+    );
+    let mut t = Vec::new();
+    for i in 0..144 {
+        let (a, b) = ((i % 12) as Float / 11.0, (i / 12) as Float / 11.0);
+        let end = Vec3::new(
+            lo.x + a * (hi.x - lo.x),
+            lo.y + b * (hi.y - lo.y),
+            lo.z - 1.0,
+        );
+        // Only the triangles within 1.5 (horizontally) of where the
+        // straight segment crosses the water's mean height: refraction
+        // bends the path by less than that here.
+        let z = 0.5 * (lo.z + hi.z);
+        let cross = light + (end - light) * ((light.z - z) / (light.z - end.z));
+        for &(p, n) in &water {
+            let c = (p[0] + p[1] + p[2]) / 3.0;
+            if (c.x - cross.x).hypot(c.y - cross.y) < 1.5 {
+                let v = SpecularVertex::new(Interaction::Refract, 1.33, p, n);
+                t.push(Problem::new(light, end, vec![v]));
+            }
+        }
+    }
+    let (miss, total) = missed(&t);
+    println!("pool T: {total} paths from the grid, {miss} missed from the centroid");
+    assert!(total > 50, "the grid found {total} paths");
+    assert_eq!(miss, 0, "{miss} of {total} missed");
+}
+
+/// `mesh/multisol.obj`, the Specular Polynomials mesh made to hold several
+/// solutions (10 triangles whose normals turn by up to 90 degrees across
+/// the strip). Reflections (R) from a light just above it towards a
+/// 12 x 12 grid of points between: every path that a 21-start seed grid
+/// finds in a tuple, the default finds from the centroid alone. (Here no
+/// tuple holds two; the several solutions per end point lie in different
+/// triangles, each its own tuple.)
+#[test]
+fn multisol_tuples_are_solved_from_the_centroid() {
+    let Some(tris) = mesh("mesh/multisol.obj") else {
+        return;
+    };
+    let light = Vec3::new(0.1, 0.05, 1.6);
+    let mut problems = Vec::new();
+    for i in 0..144 {
+        let (a, b) = ((i % 12) as Float / 11.0, (i / 12) as Float / 11.0);
+        let end = Vec3::new(-1.0 + 2.0 * a, -1.0 + 2.0 * b, 1.4);
+        for &(p, n) in &tris {
+            let v = SpecularVertex::new(Interaction::Reflect, 1.0, p, n);
+            problems.push(Problem::new(light, end, vec![v]));
+        }
+    }
+    let (miss, total) = missed(&problems);
+    println!("multisol R: {total} paths from the grid, {miss} missed from the centroid");
+    assert!(total > 50, "the grid found {total} paths");
+    assert_eq!(miss, 0, "{miss} of {total} missed");
 }

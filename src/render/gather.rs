@@ -53,11 +53,9 @@ impl<'w, 's> Gather<'w, 's> {
 
     /// The share of `schedule`'s budget to leave to the passes after the
     /// splat: [`splat::CAMERA_SHARE`] where they gather caustics or refine
-    /// pixels (their error falls with each pass), else the time of
-    /// [`splat::DIRECT_PASSES`] passes of direct light, estimated by
-    /// timing [`PROBE_TILES`] evenly spaced tiles of a pass (run twice,
-    /// the first to warm the caches, and thrown away), and at most
-    /// `CAMERA_SHARE`. `CAMERA_SHARE` without a budget.
+    /// pixels (their error falls with each pass), else the time of the
+    /// passes of direct light that [`Gather::direct_reserve`] asks for, at
+    /// most `CAMERA_SHARE`. `CAMERA_SHARE` without a budget.
     pub fn camera_share(&self, schedule: &Schedule) -> Float {
         let Some(t) = schedule.seconds.filter(|&t| t > 0.0) else {
             return splat::CAMERA_SHARE;
@@ -65,24 +63,57 @@ impl<'w, 's> Gather<'w, 's> {
         if self.caustics.is_some() || self.options.adaptive.is_some() {
             return splat::CAMERA_SHARE;
         }
+        self.direct_reserve().map_or(0.0, |r| {
+            (Float::from(r.passes) * r.pass_seconds / t).min(splat::CAMERA_SHARE)
+        })
+    }
+
+    /// Where the camera's passes render direct light alone (no caustics
+    /// gathered, no adaptive refinement), what a pass costs and how many
+    /// the image needs: [`PROBE_TILES`] evenly spaced tiles are rendered
+    /// with the first pass's pattern (which also warms the caches) and
+    /// then, timed, with the second's. The passes' difference estimates
+    /// one pass's relMSE (a pass's error is the pattern's: two passes'
+    /// errors are about independent, so `E[(a - b)^2] = 2 Var`), and the
+    /// reserve is the passes whose mean is within
+    /// [`splat::DIRECT_ERROR`], taking the error to fall as `1 / n`
+    /// (random shifts; the shifted strata converge faster), at least
+    /// [`splat::DIRECT_PASSES`]. `None` where the passes gather or no tile
+    /// is owned.
+    pub fn direct_reserve(&self) -> Option<DirectReserve> {
+        if self.caustics.is_some() || self.options.adaptive.is_some() {
+            return None;
+        }
         let (world, options) = (self.world, self.options);
         let tiles = self.owned_tiles();
         let probes = tiles.len().min(PROBE_TILES);
         if probes == 0 {
-            return 0.0;
+            return None;
         }
         let spp = options.spp.max(1);
-        let run = || {
-            (0..probes).into_par_iter().for_each(|k| {
-                let origin = tiles[k * tiles.len() / probes];
-                render_tile(world, options, None, origin, spp, (0.0, 0.0), &|| false);
-            })
+        let run = |pass: u32| -> Vec<Rgb> {
+            let offset = sampling::pass_offset(pass);
+            (0..probes)
+                .into_par_iter()
+                .flat_map_iter(|k| {
+                    let origin = tiles[k * tiles.len() / probes];
+                    render_tile(world, options, None, origin, spp, offset, &|| false)
+                        .map(|r| r.1)
+                        .unwrap_or_default()
+                })
+                .collect()
         };
-        run();
+        let first = run(0);
         let start = std::time::Instant::now();
-        run();
-        let pass = start.elapsed().as_secs_f64() * tiles.len() as Float / probes as Float;
-        (Float::from(splat::DIRECT_PASSES) * pass / t).min(splat::CAMERA_SHARE)
+        let second = run(1);
+        let pass_seconds = start.elapsed().as_secs_f64() * tiles.len() as Float / probes as Float;
+        let pass_error = pass_error(&first, &second);
+        let needed = (pass_error / splat::DIRECT_ERROR).ceil().min(1e6) as u32;
+        Some(DirectReserve {
+            pass_seconds,
+            pass_error,
+            passes: needed.max(splat::DIRECT_PASSES),
+        })
     }
 
     /// The top-left pixels of the tiles that `options.part` owns, in order.
@@ -97,8 +128,41 @@ impl<'w, 's> Gather<'w, 's> {
     }
 }
 
-/// Tiles timed to estimate a pass of direct light ([`Gather::camera_share`]).
+/// Tiles timed to estimate a pass of direct light ([`Gather::direct_reserve`]).
 const PROBE_TILES: usize = 16;
+
+/// What the camera's passes of direct light alone cost and need under a
+/// budget ([`Gather::direct_reserve`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DirectReserve {
+    /// The estimated wall time of one pass over the tiles owned (s).
+    pub pass_seconds: Float,
+    /// The estimated relMSE of one pass against the pixel integral.
+    pub pass_error: Float,
+    /// The passes to keep time for.
+    pub passes: u32,
+}
+
+/// The relMSE of one pass estimated from two passes `a` and `b` of the
+/// same pixels with different patterns: `mean (a - b)^2 / 2 / (m^2 +
+/// 0.01)` over pixels and channels, `m` their mean (the denominator of
+/// [`super::compare::compare`]'s relMSE). 0 for no pixels.
+pub fn pass_error(a: &[Rgb], b: &[Rgb]) -> Float {
+    let n = 3 * a.len().min(b.len());
+    if n == 0 {
+        return 0.0;
+    }
+    let sum: Float = a
+        .iter()
+        .zip(b)
+        .flat_map(|(p, q)| (0..3).map(move |c| (p.0[c], q.0[c])))
+        .map(|(x, y)| {
+            let m = 0.5 * (x + y);
+            0.5 * (x - y) * (x - y) / (m * m + 0.01)
+        })
+        .sum();
+    sum / n as Float
+}
 
 impl Integrator for Gather<'_, '_> {
     /// The mean of the passes done (each `options.spp` samples per pixel in
@@ -411,4 +475,18 @@ pub(crate) fn estimate(
         counts[*i] += (count(cstats) - before) as Float / n;
     }
     Some((out, counts))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pass_error_is_half_the_squared_difference() {
+        let a = [Rgb::new(0.1, 0.1, 0.1), Rgb::new(1.0, 2.0, 3.0)];
+        let b = [Rgb::new(0.3, 0.3, 0.3), Rgb::new(1.0, 2.0, 3.0)];
+        // m = 0.2: 0.5 * 0.04 / (0.04 + 0.01) = 0.4 in three of six terms.
+        assert!((pass_error(&a, &b) - 0.2).abs() < 1e-12);
+        assert_eq!(pass_error(&[], &[]), 0.0);
+    }
 }
