@@ -39,13 +39,21 @@ fn rate(chains: &[(Problem, Vec<[Float; 2]>)], cost: Cost, method: Method) -> (u
 }
 
 /// 1,000 chains of 30 refractions (plates, shells, near-TIR): the default
-/// solver finds the traced path of at least 99% from the centroid alone
-/// (990 of 1,000 when this was written; full-path Newton alone 740).
+/// solver finds the traced path of at least 99.5% from the centroid alone
+/// (998 of 1,000 when this was written, with the walk back from the last
+/// vertex; 990 without it; full-path Newton alone 740).
 #[test]
 fn thirty_refractions_converge_from_the_centroid() {
-    let mut chains = hard_chains(1, 30, Hard::Plates, 334);
-    chains.extend(hard_chains(2, 30, Hard::Shells, 333));
-    chains.extend(hard_chains(3, 30, Hard::NearTir, 333));
+    let families = [
+        hard_chains(1, 30, Hard::Plates, 334),
+        hard_chains(2, 30, Hard::Shells, 333),
+        hard_chains(3, 30, Hard::NearTir, 333),
+    ];
+    for (name, f) in ["plates", "shells", "near-TIR"].iter().zip(&families) {
+        let (_, matched) = rate(f, Cost::default(), Method::default());
+        println!("T^30 {name}, default: {matched}/{}", f.len());
+    }
+    let chains: Vec<_> = families.into_iter().flatten().collect();
     let mut default = (0, 0);
     for method in Method::ALL {
         for cost in Cost::ALL {
@@ -62,7 +70,7 @@ fn thirty_refractions_converge_from_the_centroid() {
         }
     }
     assert!(
-        default.1 * 100 >= 99 * chains.len(),
+        default.1 * 1000 >= 995 * chains.len(),
         "default solver: {} of {} traced paths found",
         default.1,
         chains.len()

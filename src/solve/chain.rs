@@ -91,6 +91,18 @@ impl Problem {
         }
     }
 
+    /// The same chain traversed the other way (light and receiver swapped,
+    /// vertices in reverse order): a specular path read backwards is a
+    /// specular path (reciprocity), so the two share their solutions, each
+    /// vertex at the same barycentrics.
+    pub fn reversed(&self) -> Problem {
+        Problem {
+            start: self.end,
+            end: self.start,
+            vertices: self.vertices.iter().rev().cloned().collect(),
+        }
+    }
+
     /// The number k of specular vertices.
     pub fn len(&self) -> usize {
         self.vertices.len()

@@ -14,14 +14,20 @@
 //! segment, from the start's first vertex, from where Newton and
 //! Levenberg-Marquardt left it, and from three points spread over the
 //! first triangle (near total internal reflection the walk's basin is a
-//! few hundredths of the triangle wide).
+//! few hundredths of the triangle wide); then by the walk back from the
+//! last vertex (the chain reversed: what leaves a face near the critical
+//! angle forward enters it near grazing backward), from the same kinds of
+//! start.
 
 use super::accept::{Attempt, RejectReason, SolveStats};
 use super::chain::Problem;
 use super::lm::solve_lm;
 use super::newton::{SolveOptions, Workspace};
-use super::reduced::solve_reduced;
+use super::reduced::{solve_reduced, solve_reduced_back};
 use crate::math::Float;
+
+/// A walk from one end vertex's barycentrics.
+type Walk = fn(&Problem, [Float; 2], &SolveOptions) -> Attempt;
 
 /// The solver of each start.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -29,7 +35,7 @@ pub enum Method {
     /// Gauss-Newton on all `2k` barycentrics; a start that ends rejected is
     /// restarted by Levenberg-Marquardt, then by the walk from the first
     /// vertex (from the start, from where the others ended, and from
-    /// [`SPREAD`]).
+    /// [`SPREAD`]), then by the walk back from the last vertex (the same).
     #[default]
     Auto,
     /// Gauss-Newton on all `2k` barycentrics only (the talk's solver).
@@ -92,25 +98,30 @@ impl Workspace {
                     })
                 };
                 let lm = solve_lm(problem, init, options);
-                let end = |a: &Attempt| {
-                    a.uv.first()
+                let end = |a: &Attempt, i: usize| {
+                    a.uv.get(i)
                         .copied()
                         .filter(|q| q.iter().all(|c| c.is_finite()))
                         .map(into_triangle)
                 };
-                let starts = [Some(init[0]), end(&a), end(&lm)]
-                    .into_iter()
-                    .flatten()
-                    .chain(SPREAD);
+                let last = problem.len() - 1;
+                let forward = [Some(init[0]), end(&a, 0), end(&lm, 0)];
+                let back = [Some(init[last]), end(&a, last), end(&lm, last)];
                 if let Some(b) = rescued(lm, stats) {
                     return b;
                 }
-                for (n, q) in starts.enumerate() {
-                    if n > 0 && q == init[0] {
-                        continue;
-                    }
-                    if let Some(b) = rescued(solve_reduced(problem, q, options), stats) {
-                        return b;
+                // The walk from the first vertex, then from the last.
+                for (walk, starts) in [(solve_reduced as Walk, forward), (solve_reduced_back, back)]
+                {
+                    let first = starts[0];
+                    let starts = starts.into_iter().flatten().chain(SPREAD);
+                    for (n, q) in starts.enumerate() {
+                        if n > 0 && Some(q) == first {
+                            continue;
+                        }
+                        if let Some(b) = rescued(walk(problem, q, options), stats) {
+                            return b;
+                        }
                     }
                 }
                 Attempt { iterations, ..a }

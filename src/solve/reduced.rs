@@ -228,6 +228,29 @@ pub(crate) fn solve_reduced(
     a
 }
 
+/// Solves `problem` by the walk from its last vertex at `init` (its
+/// `[u, v]`): [`solve_reduced`] on the [`Problem::reversed`] chain, traced
+/// from the receiver, its path judged on `problem` itself. Where the
+/// forward trace leaves a face close to the critical angle, its exit
+/// direction turns fast with the first vertex and the forward walk's
+/// basin is a few hundredths of the triangle wide; the reversed trace
+/// enters that face near grazing, where the refracted direction turns
+/// slowly and no total internal reflection can occur.
+pub(crate) fn solve_reduced_back(
+    problem: &Problem,
+    init: [Float; 2],
+    options: &SolveOptions,
+) -> Attempt {
+    let k = problem.len();
+    let mut a = solve_reduced(&problem.reversed(), init, options);
+    a.uv.reverse();
+    a.vertex = a.vertex.map(|i| k.saturating_sub(1 + i).min(k));
+    if a.result.is_ok() && a.uv.len() == k {
+        check(problem, options, &mut a);
+    }
+    a
+}
+
 fn blocked_reason(b: Blocked) -> RejectReason {
     match b {
         Blocked::Tir => RejectReason::TotalInternalReflection,
@@ -252,6 +275,29 @@ mod tests {
                 ..SolveOptions::default()
             };
             let a = solve_reduced(p, [1.0 / 3.0, 1.0 / 3.0], &o);
+            assert_eq!(a.result, Ok(()), "{:?}", a.vertex);
+            let (got, want) = (p.points(&a.uv), p.points(truth));
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).norm() < 1e-8, "{g} vs {w}");
+            }
+        }
+    }
+
+    /// The walk from the last vertex, started 0.02 (in barycentrics) off
+    /// its traced point, finds the traced plate paths, every vertex where
+    /// the forward trace put it. (From the last triangle's centroid the
+    /// ray back from the receiver may miss the stack: the receivers lie
+    /// wherever the forward traces ended.)
+    #[test]
+    fn the_walk_back_finds_traced_plate_paths() {
+        let stack = plates(8);
+        for (p, truth) in &stack.random_problems(3, 50) {
+            let o = SolveOptions {
+                length_scale: p.extent(),
+                ..SolveOptions::default()
+            };
+            let last = truth[p.len() - 1];
+            let a = solve_reduced_back(p, [last[0] + 0.02, last[1] - 0.02], &o);
             assert_eq!(a.result, Ok(()), "{:?}", a.vertex);
             let (got, want) = (p.points(&a.uv), p.points(truth));
             for (g, w) in got.iter().zip(&want) {
