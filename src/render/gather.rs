@@ -70,7 +70,7 @@ impl<'w, 's> Gather<'w, 's> {
 
     /// Where the camera's passes render direct light alone (no caustics
     /// gathered, no adaptive refinement), what a pass costs and how many
-    /// the image needs: [`PROBE_TILES`] evenly spaced tiles are rendered
+    /// the image needs: `PROBE_TILES` (16) evenly spaced tiles are rendered
     /// with the first pass's pattern (which also warms the caches) and
     /// then, timed, with the second's. The passes' difference estimates
     /// one pass's relMSE (a pass's error is the pattern's: two passes'

@@ -248,23 +248,26 @@ pub const TAIL_SHARE: Float = 0.2;
 /// The share of a budget left to the camera's passes where they gather
 /// caustics or refine pixels adaptively (their error falls with each
 /// pass), and the most left to passes of direct light alone, which keep
-/// the time of [`DIRECT_PASSES`] passes.
+/// the time of the passes [`DIRECT_ERROR`] asks for.
 pub const CAMERA_SHARE: Float = 0.15;
 /// The fewest passes of direct light alone that a budget keeps time for
-/// after the splat (see [`DIRECT_ERROR`] for more). With the edge pixels
-/// integrated over their area ([`crate::render::direct_edges`]) one pass
-/// is nearly exact on large images (on the field's 40k slab at 256 x 256 a
-/// relMSE of 1.9e-7 against 256 stratified spp); the second is slack for
-/// the completion's estimated time.
+/// after the splat (see [`DIRECT_ERROR`] for more): the second is slack
+/// for the completion's estimated time. With the edge pixels integrated
+/// over their area ([`crate::render::direct_edges`]) two passes of the
+/// field's 20k slab at 256 x 256 have a relMSE of 3.6e-5 against 1024
+/// stratified spp, sixteen 3.6e-6.
 pub const DIRECT_PASSES: u32 = 2;
 /// The relMSE that the passes of direct light alone are given time to
 /// reach after the splat ([`crate::render::gather::Gather::direct_reserve`]),
 /// within [`CAMERA_SHARE`]. On small images the edge grid's 1/8-pixel
 /// strata leave each pass an error of up to 1e-4 (the shipped slab at
 /// 128 x 128: 2.0e-4 after two passes, 2.2e-5 after eight). Tuned on the
-/// field tuning set at 128 x 128 (`bench/field --set tuning --size 128`;
-/// slab 5k, ball 2k, ring 1k at 4 s and 16 s): 1e-6 had the least error on
-/// five of the six, against 1e-4, 1e-5, 1e-7 and two passes alone.
+/// field tuning set (`bench/field --set tuning --size 128` and `256`; slab
+/// 5k, ball 2k, ring 1k at 4 s and 16 s): at 128 x 128, 1e-6 had the least
+/// error on five of the six against 1e-4, 1e-5, 1e-7 and two passes alone;
+/// at 256 x 256 on all six against 1e-5 and two passes. A share balanced
+/// against the caustics' error, `sqrt(E_1 P / K)` for a caustic relMSE of
+/// `K / t`, was tried (K = 1e-4 and 1e-3) and did no better.
 pub const DIRECT_ERROR: Float = 1e-6;
 
 /// Light-side splatting of every chain's caustic onto the diffuse points
