@@ -49,24 +49,27 @@ fn thirty_refractions_converge_from_the_centroid() {
         hard_chains(2, 30, Hard::Shells, 333),
         hard_chains(3, 30, Hard::NearTir, 333),
     ];
+    // The default per family (summed, the default's whole rate).
+    let mut default = (0, 0);
     for (name, f) in ["plates", "shells", "near-TIR"].iter().zip(&families) {
-        let (_, matched) = rate(f, Cost::default(), Method::default());
+        let (ok, matched) = rate(f, Cost::default(), Method::default());
         println!("T^30 {name}, default: {matched}/{}", f.len());
+        default = (default.0 + ok, default.1 + matched);
     }
     let chains: Vec<_> = families.into_iter().flatten().collect();
-    let mut default = (0, 0);
     for method in Method::ALL {
         for cost in Cost::ALL {
-            let (ok, matched) = rate(&chains, cost, method);
+            let (ok, matched) = if (method, cost) == (Method::default(), Cost::default()) {
+                default
+            } else {
+                rate(&chains, cost, method)
+            };
             println!(
                 "T^30, {} / {}: {ok}/{} accepted, {matched} equal to the traced path",
                 method.name(),
                 cost.name(),
                 chains.len()
             );
-            if (method, cost) == (Method::default(), Cost::default()) {
-                default = (ok, matched);
-            }
         }
     }
     assert!(

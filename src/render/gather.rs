@@ -60,7 +60,7 @@ impl<'w, 's> Gather<'w, 's> {
         let Some(t) = schedule.seconds.filter(|&t| t > 0.0) else {
             return splat::CAMERA_SHARE;
         };
-        if self.caustics.is_some() || self.options.adaptive.is_some() {
+        if self.passes_gather() {
             return splat::CAMERA_SHARE;
         }
         self.direct_reserve().map_or(0.0, |r| {
@@ -81,7 +81,7 @@ impl<'w, 's> Gather<'w, 's> {
     /// [`splat::DIRECT_PASSES`]. `None` where the passes gather or no tile
     /// is owned.
     pub fn direct_reserve(&self) -> Option<DirectReserve> {
-        if self.caustics.is_some() || self.options.adaptive.is_some() {
+        if self.passes_gather() {
             return None;
         }
         let (world, options) = (self.world, self.options);
@@ -114,6 +114,13 @@ impl<'w, 's> Gather<'w, 's> {
             pass_error,
             passes: needed.max(splat::DIRECT_PASSES),
         })
+    }
+
+    /// True when the camera's passes gather caustics or refine pixels
+    /// adaptively (their error falls with each pass, not only the direct
+    /// light's).
+    fn passes_gather(&self) -> bool {
+        self.caustics.is_some() || self.options.adaptive.is_some()
     }
 
     /// The top-left pixels of the tiles that `options.part` owns, in order.

@@ -26,9 +26,6 @@ use super::newton::{SolveOptions, Workspace};
 use super::reduced::{solve_reduced, solve_reduced_back};
 use crate::math::Float;
 
-/// A walk from one end vertex's barycentrics.
-type Walk = fn(&Problem, [Float; 2], &SolveOptions) -> Attempt;
-
 /// The solver of each start.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Method {
@@ -110,16 +107,20 @@ impl Workspace {
                 if let Some(b) = rescued(lm, stats) {
                     return b;
                 }
-                // The walk from the first vertex, then from the last.
-                for (walk, starts) in [(solve_reduced as Walk, forward), (solve_reduced_back, back)]
-                {
+                // The walk from the first vertex, then back from the last
+                // (on the reversed chain, made once).
+                for (reversed, starts) in [(None, forward), (Some(problem.reversed()), back)] {
                     let first = starts[0];
                     let starts = starts.into_iter().flatten().chain(SPREAD);
                     for (n, q) in starts.enumerate() {
                         if n > 0 && Some(q) == first {
                             continue;
                         }
-                        if let Some(b) = rescued(walk(problem, q, options), stats) {
+                        let b = match &reversed {
+                            None => solve_reduced(problem, q, options),
+                            Some(r) => solve_reduced_back(problem, r, q, options),
+                        };
+                        if let Some(b) = rescued(b, stats) {
                             return b;
                         }
                     }

@@ -229,8 +229,9 @@ pub(crate) fn solve_reduced(
 }
 
 /// Solves `problem` by the walk from its last vertex at `init` (its
-/// `[u, v]`): [`solve_reduced`] on the [`Problem::reversed`] chain, traced
-/// from the receiver, its path judged on `problem` itself. Where the
+/// `[u, v]`): [`solve_reduced`] on `reversed`, its [`Problem::reversed`]
+/// chain (made once by the caller for all its starts), traced from the
+/// receiver, its path judged on `problem` itself. Where the
 /// forward trace leaves a face close to the critical angle, its exit
 /// direction turns fast with the first vertex and the forward walk's
 /// basin is a few hundredths of the triangle wide; the reversed trace
@@ -238,13 +239,14 @@ pub(crate) fn solve_reduced(
 /// slowly and no total internal reflection can occur.
 pub(crate) fn solve_reduced_back(
     problem: &Problem,
+    reversed: &Problem,
     init: [Float; 2],
     options: &SolveOptions,
 ) -> Attempt {
     let k = problem.len();
-    let mut a = solve_reduced(&problem.reversed(), init, options);
+    let mut a = solve_reduced(reversed, init, options);
     a.uv.reverse();
-    a.vertex = a.vertex.map(|i| k.saturating_sub(1 + i).min(k));
+    a.vertex = a.vertex.map(|i| k.saturating_sub(1 + i));
     if a.result.is_ok() && a.uv.len() == k {
         check(problem, options, &mut a);
     }
@@ -297,7 +299,7 @@ mod tests {
                 ..SolveOptions::default()
             };
             let last = truth[p.len() - 1];
-            let a = solve_reduced_back(p, [last[0] + 0.02, last[1] - 0.02], &o);
+            let a = solve_reduced_back(p, &p.reversed(), [last[0] + 0.02, last[1] - 0.02], &o);
             assert_eq!(a.result, Ok(()), "{:?}", a.vertex);
             let (got, want) = (p.points(&a.uv), p.points(truth));
             for (g, w) in got.iter().zip(&want) {
