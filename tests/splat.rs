@@ -414,3 +414,42 @@ fn a_mirror_behind_the_camera_matches_the_light_tracer() {
         1 << 21,
     );
 }
+
+/// A budget that ends the rounds part way: the completion's photons,
+/// spread over what is open in proportion to the stakes, are recorded in
+/// the stop point, and a replay to that point (the clock no longer
+/// deciding) gives the same image bit for bit, whatever the threads.
+#[test]
+fn a_budgeted_splat_replays_from_its_stop_point() {
+    use pathcuts::render::Part;
+    use pathcuts::render::schedule::Schedule;
+    use pathcuts::render::splat::{splat_scheduled, split_chains};
+    let (s, _d) = common::coarse("slab", 16, 96);
+    let world = World::new(&s);
+    let split = split_chains(&world, &chains("R,TT,TRT"));
+    let o = SplatOptions::default();
+    let budget = Some(0.4);
+    let (first, st) = splat_scheduled(
+        &world,
+        &split,
+        &o,
+        &Schedule::new(1, budget, None),
+        0.15,
+        Part::WHOLE,
+    );
+    eprintln!("{:?}, rounds {}, open {}", st.reached, st.rounds, st.open);
+    assert!(st.open > 0, "the budget did not end the rounds");
+    assert!(st.reached.completion_samples > 0);
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut replay = Schedule::new(1, budget, None);
+        replay.until = Some(st.reached);
+        let (again, st2) =
+            pool.install(|| splat_scheduled(&world, &split, &o, &replay, 0.15, Part::WHOLE));
+        assert_eq!(st2.reached, st.reached);
+        assert!(again == first, "the replay on {threads} threads differs");
+    }
+}

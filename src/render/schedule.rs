@@ -31,8 +31,10 @@ pub struct StopPoint {
     /// Chunks of the splat's completion of what was open done (none once
     /// the rounds were stopped: what is open then is dropped).
     pub completion_chunks: u64,
-    /// Photons per completed sub-triangle in the splat's completion (0:
-    /// the default; a budget may have allowed more).
+    /// Under a budget, the photons of the splat's completion as a
+    /// multiple of one per open sub-triangle (roulette aside), spread in
+    /// proportion to the stakes (0: the completion of a render without a
+    /// budget, or none reached).
     #[serde(default)]
     pub completion_samples: u32,
     /// Camera tiles done, pass by pass (a pass's tiles in their order).

@@ -40,7 +40,9 @@
 //! between its corners), the rest by seeded photons uniform over the
 //! sub-triangle, each carrying `I(w) cos / d^2 * area / n` (the
 //! sub-triangle's flux integral written over its area), so a budget trades
-//! noise on discontinuities for time, never bias.
+//! noise on discontinuities for time, never bias. Under a budget their
+//! count is in proportion to the flux at stake ([`complete`]: the least
+//! variance for the photons the clock allows).
 //!
 //! **The tail.** The minor chains are light-traced
 //! ([`super::reference::light_trace`], restricted to their chain types),
@@ -55,6 +57,7 @@
 
 mod beam;
 mod census;
+mod complete;
 mod coverage;
 mod mask;
 mod refine;
@@ -76,7 +79,7 @@ pub fn open_bytes(chains: usize) -> u64 {
 
 use std::sync::Arc;
 
-use crate::math::{Float, Pcg32, Rgb, Vec3};
+use crate::math::{Float, Rgb, Vec3};
 use crate::scene::{ChainType, PointLight};
 use crate::tuples::walk::Adjacency;
 
@@ -201,18 +204,6 @@ const DARK_STAKE: Float = 0.1;
 /// alone orders it: on the tuning slab at 4 s, relMSE 1.6e-4 against
 /// 2.0e-4 with the boost.)
 pub const WIDE_FLOOR: Float = 0.1;
-
-/// The least survival probability of a completion photon's roulette.
-const MIN_SURVIVAL: Float = 1.0 / 256.0;
-
-/// Photons per completed sub-triangle, but under a budget: what the time
-/// left before the camera's share allows, up to [`MAX_SAMPLES`] (where the
-/// rounds stopped early, e.g. a short budget on deep chains, a few open
-/// roots completed by one photon each made a useless image).
-const SAMPLES: u32 = 1;
-
-/// The most photons per completed sub-triangle under a budget.
-const MAX_SAMPLES: u32 = 256;
 
 /// The most open sub-triangles held at once (about 1 KiB each).
 const MAX_OPEN: usize = 1 << 20;
@@ -364,7 +355,8 @@ pub fn splat_scheduled(
                 seed: SEED,
                 chains: Some(split.minors.clone()),
                 max_depth: split.depth,
-                seconds,
+                // (In a replay the stop point says where the tail ended.)
+                seconds: seconds.filter(|_| schedule.until.is_none()),
                 stop: schedule.stop.clone(),
                 part,
                 until_batches: schedule.until.map(|u| u.tail_batches),
@@ -381,6 +373,8 @@ pub fn splat_scheduled(
         let trie = Trie::new(&split.majors);
         let adjacency = Adjacency::build(&scene.triangles);
         let patches = beam::smooth_patches(&scene.triangles, &adjacency);
+        // (In this order: the images are recorded bit for bit.)
+        let roulette = options.tolerance * split.mass / (cam.width as Float * cam.height as Float);
         let ctx = Ctx {
             world,
             tracer: Tracer {
@@ -403,10 +397,8 @@ pub fn splat_scheduled(
                         (1.0 - camera.clamp(0.0, 1.0)) * t.max(0.0),
                     )
             }),
-            // (In this order: the images are recorded bit for bit.)
-            roulette: options.tolerance * split.mass / (cam.width as Float * cam.height as Float),
+            roulette,
             reserve: std::sync::atomic::AtomicU64::new(0),
-            samples: std::sync::atomic::AtomicU32::new(SAMPLES),
         };
         ctx.refine(&mut film, &mut stats, scale);
         stats.probes = ctx.mask.rays();
@@ -451,9 +443,10 @@ struct Ctx<'a, 'w> {
     stop: Option<&'a std::sync::atomic::AtomicBool>,
     /// The stop point to splat to (an interrupted render's).
     until: Option<StopPoint>,
-    /// A completion photon of smaller stake is traced with probability
-    /// `stake / roulette` (at least [`MIN_SURVIVAL`]) and weighted by its
-    /// inverse: Russian roulette with a seeded pattern.
+    /// During the rounds and without a budget, a completion photon of
+    /// smaller stake is traced with probability `stake / roulette` (at
+    /// least 1/256) and weighted by its inverse: Russian roulette with a
+    /// seeded pattern ([`complete`]).
     roulette: Float,
     /// With a budget: the completion of what is open ends by this instant,
     /// so nothing splits once what is open would take the time left (the
@@ -463,9 +456,6 @@ struct Ctx<'a, 'w> {
     /// Under a budget, the estimated wall time (nanoseconds) of completing
     /// what is open: the rounds stop that much before `complete_by`.
     reserve: std::sync::atomic::AtomicU64,
-    /// Photons per completed sub-triangle ([`SAMPLES`], or what a budget
-    /// allows once the rounds end).
-    samples: std::sync::atomic::AtomicU32,
 }
 
 impl Ctx<'_, '_> {
@@ -479,14 +469,18 @@ impl Ctx<'_, '_> {
     }
 
     /// True once the time left before `complete_by` is what completing the
-    /// open ones takes ([`Self::reserve`]), or the stop flag raised.
+    /// open ones takes ([`Self::reserve`]), or the stop flag raised. Never
+    /// by the clock in a replay: its stop point says where the rounds
+    /// ended.
     fn stopped(&self) -> bool {
         let reserve = std::time::Duration::from_nanos(
             self.reserve.load(std::sync::atomic::Ordering::Relaxed),
         );
         let now = std::time::Instant::now();
-        self.complete_by
-            .is_some_and(|d| now + reserve.mul_f64(COMPLETION_MARGIN) >= d)
+        (self.until.is_none()
+            && self
+                .complete_by
+                .is_some_and(|d| now + reserve.mul_f64(COMPLETION_MARGIN) >= d))
             || self
                 .stop
                 .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
@@ -624,7 +618,7 @@ impl Ctx<'_, '_> {
             Policy::Local(floor) if error >= floor && !self.stopped() => {
                 self.split(open, policy, u)
             }
-            Policy::Local(_) => self.complete(&open, u),
+            Policy::Local(_) => self.complete(&open, None, u),
             _ => u.open.push(open),
         }
     }
@@ -674,100 +668,6 @@ impl Ctx<'_, '_> {
             u,
         );
         self.make(r, k + 4, d, m, [m01, m12, m20], ch, q, u);
-    }
-
-    /// Completes an open sub-triangle: its smooth chains as beams, the
-    /// rest by seeded photons.
-    fn complete(&self, o: &Open, u: &mut Unit) {
-        let light = self.light(o.root);
-        let flux = light.beam_flux(&o.p).luminance();
-        let (mut rest, mut stake) = (Vec::new(), 0.0);
-        // Above the least depth (a budget ended before the first splits),
-        // with photons to spare, a beam still wider than final is sampled
-        // too: spread whole it assumes the light between its corners lands
-        // as at them, a bias where it does not (2.5x on the plates' roots).
-        // Deeper ones are spread whole (sampled, the ring's error at 4 s
-        // doubled), and so is every beam where one photon is all there is.
-        let shallow = o.depth < self.options.min_depth
-            && self.samples.load(std::sync::atomic::Ordering::Relaxed) > SAMPLES;
-        for &chain in &o.chains {
-            match beam(&o.c, chain) {
-                Beam::Seen(b) if shallow && b.width() > b.final_edge(self.options.max_edge) => {
-                    rest.push(chain);
-                    stake += self.stake(flux, &o.c, chain);
-                }
-                Beam::Seen(b) => self.splat_beam(light, &o.p, &b, u),
-                Beam::Dark => {
-                    rest.push(chain);
-                    stake += DARK_STAKE * flux * self.weights[chain as usize];
-                }
-                Beam::Mixed => {
-                    rest.push(chain);
-                    stake += self.stake(flux, &o.c, chain);
-                }
-            }
-        }
-        if !rest.is_empty() {
-            self.sample(o.root, o.key, &o.p, &rest, stake, u);
-        }
-    }
-
-    /// The sub-triangle's flux for `chains` by [`Ctx::samples`] seeded photons
-    /// uniform over its area: each carries `I(w) |n.w| / d^2 * area / n`
-    /// (`Phi = int_A I(w(x)) T(x) |n.w| / d^2 dA`), splatted where it lands.
-    #[allow(clippy::too_many_arguments)]
-    fn sample(
-        &self,
-        root: u32,
-        key: u64,
-        p: &[Vec3; 3],
-        chains: &[u32],
-        stake: Float,
-        u: &mut Unit,
-    ) {
-        if chains.is_empty() {
-            return;
-        }
-        u.stats.unresolved += 1;
-        let mut rng = Pcg32::new(SEED ^ u64::from(root), key);
-        let survive = if self.roulette > 0.0 {
-            (stake / self.roulette).clamp(MIN_SURVIVAL, 1.0)
-        } else {
-            1.0
-        };
-        if survive < 1.0 && rng.uniform() >= survive {
-            return;
-        }
-        let light = self.light(root);
-        let cam = &self.world.scene.camera;
-        let e = (p[1] - p[0]).cross(&(p[2] - p[0]));
-        let area = 0.5 * e.norm();
-        if area <= 0.0 {
-            return;
-        }
-        let n = e / (2.0 * area);
-        let area = area / survive;
-        let samples = self.samples.load(std::sync::atomic::Ordering::Relaxed);
-        for _ in 0..samples {
-            let (a, b) = (rng.uniform().sqrt(), rng.uniform());
-            let x = p[0] * (1.0 - a) + p[1] * (a * (1.0 - b)) + p[2] * (a * b);
-            let corner = self.trace(root, x, &mut u.stats);
-            u.stats.points += 1;
-            let d = x - light.position;
-            let d2 = d.norm_squared();
-            let dir = d / d2.sqrt();
-            let f =
-                light.intensity_towards(dir) * (area * n.dot(&dir).abs() / d2 / samples as Float);
-            for &chain in chains {
-                let Some(l) = corner.of(chain) else { continue };
-                let (Some(w), Some((x, y))) = (l.seen_weight(), l.raster) else {
-                    continue;
-                };
-                if x >= 0.0 && y >= 0.0 && x < cam.width as Float && y < cam.height as Float {
-                    u.out.push((y as u32 * cam.width + x as u32, f * w));
-                }
-            }
-        }
     }
 
     /// Spreads a seen beam over the pixels its landing triangle covers.

@@ -1,8 +1,8 @@
 //! The refinement of the splat's beams, in three phases of fixed chunks:
 //! the roots, then rounds of splits by falling thresholds of flux at
 //! stake (the global order under a budget; without one exactly at the
-//! tolerance's floor), then the completion of what is still open by
-//! seeded photons; and the tests of geometry that split a sub-triangle
+//! tolerance's floor), then the completion of what is still open
+//! ([`super::complete`]); and the tests of geometry that split a sub-triangle
 //! beyond what its corners say (near a mesh's border, wide on the image,
 //! landing wide). A stop (Ctrl-C, or the stop point to render to) leaves
 //! each phase at a count of chunks or groups, dropping the one in flight.
@@ -16,8 +16,8 @@ use super::super::exact::ExactFilm;
 use super::beam::Corners;
 use super::shared::Shared;
 use super::{
-    BORDER_REACH, COST_PROBES, Ctx, GROUP, MAX_OPEN, MAX_SAMPLES, Open, Policy, ROOTS_PER_CHUNK,
-    SAMPLES, SplatStats, Unit,
+    BORDER_REACH, COST_PROBES, Ctx, GROUP, MAX_OPEN, Open, Policy, ROOTS_PER_CHUNK, SplatStats,
+    Unit,
 };
 
 impl Ctx<'_, '_> {
@@ -76,7 +76,16 @@ impl Ctx<'_, '_> {
             1e-12 * scale
         };
         let mut theta = open.iter().map(|o| o.error).fold(0.0, Float::max);
+        // A replay of a stop in the completion: the budget ended the rounds
+        // after this many groups (at a round's start, or part way).
+        let ended = |n: u64| {
+            self.until
+                .is_some_and(|u| u.completion_samples > 0 && n >= u.groups)
+        };
         'rounds: while !halted && !open.is_empty() && scale > 0.0 && !self.stopped() {
+            if ended(stats.reached.groups) {
+                break;
+            }
             let take = |o: &Open| o.error >= theta && theta >= floor;
             if !open.iter().any(take) {
                 if theta < floor {
@@ -116,6 +125,11 @@ impl Ctx<'_, '_> {
                     break;
                 }
                 let n = stats.reached.groups;
+                if ended(n) {
+                    open.extend(group);
+                    open.extend(selected);
+                    break 'rounds;
+                }
                 if self.halted(|u| n >= u.groups) {
                     halted = true;
                     break 'rounds;
@@ -168,44 +182,7 @@ impl Ctx<'_, '_> {
         if halted {
             return;
         }
-        // Under a budget, the time left before the camera's share buys
-        // more photons per open sub-triangle (a stop point's own count in
-        // a replay).
-        let samples = match (&self.until, self.complete_by) {
-            (Some(u), _) if u.completion_samples > 0 => u.completion_samples,
-            (None, Some(by)) if !open.is_empty() => {
-                let per_open = self.completion_cost(&open) * open.len() as Float;
-                let left = by.saturating_duration_since(std::time::Instant::now());
-                let n = left.as_nanos() as Float / (per_open * super::COMPLETION_MARGIN).max(1.0);
-                (n.floor() as u32).clamp(SAMPLES, MAX_SAMPLES)
-            }
-            _ => SAMPLES,
-        };
-        self.samples
-            .store(samples, std::sync::atomic::Ordering::Relaxed);
-        if samples != SAMPLES {
-            stats.reached.completion_samples = samples;
-        }
-        let mut none = Vec::new();
-        for chunk in open.chunks(GROUP) {
-            let n = stats.reached.completion_chunks;
-            if self.halted(|u| n >= u.completion_chunks) {
-                return;
-            }
-            let units: Vec<Unit> = chunk
-                .par_iter()
-                .map(|o| {
-                    let mut u = Unit::default();
-                    self.complete(o, &mut u);
-                    u
-                })
-                .collect();
-            for u in units {
-                absorb(film, stats, &mut none, u);
-            }
-            stats.reached.completion_chunks += 1;
-        }
-        free_aside(open);
+        self.complete_all(open, film, stats);
     }
 
     /// The roots `chunk` (indices into `roots`), each traced at its
@@ -234,7 +211,7 @@ impl Ctx<'_, '_> {
     /// next with the threads' waking), plus the time of adding their
     /// splats to a scratch image on one thread, as the completion does.
     /// Zero without a budget.
-    fn completion_cost(&self, open: &[Open]) -> Float {
+    pub(super) fn completion_cost(&self, open: &[Open]) -> Float {
         let probes = open.len().min(COST_PROBES);
         if self.complete_by.is_none() || probes == 0 {
             return 0.0;
@@ -245,7 +222,7 @@ impl Ctx<'_, '_> {
                 .map(|k| {
                     let start = std::time::Instant::now();
                     let mut u = Unit::default();
-                    self.complete(&open[k * open.len() / probes], &mut u);
+                    self.complete(&open[k * open.len() / probes], None, &mut u);
                     (start.elapsed().as_nanos(), u)
                 })
                 .collect();
@@ -344,7 +321,7 @@ impl Ctx<'_, '_> {
 /// that follow (dropped here, the 300k open sub-triangles of a 4 s budget
 /// on the field's 40k slab took 0.2 s on one thread, past the time the
 /// completion was given), or here if no thread can be started.
-fn free_aside(open: Vec<Open>) {
+pub(super) fn free_aside(open: Vec<Open>) {
     // (Where the thread cannot start, the closure and `open` with it are
     // dropped here.)
     let _ = std::thread::Builder::new()
@@ -354,7 +331,7 @@ fn free_aside(open: Vec<Open>) {
 
 /// Adds a unit's splats to the image, its counts to `stats` and its open
 /// sub-triangles to `open`, in order.
-fn absorb(film: &mut ExactFilm, stats: &mut SplatStats, open: &mut Vec<Open>, u: Unit) {
+pub(super) fn absorb(film: &mut ExactFilm, stats: &mut SplatStats, open: &mut Vec<Open>, u: Unit) {
     for (i, v) in u.out {
         film.add(i as usize, v);
     }
