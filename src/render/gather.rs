@@ -70,7 +70,8 @@ impl<'w, 's> Gather<'w, 's> {
 
     /// Where the camera's passes render direct light alone (no caustics
     /// gathered, no adaptive refinement), what a pass costs and how many
-    /// the image needs: `PROBE_TILES` (16) evenly spaced tiles are rendered
+    /// the image needs: `PROBE_TILES` (16) tiles spread over the image
+    /// ([`probe_index`]) are rendered
     /// with the first pass's pattern (which also warms the caches) and
     /// then, timed, with the second's. The passes' difference estimates
     /// one pass's relMSE (a pass's error is the pattern's: two passes'
@@ -96,7 +97,7 @@ impl<'w, 's> Gather<'w, 's> {
             (0..probes)
                 .into_par_iter()
                 .flat_map_iter(|k| {
-                    let origin = tiles[k * tiles.len() / probes];
+                    let origin = tiles[probe_index(k, probes, tiles.len())];
                     render_tile(world, options, None, origin, spp, offset, &|| false)
                         .map(|r| r.1)
                         .unwrap_or_default()
@@ -137,6 +138,16 @@ impl<'w, 's> Gather<'w, 's> {
 
 /// Tiles timed to estimate a pass of direct light ([`Gather::direct_reserve`]).
 const PROBE_TILES: usize = 16;
+
+/// The `k`-th of `probes` tiles of `n` in their row-by-row order: one per
+/// stratum of `n / probes` tiles, at a golden-ratio step along it. (At the
+/// strata's starts, at 256 x 256 every probe was a row's first tile: the
+/// image's left edge, whose floor took 0.036 s a pass against the whole
+/// image's 0.08 s.)
+fn probe_index(k: usize, probes: usize, n: usize) -> usize {
+    let step = ((k as Float + 1.0) * 0.618_033_988_749_894_9).fract();
+    (((k as Float + step) * n as Float / probes as Float) as usize).min(n - 1)
+}
 
 /// What the camera's passes of direct light alone cost and need under a
 /// budget ([`Gather::direct_reserve`]).
@@ -487,6 +498,27 @@ pub(crate) fn estimate(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// On 16 x 16 tiles (a 256 x 256 image) the probes take one tile per
+    /// row and at least 12 of the 16 columns; on 8 x 8, every row twice
+    /// over and at least 6 columns; always distinct and in range.
+    #[test]
+    fn probes_spread_over_rows_and_columns() {
+        for (side, cols) in [(16usize, 12usize), (8, 6)] {
+            let n = side * side;
+            let idx: Vec<usize> = (0..PROBE_TILES)
+                .map(|k| probe_index(k, PROBE_TILES, n))
+                .collect();
+            let distinct: std::collections::BTreeSet<_> = idx.iter().collect();
+            assert_eq!(distinct.len(), PROBE_TILES, "{idx:?}");
+            let rows: std::collections::BTreeSet<_> = idx.iter().map(|i| i / side).collect();
+            let columns: std::collections::BTreeSet<_> = idx.iter().map(|i| i % side).collect();
+            assert_eq!(rows.len(), side.min(PROBE_TILES), "{idx:?}");
+            assert!(columns.len() >= cols, "{idx:?}");
+        }
+        assert_eq!(probe_index(0, 1, 1), 0);
+        assert!((0..5).all(|k| probe_index(k, 5, 5) < 5));
+    }
 
     #[test]
     fn pass_error_is_half_the_squared_difference() {
