@@ -252,26 +252,18 @@ impl Ctx<'_, '_> {
     /// carry: those always sampled, and the beams still wider than final
     /// above the least depth (sampled with time to spare,
     /// [`Self::complete`]); `None` where it has no such chain.
-    /// [`Self::sort`]'s sums, without its lists.
     fn photon_stakes(&self, open: &[Open]) -> Vec<[Option<Float>; 2]> {
         open.par_iter()
             .map(|o| {
-                let flux = self.light(o.root).beam_flux(&o.p).luminance();
-                let shallow = o.depth < self.options.min_depth;
                 let mut s = [None, None];
-                let mut add = |k: usize, v: Float| *s[k].get_or_insert(0.0) += v;
-                for &chain in &o.chains {
-                    match beam(&o.c, chain) {
-                        Beam::Seen(b)
-                            if shallow && b.width() > b.final_edge(self.options.max_edge) =>
-                        {
-                            add(1, self.stake(flux, &o.c, chain))
-                        }
-                        Beam::Seen(_) => {}
-                        Beam::Dark => add(0, DARK_STAKE * flux * self.weights[chain as usize]),
-                        Beam::Mixed => add(0, self.stake(flux, &o.c, chain)),
-                    }
-                }
+                self.classify(o, |_, class| {
+                    let (k, v) = match class {
+                        Class::Spread(_) => return,
+                        Class::Wide(_, v) => (1, v),
+                        Class::Sampled(v) => (0, v),
+                    };
+                    *s[k].get_or_insert(0.0) += v;
+                });
                 s
             })
             .collect()
@@ -279,27 +271,37 @@ impl Ctx<'_, '_> {
 
     /// An open sub-triangle's chains sorted for its completion.
     fn sort(&self, o: &Open) -> Sorted {
+        let mut s = Sorted::default();
+        self.classify(o, |chain, class| match class {
+            Class::Spread(b) => s.beams.push(b),
+            Class::Wide(b, v) => {
+                s.wide_stake += v;
+                s.wide.push((chain, b));
+            }
+            Class::Sampled(v) => {
+                s.rest.push(chain);
+                s.stake += v;
+            }
+        });
+        s
+    }
+
+    /// What the completion does with each of an open sub-triangle's
+    /// chains, in order, with the flux at stake of those it may sample.
+    fn classify(&self, o: &Open, mut f: impl FnMut(u32, Class)) {
         let flux = self.light(o.root).beam_flux(&o.p).luminance();
         let shallow = o.depth < self.options.min_depth;
-        let mut s = Sorted::default();
         for &chain in &o.chains {
-            match beam(&o.c, chain) {
+            let class = match beam(&o.c, chain) {
                 Beam::Seen(b) if shallow && b.width() > b.final_edge(self.options.max_edge) => {
-                    s.wide_stake += self.stake(flux, &o.c, chain);
-                    s.wide.push((chain, b));
+                    Class::Wide(b, self.stake(flux, &o.c, chain))
                 }
-                Beam::Seen(b) => s.beams.push(b),
-                Beam::Dark => {
-                    s.rest.push(chain);
-                    s.stake += DARK_STAKE * flux * self.weights[chain as usize];
-                }
-                Beam::Mixed => {
-                    s.rest.push(chain);
-                    s.stake += self.stake(flux, &o.c, chain);
-                }
-            }
+                Beam::Seen(b) => Class::Spread(b),
+                Beam::Dark => Class::Sampled(DARK_STAKE * flux * self.weights[chain as usize]),
+                Beam::Mixed => Class::Sampled(self.stake(flux, &o.c, chain)),
+            };
+            f(chain, class);
         }
-        s
     }
 
     /// Completes an open sub-triangle: its smooth chains as beams, the
@@ -418,6 +420,17 @@ impl Ctx<'_, '_> {
             }
         }
     }
+}
+
+/// What the completion does with one chain of an open sub-triangle.
+enum Class {
+    /// A seen beam, final or below the least depth's: spread.
+    Spread(beam::Seen),
+    /// A seen beam still wider than final above the least depth, and its
+    /// stake: sampled where the completion has time to spare.
+    Wide(beam::Seen, Float),
+    /// Dark or mixed: sampled, with its stake.
+    Sampled(Float),
 }
 
 /// An open sub-triangle's chains, sorted for its completion.
