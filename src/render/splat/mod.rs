@@ -231,10 +231,20 @@ const TAIL_PHOTONS: u64 = 1 << 22;
 const SEED: u64 = 0x005e_ed0f_bea3;
 
 /// Shares of a time budget `T` (counted from the render's start, setup
-/// included): the tail traces for `TAIL_SHARE * clamp(tail / 1%, 1/4, 1) T`,
-/// then the beams refine for as long as completing what is open still
-/// ends by `(1 - c) T`, then complete, and the camera's passes have the
-/// rest: at least the share `c` (see [`CAMERA_SHARE`]).
+/// included): the tail traces for `TAIL_SHARE T`, then the beams refine
+/// for as long as completing what is open still ends by `(1 - c) T`, then
+/// complete, and the camera's passes have the rest: at least the share `c`
+/// (see [`CAMERA_SHARE`]).
+///
+/// The tail's time does not shrink with its share of the image: its
+/// photons are light-traced with Fresnel picks, so most of them follow
+/// the major chains and are thrown away (on the field report set's 10k
+/// slab 135 of 393k photons landed seen), and its 0.12% of the light
+/// made some 40% of that slab's error at 4 s under a quarter of this
+/// share. On the field tuning set (slab 5k, ball 2k, ring 1k; 4 s and
+/// 16 s, tails below 1%) this share had 0.60 to 0.92 times the relMSE of
+/// a quarter of it; 0.3 doubled the ring's at 4 s, 0.12 raised every
+/// scene's.
 pub const TAIL_SHARE: Float = 0.2;
 /// The share of a budget left to the camera's passes where they gather
 /// caustics or refine pixels adaptively (their error falls with each
@@ -342,7 +352,7 @@ pub fn splat_scheduled(
     // light-traced.
     if !split.minors.is_empty() {
         let share = split.tail_share;
-        let seconds = budget.map(|t| TAIL_SHARE * t * (share / 0.01).clamp(0.25, 1.0));
+        let seconds = budget.map(|t| TAIL_SHARE * t);
         let photons = if seconds.is_some() {
             1 << 40
         } else {
