@@ -15,6 +15,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
 use crate::scene::{ChainType, Interaction};
 
@@ -28,6 +30,9 @@ pub const MAJOR_SHARE: Float = 0.01;
 
 /// Census photons, over all lights.
 const PHOTONS: u64 = 1 << 17;
+
+/// Census photons per seeded stream (a task of its parallel trace).
+const CHUNK: u64 = 2048;
 
 /// The seed of the census' streams.
 const SEED: u64 = 0x00c0_ffee;
@@ -115,6 +120,10 @@ pub fn split_chains(world: &World, chains: &[ChainType]) -> ChainSplit {
 
 /// Traces the census' photons from every light of `world` towards the
 /// specular objects and sums their pixel values per chain of `chains`.
+///
+/// In chunks of [`CHUNK`] photons, each with its own seeded stream, traced
+/// in parallel and summed in their order: the same census for any number
+/// of threads.
 fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
     let scene = world.scene;
     let index: HashMap<&[Interaction], usize> = chains
@@ -128,58 +137,98 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
         .filter(|t| scene.materials[t.material as usize].is_specular())
         .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()));
     let n = chains.len();
-    let (mut mass, mut flux_seen, mut taken) = (vec![0.0; n], vec![0.0; n], vec![0u64; n]);
-    let mut hit = 0u64;
     let lights = world.lights.len().max(1) as u64;
     let per_light = (PHOTONS / lights).max(256);
-    let (mut history, mut seen) = (Vec::new(), Vec::new());
-    for (li, light) in world.lights.iter().enumerate() {
-        let (axis, cos_max) = emission_cone(light.position, Some(specular));
-        let frame = Frame::from_normal(axis);
-        let share = 2.0 * std::f64::consts::PI * (1.0 - cos_max) / per_light as Float;
-        let mut rng = Pcg32::new(SEED, li as u64);
-        for _ in 0..per_light {
-            let cos_t = 1.0 - rng.uniform() * (1.0 - cos_max);
-            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            let phi = 2.0 * std::f64::consts::PI * rng.uniform();
-            let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
-            let f0 = light.intensity_towards(dir) * share;
-            if f0.is_black() {
-                continue;
+    let chunks = per_light.div_ceil(CHUNK);
+    let jobs: Vec<(usize, u64)> = (0..world.lights.len())
+        .flat_map(|li| (0..chunks).map(move |k| (li, k)))
+        .collect();
+    let tallies: Vec<Tally> = jobs
+        .par_iter()
+        .map(|&(li, k)| {
+            let light = &world.lights[li];
+            let (axis, cos_max) = emission_cone(light.position, Some(specular));
+            let frame = Frame::from_normal(axis);
+            let share = 2.0 * std::f64::consts::PI * (1.0 - cos_max) / per_light as Float;
+            let mut rng = Pcg32::new(SEED, li as u64 * chunks + k);
+            let mut t = Tally::new(n);
+            let (mut history, mut seen) = (Vec::new(), Vec::new());
+            for _ in k * CHUNK..per_light.min((k + 1) * CHUNK) {
+                let cos_t = 1.0 - rng.uniform() * (1.0 - cos_max);
+                let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+                let phi = 2.0 * std::f64::consts::PI * rng.uniform();
+                let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
+                let f0 = light.intensity_towards(dir) * share;
+                if f0.is_black() {
+                    continue;
+                }
+                history.clear();
+                trace_photon(
+                    world,
+                    max_depth,
+                    Ray::new(light.position, dir),
+                    f0,
+                    &mut rng,
+                    &mut history,
+                    &mut |h, p, ng, ns, wi, w| {
+                        if h.is_empty() {
+                            return;
+                        }
+                        t.hit += 1;
+                        let Some(&c) = index.get(h) else { return };
+                        t.taken[c] += 1;
+                        seen.clear();
+                        splat(world, p, ng, ns, wi, w, &mut seen);
+                        if let Some((_, v)) = seen.first() {
+                            t.mass[c] += v.luminance();
+                            t.flux_seen[c] += f0.luminance();
+                        }
+                    },
+                );
             }
-            history.clear();
-            trace_photon(
-                world,
-                max_depth,
-                Ray::new(light.position, dir),
-                f0,
-                &mut rng,
-                &mut history,
-                &mut |h, p, ng, ns, wi, w| {
-                    if h.is_empty() {
-                        return;
-                    }
-                    hit += 1;
-                    let Some(&c) = index.get(h) else { return };
-                    taken[c] += 1;
-                    seen.clear();
-                    splat(world, p, ng, ns, wi, w, &mut seen);
-                    if let Some((_, v)) = seen.first() {
-                        mass[c] += v.luminance();
-                        flux_seen[c] += f0.luminance();
-                    }
-                },
-            );
+            t
+        })
+        .collect();
+    let mut all = Tally::new(n);
+    for t in &tallies {
+        all.hit += t.hit;
+        for c in 0..n {
+            all.mass[c] += t.mass[c];
+            all.flux_seen[c] += t.flux_seen[c];
+            all.taken[c] += t.taken[c];
         }
     }
     let weight = (0..n)
         .map(|c| {
-            if flux_seen[c] > 0.0 {
-                mass[c] / flux_seen[c] * taken[c] as Float / hit.max(1) as Float
+            if all.flux_seen[c] > 0.0 {
+                all.mass[c] / all.flux_seen[c] * all.taken[c] as Float / all.hit.max(1) as Float
             } else {
                 0.0
             }
         })
         .collect();
-    Census { mass, weight }
+    Census {
+        mass: all.mass,
+        weight,
+    }
+}
+
+/// One chunk's sums, per chain: image mass, emitted flux of the photons
+/// seen, photons landed; and the photons landed after a specular vertex.
+struct Tally {
+    mass: Vec<Float>,
+    flux_seen: Vec<Float>,
+    taken: Vec<u64>,
+    hit: u64,
+}
+
+impl Tally {
+    fn new(n: usize) -> Tally {
+        Tally {
+            mass: vec![0.0; n],
+            flux_seen: vec![0.0; n],
+            taken: vec![0; n],
+            hit: 0,
+        }
+    }
 }
