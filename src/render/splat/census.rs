@@ -151,7 +151,7 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
             let frame = Frame::from_normal(axis);
             let share = 2.0 * std::f64::consts::PI * (1.0 - cos_max) / per_light as Float;
             let mut rng = Pcg32::new(SEED, li as u64 * chunks + k);
-            let mut t = Tally::new(n);
+            let mut t = Tally::default();
             let (mut history, mut seen) = (Vec::new(), Vec::new());
             for _ in k * CHUNK..per_light.min((k + 1) * CHUNK) {
                 let cos_t = 1.0 - rng.uniform() * (1.0 - cos_max);
@@ -176,59 +176,50 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
                         }
                         t.hit += 1;
                         let Some(&c) = index.get(h) else { return };
-                        t.taken[c] += 1;
                         seen.clear();
                         splat(world, p, ng, ns, wi, w, &mut seen);
-                        if let Some((_, v)) = seen.first() {
-                            t.mass[c] += v.luminance();
-                            t.flux_seen[c] += f0.luminance();
-                        }
+                        let (m, f) = seen
+                            .first()
+                            .map_or((0.0, 0.0), |(_, v)| (v.luminance(), f0.luminance()));
+                        t.landed.push((c as u32, m, f));
                     },
                 );
             }
             t
         })
         .collect();
-    let mut all = Tally::new(n);
+    // (In the chunks' order, each chunk's landings in photon order.)
+    let (mut mass, mut flux_seen, mut taken) = (vec![0.0; n], vec![0.0; n], vec![0u64; n]);
+    let mut hit = 0u64;
     for t in &tallies {
-        all.hit += t.hit;
-        for c in 0..n {
-            all.mass[c] += t.mass[c];
-            all.flux_seen[c] += t.flux_seen[c];
-            all.taken[c] += t.taken[c];
+        hit += t.hit;
+        for &(c, m, f) in &t.landed {
+            let c = c as usize;
+            taken[c] += 1;
+            if f > 0.0 {
+                mass[c] += m;
+                flux_seen[c] += f;
+            }
         }
     }
     let weight = (0..n)
         .map(|c| {
-            if all.flux_seen[c] > 0.0 {
-                all.mass[c] / all.flux_seen[c] * all.taken[c] as Float / all.hit.max(1) as Float
+            if flux_seen[c] > 0.0 {
+                mass[c] / flux_seen[c] * taken[c] as Float / hit.max(1) as Float
             } else {
                 0.0
             }
         })
         .collect();
-    Census {
-        mass: all.mass,
-        weight,
-    }
+    Census { mass, weight }
 }
 
-/// One chunk's sums, per chain: image mass, emitted flux of the photons
-/// seen, photons landed; and the photons landed after a specular vertex.
+/// One chunk's landings, in photon order: the chain, and where the camera
+/// sees it the image mass it adds and its photon's emitted flux (else
+/// zeros); and the photons landed after a specular vertex. (A list, not
+/// per-chain sums: its size is the chunk's, whatever the chains.)
+#[derive(Default)]
 struct Tally {
-    mass: Vec<Float>,
-    flux_seen: Vec<Float>,
-    taken: Vec<u64>,
+    landed: Vec<(u32, Float, Float)>,
     hit: u64,
-}
-
-impl Tally {
-    fn new(n: usize) -> Tally {
-        Tally {
-            mass: vec![0.0; n],
-            flux_seen: vec![0.0; n],
-            taken: vec![0; n],
-            hit: 0,
-        }
-    }
 }
