@@ -140,6 +140,17 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
     let lights = world.lights.len().max(1) as u64;
     let per_light = (PHOTONS / lights).max(256);
     let chunks = per_light.div_ceil(CHUNK);
+    // Per light, once: the cone towards the specular objects, its frame and
+    // each photon's share of its solid angle.
+    let cones: Vec<(Float, Frame, Float)> = world
+        .lights
+        .iter()
+        .map(|light| {
+            let (axis, cos_max) = emission_cone(light.position, Some(specular));
+            let share = 2.0 * std::f64::consts::PI * (1.0 - cos_max) / per_light as Float;
+            (cos_max, Frame::from_normal(axis), share)
+        })
+        .collect();
     let jobs: Vec<(usize, u64)> = (0..world.lights.len())
         .flat_map(|li| (0..chunks).map(move |k| (li, k)))
         .collect();
@@ -147,9 +158,7 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
         .par_iter()
         .map(|&(li, k)| {
             let light = &world.lights[li];
-            let (axis, cos_max) = emission_cone(light.position, Some(specular));
-            let frame = Frame::from_normal(axis);
-            let share = 2.0 * std::f64::consts::PI * (1.0 - cos_max) / per_light as Float;
+            let (cos_max, frame, share) = cones[li];
             let mut rng = Pcg32::new(SEED, li as u64 * chunks + k);
             let mut t = Tally::default();
             let (mut history, mut seen) = (Vec::new(), Vec::new());
@@ -178,10 +187,8 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
                         let Some(&c) = index.get(h) else { return };
                         seen.clear();
                         splat(world, p, ng, ns, wi, w, &mut seen);
-                        let (m, f) = seen
-                            .first()
-                            .map_or((0.0, 0.0), |(_, v)| (v.luminance(), f0.luminance()));
-                        t.landed.push((c as u32, m, f));
+                        let sums = seen.first().map(|(_, v)| (v.luminance(), f0.luminance()));
+                        t.landed.push((c as u32, sums));
                     },
                 );
             }
@@ -193,10 +200,10 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
     let mut hit = 0u64;
     for t in &tallies {
         hit += t.hit;
-        for &(c, m, f) in &t.landed {
+        for &(c, sums) in &t.landed {
             let c = c as usize;
             taken[c] += 1;
-            if f > 0.0 {
+            if let Some((m, f)) = sums {
                 mass[c] += m;
                 flux_seen[c] += f;
             }
@@ -215,11 +222,11 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
 }
 
 /// One chunk's landings, in photon order: the chain, and where the camera
-/// sees it the image mass it adds and its photon's emitted flux (else
-/// zeros); and the photons landed after a specular vertex. (A list, not
-/// per-chain sums: its size is the chunk's, whatever the chains.)
+/// sees it the image mass it adds and its photon's emitted flux; and the
+/// photons landed after a specular vertex. (A list, not per-chain sums:
+/// its size is the chunk's, whatever the chains.)
 #[derive(Default)]
 struct Tally {
-    landed: Vec<(u32, Float, Float)>,
+    landed: Vec<(u32, Option<(Float, Float)>)>,
     hit: u64,
 }
