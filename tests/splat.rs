@@ -453,3 +453,59 @@ fn a_budgeted_splat_replays_from_its_stop_point() {
         assert!(again == first, "the replay on {threads} threads differs");
     }
 }
+
+/// A budget that ends in the forced round (every root split once) leaves
+/// unsplit the roots whose completion leaves the least flux to photons:
+/// replayed to each group of that round (then completed with one photon
+/// each), a field slab's image comes nearer, group by group, to the one
+/// of the whole round and two more, and the first of its three groups
+/// (4096 roots) already takes away most of the error.
+#[test]
+fn the_forced_round_splits_the_largest_stakes_first() {
+    use pathcuts::render::Part;
+    use pathcuts::render::schedule::{Schedule, StopPoint};
+    use pathcuts::render::splat::{splat_scheduled, split_chains};
+    use pathcuts::scene::generate::{field, write};
+    let dir = tempfile::tempdir().unwrap();
+    write(&field("wavy-slab", Some(10_000), 5).unwrap(), dir.path()).unwrap();
+    let path = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "toml"))
+        .unwrap();
+    let mut s = pathcuts::scene::load(&path).unwrap().scene;
+    s.camera.set_resolution(64, 64).unwrap();
+    let world = World::new(&s);
+    let split = split_chains(&world, &chains("R,TT"));
+    let o = SplatOptions::default();
+    let at = |groups: u64| {
+        let mut schedule = Schedule::new(1, Some(1e3), None);
+        schedule.until = Some(StopPoint {
+            tail_batches: u64::MAX,
+            root_chunks: u64::MAX,
+            groups,
+            completion_chunks: u64::MAX,
+            completion_samples: 1,
+            ..StopPoint::default()
+        });
+        let (f, st) = splat_scheduled(&world, &split, &o, &schedule, 0.15, Part::WHOLE);
+        (f.to_film(), st)
+    };
+    let (last, st) = at(5);
+    assert!(
+        st.roots > 2 * 4096,
+        "{} roots: fewer than three groups",
+        st.roots
+    );
+    let max = last
+        .pixels
+        .iter()
+        .map(|p| p.luminance())
+        .fold(0.0, f64::max);
+    let e: Vec<f64> = (0..=3)
+        .map(|g| compare(&at(g).0, &last, 0.01 * max).unwrap().relmse)
+        .collect();
+    eprintln!("relmse by groups of the forced round: {e:?}");
+    assert!(e.windows(2).all(|w| w[1] < w[0]), "not monotone: {e:?}");
+    assert!(e[1] < 0.4 * e[0], "the first group took too little: {e:?}");
+}

@@ -29,7 +29,7 @@ use crate::math::{Float, Pcg32, Vec3};
 
 use super::beam::{self, Beam, beam};
 use super::refine::{absorb, free_aside};
-use super::{COMPLETION_MARGIN, Ctx, DARK_STAKE, GROUP, Open, SEED, SplatStats, Unit};
+use super::{COMPLETION_MARGIN, COST_PROBES, Ctx, DARK_STAKE, GROUP, Open, SEED, SplatStats, Unit};
 use crate::render::exact::ExactFilm;
 
 /// The least survival probability of a completion photon's roulette, and
@@ -195,7 +195,7 @@ impl Ctx<'_, '_> {
                 // What the rounds timed last (on this open list), else
                 // timed now (no round ran).
                 let cost = match self.reserve.load(std::sync::atomic::Ordering::Relaxed) {
-                    0 => self.completion_cost(open) * open.len() as Float,
+                    0 => self.completion_cost(open, COST_PROBES) * open.len() as Float,
                     ns => ns as Float,
                 };
                 let left = by.saturating_duration_since(std::time::Instant::now());
@@ -267,6 +267,17 @@ impl Ctx<'_, '_> {
                 s
             })
             .collect()
+    }
+
+    /// The flux at stake that completing `o` now leaves to photons (its
+    /// chains sampled, and its wide beams above the least depth).
+    pub(super) fn completion_stake(&self, o: &Open) -> Float {
+        let mut stake = 0.0;
+        self.classify(o, |_, class| match class {
+            Class::Spread(_) => {}
+            Class::Wide(_, v) | Class::Sampled(v) => stake += v,
+        });
+        stake
     }
 
     /// An open sub-triangle's chains sorted for its completion.

@@ -101,13 +101,31 @@ impl Ctx<'_, '_> {
             // stakes first (in a total order, so that a stop point replays
             // it). Without one every selected sub-triangle splits, and the
             // exact sums do not depend on the order.
+            //
+            // The forced round's stakes are all infinite: its roots go by
+            // the flux their completion would leave to photons, so that a
+            // budget ending in it leaves unsplit those whose beams are
+            // spread as well whole.
             if !fixed {
-                selected.sort_unstable_by(|a, b| {
+                let mut keyed: Vec<(Float, Open)> = selected
+                    .into_par_iter()
+                    .map(|o| {
+                        let rank = if o.error.is_infinite() {
+                            self.completion_stake(&o)
+                        } else {
+                            0.0
+                        };
+                        (rank, o)
+                    })
+                    .collect();
+                keyed.par_sort_unstable_by(|(ra, a), (rb, b)| {
                     b.error
                         .total_cmp(&a.error)
+                        .then(rb.total_cmp(ra))
                         .then(a.root.cmp(&b.root))
                         .then(a.key.cmp(&b.key))
                 });
+                selected = keyed.into_iter().map(|(_, o)| o).collect();
             }
             // A full queue: the rest of the work goes depth first.
             let policy = if open.len() + 4 * selected.len() > MAX_OPEN {
@@ -115,7 +133,18 @@ impl Ctx<'_, '_> {
             } else {
                 Policy::Queue
             };
-            let mut per_open = self.completion_cost(&open);
+            // The completion's cost per open sub-triangle, and per selected
+            // one should the round end part way: the same, but in the
+            // forced round, where nothing else is open: the roots are
+            // timed on a few of themselves, and what they leave open after
+            // the first group.
+            let mut per_open = self.completion_cost(&open, COST_PROBES);
+            let per_left = if open.is_empty() {
+                self.completion_cost(&selected, COST_PROBES / 8)
+            } else {
+                per_open
+            };
+            let mut untimed = open.is_empty();
 
             stats.rounds += 1;
             let mut selected = selected.into_iter();
@@ -152,9 +181,13 @@ impl Ctx<'_, '_> {
                     absorb(film, stats, &mut open, u);
                 }
                 stats.reached.groups += 1;
+                if untimed && !fixed {
+                    per_open = self.completion_cost(&open, COST_PROBES / 4);
+                    untimed = false;
+                }
                 let reserve = |per_open: Float, left: usize| {
                     self.reserve.store(
-                        (per_open * (open.len() + left) as Float) as u64,
+                        (per_open * open.len() as Float + per_left * left as Float) as u64,
                         std::sync::atomic::Ordering::Relaxed,
                     )
                 };
@@ -164,7 +197,7 @@ impl Ctx<'_, '_> {
                 // round's splits cost less to complete than the open list
                 // it was timed on.
                 if self.stopped() && !fixed {
-                    per_open = self.completion_cost(&open);
+                    per_open = self.completion_cost(&open, COST_PROBES);
                     reserve(per_open, selected.len());
                 }
                 if self.stopped() {
@@ -203,7 +236,7 @@ impl Ctx<'_, '_> {
     }
 
     /// Under a budget, the wall time in nanoseconds of completing one open
-    /// sub-triangle on all threads: [`COST_PROBES`] evenly spaced ones of
+    /// sub-triangle on all threads: `probes` evenly spaced ones of
     /// `open` are completed and thrown away, once to warm the caches (cold,
     /// the estimate was twice the time taken) and once timed, each probe by
     /// itself, their sum shared by the threads (the wall time of the whole
@@ -211,8 +244,8 @@ impl Ctx<'_, '_> {
     /// next with the threads' waking), plus the time of adding their
     /// splats to a scratch image on one thread, as the completion does.
     /// Zero without a budget.
-    pub(super) fn completion_cost(&self, open: &[Open]) -> Float {
-        let probes = open.len().min(COST_PROBES);
+    pub(super) fn completion_cost(&self, open: &[Open], probes: usize) -> Float {
+        let probes = open.len().min(probes);
         if self.complete_by.is_none() || probes == 0 {
             return 0.0;
         }
