@@ -509,3 +509,91 @@ fn the_forced_round_splits_the_largest_stakes_first() {
     assert!(e.windows(2).all(|w| w[1] < w[0]), "not monotone: {e:?}");
     assert!(e[1] < 0.4 * e[0], "the first group took too little: {e:?}");
 }
+
+/// The field slab's scene at `triangles`, seed `seed`, at `size`^2 pixels.
+fn field_slab(triangles: u64, seed: u64, size: u32) -> (Scene, tempfile::TempDir) {
+    use pathcuts::scene::generate::{field, write};
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        &field("wavy-slab", Some(triangles), seed).unwrap(),
+        dir.path(),
+    )
+    .unwrap();
+    let path = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "toml"))
+        .unwrap();
+    let mut s = pathcuts::scene::load(&path).unwrap().scene;
+    s.camera.set_resolution(size, size).unwrap();
+    (s, dir)
+}
+
+/// The tail's light trace (photons along the chains' prefixes only, both
+/// branches of a dielectric followed at its first vertices) against the
+/// plain light tracer (every branch picked by its Fresnel weight) on the
+/// field tuning slab: on chains that the plain tracer converges on (TRT,
+/// TRRT, TRRRT), the same image within the two runs' noise and the same
+/// total; on the minor chains as the census splits them there (every
+/// chain of up to six vertices but R, TT, TRT and TRRT: mostly TRRRRT,
+/// which a Fresnel pick takes about once in 10^4 photons), a fraction of
+/// the plain tracer's noise at equal photons (each noise from two halves).
+#[test]
+fn the_tails_branching_trace_matches_the_light_tracer() {
+    let (s, _d) = field_slab(5000, 1, 64);
+    let world = World::new(&s);
+    let run = |chains: &[ChainType], photons: u64, seed: u64, branching: bool| {
+        let o = ReferenceOptions {
+            photons,
+            seed,
+            chains: Some(chains.to_vec()),
+            max_depth: 6,
+            branching,
+            ..ReferenceOptions::default()
+        };
+        let (f, st) = light_trace_halves(&world, &o, &|_| {});
+        (f, st.noise.unwrap())
+    };
+    let total = |f: &Film| f.pixels.iter().map(|p| p.luminance()).sum::<f64>();
+
+    let some = chains("TRT,TRRT,TRRRT");
+    let (plain, plain_noise) = run(&some, 1 << 22, 21, false);
+    let (tail, tail_noise) = run(&some, 1 << 20, 22, true);
+    let max = plain
+        .pixels
+        .iter()
+        .map(|p| p.luminance())
+        .fold(0.0, f64::max);
+    let m = compare(&tail, &plain, 0.01 * max).unwrap();
+    let ratio = total(&tail) / total(&plain);
+    eprintln!(
+        "TRT, TRRT, TRRRT: relmse {:.3e}, totals' ratio {ratio:.4}; noise: tail \
+         {tail_noise:.3e}, plain {plain_noise:.3e}",
+        m.relmse
+    );
+    assert!(m.relmse < 2.0 * (tail_noise + plain_noise), "{m:?}");
+    assert!((ratio - 1.0).abs() < 0.01, "totals' ratio {ratio}");
+
+    let majors = ["R", "TT", "TRT", "TRRT"];
+    let mut minors = Vec::new();
+    for len in 1..=6u32 {
+        for bits in 0..(1u32 << len) {
+            let c: String = (0..len)
+                .map(|i| if bits >> i & 1 == 1 { 'R' } else { 'T' })
+                .collect();
+            if !majors.contains(&c.as_str()) {
+                minors.push(c.parse::<ChainType>().unwrap());
+            }
+        }
+    }
+    let (plain_photons, photons) = (1u64 << 22, 1u64 << 18);
+    let plain_noise = run(&minors, plain_photons, 21, false).1;
+    let tail_noise = run(&minors, photons, 22, true).1;
+    // The plain tracer's noise at the tail's photon count.
+    let plain_at = plain_noise * (plain_photons / photons) as f64;
+    eprintln!("minor chains: noise: tail {tail_noise:.3e}, plain {plain_at:.3e} at its photons");
+    assert!(
+        tail_noise < 0.1 * plain_at,
+        "no gain: {tail_noise} vs {plain_at}"
+    );
+}

@@ -432,6 +432,8 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         stop: Some(interrupt_flag()),
         part: a.part.unwrap_or_default(),
         until_batches: None,
+        // The reference stays the plain light tracer (Fresnel picks).
+        branching: false,
     };
     // What the parts of one reference must agree on.
     let spec = serde_json::json!({

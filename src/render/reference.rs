@@ -69,6 +69,11 @@ pub struct ReferenceOptions {
     /// Trace at most this many of the part's batches (an interrupted
     /// render's stop point; the image is rescaled as for `seconds`).
     pub until_batches: Option<u64>,
+    /// With `chains`: follow each photon along the chains' prefixes only,
+    /// and down both branches of a dielectric while it has splits left
+    /// ([`trace_branching`]; the splat's tail). Off, each branch is picked
+    /// by its Fresnel weight, as a light tracer does.
+    pub branching: bool,
 }
 
 impl Default for ReferenceOptions {
@@ -82,6 +87,7 @@ impl Default for ReferenceOptions {
             stop: None,
             part: Part::WHOLE,
             until_batches: None,
+            branching: false,
         }
     }
 }
@@ -344,6 +350,11 @@ fn trace_stratified(
         .chains
         .as_ref()
         .map(|cs| cs.iter().map(|c| c.0.as_slice()).collect());
+    let live = options
+        .chains
+        .as_ref()
+        .filter(|_| options.branching)
+        .map(|cs| Prefixes::new(cs));
     let side = (BATCH as Float).sqrt() as u64;
     let mut history: Vec<Interaction> = Vec::with_capacity(options.max_depth as usize);
     for i in 0..BATCH {
@@ -354,19 +365,32 @@ fn trace_stratified(
             continue;
         };
         history.clear();
-        trace_photon(
-            world,
-            options.max_depth,
-            ray,
-            flux,
-            &mut rng,
-            &mut history,
-            &mut |h, p, ng, ns, wi, w| {
-                if wanted.as_ref().is_none_or(|w| w.contains(h)) {
-                    splat(world, p, ng, ns, wi, w, out);
-                }
-            },
-        );
+        let land = &mut |h: &[Interaction], p: &Vec3, ng, ns, wi, w| {
+            if wanted.as_ref().is_none_or(|w| w.contains(h)) {
+                splat(world, p, ng, ns, wi, w, out);
+            }
+        };
+        match &live {
+            Some(live) => trace_branching(
+                world,
+                options.max_depth,
+                ray,
+                flux,
+                &mut rng,
+                &mut history,
+                live,
+                land,
+            ),
+            None => trace_photon(
+                world,
+                options.max_depth,
+                ray,
+                flux,
+                &mut rng,
+                &mut history,
+                land,
+            ),
+        }
     }
 }
 
@@ -422,6 +446,145 @@ pub(crate) fn trace_photon(
         let dir = branch.dir;
         history.push(kind);
         ray = world.spawn(hit.p, hit.ng, dir);
+    }
+}
+
+/// The dielectric vertices of one photon of [`trace_branching`] that
+/// follow both branches; past them, one branch is picked.
+pub const SPLITS: u32 = 16;
+
+/// Chain types as a trie of their prefixes, for [`trace_branching`]: node
+/// 0 is the empty prefix.
+pub(crate) struct Prefixes {
+    /// Per node, the node after a reflection and after a refraction
+    /// ([`NO_NODE`]: no chain goes on so).
+    next: Vec<[u32; 2]>,
+}
+
+/// No node of [`Prefixes`].
+const NO_NODE: u32 = u32::MAX;
+
+impl Prefixes {
+    /// The trie of `chains`' prefixes.
+    pub(crate) fn new(chains: &[ChainType]) -> Self {
+        let mut next = vec![[NO_NODE; 2]];
+        for c in chains {
+            let mut n = 0;
+            for &k in &c.0 {
+                let slot = next[n][k as usize];
+                n = if slot == NO_NODE {
+                    next.push([NO_NODE; 2]);
+                    let m = next.len() - 1;
+                    next[n][k as usize] = m as u32;
+                    m
+                } else {
+                    slot as usize
+                };
+            }
+        }
+        Prefixes { next }
+    }
+
+    /// The node after `k` from `node`, if a chain goes on so.
+    fn step(&self, node: u32, k: Interaction) -> Option<u32> {
+        Some(self.next[node as usize][k as usize]).filter(|&m| m != NO_NODE)
+    }
+}
+
+/// Follows one photon as [`trace_photon`] does, but only along prefixes of
+/// the chains asked for (`live`), and with the expectation over a pick
+/// where it can afford it:
+///
+/// - a branch that no chain continues (or that crosses its surface the
+///   wrong way) carries nothing and is dropped; where one branch is left,
+///   it is taken with its weight as a factor of the flux (`w_R + w_T = 1`,
+///   so this is the pick's expectation, with the other branch's zero);
+/// - where both are left, the photon follows both, each with its weight,
+///   at its first [`SPLITS`] such vertices (depth first, reflection
+///   first); past them one is picked with its weight.
+///
+/// Each is an exact sum or an unbiased sample of the vertex's two
+/// branches, so the landings' expected sum is the light tracer's, and
+/// none of the photons is spent on a chain that is not asked for. (The
+/// splat's tail: its minor chains are a few per mille of the light, most
+/// of it behind rare reflections, e.g. TRRRT in a glass slab, which a
+/// Fresnel pick takes once in 10^4 photons, while a photon that follows
+/// both branches at each internal bounce lands along it every time it can.)
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn trace_branching(
+    world: &World,
+    max_depth: u32,
+    ray: Ray,
+    flux: Rgb,
+    rng: &mut Pcg32,
+    history: &mut Vec<Interaction>,
+    live: &Prefixes,
+    land: &mut Landing<'_>,
+) {
+    let mut splits = SPLITS;
+    // Branches still to follow: ray, flux, the history's length before
+    // it and the interaction it adds (the history's prefix is intact when
+    // it is popped: the subtree followed first only wrote past it), and
+    // its node of `live`.
+    let mut stack: Vec<(Ray, Rgb, usize, Option<Interaction>, u32)> = vec![(ray, flux, 0, None, 0)];
+    while let Some((mut ray, mut flux, depth, kind, mut node)) = stack.pop() {
+        history.truncate(depth);
+        history.extend(kind);
+        while let Some(hit) = world.intersect(&ray) {
+            let fc = hit.facing(ray.dir);
+            let (ng, ns) = (fc.ng, fc.ns);
+            let wi = -fc.d;
+            let material = world.material(&hit);
+            if let Material::Diffuse { albedo } = material {
+                land(history, &hit.p, ng, ns, wi, *albedo * flux);
+                break;
+            }
+            if history.len() >= max_depth as usize {
+                break;
+            }
+            let [reflect, refract] = transport::branches(material, &fc, Carried::Flux);
+            let open = |b: Option<transport::Branch>, k: Interaction| {
+                b.filter(|b| !b.blocked)
+                    .and_then(|b| live.step(node, k).map(|n| (b, n)))
+            };
+            let r = open(reflect, Interaction::Reflect);
+            let t = open(refract, Interaction::Refract);
+            let (branch, kind, next) = match (r, t) {
+                (Some((r, rn)), Some((t, tn))) if splits > 0 => {
+                    splits -= 1;
+                    let later = world.spawn(hit.p, hit.ng, t.dir);
+                    stack.push((
+                        later,
+                        flux * t.weight,
+                        history.len(),
+                        Some(Interaction::Refract),
+                        tn,
+                    ));
+                    flux *= r.weight;
+                    (r, Interaction::Reflect, rn)
+                }
+                // The pick is the weight.
+                (Some((r, _)), Some((t, tn))) if rng.uniform() >= r.weight.0[0] => {
+                    (t, Interaction::Refract, tn)
+                }
+                (Some((r, rn)), Some(_)) => (r, Interaction::Reflect, rn),
+                (Some((b, n)), None) => {
+                    flux *= b.weight;
+                    (b, Interaction::Reflect, n)
+                }
+                (None, Some((b, n))) => {
+                    flux *= b.weight;
+                    (b, Interaction::Refract, n)
+                }
+                (None, None) => break,
+            };
+            if flux.is_black() {
+                break;
+            }
+            history.push(kind);
+            node = next;
+            ray = world.spawn(hit.p, hit.ng, branch.dir);
+        }
     }
 }
 

@@ -225,7 +225,13 @@ const COST_PROBES: usize = 4096;
 const COMPLETION_MARGIN: Float = 1.25;
 
 /// Tail photons per light for a tail of 1% of the image (without a budget).
-const TAIL_PHOTONS: u64 = 1 << 22;
+/// Each follows both branches at its first dielectric vertices
+/// ([`reference::trace_branching`]): on the field tuning slab (256 x 256,
+/// no budget, a tail of 0.21%) the 885k photons of four times this count
+/// took 0.6 s more than as many picking one branch each (4.5 s against
+/// 4.0 s, relMSE 4.7e-5 against 7.5e-5); this count took 4.1 s for
+/// 5.0e-5.
+const TAIL_PHOTONS: u64 = 1 << 20;
 
 /// The seed of the completion photons and of the tail.
 const SEED: u64 = 0x005e_ed0f_bea3;
@@ -356,7 +362,7 @@ pub fn splat_scheduled(
         let photons = if seconds.is_some() {
             1 << 40
         } else {
-            ((TAIL_PHOTONS as Float * share / 0.01) as u64).clamp(1 << 18, 1 << 24)
+            ((TAIL_PHOTONS as Float * share / 0.01) as u64).clamp(1 << 16, 1 << 22)
         };
         let (f, s) = reference::light_trace_exact(
             world,
@@ -370,6 +376,7 @@ pub fn splat_scheduled(
                 stop: schedule.stop.clone(),
                 part,
                 until_batches: schedule.until.map(|u| u.tail_batches),
+                branching: true,
             },
             &|_| {},
         );
