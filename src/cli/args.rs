@@ -198,8 +198,9 @@ pub struct RenderArgs {
     /// pixels where it has an edge (an 8x8 grid of rays there).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub passes: u32,
-    /// Stop after the pass during which this many seconds have passed and
-    /// write the passes done (at least one); with `--seconds`, `--passes`
+    /// Stop after the pass during which this many seconds have passed
+    /// since the command started (loading the scene included) and write
+    /// the passes done (at least one); with `--seconds`, `--passes`
     /// defaults to unlimited.
     #[arg(long)]
     pub seconds: Option<f64>,

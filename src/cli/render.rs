@@ -92,6 +92,9 @@ fn stop_point_of(file: &Path, spec: &serde_json::Value) -> Result<render::schedu
 
 /// `pathcuts render`.
 pub fn render(a: RenderArgs) -> Result<()> {
+    // `--seconds` counts from here: loading the scene and building its BVH
+    // are part of the budget, as a user timing the command sees it.
+    let began = std::time::Instant::now();
     // First, so that a Ctrl-C while the scene loads is the graceful one.
     let stop = interrupt_flag();
     let exposure = check_image_outputs(a.output.as_deref(), a.exr.as_deref(), a.exposure)?;
@@ -243,6 +246,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         let solutions = std::sync::atomic::AtomicU64::new(0);
         let mut schedule =
             render::schedule::Schedule::new(options.passes, options.seconds, options.stop.clone());
+        schedule.start = began;
         schedule.until = until;
         let r = render::render_scheduled(&world, &options, &schedule, &|t: &render::TileDone| {
             use std::sync::atomic::Ordering::Relaxed;
