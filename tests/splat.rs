@@ -465,23 +465,15 @@ fn the_forced_round_splits_the_largest_stakes_first() {
     use pathcuts::render::Part;
     use pathcuts::render::schedule::{Schedule, StopPoint};
     use pathcuts::render::splat::{splat_scheduled, split_chains};
-    use pathcuts::scene::generate::{field, write};
-    let dir = tempfile::tempdir().unwrap();
-    write(&field("wavy-slab", Some(10_000), 5).unwrap(), dir.path()).unwrap();
-    let path = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| p.extension().is_some_and(|e| e == "toml"))
-        .unwrap();
-    let mut s = pathcuts::scene::load(&path).unwrap().scene;
-    s.camera.set_resolution(64, 64).unwrap();
+    let (s, _d) = field_slab(10_000, 5, 64);
     let world = World::new(&s);
     let split = split_chains(&world, &chains("R,TT"));
+    assert!(split.minors.is_empty(), "a tail: {:?}", split.minors);
     let o = SplatOptions::default();
     let at = |groups: u64| {
         let mut schedule = Schedule::new(1, Some(1e3), None);
         schedule.until = Some(StopPoint {
-            tail_batches: u64::MAX,
+            tail_batches: 0,
             root_chunks: u64::MAX,
             groups,
             completion_chunks: u64::MAX,
@@ -587,11 +579,22 @@ fn the_tails_branching_trace_matches_the_light_tracer() {
         }
     }
     let (plain_photons, photons) = (1u64 << 22, 1u64 << 18);
-    let plain_noise = run(&minors, plain_photons, 21, false).1;
-    let tail_noise = run(&minors, photons, 22, true).1;
+    let (plain, plain_noise) = run(&minors, plain_photons, 21, false);
+    let (tail, tail_noise) = run(&minors, photons, 22, true);
     // The plain tracer's noise at the tail's photon count.
     let plain_at = plain_noise * (plain_photons / photons) as f64;
-    eprintln!("minor chains: noise: tail {tail_noise:.3e}, plain {plain_at:.3e} at its photons");
+    let max = plain
+        .pixels
+        .iter()
+        .map(|p| p.luminance())
+        .fold(0.0, f64::max);
+    let m = compare(&tail, &plain, 0.01 * max).unwrap();
+    eprintln!(
+        "minor chains: relmse {:.3e}; noise: tail {tail_noise:.3e}, plain {plain_noise:.3e} \
+         ({plain_at:.3e} at the tail's photons)",
+        m.relmse
+    );
+    assert!(m.relmse < 2.0 * (tail_noise + plain_noise), "{m:?}");
     assert!(
         tail_noise < 0.1 * plain_at,
         "no gain: {tail_noise} vs {plain_at}"

@@ -70,9 +70,9 @@ pub struct ReferenceOptions {
     /// render's stop point; the image is rescaled as for `seconds`).
     pub until_batches: Option<u64>,
     /// With `chains`: follow each photon along the chains' prefixes only,
-    /// and down both branches of a dielectric while it has splits left
-    /// ([`trace_branching`]; the splat's tail). Off, each branch is picked
-    /// by its Fresnel weight, as a light tracer does.
+    /// and down both branches of a dielectric at its first few vertices
+    /// where both go on (the splat's tail). Off, each branch is picked by
+    /// its Fresnel weight, as a light tracer does.
     pub branching: bool,
 }
 
@@ -97,7 +97,8 @@ impl Default for ReferenceOptions {
 pub struct ReferenceStats {
     /// Photons traced per light.
     pub photons: u64,
-    /// Photons splatted into the image.
+    /// Landings splatted into the image (a photon that follows both
+    /// branches, [`ReferenceOptions::branching`], may land several times).
     pub splats: u64,
     /// Wall time, seconds.
     pub seconds: Float,
@@ -357,6 +358,7 @@ fn trace_stratified(
         .map(|cs| Prefixes::new(cs));
     let side = (BATCH as Float).sqrt() as u64;
     let mut history: Vec<Interaction> = Vec::with_capacity(options.max_depth as usize);
+    let mut stack = Vec::new();
     for i in 0..BATCH {
         let (sx, sy) = ((i % side) as Float, (i / side) as Float);
         let u1 = (sx + rng.uniform()) / side as Float;
@@ -378,7 +380,9 @@ fn trace_stratified(
                 flux,
                 &mut rng,
                 &mut history,
+                &mut stack,
                 live,
+                SPLITS,
                 land,
             ),
             None => trace_photon(
@@ -451,7 +455,7 @@ pub(crate) fn trace_photon(
 
 /// The dielectric vertices of one photon of [`trace_branching`] that
 /// follow both branches; past them, one branch is picked.
-pub const SPLITS: u32 = 16;
+pub(crate) const SPLITS: u32 = 16;
 
 /// Chain types as a trie of their prefixes, for [`trace_branching`]: node
 /// 0 is the empty prefix.
@@ -459,6 +463,8 @@ pub(crate) struct Prefixes {
     /// Per node, the node after a reflection and after a refraction
     /// ([`NO_NODE`]: no chain goes on so).
     next: Vec<[u32; 2]>,
+    /// Per node, whether its prefix is a chain itself.
+    chain: Vec<bool>,
 }
 
 /// No node of [`Prefixes`].
@@ -468,12 +474,14 @@ impl Prefixes {
     /// The trie of `chains`' prefixes.
     pub(crate) fn new(chains: &[ChainType]) -> Self {
         let mut next = vec![[NO_NODE; 2]];
+        let mut chain = vec![false];
         for c in chains {
             let mut n = 0;
             for &k in &c.0 {
                 let slot = next[n][k as usize];
                 n = if slot == NO_NODE {
                     next.push([NO_NODE; 2]);
+                    chain.push(false);
                     let m = next.len() - 1;
                     next[n][k as usize] = m as u32;
                     m
@@ -481,8 +489,9 @@ impl Prefixes {
                     slot as usize
                 };
             }
+            chain[n] = true;
         }
-        Prefixes { next }
+        Prefixes { next, chain }
     }
 
     /// The node after `k` from `node`, if a chain goes on so.
@@ -504,12 +513,16 @@ impl Prefixes {
 ///   first); past them one is picked with its weight.
 ///
 /// Each is an exact sum or an unbiased sample of the vertex's two
-/// branches, so the landings' expected sum is the light tracer's, and
-/// none of the photons is spent on a chain that is not asked for. (The
-/// splat's tail: its minor chains are a few per mille of the light, most
-/// of it behind rare reflections, e.g. TRRRT in a glass slab, which a
-/// Fresnel pick takes once in 10^4 photons, while a photon that follows
-/// both branches at each internal bounce lands along it every time it can.)
+/// branches, so the landings' expected sum is the light tracer's, and no
+/// photon follows a branch that cannot end as a chain asked for (it may
+/// still land after a prefix of one: not splatted). (The splat's tail: its
+/// minor chains are a few per mille of the light, most of it behind rare
+/// reflections, e.g. TRRRT in a glass slab, which a Fresnel pick takes
+/// once in 10^4 photons, while a photon that follows both branches at each
+/// internal bounce lands along it every time it can.)
+///
+/// `history` and `stack` are scratch space kept from photon to photon;
+/// `splits` is the most vertices that follow both branches.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn trace_branching(
     world: &World,
@@ -518,15 +531,13 @@ pub(crate) fn trace_branching(
     flux: Rgb,
     rng: &mut Pcg32,
     history: &mut Vec<Interaction>,
+    stack: &mut Vec<Branching>,
     live: &Prefixes,
+    mut splits: u32,
     land: &mut Landing<'_>,
 ) {
-    let mut splits = SPLITS;
-    // Branches still to follow: ray, flux, the history's length before
-    // it and the interaction it adds (the history's prefix is intact when
-    // it is popped: the subtree followed first only wrote past it), and
-    // its node of `live`.
-    let mut stack: Vec<(Ray, Rgb, usize, Option<Interaction>, u32)> = vec![(ray, flux, 0, None, 0)];
+    stack.clear();
+    stack.push((ray, flux, 0, None, 0));
     while let Some((mut ray, mut flux, depth, kind, mut node)) = stack.pop() {
         history.truncate(depth);
         history.extend(kind);
@@ -536,7 +547,9 @@ pub(crate) fn trace_branching(
             let wi = -fc.d;
             let material = world.material(&hit);
             if let Material::Diffuse { albedo } = material {
-                land(history, &hit.p, ng, ns, wi, *albedo * flux);
+                if live.chain[node as usize] {
+                    land(history, &hit.p, ng, ns, wi, *albedo * flux);
+                }
                 break;
             }
             if history.len() >= max_depth as usize {
@@ -588,6 +601,12 @@ pub(crate) fn trace_branching(
     }
 }
 
+/// A branch of [`trace_branching`] still to follow: ray, flux, the
+/// history's length before it and the interaction it adds (the history's
+/// prefix is intact when it is popped: the subtree followed first only
+/// wrote past it), and its node of the chains' trie.
+pub(crate) type Branching = (Ray, Rgb, usize, Option<Interaction>, u32);
+
 /// Connects a diffuse landing point to the pinhole camera.
 pub(crate) fn splat(
     world: &World,
@@ -604,5 +623,109 @@ pub(crate) fn splat(
     };
     if let Some(w) = transport::camera_weight(world, x, ng, ns, wi) {
         out.push((py as u32 * cam.width + px as u32, weight * w));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// For the same rays from the light, the landings' flux along a set of
+    /// chains has the same expectation whether every branch is picked by
+    /// its Fresnel weight ([`trace_photon`]), the chains' prefixes prune
+    /// the picks ([`trace_branching`] with no splits), or the branches
+    /// split at every vertex: the three totals agree within four of their
+    /// standard errors (from each ray's repeated traces), and splitting
+    /// has a fraction of the picks' spread.
+    #[test]
+    fn branching_keeps_the_light_tracers_expectation() {
+        let dir = tempfile::tempdir().unwrap();
+        let g = crate::scene::generate::generate("slab", Some(8)).unwrap();
+        crate::scene::generate::write(&g, dir.path()).unwrap();
+        let scene = crate::scene::load(&dir.path().join("slab.toml"))
+            .unwrap()
+            .scene;
+        let world = World::new(&scene);
+        let chains: Vec<ChainType> = ["TT", "TRT", "TRRT", "TRRRT", "RT", "R"]
+            .iter()
+            .map(|c| c.parse().unwrap())
+            .collect();
+        let wanted: std::collections::HashSet<&[Interaction]> =
+            chains.iter().map(|c| c.0.as_slice()).collect();
+        let live = Prefixes::new(&chains);
+        let specular: Vec<&crate::scene::Triangle> = scene
+            .triangles
+            .iter()
+            .filter(|t| scene.materials[t.material as usize].is_specular())
+            .collect();
+        let o = world.lights[0].position;
+        let mut aim = Pcg32::new(5, 0);
+        let (rays, repeats) = (400, 64);
+        // Per estimator: the total of the rays' means, and its variance.
+        let mut totals = [(0.0, 0.0); 3];
+        let (mut history, mut stack) = (Vec::new(), Vec::new());
+        for j in 0..rays {
+            let t = specular[(aim.uniform() * specular.len() as Float) as usize % specular.len()];
+            let (a, b) = (aim.uniform().sqrt(), aim.uniform());
+            let x = t.p[0] * (1.0 - a) + t.p[1] * (a * (1.0 - b)) + t.p[2] * (a * b);
+            let ray = Ray::new(o, (x - o).normalize());
+            for (e, total) in totals.iter_mut().enumerate() {
+                let mut rng = Pcg32::new(11 + e as u64, j);
+                let samples: Vec<Float> = (0..repeats)
+                    .map(|_| {
+                        let mut sum = 0.0;
+                        let land = &mut |h: &[Interaction], _: &Vec3, _, _, _, w: Rgb| {
+                            if wanted.contains(h) {
+                                sum += w.luminance();
+                            }
+                        };
+                        history.clear();
+                        match e {
+                            0 => {
+                                trace_photon(&world, 8, ray, Rgb::ONE, &mut rng, &mut history, land)
+                            }
+                            _ => trace_branching(
+                                &world,
+                                8,
+                                ray,
+                                Rgb::ONE,
+                                &mut rng,
+                                &mut history,
+                                &mut stack,
+                                &live,
+                                if e == 1 { 0 } else { SPLITS },
+                                land,
+                            ),
+                        }
+                        sum
+                    })
+                    .collect();
+                let n = repeats as Float;
+                let mean = samples.iter().sum::<Float>() / n;
+                let var = samples.iter().map(|s| (s - mean).powi(2)).sum::<Float>() / (n - 1.0);
+                total.0 += mean;
+                total.1 += var / n;
+            }
+        }
+        let [(picks, vp), (pruned, v0), (split, vs)] = totals;
+        eprintln!(
+            "totals: picks {picks:.5} +- {:.5}, pruned {pruned:.5} +- {:.5}, split {split:.5} +- {:.5}",
+            vp.sqrt(),
+            v0.sqrt(),
+            vs.sqrt()
+        );
+        assert!(split > 0.0);
+        assert!(
+            (picks - split).abs() < 4.0 * (vp + vs).sqrt(),
+            "picks {picks} split {split}"
+        );
+        assert!(
+            (pruned - split).abs() < 4.0 * (v0 + vs).sqrt(),
+            "pruned {pruned} split {split}"
+        );
+        assert!(
+            vs < 0.25 * vp,
+            "splitting did not cut the spread: {vs} vs {vp}"
+        );
     }
 }

@@ -228,7 +228,7 @@ const COMPLETION_MARGIN: Float = 1.25;
 /// Each follows both branches at its first dielectric vertices
 /// ([`reference::trace_branching`]): on the field tuning slab (256 x 256,
 /// no budget, a tail of 0.21%) the 885k photons of four times this count
-/// took 0.6 s more than as many picking one branch each (4.5 s against
+/// took 0.5 s more than as many picking one branch each (4.5 s against
 /// 4.0 s, relMSE 4.7e-5 against 7.5e-5); this count took 4.1 s for
 /// 5.0e-5.
 const TAIL_PHOTONS: u64 = 1 << 20;

@@ -138,13 +138,14 @@ impl Ctx<'_, '_> {
             // forced round, where nothing else is open: the roots are
             // timed on a few of themselves, and what they leave open after
             // the first group.
+            let forced = open.is_empty();
             let mut per_open = self.completion_cost(&open, COST_PROBES);
-            let per_left = if open.is_empty() {
+            let mut per_left = if forced {
                 self.completion_cost(&selected, COST_PROBES / 8)
             } else {
                 per_open
             };
-            let mut untimed = open.is_empty();
+            let mut untimed = forced;
 
             stats.rounds += 1;
             let mut selected = selected.into_iter();
@@ -181,24 +182,30 @@ impl Ctx<'_, '_> {
                     absorb(film, stats, &mut open, u);
                 }
                 stats.reached.groups += 1;
-                if untimed && !fixed {
+                // (Timed just now: not again before a stop.)
+                let mut timed = false;
+                if untimed && !fixed && !open.is_empty() {
                     per_open = self.completion_cost(&open, COST_PROBES / 4);
-                    untimed = false;
+                    (untimed, timed) = (false, true);
                 }
-                let reserve = |per_open: Float, left: usize| {
+                let reserve = |per_open: Float, per_left: Float, left: usize| {
                     self.reserve.store(
                         (per_open * open.len() as Float + per_left * left as Float) as u64,
                         std::sync::atomic::Ordering::Relaxed,
                     )
                 };
-                reserve(per_open, selected.len());
+                reserve(per_open, per_left, selected.len());
                 // Before stopping for the completion's time, its cost is
                 // timed again on what is open now: the children of the
                 // round's splits cost less to complete than the open list
-                // it was timed on.
-                if self.stopped() && !fixed {
+                // it was timed on (outside the forced round, the ones left
+                // in it too).
+                if self.stopped() && !fixed && !timed {
                     per_open = self.completion_cost(&open, COST_PROBES);
-                    reserve(per_open, selected.len());
+                    if !forced {
+                        per_left = per_open;
+                    }
+                    reserve(per_open, per_left, selected.len());
                 }
                 if self.stopped() {
                     open.extend(selected);
