@@ -547,16 +547,17 @@ fn the_tails_branching_trace_matches_the_light_tracer() {
         (f, st.noise.unwrap())
     };
     let total = |f: &Film| f.pixels.iter().map(|p| p.luminance()).sum::<f64>();
+    // relMSE of `a` against `b`, as `compare` takes it (bias above 1% of
+    // `b`'s brightest pixel).
+    let against = |a: &Film, b: &Film| {
+        let max = b.pixels.iter().map(|p| p.luminance()).fold(0.0, f64::max);
+        compare(a, b, 0.01 * max).unwrap()
+    };
 
     let some = chains("TRT,TRRT,TRRRT");
     let (plain, plain_noise) = run(&some, 1 << 22, 21, false);
     let (tail, tail_noise) = run(&some, 1 << 20, 22, true);
-    let max = plain
-        .pixels
-        .iter()
-        .map(|p| p.luminance())
-        .fold(0.0, f64::max);
-    let m = compare(&tail, &plain, 0.01 * max).unwrap();
+    let m = against(&tail, &plain);
     let ratio = total(&tail) / total(&plain);
     eprintln!(
         "TRT, TRRT, TRRRT: relmse {:.3e}, totals' ratio {ratio:.4}; noise: tail \
@@ -583,12 +584,7 @@ fn the_tails_branching_trace_matches_the_light_tracer() {
     let (tail, tail_noise) = run(&minors, photons, 22, true);
     // The plain tracer's noise at the tail's photon count.
     let plain_at = plain_noise * (plain_photons / photons) as f64;
-    let max = plain
-        .pixels
-        .iter()
-        .map(|p| p.luminance())
-        .fold(0.0, f64::max);
-    let m = compare(&tail, &plain, 0.01 * max).unwrap();
+    let m = against(&tail, &plain);
     eprintln!(
         "minor chains: relmse {:.3e}; noise: tail {tail_noise:.3e}, plain {plain_noise:.3e} \
          ({plain_at:.3e} at the tail's photons)",
