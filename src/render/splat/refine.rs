@@ -105,8 +105,15 @@ impl Ctx<'_, '_> {
             // The forced round's stakes are all infinite: its roots go by
             // the flux their completion would leave to photons, so that a
             // budget ending in it leaves unsplit those whose beams are
-            // spread as well whole.
-            if !fixed {
+            // spread as well whole (ranked only there: the other rounds
+            // sort in place).
+            let order = |a: &Open, b: &Open| {
+                b.error
+                    .total_cmp(&a.error)
+                    .then(a.root.cmp(&b.root))
+                    .then(a.key.cmp(&b.key))
+            };
+            if !fixed && selected.iter().any(|o| o.error.is_infinite()) {
                 let mut keyed: Vec<(Float, Open)> = selected
                     .into_par_iter()
                     .map(|o| {
@@ -122,10 +129,11 @@ impl Ctx<'_, '_> {
                     b.error
                         .total_cmp(&a.error)
                         .then(rb.total_cmp(ra))
-                        .then(a.root.cmp(&b.root))
-                        .then(a.key.cmp(&b.key))
+                        .then(order(a, b))
                 });
                 selected = keyed.into_iter().map(|(_, o)| o).collect();
+            } else if !fixed {
+                selected.sort_unstable_by(order);
             }
             // A full queue: the rest of the work goes depth first.
             let policy = if open.len() + 4 * selected.len() > MAX_OPEN {
