@@ -278,6 +278,17 @@ pub struct RenderArgs {
     /// Leave out direct light (caustics only, as `reference --chains` renders).
     #[arg(long)]
     pub no_direct_light: bool,
+    /// Paths traced from each diffuse point the camera reaches behind its
+    /// own specular bounces for its indirect light (light after more
+    /// diffuse vertices, next-event estimation at each; default 64).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=65536))]
+    pub indirect_paths: Option<u32>,
+    /// Photons per light light-traced for the indirect light of the
+    /// diffuse points the camera sees directly (landings after a photon's
+    /// first diffuse vertex; 0: none; default 2^22; under --seconds the
+    /// trace runs for 15% of the budget instead).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 36)))]
+    pub indirect_photons: Option<u64>,
     /// Adaptive refinement: after each pass, re-integrate the pixels off
     /// the line through their neighbours (a second difference) over a
     /// quadtree of cells down to 2^-L of a pixel side, splitting where a
@@ -495,6 +506,12 @@ pub struct ReferenceArgs {
     /// does (e.g. Mitsuba's `ptracer`).
     #[arg(long)]
     pub direct: bool,
+    /// With `--chains` or `--caustics`: also splat the landings after a
+    /// photon's first diffuse vertex (light with more diffuse vertices), as
+    /// a renderer without the restriction does; without them every landing
+    /// is splatted.
+    #[arg(long)]
+    pub indirect: bool,
     /// Seed of the random streams.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

@@ -384,6 +384,11 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
     {
         return Err(Error::Invalid(format!("--seconds {s} must be positive")));
     }
+    if a.indirect && !a.caustics && a.chains.is_none() {
+        return Err(Error::Invalid(
+            "--indirect does not apply: without --chains or --caustics every landing is splatted; leave it out".into(),
+        ));
+    }
     if a.direct && !a.caustics && a.chains.is_none() {
         return Err(Error::Invalid(
             "--direct does not apply: without --chains or --caustics every photon is splatted, direct light included; leave it out".into(),
@@ -414,6 +419,8 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
             )));
         }
         Some(d) => d,
+        // Every path: to the scene's depth, as the render goes.
+        None if chains.is_none() => scene.render.max_depth,
         None => longest.max(16),
     };
     let (w, h) = (scene.camera.width, scene.camera.height);
@@ -423,6 +430,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         super::limits::image_bytes(w, h, if a.halves { 3 } else { 1 }),
     );
     need.check(max_memory())?;
+    let every = chains.is_none();
     let options = render::reference::ReferenceOptions {
         photons: a.photons,
         seed: a.seed,
@@ -434,6 +442,11 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         until_batches: None,
         // The reference stays the plain light tracer (Fresnel picks).
         branching: false,
+        later: if every || a.indirect {
+            render::reference::LaterLandings::All
+        } else {
+            render::reference::LaterLandings::None
+        },
     };
     // What the parts of one reference must agree on.
     let spec = serde_json::json!({
@@ -442,6 +455,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
             "seed": options.seed,
             "chains": options.chains.as_ref().map(|cs| cs.iter().map(|c| c.to_string()).collect::<Vec<_>>()),
             "max_depth": options.max_depth,
+            "later": format!("{:?}", options.later),
             "seconds": options.seconds,
         }
     })

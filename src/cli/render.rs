@@ -205,6 +205,26 @@ pub fn render(a: RenderArgs) -> Result<()> {
             tuples,
         }),
         direct_light: !a.no_direct_light,
+        // Off with --no-direct-light unless asked for (caustics alone, to
+        // compare with `reference --chains`).
+        indirect: (a.indirect_paths.map_or(!a.no_direct_light, |n| n > 0)
+            || a.indirect_photons.map_or(!a.no_direct_light, |n| n > 0))
+        .then(|| render::indirect::Indirect {
+            paths: a.indirect_paths.unwrap_or(if a.no_direct_light {
+                0
+            } else {
+                render::indirect::Indirect::PATHS
+            }),
+            photons: a.indirect_photons.unwrap_or(if a.no_direct_light {
+                0
+            } else {
+                render::indirect::Indirect::PHOTONS
+            }),
+            // Mitsuba's max_depth - 1: the specular vertices of the
+            // longest chain plus its diffuse one.
+            max_vertices: a.max_depth.unwrap_or(scene.render.max_depth) + 1,
+            seed: render::indirect::Indirect::SEED,
+        }),
         // One pass, or a budget (whose first pass may be all the splat
         // leaves it): the direct light is integrated over the pixels where
         // it has an edge (a fixed number of progressive passes and the
@@ -357,6 +377,12 @@ pub fn render(a: RenderArgs) -> Result<()> {
             stats.edge_pixels, stats.edge_rays
         );
     }
+    if stats.indirect_photons > 0 {
+        eprintln!(
+            "indirect light: {} photons per light light-traced (landings after a diffuse vertex, seen directly)",
+            stats.indirect_photons
+        );
+    }
     if let Some(u) = &stats.ungathered {
         eprintln!(
             "behind camera bounces: the tail's {} chains not gathered ({:.2}% of the directly seen caustics: about that share of the caustics seen through the camera's bounces is missing)",
@@ -396,6 +422,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "ungathered": stats.ungathered,
             "edge_pixels": stats.edge_pixels,
             "edge_rays": stats.edge_rays,
+            "indirect_photons": stats.indirect_photons,
             "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
             "stage_thread_seconds": {
                 "tiles": stats.tile_ns as f64 * 1e-9,

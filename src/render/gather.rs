@@ -349,6 +349,21 @@ pub(crate) fn direct(world: &World, options: &RenderOptions, dp: &integrator::Di
     }
 }
 
+/// The light at `dp` that the camera samples estimate whatever the
+/// caustics: direct light and, where the options ask for it, the indirect
+/// light ([`super::indirect`]).
+pub(crate) fn diffuse(
+    world: &World,
+    options: &RenderOptions,
+    dp: &integrator::DiffusePoint,
+) -> Rgb {
+    let mut l = direct(world, options, dp);
+    if let Some(i) = &options.indirect {
+        l += super::indirect::radiance(world, dp, i);
+    }
+    l
+}
+
 /// The film position of sample `s` of `spp` in pixel `(x, y)`, the pattern
 /// shifted by the pass's `offset` (modulo the pixel).
 fn sample_position((x, y): (u32, u32), s: u32, spp: u32, offset: (Float, Float)) -> (Float, Float) {
@@ -445,7 +460,7 @@ pub(crate) fn estimate(
             let mut sum = Rgb::ZERO;
             for &(x, y) in slot {
                 let mut shade = |dp: &integrator::DiffusePoint| {
-                    let mut l = direct(world, options, dp);
+                    let mut l = diffuse(world, options, dp);
                     if let Some(c) = caustics.filter(|_| options.gathers_at(dp)) {
                         l += c.radiance(dp, cstats);
                     }
@@ -469,7 +484,7 @@ pub(crate) fn estimate(
                 if options.gathers_at(dp) {
                     points.push((i, t, *dp));
                 }
-                direct(world, options, dp)
+                diffuse(world, options, dp)
             };
             sum += integrator::radiance_with_throughput(
                 world,

@@ -3,8 +3,10 @@
 //! render ([`super::render`]) is the sum of the integrators the options
 //! ask for: the light-side splat of the directly seen caustics
 //! ([`Splat`]), and the gather of the camera samples ([`super::gather::Gather`],
-//! with adaptive refinement inside its passes); the unbiased light tracer
-//! ([`LightTracer`]) is one too.
+//! with adaptive refinement inside its passes), and the light-traced
+//! indirect light of the diffuse points the camera sees directly
+//! ([`IndirectLight`]); the unbiased light tracer ([`LightTracer`]) is one
+//! too.
 
 use crate::math::Float;
 
@@ -112,5 +114,61 @@ impl Integrator for LightTracer<'_, '_> {
         let s = self.trace_into(schedule, film);
         stats.samples += s.photons;
         stats.passes = 1;
+    }
+}
+
+/// The indirect light of the diffuse points the camera sees directly
+/// ([`super::indirect`]): photons from every light over the whole sphere,
+/// splatted at each landing after their first diffuse vertex (the first
+/// landings are the other integrators' direct light and caustics).
+pub struct IndirectLight<'w, 's> {
+    /// The scene.
+    pub world: &'w World<'s>,
+    /// Photons, depth and seed.
+    pub settings: super::indirect::Indirect,
+    /// The share of the photon batches to trace.
+    pub part: Part,
+}
+
+impl Integrator for IndirectLight<'_, '_> {
+    fn render_into(
+        &self,
+        schedule: &Schedule,
+        film: &mut ExactFilm,
+        stats: &mut RenderStats,
+        _progress: &(dyn Fn(&TileDone) + Sync),
+    ) {
+        let budget = schedule
+            .seconds
+            .map(|t| super::indirect::Indirect::SHARE * t);
+        let options = ReferenceOptions {
+            photons: if budget.is_some() {
+                1 << 40
+            } else {
+                self.settings.photons
+            },
+            seed: self.settings.seed,
+            chains: Some(Vec::new()),
+            later: reference::LaterLandings::All,
+            // (`max_depth` specular vertices and the landing.)
+            max_depth: self.settings.max_vertices.saturating_sub(1),
+            // (In a replay the stop point says where the trace ended.)
+            seconds: budget.filter(|_| schedule.until.is_none()),
+            stop: schedule.stop.clone(),
+            part: self.part,
+            until_batches: schedule.until.map(|u| u.indirect_batches),
+            branching: false,
+        };
+        let (f, s) = reference::light_trace_exact(self.world, &options, &|_| {});
+        if let Some(i) = f.overflow {
+            let w = film.width;
+            stats.first_invalid = Some(format!(
+                "pixel ({}, {}) of the light-traced indirect light left the range of the exact sums",
+                i as u32 % w,
+                i as u32 / w
+            ));
+        }
+        film.merge(&f);
+        stats.indirect_photons = s.photons;
     }
 }

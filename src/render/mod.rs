@@ -12,6 +12,7 @@ pub mod exact;
 pub mod false_color;
 pub mod film;
 pub mod gather;
+pub mod indirect;
 pub mod integrator;
 pub mod integrators;
 pub mod output;
@@ -58,6 +59,9 @@ pub struct RenderOptions {
     /// Add direct light at diffuse points (off: caustics only, to compare
     /// with a light tracer restricted to the same chains).
     pub direct_light: bool,
+    /// Add the indirect light at diffuse points (paths with more diffuse
+    /// vertices, [`indirect`]); `None`: light with one diffuse vertex only.
+    pub indirect: Option<indirect::Indirect>,
     /// Also count, per pixel, this caustic work per camera sample
     /// ([`RenderStats::counts`]).
     pub count: Option<FalseColor>,
@@ -99,6 +103,7 @@ impl Default for RenderOptions {
             tile: 16,
             caustics: None,
             direct_light: true,
+            indirect: None,
             count: None,
             adaptive: None,
             direct_edges: None,
@@ -152,6 +157,9 @@ pub struct RenderStats {
     pub edge_pixels: u64,
     /// Camera rays the edge test and integration traced.
     pub edge_rays: u64,
+    /// Photons per light light-traced for the indirect light
+    /// ([`integrators::IndirectLight`]).
+    pub indirect_photons: u64,
 }
 
 /// The splat's tail chains, which the gather behind the camera's specular
@@ -264,6 +272,16 @@ pub fn render_scheduled(
     // The splat runs first (its share of a time budget comes first), its
     // statistics after the gather's, so that the gather's pixels are
     // checked first; the sums are exact, so the order does not change them.
+    // The light-traced indirect light first, for its share of a budget.
+    let mut indirect_stats = RenderStats::default();
+    if let Some(i) = options.indirect.filter(|i| i.photons > 0) {
+        let lt = integrators::IndirectLight {
+            world,
+            settings: i,
+            part: options.part,
+        };
+        lt.render_into(schedule, &mut film, &mut indirect_stats, progress);
+    }
     let mut splat_stats = RenderStats::default();
     if let Some(s) = &splat {
         s.render_into(schedule, &mut film, &mut splat_stats, progress);
@@ -279,6 +297,8 @@ pub fn render_scheduled(
         stats.first_invalid = stats.first_invalid.take().or(splat_stats.first_invalid);
         stats.splat = splat_stats.splat;
     }
+    stats.indirect_photons = indirect_stats.indirect_photons;
+    stats.first_invalid = stats.first_invalid.take().or(indirect_stats.first_invalid);
     if let (None, Some(i)) = (&stats.first_invalid, film.overflow) {
         let w = film.width as usize;
         stats.first_invalid = Some(format!(
@@ -290,6 +310,7 @@ pub fn render_scheduled(
     if schedule.interrupted() || schedule.until.is_some() {
         stats.stopped = Some(schedule::StopPoint {
             tiles: stats.tiles,
+            indirect_batches: stats.indirect_photons / reference::BATCH,
             ..stats.splat.reached
         });
     }

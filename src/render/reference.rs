@@ -74,6 +74,47 @@ pub struct ReferenceOptions {
     /// where both go on (the splat's tail). Off, each branch is picked by
     /// its Fresnel weight, as a light tracer does.
     pub branching: bool,
+    /// Which landings after a photon's first diffuse vertex are splatted
+    /// too (the photon then goes on diffusely, [`LaterLandings`]); the
+    /// chains above choose among first landings only.
+    pub later: LaterLandings,
+}
+
+/// The landings of a photon after its first diffuse vertex that a light
+/// trace splats: light with two or more diffuse vertices (diffuse
+/// interreflection, a caustic that lands and reflects on), the rest of
+/// what a light tracer such as Mitsuba's `ptracer` renders. Each is the
+/// photon's flux times the albedo, as a first landing is; past the first
+/// diffuse vertex the photon bounces with the cosine-weighted adjoint BSDF
+/// ([`crate::transport::diffuse::bounce`]) and, from its second diffuse
+/// vertex on, Russian roulette. A path has at most `max_depth + 1`
+/// scattering vertices (Mitsuba's `max_depth - 1`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LaterLandings {
+    /// None: a photon ends at its first diffuse vertex.
+    #[default]
+    None,
+    /// Every later landing.
+    All,
+    /// Those of photons whose first vertex is diffuse: the light the
+    /// camera's indirect paths render ([`super::indirect`]).
+    LightDiffuse,
+    /// Those of photons whose first vertex is specular: a caustic that
+    /// lands and reflects on.
+    LightSpecular,
+}
+
+impl LaterLandings {
+    /// Whether a later landing of a photon whose first vertex was
+    /// specular (or not) is splatted.
+    fn takes(self, first_specular: bool) -> bool {
+        match self {
+            LaterLandings::None => false,
+            LaterLandings::All => true,
+            LaterLandings::LightDiffuse => !first_specular,
+            LaterLandings::LightSpecular => first_specular,
+        }
+    }
 }
 
 impl Default for ReferenceOptions {
@@ -88,6 +129,7 @@ impl Default for ReferenceOptions {
             part: Part::WHOLE,
             until_batches: None,
             branching: false,
+            later: LaterLandings::None,
         }
     }
 }
@@ -158,7 +200,7 @@ pub fn light_trace_exact(
     let aimed = options
         .chains
         .as_ref()
-        .filter(|cs| cs.iter().all(|c| !c.0.is_empty()));
+        .filter(|cs| options.later == LaterLandings::None && cs.iter().all(|c| !c.0.is_empty()));
     let specular_box = aimed.map(|_| {
         scene
             .triangles
@@ -367,8 +409,9 @@ fn trace_stratified(
             continue;
         };
         history.clear();
-        let land = &mut |h: &[Interaction], p: &Vec3, ng, ns, wi, w| {
-            if wanted.as_ref().is_none_or(|w| w.contains(h)) {
+        let land = &mut |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w| {
+            // (`None`: a later landing, which `trace_paths` has checked.)
+            if h.is_none_or(|h| wanted.as_ref().is_none_or(|w| w.contains(h))) {
                 splat(world, p, ng, ns, wi, w, out);
             }
         };
@@ -383,15 +426,16 @@ fn trace_stratified(
                 &mut stack,
                 live,
                 SPLITS,
-                land,
+                &mut |h, p, ng, ns, wi, w| land(Some(h), p, ng, ns, wi, w),
             ),
-            None => trace_photon(
+            None => trace_paths(
                 world,
                 options.max_depth,
                 ray,
                 flux,
                 &mut rng,
                 &mut history,
+                options.later,
                 land,
             ),
         }
@@ -409,12 +453,51 @@ pub(crate) type Landing<'a> = dyn FnMut(&[Interaction], &Vec3, Vec3, Vec3, Vec3,
 pub(crate) fn trace_photon(
     world: &World,
     max_depth: u32,
-    mut ray: Ray,
-    mut flux: Rgb,
+    ray: Ray,
+    flux: Rgb,
     rng: &mut Pcg32,
     history: &mut Vec<Interaction>,
     land: &mut Landing<'_>,
 ) {
+    let land = &mut |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w| {
+        if let Some(h) = h {
+            land(h, p, ng, ns, wi, w);
+        }
+    };
+    trace_paths(
+        world,
+        max_depth,
+        ray,
+        flux,
+        rng,
+        history,
+        LaterLandings::None,
+        land,
+    );
+}
+
+/// A landing of [`trace_paths`]: the specular history of a first landing
+/// (`None` for a later one), then as [`Landing`].
+type AnyLanding<'a> = dyn FnMut(Option<&[Interaction]>, &Vec3, Vec3, Vec3, Vec3, Rgb) + 'a;
+
+/// [`trace_photon`], going on past the first diffuse vertex to the later
+/// landings `later` asks for (each handed to `land` with no history).
+#[allow(clippy::too_many_arguments)]
+fn trace_paths(
+    world: &World,
+    max_depth: u32,
+    mut ray: Ray,
+    mut flux: Rgb,
+    rng: &mut Pcg32,
+    history: &mut Vec<Interaction>,
+    later: LaterLandings,
+    land: &mut AnyLanding<'_>,
+) {
+    // Scattering vertices so far, diffuse ones, and whether the first was
+    // specular; roulette is relative to the emitted flux.
+    let (mut vertices, mut diffuse) = (0u32, 0u32);
+    let mut first_specular = false;
+    let emitted = flux.max_channel();
     loop {
         let Some(hit) = world.intersect(&ray) else {
             return;
@@ -424,12 +507,38 @@ pub(crate) fn trace_photon(
         let wi = -fc.d;
         let material = world.material(&hit);
         if let Material::Diffuse { albedo } = material {
-            land(history, &hit.p, ng, ns, wi, *albedo * flux);
+            if diffuse == 0 {
+                land(Some(history), &hit.p, ng, ns, wi, *albedo * flux);
+                if later == LaterLandings::None {
+                    return;
+                }
+            } else if later.takes(first_specular) {
+                land(None, &hit.p, ng, ns, wi, *albedo * flux);
+            }
+            if vertices >= max_depth {
+                return;
+            }
+            if diffuse > 0 {
+                match transport::diffuse::roulette(flux * (1.0 / emitted), rng.uniform()) {
+                    Some(f) => flux = f * emitted,
+                    None => return,
+                }
+            }
+            let u = [rng.uniform(), rng.uniform()];
+            let Some((dir, w)) = transport::diffuse::bounce(ng, ns, wi, *albedo, Carried::Flux, u)
+            else {
+                return;
+            };
+            flux *= w;
+            vertices += 1;
+            diffuse += 1;
+            ray = world.spawn(hit.p, hit.ng, dir);
+            continue;
+        }
+        if vertices >= max_depth {
             return;
         }
-        if history.len() >= max_depth as usize {
-            return;
-        }
+        first_specular |= vertices == 0;
         // A dielectric's branch is picked with its Fresnel weight (the pick
         // is the weight); a lone reflection scales the flux (a conductor's
         // reflectance; one for a mirror and under total internal reflection).
@@ -448,7 +557,10 @@ pub(crate) fn trace_photon(
             return;
         }
         let dir = branch.dir;
-        history.push(kind);
+        if diffuse == 0 {
+            history.push(kind);
+        }
+        vertices += 1;
         ray = world.spawn(hit.p, hit.ng, dir);
     }
 }

@@ -37,6 +37,9 @@ pub struct StopPoint {
     /// budget, or none reached).
     #[serde(default)]
     pub completion_samples: u32,
+    /// Photon batches of the light-traced indirect light done (of the part's).
+    #[serde(default)]
+    pub indirect_batches: u64,
     /// Camera tiles done, pass by pass (a pass's tiles in their order).
     pub tiles: u64,
 }

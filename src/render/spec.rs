@@ -36,6 +36,8 @@ pub struct RenderSpec {
     pub min_throughput: Float,
     /// Direct light is added.
     pub direct_light: bool,
+    /// The indirect light (paths with more diffuse vertices).
+    pub indirect: Option<super::indirect::Indirect>,
     /// The caustics, when the render has chains.
     pub caustics: Option<CausticsSpec>,
     /// Adaptive refinement.
@@ -168,6 +170,7 @@ impl RenderSpec {
             camera_specular_depth: options.path.max_depth,
             min_throughput: options.path.min_throughput,
             direct_light: options.direct_light,
+            indirect: options.indirect,
             caustics,
             adaptive: options.adaptive,
             splat: options.splat,

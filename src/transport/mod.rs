@@ -6,6 +6,7 @@
 //! against these functions, so a change to the physics is made once.
 
 pub mod camera;
+pub mod diffuse;
 pub mod scatter;
 
 pub use camera::{camera_importance, camera_weight};

@@ -377,6 +377,7 @@ pub fn splat_scheduled(
                 part,
                 until_batches: schedule.until.map(|u| u.tail_batches),
                 branching: true,
+                later: super::reference::LaterLandings::None,
             },
             &|_| {},
         );

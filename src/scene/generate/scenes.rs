@@ -1,4 +1,5 @@
-//! The five shipped scenes.
+//! The shipped scenes, and the closed box that tests the transport
+//! around them.
 
 use std::fmt::Write;
 
@@ -21,7 +22,7 @@ pub struct GeneratedScene {
 }
 
 /// Names accepted by [`generate`].
-pub const SCENE_NAMES: &[&str] = &["slab", "pool", "ring", "sphere", "plates"];
+pub const SCENE_NAMES: &[&str] = &["slab", "pool", "ring", "sphere", "plates", "box"];
 
 /// Makes scene `name` with tessellation `resolution` (quads per side of a
 /// heightfield, segments around a ring or sphere; `None`: the shipped default).
@@ -39,6 +40,7 @@ pub fn generate(name: &str, resolution: Option<u32>) -> Result<GeneratedScene> {
         "ring" => Ok(ring(resolution.unwrap_or(128))),
         "sphere" => Ok(ball(resolution.unwrap_or(48))),
         "plates" => Ok(plates(resolution.unwrap_or(1))),
+        "box" => Ok(closed_box(resolution.unwrap_or(32))),
         _ => Err(Error::Invalid(format!(
             "unknown scene '{name}': expected one of {}",
             SCENE_NAMES.join(", ")
@@ -266,6 +268,69 @@ fn ring(n: u32) -> GeneratedScene {
         resolution: n,
         toml,
         meshes: vec![("floor.obj".into(), floor(3.0)), ("ring.obj".into(), m)],
+    }
+}
+
+/// A closed box `[-1, 1]^3` (walls facing in: white floor, ceiling and
+/// back, red left, green right, a white front wall behind the camera) with
+/// a glass ball and a gold ball on the floor and a point light under the
+/// ceiling: most of its light reaches the camera after two or more diffuse
+/// vertices (Mitsuba's `max_depth` 8).
+fn closed_box(n: u32) -> GeneratedScene {
+    let n = n.max(4);
+    let mut toml = head(
+        "box",
+        "a closed box with coloured walls, a glass and a gold ball",
+        Vec3::new(0.0, 0.0, 0.95),
+        Vec3::new(0.0, -0.1, -1.0),
+        70.0,
+        None,
+        Vec3::new(0.15, 0.8, 0.1),
+        3.0,
+    );
+    toml.push_str(concat!(
+        "[materials.white]\ntype = \"diffuse\"\nalbedo = [0.75, 0.75, 0.72]\n\n",
+        "[materials.red]\ntype = \"diffuse\"\nalbedo = [0.65, 0.12, 0.1]\n\n",
+        "[materials.green]\ntype = \"diffuse\"\nalbedo = [0.14, 0.55, 0.16]\n\n",
+        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n",
+        "[materials.gold]\ntype = \"conductor\"\nmetal = \"Au\"\n\n"
+    ));
+    let q = |o: [Float; 3], a: [Float; 3], b: [Float; 3]| {
+        MeshData::quad(Vec3::from(o), Vec3::from(a), Vec3::from(b))
+    };
+    // Each wall faces into the box (`a x b` points inside).
+    let mut white = q([-1.0, -1.0, -1.0], [0.0, 0.0, 2.0], [2.0, 0.0, 0.0]);
+    white.append(&q([-1.0, 1.0, -1.0], [2.0, 0.0, 0.0], [0.0, 0.0, 2.0]));
+    white.append(&q([-1.0, -1.0, -1.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]));
+    white.append(&q([-1.0, -1.0, 1.0], [0.0, 2.0, 0.0], [2.0, 0.0, 0.0]));
+    let red = q([-1.0, -1.0, -1.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]);
+    let green = q([1.0, -1.0, -1.0], [0.0, 0.0, 2.0], [0.0, 2.0, 0.0]);
+    for (file, material) in [
+        ("white.obj", "white"),
+        ("red.obj", "red"),
+        ("green.obj", "green"),
+        ("glass.obj", "glass"),
+        ("gold.obj", "gold"),
+    ] {
+        mesh_entry(&mut toml, "box", file, material);
+    }
+    GeneratedScene {
+        name: "box".into(),
+        resolution: n,
+        toml,
+        meshes: vec![
+            ("white.obj".into(), white),
+            ("red.obj".into(), red),
+            ("green.obj".into(), green),
+            (
+                "glass.obj".into(),
+                sphere(Vec3::new(0.35, -0.62, -0.1), 0.38, n),
+            ),
+            (
+                "gold.obj".into(),
+                sphere(Vec3::new(-0.45, -0.7, -0.5), 0.3, n),
+            ),
+        ],
     }
 }
 
