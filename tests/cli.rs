@@ -663,9 +663,11 @@ fn the_memory_estimate_counts_the_splat() {
 }
 
 /// Behind the camera's own bounces the gather solves only the census'
-/// major chains where there are many; `--stats` says how many chains it
-/// left out and the share of the directly seen caustics they bring (the
-/// splat's tail share), and says nothing where the camera has no bounces.
+/// major chains and those that land at least 1% of the caustics' flux,
+/// where there are many; `--stats` says how many chains it left out and
+/// the share of the landed flux they carry (below the splat's tail share
+/// of the seen image plus the landed chains'), and says nothing where the
+/// camera has no bounces.
 #[test]
 fn stats_report_the_chains_left_out_behind_camera_bounces() {
     let dir = tempfile::tempdir().unwrap();
@@ -707,10 +709,9 @@ fn stats_report_the_chains_left_out_behind_camera_bounces() {
     // Depth 6 of a closed glass ball: R, TT and far more chains in all.
     assert!(chains > 20, "{s}");
     let share = s["ungathered"]["share"].as_f64().unwrap();
-    assert_eq!(share, s["splat"]["tail_share"].as_f64().unwrap());
     assert!(share > 0.0 && share < 0.05, "{share}");
     assert!(
-        err.contains(&format!("the tail's {chains} chains not gathered")),
+        err.contains(&format!("{chains} chains not gathered")),
         "{err}"
     );
     let (s, err) = run(&["--camera-specular-depth", "0"]);

@@ -110,8 +110,9 @@ fn camera_paths_render_the_light_tracers_diffuse_class() {
     assert!((ratio - 1.0).abs() < 0.01, "totals' ratio {ratio}");
 }
 
-/// The default `pathcuts render` (light-side splat, light-traced indirect
-/// light, direct light) against `pathcuts reference` of every path, with
+/// The default `pathcuts render` (light-side splat, direct light, the
+/// indirect light's paths and photons) against `pathcuts reference` of
+/// every path, with
 /// the camera's own bounces off (what a light tracer sees): every class of
 /// path is there once, so the bias is within the noise (|bias| < 1%) and
 /// the relMSE is the two images' noise.
@@ -135,16 +136,27 @@ fn the_default_render_has_every_path_once() {
     };
     let path = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
     let s = scene.to_str().unwrap();
-    run(&[
-        "render",
-        s,
-        "--size",
-        "24x24",
-        "--camera-specular-depth",
-        "0",
-        "--exr",
-        &path("render.exr"),
-    ]);
+    // The default estimators, with more paths than the default's for a
+    // bias test that can tell 1%; two seeds of the indirect light for the
+    // render's own noise (relMSE(A, B) / 2 for either).
+    let render = |seed: &str, out: &str| {
+        run(&[
+            "render",
+            s,
+            "--size",
+            "24x24",
+            "--camera-specular-depth",
+            "0",
+            "--indirect-paths",
+            "1024",
+            "--indirect-seed",
+            seed,
+            "--exr",
+            &path(out),
+        ]);
+    };
+    render("1", "a.exr");
+    render("2", "b.exr");
     let r = run(&[
         "reference",
         s,
@@ -161,14 +173,113 @@ fn the_default_render_has_every_path_once() {
     let noise = stats["noise"].as_f64().unwrap();
     let load =
         |f: &str| pathcuts::render::output::read_exr(std::path::Path::new(&path(f))).unwrap();
-    let (a, b) = (load("render.exr"), load("reference.exr"));
-    let m = compare(&a, &b, 0.0).unwrap();
+    let (a, b, reference) = (load("a.exr"), load("b.exr"), load("reference.exr"));
+    let own = compare(&a, &b, 0.0).unwrap().relmse / 2.0;
+    let m = compare(&a, &reference, 0.0).unwrap();
     eprintln!(
-        "box 24x24: relMSE {:.3e} against reference noise {noise:.3e}, bias {:+.3}%",
+        "box 24x24: relMSE {:.3e} against noises {noise:.3e} (reference) + {own:.3e} (render), bias {:+.3}%",
         m.relmse,
         100.0 * m.bias
     );
-    // The default's light trace has 4M photons, as many as the reference.
-    assert!(m.relmse < 3.0 * noise, "relMSE {} noise {noise}", m.relmse);
+    let bound = 1.5 * (noise + own);
+    assert!(m.relmse < bound, "relMSE {} bound {bound}", m.relmse);
     assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
+}
+
+/// A pool seen from above whose chains are every chain to Mitsuba's depth
+/// (as a Mitsuba scene names none): the camera sees the caustic on the
+/// pool's floor only through the water, so the gather behind its bounces
+/// takes the chains that land light, not only those seen directly; the
+/// image is the one with the caustic's chain named (T), to 1%.
+#[test]
+fn a_pool_seen_from_above_renders_its_caustic_with_every_chain() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = pathcuts::scene::generate::generate("pool", Some(8)).unwrap();
+    pathcuts::scene::generate::write(&g, dir.path()).unwrap();
+    let toml = dir.path().join("pool.toml");
+    let text = std::fs::read_to_string(&toml).unwrap();
+    let every: String = text
+        .lines()
+        .filter(|l| !l.starts_with("chains = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&toml, every).unwrap();
+    let render = |extra: &[&str], out: &str| {
+        let exr = dir.path().join(out);
+        let mut args = vec![
+            "render",
+            toml.to_str().unwrap(),
+            "--size",
+            "32x32",
+            "--indirect-photons",
+            "0",
+            "--exr",
+            exr.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_pathcuts"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        pathcuts::render::output::read_exr(&exr).unwrap()
+    };
+    let all = render(&[], "all.exr");
+    let t = render(&["--chains", "T"], "t.exr");
+    let direct = render(&["--chains", "none"], "direct.exr");
+    let total = |f: &Film| f.pixels.iter().map(|p| p.luminance()).sum::<Float>();
+    eprintln!(
+        "pool: every chain {:.4}, T {:.4}, direct {:.4}",
+        total(&all),
+        total(&t),
+        total(&direct)
+    );
+    assert!(total(&t) > 1.5 * total(&direct), "no caustic to judge");
+    assert!((total(&all) / total(&t) - 1.0).abs() < 0.01);
+}
+
+/// Both estimators of the indirect light, the paths (over each pixel and
+/// behind the camera's bounces into the glass and gold balls) and the
+/// light trace, give the same image bit for bit with 1 and 3 threads, and
+/// it is brighter than the direct light alone.
+#[test]
+fn indirect_light_is_thread_independent() {
+    use pathcuts::render::{self, RenderOptions};
+    let (scene, _d) = common::coarse("box", 8, 16);
+    let options = |indirect| RenderOptions {
+        indirect,
+        path: PathSettings {
+            max_depth: 2,
+            ..Default::default()
+        },
+        ..RenderOptions::default()
+    };
+    let with = options(Some(Indirect {
+        photons: 1 << 16,
+        paths: 4,
+        max_vertices: 5,
+        seed: 3,
+    }));
+    let run = |threads, o: &RenderOptions| {
+        common::in_pool(threads, || {
+            let world = World::new(&scene);
+            render::render(&world, o, &|_| {}).0
+        })
+    };
+    let bits = |f: &Film| -> Vec<u64> {
+        f.pixels
+            .iter()
+            .flat_map(|p| p.0.map(f64::to_bits))
+            .collect()
+    };
+    let (one, three) = (run(1, &with), run(3, &with));
+    assert_eq!(bits(&one), bits(&three), "1 and 3 threads differ");
+    let direct = run(2, &options(None));
+    let total = |f: &Film| f.pixels.iter().map(|p| p.luminance()).sum::<Float>();
+    assert!(
+        total(&one) > 1.2 * total(&direct),
+        "{} vs {}",
+        total(&one),
+        total(&direct)
+    );
 }

@@ -278,17 +278,24 @@ pub struct RenderArgs {
     /// Leave out direct light (caustics only, as `reference --chains` renders).
     #[arg(long)]
     pub no_direct_light: bool,
-    /// Paths traced from each diffuse point the camera reaches behind its
-    /// own specular bounces for its indirect light (light after more
-    /// diffuse vertices, next-event estimation at each; default 64).
+    /// Paths traced from each diffuse point the camera reaches for its
+    /// indirect light whose vertex next to the light is diffuse (diffuse
+    /// interreflection; next-event estimation at each diffuse vertex;
+    /// default 64; 0: none).
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=65536))]
     pub indirect_paths: Option<u32>,
-    /// Photons per light light-traced for the indirect light of the
-    /// diffuse points the camera sees directly (landings after a photon's
-    /// first diffuse vertex; 0: none; default 2^22; under --seconds the
-    /// trace runs for 15% of the budget instead).
+    /// Photons per light light-traced, aimed at the specular objects, for
+    /// the indirect light whose vertex next to the light is specular (a
+    /// caustic that reflects on diffusely), at the diffuse points the
+    /// camera sees directly (default 64 per pixel, 2^22 at 256x256; under
+    /// --seconds the trace runs for 15% of the budget instead; 0: none).
     #[arg(long, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 36)))]
     pub indirect_photons: Option<u64>,
+    /// The seed of the indirect light's paths and photons (default fixed):
+    /// renders with two seeds are independent estimates of it, for its
+    /// noise.
+    #[arg(long)]
+    pub indirect_seed: Option<u64>,
     /// Adaptive refinement: after each pass, re-integrate the pixels off
     /// the line through their neighbours (a second difference) over a
     /// quadtree of cells down to 2^-L of a pixel side, splitting where a

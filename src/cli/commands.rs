@@ -395,7 +395,11 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
         ));
     }
     let scene = load_scene_sized(&a.scene, a.size)?;
-    let mut chains = a.chains.as_deref().map(parse_chains).transpose()?;
+    let mut chains = match a.chains.as_deref() {
+        // No first landing: with --indirect, the indirect light alone.
+        Some([one]) if one == "none" => Some(Vec::new()),
+        list => list.map(parse_chains).transpose()?,
+    };
     if a.caustics {
         chains = Some(chains_to_depth(&scene, a.max_depth));
     }

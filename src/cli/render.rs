@@ -218,12 +218,12 @@ pub fn render(a: RenderArgs) -> Result<()> {
             photons: a.indirect_photons.unwrap_or(if a.no_direct_light {
                 0
             } else {
-                render::indirect::Indirect::PHOTONS
+                render::indirect::Indirect::default_photons(u64::from(w) * u64::from(h))
             }),
             // Mitsuba's max_depth - 1: the specular vertices of the
             // longest chain plus its diffuse one.
             max_vertices: a.max_depth.unwrap_or(scene.render.max_depth) + 1,
-            seed: render::indirect::Indirect::SEED,
+            seed: a.indirect_seed.unwrap_or(render::indirect::Indirect::SEED),
         }),
         // One pass, or a budget (whose first pass may be all the splat
         // leaves it): the direct light is integrated over the pixels where
@@ -379,13 +379,13 @@ pub fn render(a: RenderArgs) -> Result<()> {
     }
     if stats.indirect_photons > 0 {
         eprintln!(
-            "indirect light: {} photons per light light-traced (landings after a diffuse vertex, seen directly)",
+            "indirect light: {} photons per light light-traced (caustics that reflect on diffusely, seen directly)",
             stats.indirect_photons
         );
     }
     if let Some(u) = &stats.ungathered {
         eprintln!(
-            "behind camera bounces: the tail's {} chains not gathered ({:.2}% of the directly seen caustics: about that share of the caustics seen through the camera's bounces is missing)",
+            "behind camera bounces: {} chains not gathered ({:.2}% of the caustics' landed flux: about that share of the caustics seen through the camera's bounces is missing)",
             u.chains,
             100.0 * u.share
         );

@@ -350,16 +350,21 @@ pub(crate) fn direct(world: &World, options: &RenderOptions, dp: &integrator::Di
 }
 
 /// The light at `dp` that the camera samples estimate whatever the
-/// caustics: direct light and, where the options ask for it, the indirect
-/// light ([`super::indirect`]).
+/// caustics: direct light and, with adaptive refinement (whose cells
+/// replace a pixel's value), the path-traced indirect light
+/// ([`super::indirect`]; without it each pixel's is integrated apart).
 pub(crate) fn diffuse(
     world: &World,
     options: &RenderOptions,
     dp: &integrator::DiffusePoint,
 ) -> Rgb {
     let mut l = direct(world, options, dp);
-    if let Some(i) = &options.indirect {
-        l += super::indirect::radiance(world, dp, i);
+    if let Some(i) = options
+        .indirect
+        .as_ref()
+        .filter(|_| options.adaptive.is_some())
+    {
+        l += super::indirect::path_traced(world, dp, i);
     }
     l
 }
@@ -418,6 +423,21 @@ fn render_tile(
         &mut out,
         stop,
     )?;
+    if let Some(i) = options
+        .indirect
+        .as_ref()
+        .filter(|_| options.adaptive.is_none())
+    {
+        super::indirect::integrate_tile(
+            world,
+            options,
+            i,
+            (x0, y0, x1, y1),
+            offset,
+            &mut out,
+            stop,
+        )?;
+    }
     Some(((x0, y0), out, counts, cstats, edges))
 }
 

@@ -9,20 +9,25 @@
 //! the first two carried by light with no other diffuse vertex (direct
 //! light, [`super::integrator::direct_light`], and the caustics of the
 //! gather and the splat). `L_indirect` holds every path with at least one
-//! more diffuse vertex. Two estimators share it, by what the camera sees:
+//! more diffuse vertex. Two estimators share it, by the vertex next to the
+//! light:
 //!
-//! - **Seen directly** (`x_1` the camera's first hit): the light tracer's
-//!   landings after a photon's first diffuse vertex
-//!   ([`super::reference::LaterLandings::All`]), connected to the camera
-//!   as Mitsuba's `ptracer` connects them: every such path, whatever
-//!   vertex is next to the light ([`Indirect::photons`] per light).
-//! - **Behind the camera's specular bounces**, where no light path can
-//!   connect to the pinhole: a path tracer with next-event estimation from
-//!   `x_1` ([`radiance`], [`Indirect::paths`] per point). It renders the
-//!   paths whose vertex next to the light is diffuse; a point light cannot
-//!   be hit, so those whose vertex next to the light is specular (a
-//!   caustic that lands, reflects diffusely and is then seen in glass) are
-//!   not rendered.
+//! - **Diffuse** (diffuse interreflection, light through glass between two
+//!   diffuse bounces): a path tracer with next-event estimation from every
+//!   diffuse point the camera reaches, directly or behind its own specular
+//!   bounces: [`Indirect::paths`] camera rays through a stratified pattern
+//!   of each pixel, one path each, so that a pixel on an edge gets its
+//!   pixel integral ([`integrate_tile`]; with adaptive refinement,
+//!   [`path_traced`] at each of its samples). A point light
+//!   is connected to exactly at each diffuse vertex, so the rare paths of
+//!   an open scene (floor, glass, floor) cost what the common ones do.
+//! - **Specular** (a caustic that lands and reflects on): a point light
+//!   cannot be hit, so the light tracer takes them, photons aimed at the
+//!   specular objects and splatted at each landing after their first
+//!   diffuse vertex ([`super::reference::LaterLandings::LightSpecular`],
+//!   [`Indirect::photons`] per light), for the points the camera sees
+//!   directly; those seen only behind the camera's own bounces are not
+//!   rendered.
 //!
 //! The path tracer: `L_indirect(x_1) = int albedo/pi L(x_2 -> x_1) cos dw`,
 //! with `x_2` reached through any specular vertices, and at each later
@@ -54,12 +59,11 @@ use super::world::World;
 /// Settings of the indirect light.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Indirect {
-    /// Photons per light light-traced for the diffuse points the camera
-    /// sees directly, without a time budget (with one, the trace runs for
-    /// [`Indirect::SHARE`] of it).
+    /// Photons per light light-traced for the indirect light whose vertex
+    /// next to the light is specular, without a time budget (with one, the
+    /// trace runs for [`Indirect::SHARE`] of it).
     pub photons: u64,
-    /// Paths traced from each diffuse point the camera reaches behind its
-    /// own specular bounces.
+    /// Paths traced from each diffuse point the camera reaches.
     pub paths: u32,
     /// The most scattering vertices of a whole path (Mitsuba's `max_depth
     /// - 1`).
@@ -69,14 +73,69 @@ pub struct Indirect {
 }
 
 impl Indirect {
-    /// The default paths per diffuse point behind the camera's bounces.
+    /// The default paths per diffuse point.
     pub const PATHS: u32 = 64;
-    /// The default photons per light (2^22).
-    pub const PHOTONS: u64 = 1 << 22;
+    /// The default photons per light and pixel: 2^22 at 256 x 256, so
+    /// that the light trace's noise per pixel does not grow with the
+    /// resolution (chosen for time, not tuned for error).
+    pub const PHOTONS_PER_PIXEL: u64 = 64;
+
+    /// The default photons per light for an image of `pixels` pixels
+    /// ([`Indirect::PHOTONS_PER_PIXEL`] each, at least 2^16).
+    pub fn default_photons(pixels: u64) -> u64 {
+        (Self::PHOTONS_PER_PIXEL * pixels).max(1 << 16)
+    }
     /// The share of a time budget the light trace runs for.
     pub const SHARE: Float = 0.15;
     /// The seed of the light trace and of the paths.
     pub const SEED: u64 = 0x1d1_7ec7;
+}
+
+/// The indirect light of the pixels `[x0, x1) x [y0, y1)` (row by row,
+/// as `out` holds them), added to `out`: each pixel's integral over its
+/// area, `settings.paths` camera rays through a stratified pattern of the
+/// pixel (shifted by the pass's `offset`) with one path each, so that the
+/// indirect light of a pixel on an edge is its pixel integral as the
+/// other integrators' light is. `None` once `stop` says so (checked
+/// between pixels).
+pub(crate) fn integrate_tile(
+    world: &World,
+    options: &super::RenderOptions,
+    settings: &Indirect,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    offset: (Float, Float),
+    out: &mut [Rgb],
+    stop: &dyn Fn() -> bool,
+) -> Option<()> {
+    let n = settings.paths;
+    if n == 0 {
+        return Some(());
+    }
+    let cam = &world.scene.camera;
+    let one = Indirect {
+        paths: 1,
+        ..*settings
+    };
+    let mut i = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            if stop() {
+                return None;
+            }
+            let mut sum = Rgb::ZERO;
+            for k in 0..n {
+                let (dx, dy) = super::sampling::pixel_sample(k, n);
+                let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
+                let ray = cam.ray(x as Float + dx, y as Float + dy);
+                sum += integrator::radiance(world, &ray, &options.path, &mut |dp| {
+                    path_traced(world, dp, &one)
+                });
+            }
+            out[i] += sum / n as Float;
+            i += 1;
+        }
+    }
+    Some(())
 }
 
 /// The stream of the point `dp`: a hash (SplitMix64's finalizer over the
@@ -92,16 +151,6 @@ fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
         h = mix(h ^ c.to_bits());
     }
     (h, mix(h ^ 0x2545_f491_4f6c_dd1d))
-}
-
-/// The path-traced indirect radiance leaving `dp` towards the previous
-/// vertex of its camera path, where the light tracer cannot connect: black
-/// where the camera sees `dp` directly.
-pub fn radiance(world: &World, dp: &DiffusePoint, settings: &Indirect) -> Rgb {
-    if dp.depth == 0 {
-        return Rgb::ZERO;
-    }
-    path_traced(world, dp, settings)
 }
 
 /// The mean of `settings.paths` paths from `dp` (black when the camera

@@ -117,10 +117,12 @@ impl Integrator for LightTracer<'_, '_> {
     }
 }
 
-/// The indirect light of the diffuse points the camera sees directly
-/// ([`super::indirect`]): photons from every light over the whole sphere,
-/// splatted at each landing after their first diffuse vertex (the first
-/// landings are the other integrators' direct light and caustics).
+/// The indirect light whose vertex next to the light is specular, at the
+/// diffuse points the camera sees directly ([`super::indirect`]): photons
+/// from every light aimed at the specular objects, splatted at each
+/// landing after their first diffuse vertex when their first vertex was
+/// specular (the first landings are the splat's caustics, the rest of the
+/// indirect light the camera's paths').
 pub struct IndirectLight<'w, 's> {
     /// The scene.
     pub world: &'w World<'s>,
@@ -149,7 +151,7 @@ impl Integrator for IndirectLight<'_, '_> {
             },
             seed: self.settings.seed,
             chains: Some(Vec::new()),
-            later: reference::LaterLandings::All,
+            later: reference::LaterLandings::LightSpecular,
             // (`max_depth` specular vertices and the landing.)
             max_depth: self.settings.max_vertices.saturating_sub(1),
             // (In a replay the stop point says where the trace ended.)

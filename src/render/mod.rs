@@ -162,17 +162,17 @@ pub struct RenderStats {
     pub indirect_photons: u64,
 }
 
-/// The splat's tail chains, which the gather behind the camera's specular
-/// bounces does not solve: a bias, towards dark, of the caustics seen
-/// through those bounces.
+/// The chains the gather behind the camera's specular bounces does not
+/// solve ([`splat::ChainSplit::gathered`]): a bias, towards dark, of the
+/// caustics seen through those bounces.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Ungathered {
     /// How many chains.
     pub chains: usize,
-    /// Their share of the directly seen caustics' flux, by the census
-    /// ([`splat::ChainSplit::tail_share`]): the estimate of the share the
-    /// caustics behind the bounces miss, were their mix of chains the same
-    /// (dimensionless, 0 to 1).
+    /// Their share of the caustics' landed flux, by the census
+    /// ([`splat::ChainSplit::ungathered_share`]): the estimate of the share
+    /// the caustics behind the bounces miss, were the camera to see every
+    /// landing alike (dimensionless, 0 to 1).
     pub share: Float,
 }
 
@@ -243,7 +243,7 @@ pub fn render_scheduled(
         (Some(s), Some(_)) if majors_only => {
             let mut o = options.clone();
             if let Some(c) = o.caustics.as_mut() {
-                c.chains = s.majors.clone();
+                c.chains = s.gathered.clone();
             }
             o
         }
@@ -272,9 +272,15 @@ pub fn render_scheduled(
     // The splat runs first (its share of a time budget comes first), its
     // statistics after the gather's, so that the gather's pixels are
     // checked first; the sums are exact, so the order does not change them.
-    // The light-traced indirect light first, for its share of a budget.
+    // The light-traced indirect light (after a specular vertex next to the
+    // light) first, for its share of a budget.
     let mut indirect_stats = RenderStats::default();
-    if let Some(i) = options.indirect.filter(|i| i.photons > 0) {
+    let specular = world
+        .scene
+        .triangles
+        .iter()
+        .any(|t| world.scene.materials[t.material as usize].is_specular());
+    if let Some(i) = options.indirect.filter(|i| i.photons > 0 && specular) {
         let lt = integrators::IndirectLight {
             world,
             settings: i,
@@ -289,8 +295,8 @@ pub fn render_scheduled(
     gather.render_into(schedule, &mut film, &mut stats, progress);
     if let Some(s) = split.as_ref().filter(|_| majors_only) {
         stats.ungathered = Some(Ungathered {
-            chains: s.minors.len(),
-            share: s.tail_share,
+            chains: s.majors.len() + s.minors.len() - s.gathered.len(),
+            share: s.ungathered_share,
         });
     }
     if splat.is_some() {

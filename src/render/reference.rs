@@ -197,10 +197,12 @@ pub fn light_trace_exact(
     let batches = options.photons.div_ceil(BATCH).max(1);
     // Photons that can only count after a specular interaction are aimed at
     // the specular objects; direct light (the empty chain) needs the sphere.
-    let aimed = options
-        .chains
-        .as_ref()
-        .filter(|cs| options.later == LaterLandings::None && cs.iter().all(|c| !c.0.is_empty()));
+    let aimed = options.chains.as_ref().filter(|cs| {
+        matches!(
+            options.later,
+            LaterLandings::None | LaterLandings::LightSpecular
+        ) && cs.iter().all(|c| !c.0.is_empty())
+    });
     let specular_box = aimed.map(|_| {
         scene
             .triangles

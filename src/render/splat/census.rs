@@ -46,6 +46,9 @@ struct Census {
     /// chain's photons that land seen (Fresnel throughput folded in as the
     /// share of photons that took it).
     pub weight: Vec<Float>,
+    /// Per chain: the luminance of the flux times albedo its photons land
+    /// with, seen or not (what the camera may see behind its own bounces).
+    pub landed: Vec<Float>,
 }
 
 impl Census {
@@ -76,7 +79,8 @@ impl Census {
 }
 
 /// The render's chains as the census splits them: the major ones, for the
-/// beams (and for the gather behind the camera's bounces), and the tail.
+/// beams, the tail, and the chains the gather behind the camera's bounces
+/// takes.
 #[derive(Clone, Debug, Default)]
 pub struct ChainSplit {
     /// Chains of at least [`MAJOR_SHARE`] of the caustics' image.
@@ -91,6 +95,16 @@ pub struct ChainSplit {
     pub(super) mass: Float,
     /// The longest chain's vertices.
     pub(super) depth: u32,
+    /// The chains the gather behind the camera's own specular bounces
+    /// takes where there are many: the majors and every chain that lands
+    /// at least [`MAJOR_SHARE`] of the caustics' flux (times albedo) on
+    /// diffuse surfaces, seen directly or not (a caustic the camera sees
+    /// only through glass or water, as in a pool seen from above, lands
+    /// flux where no directly seen pixel shows it), in the render's order.
+    pub gathered: Vec<ChainType>,
+    /// The share of the landed flux that the chains left out of
+    /// `gathered` carry (dimensionless, 0 to 1).
+    pub ungathered_share: Float,
 }
 
 /// Runs the census over `chains` (the empty chain left out) and splits them.
@@ -107,7 +121,14 @@ pub fn split_chains(world: &World, chains: &[ChainType]) -> ChainSplit {
         depth,
         ..ChainSplit::default()
     };
+    let landed: Float = census.landed.iter().sum();
     for (c, chain) in chains.into_iter().enumerate() {
+        let lands = landed > 0.0 && census.landed[c] >= MAJOR_SHARE * landed;
+        if census.is_major(c) || lands {
+            split.gathered.push(chain.clone());
+        } else if landed > 0.0 {
+            split.ungathered_share += census.landed[c] / landed;
+        }
         if census.is_major(c) {
             split.majors.push(chain);
             split.weights.push(census.weight[c]);
@@ -188,7 +209,7 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
                         seen.clear();
                         splat(world, p, ng, ns, wi, w, &mut seen);
                         let sums = seen.first().map(|(_, v)| (v.luminance(), f0.luminance()));
-                        t.landed.push((c as u32, sums));
+                        t.landed.push((c as u32, sums, w.luminance()));
                     },
                 );
             }
@@ -197,12 +218,14 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
         .collect();
     // (In the chunks' order, each chunk's landings in photon order.)
     let (mut mass, mut flux_seen, mut taken) = (vec![0.0; n], vec![0.0; n], vec![0u64; n]);
+    let mut landed = vec![0.0; n];
     let mut hit = 0u64;
     for t in &tallies {
         hit += t.hit;
-        for &(c, sums) in &t.landed {
+        for &(c, sums, l) in &t.landed {
             let c = c as usize;
             taken[c] += 1;
+            landed[c] += l;
             if let Some((m, f)) = sums {
                 mass[c] += m;
                 flux_seen[c] += f;
@@ -218,15 +241,24 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
             }
         })
         .collect();
-    Census { mass, weight }
+    Census {
+        mass,
+        weight,
+        landed,
+    }
 }
 
-/// One chunk's landings, in photon order: the chain, and where the camera
-/// sees it the image mass it adds and its photon's emitted flux; and the
-/// photons landed after a specular vertex. (A list, not per-chain sums:
-/// its size is the chunk's, whatever the chains.)
+/// One landing of the census: its chain, the image mass and emitted flux
+/// where the camera sees it, and the luminance it lands with.
+type Landed = (u32, Option<(Float, Float)>, Float);
+
+/// One chunk's landings, in photon order: the chain, where the camera
+/// sees it the image mass it adds and its photon's emitted flux, and the
+/// luminance it lands with; and the photons landed after a specular
+/// vertex. (A list, not per-chain sums: its size is the chunk's, whatever
+/// the chains.)
 #[derive(Default)]
 struct Tally {
-    landed: Vec<(u32, Option<(Float, Float)>)>,
+    landed: Vec<Landed>,
     hit: u64,
 }

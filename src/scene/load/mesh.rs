@@ -14,7 +14,12 @@
 //!    area-weighted vertex normals `n_v = normalize(sum over faces at v of
 //!    (p1-p0) x (p2-p0))`, or each face's own unit geometric normal;
 //! 5. a zero-length (or non-finite) vertex normal is replaced by its
-//!    triangle's unit geometric normal, and counted.
+//!    triangle's unit geometric normal, and counted;
+//! 6. a triangle wound against all three of its file normals (`n_v . g <
+//!    0` at each vertex, `g` the geometric normal) is rendered as the
+//!    normals say: vertices 1 and 2 swap, so that the side the normals
+//!    point to is the outside (a dielectric's `ext_ior` side), and the
+//!    triangles are counted.
 //!
 //! Every count above becomes one warning per mesh in the loader's list.
 
@@ -205,8 +210,17 @@ pub fn build_triangles(
     };
 
     let mut replaced = 0u32;
+    let mut rewound = 0u32;
     let mut triangles = Vec::with_capacity(kept.len());
     for &t in &kept {
+        let mut t = t;
+        if !computed && let Some(ns) = &vertex_normals {
+            let g = cross(&positions, t);
+            if t.iter().all(|&i| ns[i as usize].dot(&g) < 0.0) {
+                t = [t[0], t[2], t[1]];
+                rewound += 1;
+            }
+        }
         let g = cross(&positions, t).normalize();
         let n = match &vertex_normals {
             Some(ns) => t.map(|i| {
@@ -231,6 +245,12 @@ pub fn build_triangles(
         warnings.push(format!(
             "{label}: replaced {replaced} zero-length vertex normal{} by the triangle's geometric normal",
             plural(replaced)
+        ));
+    }
+    if rewound > 0 {
+        warnings.push(format!(
+            "{label}: {rewound} of {} triangles are wound against their vertex normals: rendered as the normals say (their winding reversed, the normals' side outside)",
+            kept.len()
         ));
     }
     if triangles.is_empty() {
@@ -294,6 +314,37 @@ mod tests {
         };
         let (t, m) = build_triangles(raw, &spec, &mut w).unwrap();
         (t, m, w)
+    }
+
+    /// A triangle wound against its file normals is rewound to agree with
+    /// them, counted in one warning naming the mesh; one that agrees, or
+    /// whose normals disagree among themselves, is kept as it is.
+    #[test]
+    fn triangles_wound_against_their_normals_follow_the_normals() {
+        let mut raw = quad();
+        // Both triangles face +z by winding; the first's normals say -z,
+        // the second's are mixed.
+        raw.normals = Some(vec![
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(0.0, 0.0, 1.0),
+        ]);
+        let (t, _, w) = build(&raw, &Transform::identity(), MeshOptions::default());
+        assert!(t[0].geometric_normal().z < 0.0, "rewound");
+        assert!(t[1].geometric_normal().z > 0.0, "mixed normals: kept");
+        let msg: Vec<&String> = w.iter().filter(|m| m.contains("wound against")).collect();
+        assert_eq!(msg.len(), 1, "{w:?}");
+        assert!(
+            msg[0].contains("mesh 'q'") && msg[0].contains("1 of 2"),
+            "{}",
+            msg[0]
+        );
+        // Normals that agree: no warning.
+        raw.normals = Some(vec![Vec3::z(); 4]);
+        let (t, _, w) = build(&raw, &Transform::identity(), MeshOptions::default());
+        assert!(t.iter().all(|t| t.geometric_normal().z > 0.0));
+        assert!(!w.iter().any(|m| m.contains("wound against")), "{w:?}");
     }
 
     #[test]

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Makes the small Mitsuba 3 references that tests/mitsuba_references.rs
+# compares the default render against (tests/mitsuba_refs/NAME/: the
+# scene as `pathcuts export --mitsuba` writes it, at 64x64, Mitsuba's
+# `ptracer` image of it as the mean of two halves, and its noise).
+#
+#     bash bench/mitsuba/references.sh [SECONDS_PER_HALF]   (default 150)
+#
+# The scenes are made by `pathcuts generate` with seeds and sizes that no
+# constant was tuned on. Re-run it when the exporter or a scene changes.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+cd "$root"
+seconds="${1:-150}"
+[ -x bench/.venv/bin/python ] || bash bench/mitsuba/setup.sh
+[ -n "${PC:-}" ] || cargo build --release --quiet
+pc="${PC:-$root/target/release/pathcuts}"
+make_ref() {
+  local name="$1"; shift
+  local tmp dir
+  tmp="$(mktemp -d)"
+  "$pc" generate "$@" --out "$tmp" > /dev/null
+  dir="tests/mitsuba_refs/$name"
+  rm -rf "$dir"
+  mkdir -p "$dir"
+  # Mitsuba's max_depth 8: the scenes' six specular vertices, the diffuse
+  # one and the camera.
+  "$pc" export "$tmp"/*.toml --mitsuba "$dir/scene.xml" --mitsuba-max-depth 8 > /dev/null
+  sed -i 's/name="width" value="[0-9]*"/name="width" value="64"/; s/name="height" value="[0-9]*"/name="height" value="64"/' "$dir/scene.xml"
+  (cd bench/mitsuba && ../.venv/bin/python references.py "$root/$dir/scene.xml" \
+    --seconds "$seconds" --out "$root/$dir/reference.exr" --json "$root/$dir/reference.json")
+  rm -rf "$tmp"
+}
+make_ref box box --resolution 12
+make_ref slab wavy-slab --triangles 2000 --seed 7

@@ -1,0 +1,83 @@
+//! The default render against Mitsuba 3's own images of the same scene
+//! files: `tests/mitsuba_refs/NAME/` holds a scene as `pathcuts export
+//! --mitsuba` wrote it (64x64, `ptracer`, `max_depth` 8) and Mitsuba's
+//! image of it, the mean of two independent halves with its noise
+//! (`reference.json`), made by `bench/mitsuba/references.sh`. pathcuts
+//! reads the XML as a user's scene and renders it by default, with the
+//! camera's own bounces off (what `ptracer` renders), so a change of
+//! convention (depth, Fresnel, the adjoint, a missing class of paths,
+//! the importer's reading of a plugin) fails here.
+//!
+//! The tolerance is derived: the two images differ by relMSE about the sum
+//! of their noises, Mitsuba's from its halves and pathcuts' from two
+//! renders with independent seeds of their indirect light (the rest of the
+//! default, beams and shadow rays, has no noise of its own to speak of):
+//! `relMSE(A, B) / 2` for either.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use pathcuts::render::compare::compare;
+use pathcuts::render::output::read_exr;
+
+fn run(args: &[&str]) -> std::process::Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_pathcuts"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn check(name: &str) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/mitsuba_refs")
+        .join(name);
+    let scene = dir.join("scene.xml");
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("reference.json")).unwrap())
+            .unwrap();
+    let mitsuba_noise = record["noise"].as_f64().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let at = |f: &str| -> PathBuf { tmp.path().join(f) };
+    let s = scene.to_str().unwrap();
+    let render = |seed: &str, out: &str| {
+        run(&[
+            "render",
+            s,
+            "--camera-specular-depth",
+            "0",
+            "--indirect-seed",
+            seed,
+            "--exr",
+            at(out).to_str().unwrap(),
+        ]);
+        read_exr(&at(out)).unwrap()
+    };
+    let (a, b) = (render("1", "a.exr"), render("2", "b.exr"));
+    let own_noise = compare(&a, &b, 0.0).unwrap().relmse / 2.0;
+    let reference = read_exr(&dir.join("reference.exr")).unwrap();
+    let m = compare(&a, &reference, 0.0).unwrap();
+    eprintln!(
+        "{name}: default relMSE {:.3e} bias {:+.3}%; noise: Mitsuba {mitsuba_noise:.3e}, default {own_noise:.3e}",
+        m.relmse,
+        100.0 * m.bias,
+    );
+    let bound = 2.0 * (mitsuba_noise + own_noise);
+    assert!(m.relmse < bound, "{name}: relMSE {} > {bound}", m.relmse);
+    assert!(m.bias.abs() < 0.01, "{name}: bias {}", m.bias);
+}
+
+#[test]
+fn closed_box_renders_as_mitsuba_renders_it() {
+    check("box");
+}
+
+#[test]
+fn glass_slab_over_a_floor_renders_as_mitsuba_renders_it() {
+    check("slab");
+}
