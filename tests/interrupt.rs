@@ -226,6 +226,26 @@ fn ctrl_c_during_the_splat_stops_and_replays() {
 }
 
 #[test]
+fn ctrl_c_during_the_indirect_light_trace_stops_and_replays() {
+    // The gather has no splat before the light trace of the caustics that
+    // reflect on; 2^34 photons per light: minutes, stopped in its rounds.
+    let s = scene("sphere");
+    interrupt_and_replay(
+        &[
+            "render",
+            &s,
+            "--size",
+            "64x64",
+            "--gather",
+            "--indirect-photons",
+            "17179869184",
+        ],
+        Duration::from_millis(4000),
+        |p| !p.setup && p.indirect_batches > 0 && p.tiles == 0,
+    );
+}
+
+#[test]
 fn ctrl_c_during_a_long_pass_stops_and_replays() {
     // One pass of 4096 samples per pixel: minutes, stopped in its tiles.
     let s = scene("sphere");

@@ -6,8 +6,11 @@
 #
 #     bash bench/mitsuba/references.sh [SECONDS_PER_HALF]   (default 150)
 #
-# The scenes are made by `pathcuts generate` with seeds and sizes that no
-# constant was tuned on. Re-run it when the exporter or a scene changes.
+# PC=path/to/pathcuts uses that binary instead of building one.
+#
+# The scenes are made by `pathcuts generate`; the indirect light's
+# estimators were chosen looking at these two (BENCHMARKS.md reports
+# others). Re-run it when the exporter or a scene changes.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"

@@ -212,6 +212,8 @@ pub fn render(a: RenderArgs) -> Result<()> {
         .then(|| render::indirect::Indirect {
             paths: a.indirect_paths.unwrap_or(if a.no_direct_light {
                 0
+            } else if a.seconds.is_some() || a.passes > 1 {
+                render::indirect::Indirect::PATHS_PER_PASS
             } else {
                 render::indirect::Indirect::PATHS
             }),

@@ -73,8 +73,11 @@ pub struct Indirect {
 }
 
 impl Indirect {
-    /// The default paths per diffuse point.
+    /// The default paths per pixel of a one-pass render.
     pub const PATHS: u32 = 64;
+    /// The default paths per pixel and pass of a progressive render (a
+    /// time budget, several passes): its passes add up.
+    pub const PATHS_PER_PASS: u32 = 4;
     /// The default photons per light and pixel: 2^22 at 256 x 256, so
     /// that the light trace's noise per pixel does not grow with the
     /// resolution (chosen for time, not tuned for error).

@@ -272,25 +272,35 @@ pub fn render_scheduled(
     // The splat runs first (its share of a time budget comes first), its
     // statistics after the gather's, so that the gather's pixels are
     // checked first; the sums are exact, so the order does not change them.
+    let mut splat_stats = RenderStats::default();
+    if let Some(s) = &splat {
+        s.render_into(schedule, &mut film, &mut splat_stats, progress);
+    }
     // The light-traced indirect light (after a specular vertex next to the
-    // light) first, for its share of a budget.
+    // light: a caustic that reflects on, so only where there are chains),
+    // after the splat, before the camera's passes.
     let mut indirect_stats = RenderStats::default();
-    let specular = world
-        .scene
-        .triangles
-        .iter()
-        .any(|t| world.scene.materials[t.material as usize].is_specular());
-    if let Some(i) = options.indirect.filter(|i| i.photons > 0 && specular) {
+    let specular = !schedule.interrupted()
+        && world
+            .scene
+            .triangles
+            .iter()
+            .any(|t| world.scene.materials[t.material as usize].is_specular());
+    if let Some(i) = options.indirect.filter(|i| {
+        i.photons > 0
+            && specular
+            && options
+                .caustics
+                .as_ref()
+                .is_some_and(|c| !c.chains.is_empty())
+    }) {
+        // (Stopped already: none of its batches, as a replay then does.)
         let lt = integrators::IndirectLight {
             world,
             settings: i,
             part: options.part,
         };
         lt.render_into(schedule, &mut film, &mut indirect_stats, progress);
-    }
-    let mut splat_stats = RenderStats::default();
-    if let Some(s) = &splat {
-        s.render_into(schedule, &mut film, &mut splat_stats, progress);
     }
     gather.render_into(schedule, &mut film, &mut stats, progress);
     if let Some(s) = split.as_ref().filter(|_| majors_only) {
