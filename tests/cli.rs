@@ -441,6 +441,21 @@ fn flags_that_do_not_apply_are_refused() {
         ),
         (&["--chains", "none", "--splat"], "--splat does not apply"),
         (
+            &["--chains", "none", "--indirect-photons", "4096"],
+            "--indirect-photons does not apply",
+        ),
+        (
+            &[
+                "--indirect-paths",
+                "0",
+                "--indirect-photons",
+                "0",
+                "--indirect-seed",
+                "3",
+            ],
+            "--indirect-seed does not apply",
+        ),
+        (
             &["--splat", "--max-depth", "0", "--cost", "path-cuts"],
             "no camera sample gathers",
         ),
