@@ -441,10 +441,6 @@ fn flags_that_do_not_apply_are_refused() {
         ),
         (&["--chains", "none", "--splat"], "--splat does not apply"),
         (
-            &["--chains", "none", "--indirect-photons", "4096"],
-            "--indirect-photons does not apply",
-        ),
-        (
             &[
                 "--indirect-paths",
                 "0",

@@ -55,6 +55,7 @@ fn path_traced_halves(scene: &Scene, paths: u32, spp: u32, max_vertices: u32) ->
                 paths,
                 max_vertices,
                 seed,
+                diffuse: indirect::DiffuseBy::Paths,
             },
             spp,
         )
@@ -259,6 +260,7 @@ fn indirect_light_is_thread_independent() {
         paths: 4,
         max_vertices: 5,
         seed: 3,
+        diffuse: indirect::DiffuseBy::Auto,
     }));
     let run = |threads, o: &RenderOptions| {
         common::in_pool(threads, || {
@@ -282,4 +284,28 @@ fn indirect_light_is_thread_independent() {
         total(&one),
         total(&direct)
     );
+}
+
+/// The pilot gives the diffuse class to the light tracer in a closed box,
+/// where every photon bounces on and lands seen many times, and to the
+/// camera's paths over an open floor under glass, where most photons leave
+/// after their first bounce.
+#[test]
+fn the_pilot_picks_photons_in_a_closed_box_and_paths_in_the_open() {
+    let settings = |pixels: u64| Indirect {
+        photons: Indirect::default_photons(pixels),
+        paths: Indirect::PATHS,
+        max_vertices: 7,
+        seed: Indirect::SEED,
+        diffuse: indirect::DiffuseBy::Auto,
+    };
+    for (name, res, want) in [
+        ("box", 12, indirect::DiffuseBy::Photons),
+        ("slab", 4, indirect::DiffuseBy::Paths),
+    ] {
+        let (scene, _d) = common::coarse(name, res, 64);
+        let world = World::new(&scene);
+        let got = indirect::resolve(&world, &settings(64 * 64)).diffuse;
+        assert_eq!(got, want, "{name}");
+    }
 }

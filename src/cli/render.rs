@@ -226,6 +226,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             // longest chain plus its diffuse one.
             max_vertices: a.max_depth.unwrap_or(scene.render.max_depth) + 1,
             seed: a.indirect_seed.unwrap_or(render::indirect::Indirect::SEED),
+            diffuse: render::indirect::DiffuseBy::Auto,
         }),
         // One pass, or a budget (whose first pass may be all the splat
         // leaves it): the direct light is integrated over the pixels where
@@ -379,10 +380,20 @@ pub fn render(a: RenderArgs) -> Result<()> {
             stats.edge_pixels, stats.edge_rays
         );
     }
-    if stats.indirect_photons > 0 {
+    if let Some(d) = stats.indirect_diffuse {
         eprintln!(
-            "indirect light: {} photons per light light-traced (caustics that reflect on diffusely, seen directly)",
-            stats.indirect_photons
+            "indirect light: {} photons per light light-traced ({}); diffuse interreflection seen directly by {}",
+            stats.indirect_photons,
+            if d == render::indirect::DiffuseBy::Photons {
+                "every landing after a diffuse vertex, seen directly"
+            } else {
+                "caustics that reflect on diffusely, seen directly"
+            },
+            if d == render::indirect::DiffuseBy::Photons {
+                "the light tracer"
+            } else {
+                "the camera's paths"
+            }
         );
     }
     if let Some(u) = &stats.ungathered {
@@ -425,6 +436,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "edge_pixels": stats.edge_pixels,
             "edge_rays": stats.edge_rays,
             "indirect_photons": stats.indirect_photons,
+            "indirect_diffuse": stats.indirect_diffuse,
             "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
             "stage_thread_seconds": {
                 "tiles": stats.tile_ns as f64 * 1e-9,

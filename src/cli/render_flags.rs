@@ -98,15 +98,8 @@ pub(crate) fn refuse_moot_flags(
         if a.splat {
             return refuse("--splat", "the render has no caustic chains".into());
         }
-        if a.indirect_photons.is_some_and(|n| n > 0) {
-            return refuse(
-                "--indirect-photons",
-                "it light-traces caustics that reflect on, and the render has no caustic chains"
-                    .into(),
-            );
-        }
     }
-    let no_photons = chains.is_empty() || a.indirect_photons == Some(0);
+    let no_photons = a.indirect_photons == Some(0);
     let no_paths = a.indirect_paths == Some(0) || (a.no_direct_light && a.indirect_paths.is_none());
     if a.indirect_seed.is_some() && no_photons && no_paths {
         return refuse(

@@ -18,7 +18,10 @@
 //!   bounces: [`Indirect::paths`] camera rays through a stratified pattern
 //!   of each pixel, one path each, so that a pixel on an edge gets its
 //!   pixel integral ([`integrate_tile`]; with adaptive refinement,
-//!   [`path_traced`] at each of its samples). A point light
+//!   [`path_traced`] at each of its samples). In a closed room, where a
+//!   light tracer's photons bounce on and land seen many times, the light
+//!   tracer takes this class at the points seen directly instead
+//!   ([`DiffuseBy`], decided by a pilot in [`resolve`]). A point light
 //!   is connected to exactly at each diffuse vertex, so the rare paths of
 //!   an open scene (floor, glass, floor) cost what the common ones do.
 //! - **Specular** (a caustic that lands and reflects on): a point light
@@ -70,7 +73,75 @@ pub struct Indirect {
     pub max_vertices: u32,
     /// Seed of the paths' streams.
     pub seed: u64,
+    /// Which estimator takes the indirect light whose vertex next to the
+    /// light is diffuse at the points the camera sees directly.
+    pub diffuse: DiffuseBy,
 }
+
+/// The estimator of the indirect light whose vertex next to the light is
+/// diffuse, at the diffuse points the camera sees directly (behind its own
+/// bounces the paths always take it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DiffuseBy {
+    /// Decided per scene by a pilot light trace ([`resolve`]).
+    Auto,
+    /// The camera's paths.
+    Paths,
+    /// The light tracer (with the caustics that reflect on).
+    Photons,
+}
+
+/// Photons per light of [`resolve`]'s pilot (16 batches).
+const PILOT: u64 = 16 * super::reference::BATCH;
+
+/// `settings` with [`DiffuseBy::Auto`] decided: the light tracer where its
+/// photons would land at least [`LANDINGS_PER_PATH`] times per pixel for
+/// each path a pixel gets (a closed room, where every photon bounces on
+/// and lands seen many times), else the paths (an open scene, where most
+/// photons leave after their first bounce). The pilot traces [`PILOT`]
+/// photons per light over the whole sphere with a fixed seed, counting the
+/// landings after a diffuse vertex of photons whose first vertex is
+/// diffuse: the same decision for any thread count and part.
+pub fn resolve(world: &World, settings: &Indirect) -> Indirect {
+    if settings.diffuse != DiffuseBy::Auto {
+        return *settings;
+    }
+    let cam = &world.scene.camera;
+    let pixels = (u64::from(cam.width) * u64::from(cam.height)).max(1) as Float;
+    let diffuse = if settings.photons == 0 || world.scene.lights.is_empty() {
+        DiffuseBy::Paths
+    } else {
+        let options = super::reference::ReferenceOptions {
+            photons: PILOT,
+            seed: settings.seed ^ 0x0070_11e7,
+            chains: Some(Vec::new()),
+            later: super::reference::LaterLandings::LightDiffuse,
+            max_depth: settings.max_vertices.saturating_sub(1),
+            ..Default::default()
+        };
+        let (_, s) = super::reference::light_trace_exact(world, &options, &|_| {});
+        let per_photon = s.splats as Float / s.photons.max(1) as Float;
+        let per_pixel = per_photon * settings.photons as Float / pixels;
+        if per_pixel >= LANDINGS_PER_PATH * Float::from(settings.paths.max(1)) {
+            DiffuseBy::Photons
+        } else {
+            DiffuseBy::Paths
+        }
+    };
+    Indirect {
+        diffuse,
+        ..*settings
+    }
+}
+
+/// Landings per pixel per path from which the light tracer takes the
+/// diffuse class. On the committed box (64 x 64) 52 landings per pixel (262k
+/// photons) had 0.4 times the relMSE of 64 paths per pixel, in less time: a
+/// landing is worth about three paths there, and break-even is near 0.3
+/// landings per path; on the committed slab 0.07 landings per pixel had 7
+/// times the paths' relMSE.
+pub const LANDINGS_PER_PATH: Float = 0.25;
 
 impl Indirect {
     /// The default paths per pixel of a one-pass render.
@@ -90,6 +161,8 @@ impl Indirect {
     }
     /// The share of a time budget the light trace runs for.
     pub const SHARE: Float = 0.15;
+    /// The share when it takes the diffuse class too (chosen, not tuned).
+    pub const SHARE_DIFFUSE: Float = 0.5;
     /// The seed of the light trace and of the paths.
     pub const SEED: u64 = 0x1d1_7ec7;
 }
@@ -162,7 +235,8 @@ fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
 pub fn path_traced(world: &World, dp: &DiffusePoint, settings: &Indirect) -> Rgb {
     // x_1 is vertex depth + 1; a further diffuse vertex needs one more.
     let used = dp.depth + 1;
-    if settings.paths == 0 || used >= settings.max_vertices {
+    let photons_here = dp.depth == 0 && settings.diffuse == DiffuseBy::Photons;
+    if settings.paths == 0 || used >= settings.max_vertices || photons_here {
         return Rgb::ZERO;
     }
     let (seed, stream) = stream_of(dp, settings.seed);

@@ -117,12 +117,13 @@ impl Integrator for LightTracer<'_, '_> {
     }
 }
 
-/// The indirect light whose vertex next to the light is specular, at the
-/// diffuse points the camera sees directly ([`super::indirect`]): photons
-/// from every light aimed at the specular objects, splatted at each
-/// landing after their first diffuse vertex when their first vertex was
-/// specular (the first landings are the splat's caustics, the rest of the
-/// indirect light the camera's paths').
+/// The light-traced indirect light at the diffuse points the camera sees
+/// directly ([`super::indirect`]): photons from every light, splatted at
+/// each landing after their first diffuse vertex. Where the camera's paths
+/// take the diffuse class ([`super::indirect::DiffuseBy::Paths`]), only
+/// the landings of photons whose first vertex was specular, aimed at the
+/// specular objects; else every landing, over the whole sphere. (The first
+/// landings are the splat's caustics and the direct light.)
 pub struct IndirectLight<'w, 's> {
     /// The scene.
     pub world: &'w World<'s>,
@@ -140,9 +141,14 @@ impl Integrator for IndirectLight<'_, '_> {
         stats: &mut RenderStats,
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {
-        let budget = schedule
-            .seconds
-            .map(|t| super::indirect::Indirect::SHARE * t);
+        use super::indirect::{DiffuseBy, Indirect};
+        let diffuse = self.settings.diffuse == DiffuseBy::Photons;
+        let share = if diffuse {
+            Indirect::SHARE_DIFFUSE
+        } else {
+            Indirect::SHARE
+        };
+        let budget = schedule.seconds.map(|t| share * t);
         let options = ReferenceOptions {
             photons: if budget.is_some() {
                 1 << 40
@@ -151,7 +157,11 @@ impl Integrator for IndirectLight<'_, '_> {
             },
             seed: self.settings.seed,
             chains: Some(Vec::new()),
-            later: reference::LaterLandings::LightSpecular,
+            later: if diffuse {
+                reference::LaterLandings::All
+            } else {
+                reference::LaterLandings::LightSpecular
+            },
             // (`max_depth` specular vertices and the landing.)
             max_depth: self.settings.max_vertices.saturating_sub(1),
             // (In a replay the stop point says where the trace ended.)

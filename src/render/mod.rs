@@ -160,6 +160,9 @@ pub struct RenderStats {
     /// Photons per light light-traced for the indirect light
     /// ([`integrators::IndirectLight`]).
     pub indirect_photons: u64,
+    /// The estimator that took the indirect light whose vertex next to the
+    /// light is diffuse, at the points seen directly ([`indirect::resolve`]).
+    pub indirect_diffuse: Option<indirect::DiffuseBy>,
 }
 
 /// The chains the gather behind the camera's specular bounces does not
@@ -223,6 +226,18 @@ pub fn render_scheduled(
     progress: &(dyn Fn(&TileDone) + Sync),
 ) -> (ExactFilm, RenderStats) {
     use integrators::Integrator;
+    // Which estimator takes the diffuse class of the indirect light, once.
+    let resolved;
+    let options = match options.indirect {
+        Some(i) if i.diffuse == indirect::DiffuseBy::Auto => {
+            resolved = RenderOptions {
+                indirect: Some(indirect::resolve(world, &i)),
+                ..options.clone()
+            };
+            &resolved
+        }
+        _ => options,
+    };
     let mut film = exact_film(world);
     let mut stats = RenderStats::default();
     // The census runs once: the splat's beams and tail, and behind the
@@ -280,19 +295,18 @@ pub fn render_scheduled(
     // light: a caustic that reflects on, so only where there are chains),
     // after the splat, before the camera's passes.
     let mut indirect_stats = RenderStats::default();
-    let specular = !schedule.interrupted()
-        && world
-            .scene
-            .triangles
-            .iter()
-            .any(|t| world.scene.materials[t.material as usize].is_specular());
+    let specular = world
+        .scene
+        .triangles
+        .iter()
+        .any(|t| world.scene.materials[t.material as usize].is_specular());
+    let chains = options
+        .caustics
+        .as_ref()
+        .is_some_and(|c| !c.chains.is_empty());
     if let Some(i) = options.indirect.filter(|i| {
-        i.photons > 0
-            && specular
-            && options
-                .caustics
-                .as_ref()
-                .is_some_and(|c| !c.chains.is_empty())
+        let diffuse = i.diffuse == indirect::DiffuseBy::Photons;
+        !schedule.interrupted() && i.photons > 0 && (diffuse || (specular && chains))
     }) {
         // (Stopped already: none of its batches, as a replay then does.)
         let lt = integrators::IndirectLight {
@@ -314,6 +328,7 @@ pub fn render_scheduled(
         stats.splat = splat_stats.splat;
     }
     stats.indirect_photons = indirect_stats.indirect_photons;
+    stats.indirect_diffuse = options.indirect.map(|i| i.diffuse);
     stats.first_invalid = stats.first_invalid.take().or(indirect_stats.first_invalid);
     if let (None, Some(i)) = (&stats.first_invalid, film.overflow) {
         let w = film.width as usize;
