@@ -159,9 +159,13 @@ impl Indirect {
     pub fn default_photons(pixels: u64) -> u64 {
         (Self::PHOTONS_PER_PIXEL * pixels).max(1 << 16)
     }
-    /// The share of a time budget the light trace runs for.
+    /// The share of a time budget the splat leaves to the light trace of
+    /// the caustics that reflect on, with the camera's passes' share; the
+    /// trace runs for what the budget has left after the splat less the
+    /// passes' share (chosen, not tuned).
     pub const SHARE: Float = 0.15;
-    /// The share when it takes the diffuse class too (chosen, not tuned).
+    /// The same share when the light trace takes the diffuse class too
+    /// (chosen, not tuned).
     pub const SHARE_DIFFUSE: Float = 0.5;
     /// The seed of the light trace and of the paths.
     pub const SEED: u64 = 0x1d1_7ec7;

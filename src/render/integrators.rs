@@ -131,6 +131,9 @@ pub struct IndirectLight<'w, 's> {
     pub settings: super::indirect::Indirect,
     /// The share of the photon batches to trace.
     pub part: Part,
+    /// Under a budget, the seconds it may trace for (at least one round of
+    /// batches); `None`: `settings.photons` per light.
+    pub seconds: Option<Float>,
 }
 
 impl Integrator for IndirectLight<'_, '_> {
@@ -141,14 +144,8 @@ impl Integrator for IndirectLight<'_, '_> {
         stats: &mut RenderStats,
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {
-        use super::indirect::{DiffuseBy, Indirect};
-        let diffuse = self.settings.diffuse == DiffuseBy::Photons;
-        let share = if diffuse {
-            Indirect::SHARE_DIFFUSE
-        } else {
-            Indirect::SHARE
-        };
-        let budget = schedule.seconds.map(|t| share * t);
+        let diffuse = self.settings.diffuse == super::indirect::DiffuseBy::Photons;
+        let budget = self.seconds.filter(|_| schedule.seconds.is_some());
         let options = ReferenceOptions {
             photons: if budget.is_some() {
                 1 << 40

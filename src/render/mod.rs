@@ -274,13 +274,36 @@ pub fn render_scheduled(
         stats.seconds = schedule.elapsed();
         return (film, stats);
     }
+    // Under a budget the light-traced indirect light's share is kept from
+    // the splat, with the camera's passes' ([`indirect::Indirect::SHARE`]).
+    let specular = world
+        .scene
+        .triangles
+        .iter()
+        .any(|t| world.scene.materials[t.material as usize].is_specular());
+    let chains = options
+        .caustics
+        .as_ref()
+        .is_some_and(|c| !c.chains.is_empty());
+    let traced = options.indirect.filter(|i| {
+        let diffuse = i.diffuse == indirect::DiffuseBy::Photons;
+        i.photons > 0 && (diffuse || (specular && chains))
+    });
+    let traced_share = traced.map_or(0.0, |i| {
+        if i.diffuse == indirect::DiffuseBy::Photons {
+            indirect::Indirect::SHARE_DIFFUSE
+        } else {
+            indirect::Indirect::SHARE
+        }
+    });
+    let camera = gather.camera_share(schedule);
     let splat = match (&options.splat, &split) {
         (Some(o), Some(split)) => Some(integrators::Splat {
             world,
             split,
             options: *o,
             part: options.part,
-            camera: gather.camera_share(schedule),
+            camera: (camera + traced_share).min(0.95),
         }),
         _ => None,
     };
@@ -295,24 +318,16 @@ pub fn render_scheduled(
     // light: a caustic that reflects on, so only where there are chains),
     // after the splat, before the camera's passes.
     let mut indirect_stats = RenderStats::default();
-    let specular = world
-        .scene
-        .triangles
-        .iter()
-        .any(|t| world.scene.materials[t.material as usize].is_specular());
-    let chains = options
-        .caustics
-        .as_ref()
-        .is_some_and(|c| !c.chains.is_empty());
-    if let Some(i) = options.indirect.filter(|i| {
-        let diffuse = i.diffuse == indirect::DiffuseBy::Photons;
-        !schedule.interrupted() && i.photons > 0 && (diffuse || (specular && chains))
-    }) {
+    if let Some(i) = traced.filter(|_| !schedule.interrupted()) {
         // (Stopped already: none of its batches, as a replay then does.)
         let lt = integrators::IndirectLight {
             world,
             settings: i,
             part: options.part,
+            // What the budget has left less the camera's passes' share.
+            seconds: schedule
+                .seconds
+                .map(|t| (t * (1.0 - camera) - schedule.elapsed()).max(0.0)),
         };
         lt.render_into(schedule, &mut film, &mut indirect_stats, progress);
     }
