@@ -130,6 +130,7 @@ fn flat_water_surface_t() {
             Material::Dielectric {
                 int_ior: n,
                 ext_ior: 1.0,
+                tint: [Rgb::ONE; 2],
             },
         ],
         Vec3::new(0.0, h, 0.0),
@@ -163,6 +164,7 @@ fn flat_glass_slab_tt() {
             Material::Dielectric {
                 int_ior: n,
                 ext_ior: 1.0,
+                tint: [Rgb::ONE; 2],
             },
         ],
         Vec3::new(0.0, h, 0.0),

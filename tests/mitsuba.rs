@@ -188,7 +188,8 @@ fn pool_scene_names_every_missing_mesh() {
         s.materials[i],
         Material::Dielectric {
             int_ior: 1.5046,
-            ext_ior: 1.000277
+            ext_ior: 1.000277,
+            tint: [Rgb::ONE; 2],
         }
     );
     let w = l.warnings.join("\n");
@@ -333,14 +334,16 @@ fn shapes_transforms_and_materials() {
         s.materials[0],
         Material::Dielectric {
             int_ior: 1.333,
-            ext_ior: 1.0
+            ext_ior: 1.0,
+            tint: [Rgb::ONE; 2],
         }
     );
     assert_eq!(
         s.materials[1],
         Material::Conductor {
             eta: Rgb::new(0.2, 0.9, 1.1),
-            k: Rgb::splat(3.0)
+            k: Rgb::splat(3.0),
+            tint: Rgb::ONE,
         }
     );
     // The rectangle: (x, y) scaled by (2, 3), rotated +90 about x (y -> z),

@@ -217,18 +217,27 @@ face_normals = true
         s.materials[2],
         Material::Dielectric {
             int_ior: 1.5046,
-            ext_ior: 1.000277
+            ext_ior: 1.000277,
+            tint: [Rgb::ONE; 2],
         }
     );
     assert_eq!(
         s.materials[0],
         Material::Conductor {
             eta: Rgb::new(0.2, 0.3, 0.4),
-            k: Rgb::new(3.0, 3.0, 3.0)
+            k: Rgb::new(3.0, 3.0, 3.0),
+            tint: Rgb::ONE,
         }
     );
     let (eta, k) = pathcuts::scene::material::named_conductor("Au").unwrap();
-    assert_eq!(s.materials[3], Material::Conductor { eta, k });
+    assert_eq!(
+        s.materials[3],
+        Material::Conductor {
+            eta,
+            k,
+            tint: Rgb::ONE
+        }
+    );
     assert_eq!(s.materials[4], Material::Mirror);
 
     // Lights, camera, render settings.

@@ -475,7 +475,9 @@ impl<'w, 's> Caustics<'w, 's> {
             let t = &scene.triangles[id as usize];
             let m = &scene.materials[t.material as usize];
             let eta = match m {
-                Material::Dielectric { int_ior, ext_ior } => int_ior / ext_ior,
+                Material::Dielectric {
+                    int_ior, ext_ior, ..
+                } => int_ior / ext_ior,
                 _ => 1.0,
             };
             problem

@@ -296,16 +296,12 @@ fn path(world: &World, dp: &DiffusePoint, mut used: u32, max: u32, rng: &mut Pcg
             }
             let [reflect, refract] = transport::branches(material, &fc, Carried::Radiance);
             let branch = match (reflect, refract) {
-                // The pick is the Fresnel fraction of flux: the reflected
-                // weight cancels, the refracted keeps `(n_i/n_t)^2`.
+                // The pick is the Fresnel share of the flux: the branch
+                // keeps its tint, and the refracted one `(n_i/n_t)^2`.
                 (Some(r), Some(t)) => {
-                    let pr = r.weight.0[0];
-                    if rng.uniform() < pr {
-                        r
-                    } else {
-                        beta *= t.weight * (1.0 / (1.0 - pr));
-                        t
-                    }
+                    let b = if rng.uniform() < r.fresnel { r } else { t };
+                    beta *= b.weight / b.fresnel;
+                    b
                 }
                 (Some(b), None) | (None, Some(b)) => {
                     beta *= b.weight;

@@ -541,13 +541,21 @@ fn trace_paths(
             return;
         }
         first_specular |= vertices == 0;
-        // A dielectric's branch is picked with its Fresnel weight (the pick
-        // is the weight); a lone reflection scales the flux (a conductor's
-        // reflectance; one for a mirror and under total internal reflection).
+        // A dielectric's branch is picked with its Fresnel share (the pick
+        // is the share: the flux keeps the tint, `weight / fresnel`); a lone
+        // reflection scales the flux (a conductor's reflectance; one for a
+        // mirror and under total internal reflection).
         let [reflect, refract] = transport::branches(material, &fc, Carried::Flux);
         let (branch, kind) = match (reflect, refract) {
-            (Some(r), Some(t)) if rng.uniform() >= r.weight.0[0] => (t, Interaction::Refract),
-            (Some(r), Some(_)) => (r, Interaction::Reflect),
+            (Some(r), Some(t)) => {
+                let (b, k) = if rng.uniform() >= r.fresnel {
+                    (t, Interaction::Refract)
+                } else {
+                    (r, Interaction::Reflect)
+                };
+                flux *= b.weight / b.fresnel;
+                (b, k)
+            }
             (Some(r), None) => {
                 flux *= r.weight;
                 (r, Interaction::Reflect)
@@ -690,11 +698,16 @@ pub(crate) fn trace_branching(
                     flux *= r.weight;
                     (r, Interaction::Reflect, rn)
                 }
-                // The pick is the weight.
-                (Some((r, _)), Some((t, tn))) if rng.uniform() >= r.weight.0[0] => {
-                    (t, Interaction::Refract, tn)
+                // The pick is the Fresnel share (the flux keeps the tint).
+                (Some((r, rn)), Some((t, tn))) => {
+                    let (b, k, n) = if rng.uniform() >= r.fresnel {
+                        (t, Interaction::Refract, tn)
+                    } else {
+                        (r, Interaction::Reflect, rn)
+                    };
+                    flux *= b.weight / b.fresnel;
+                    (b, k, n)
                 }
-                (Some((r, rn)), Some(_)) => (r, Interaction::Reflect, rn),
                 (Some((b, n)), None) => {
                     flux *= b.weight;
                     (b, Interaction::Reflect, n)

@@ -20,6 +20,9 @@ pub enum Material {
         eta: Rgb,
         /// Imaginary part (extinction coefficient).
         k: Rgb,
+        /// A factor of the reflectance per channel (Mitsuba's
+        /// `specular_reflectance`; physically one).
+        tint: Rgb,
     },
     /// A smooth dielectric interface. The side the geometric normal points
     /// to is outside (index `ext_ior`), the other side inside (`int_ior`).
@@ -28,6 +31,10 @@ pub enum Material {
         int_ior: Float,
         /// Index of refraction outside.
         ext_ior: Float,
+        /// Factors of the reflected and the refracted flux per channel
+        /// (Mitsuba's `specular_reflectance` and `specular_transmittance`;
+        /// physically one). A branch is still picked by its Fresnel share.
+        tint: [Rgb; 2],
     },
     /// A perfect mirror: reflectance 1.
     Mirror,
@@ -61,11 +68,13 @@ impl Material {
                 "diffuse albedo ({:.3}, {:.3}, {:.3})",
                 albedo.0[0], albedo.0[1], albedo.0[2]
             ),
-            Material::Conductor { eta, k } => format!(
+            Material::Conductor { eta, k, .. } => format!(
                 "conductor eta ({:.3}, {:.3}, {:.3}) k ({:.3}, {:.3}, {:.3})",
                 eta.0[0], eta.0[1], eta.0[2], k.0[0], k.0[1], k.0[2]
             ),
-            Material::Dielectric { int_ior, ext_ior } => {
+            Material::Dielectric {
+                int_ior, ext_ior, ..
+            } => {
                 format!("dielectric int_ior {int_ior} ext_ior {ext_ior}")
             }
             Material::Mirror => "mirror".to_string(),

@@ -32,8 +32,14 @@ pub enum Carried {
 pub struct Branch {
     /// The unit direction leaving the surface.
     pub dir: Vec3,
-    /// The fraction of what arrived that leaves along `dir` (per channel).
+    /// The fraction of what arrived that leaves along `dir` (per channel):
+    /// the Fresnel share times the material's tint (and `(n_i/n_t)^2` for
+    /// refracted radiance).
     pub weight: Rgb,
+    /// The branch's Fresnel share of the flux alone, in `(0, 1]`: the
+    /// probability an estimator that picks one branch picks it with (the
+    /// picked branch's factor is then `weight / fresnel`).
+    pub fresnel: Float,
     /// True when `dir` leaves on the wrong side of the geometric surface (a
     /// reflection through it, a refraction back out of it, possible with
     /// interpolated normals): such a branch carries nothing. Kept apart from
@@ -50,10 +56,17 @@ pub struct Branch {
 pub fn fresnel_weight(material: &Material, kind: Interaction, cos_i: Float, front: bool) -> Rgb {
     match (material, kind) {
         (Material::Mirror, Interaction::Reflect) => Rgb::ONE,
-        (Material::Conductor { eta, k }, Interaction::Reflect) => {
-            fresnel::conductor_reflectance(cos_i, *eta, *k)
+        (Material::Conductor { eta, k, tint }, Interaction::Reflect) => {
+            fresnel::conductor_reflectance(cos_i, *eta, *k) * *tint
         }
-        (Material::Dielectric { int_ior, ext_ior }, _) => {
+        (
+            Material::Dielectric {
+                int_ior,
+                ext_ior,
+                tint,
+            },
+            _,
+        ) => {
             let eta = if front {
                 int_ior / ext_ior
             } else {
@@ -61,8 +74,8 @@ pub fn fresnel_weight(material: &Material, kind: Interaction, cos_i: Float, fron
             };
             let r = fresnel::dielectric_reflectance(cos_i, eta);
             match kind {
-                Interaction::Reflect => Rgb::splat(r),
-                Interaction::Refract => Rgb::splat(1.0 - r),
+                Interaction::Reflect => tint[0] * r,
+                Interaction::Refract => tint[1] * (1.0 - r),
             }
         }
         _ => Rgb::ZERO,
@@ -79,25 +92,33 @@ pub fn scatter(
     kind: Interaction,
     carried: Carried,
 ) -> Option<Branch> {
-    let (dir, weight) = match (material, kind) {
-        (Material::Mirror, Interaction::Reflect) => (fc.reflected(), Rgb::ONE),
-        (Material::Conductor { eta, k }, Interaction::Reflect) => (
+    let (dir, weight, share) = match (material, kind) {
+        (Material::Mirror, Interaction::Reflect) => (fc.reflected(), Rgb::ONE, 1.0),
+        (Material::Conductor { eta, k, tint }, Interaction::Reflect) => (
             fc.reflected(),
-            fresnel::conductor_reflectance(fc.cos_i, *eta, *k),
+            fresnel::conductor_reflectance(fc.cos_i, *eta, *k) * *tint,
+            1.0,
         ),
-        (Material::Dielectric { int_ior, ext_ior }, _) => {
+        (
+            Material::Dielectric {
+                int_ior,
+                ext_ior,
+                tint,
+            },
+            _,
+        ) => {
             let (n_i, n_t) = fc.indices(*int_ior, *ext_ior);
             let eta = n_t / n_i;
             let r = fresnel::dielectric_reflectance(fc.cos_i, eta);
             match kind {
-                Interaction::Reflect => (fc.reflected(), Rgb::splat(r)),
+                Interaction::Reflect => (fc.reflected(), tint[0] * r, r),
                 Interaction::Refract => {
                     let t = fc.refracted(eta)?;
                     let s = match carried {
                         Carried::Radiance => (1.0 - r) * (n_i / n_t) * (n_i / n_t),
                         Carried::Flux => 1.0 - r,
                     };
-                    (t, Rgb::splat(s))
+                    (t, tint[1] * s, 1.0 - r)
                 }
             }
         }
@@ -107,6 +128,7 @@ pub fn scatter(
     Some(Branch {
         dir,
         weight,
+        fresnel: share,
         blocked: crosses != (kind == Interaction::Refract),
     })
 }
@@ -139,6 +161,7 @@ mod tests {
     const GLASS: Material = Material::Dielectric {
         int_ior: 1.5,
         ext_ior: 1.0,
+        tint: [Rgb::ONE; 2],
     };
 
     #[test]
@@ -184,6 +207,12 @@ mod tests {
             Material::Conductor {
                 eta: Rgb::splat(0.2),
                 k: Rgb::splat(3.9),
+                tint: Rgb::new(1.0, 0.5, 0.25),
+            },
+            Material::Dielectric {
+                int_ior: 1.5,
+                ext_ior: 1.0,
+                tint: [Rgb::new(0.0, 1.0, 0.5), Rgb::new(0.9, 0.7, 0.2)],
             },
             GLASS,
         ];

@@ -75,7 +75,9 @@ impl SpecularHierarchy {
                 continue;
             }
             let ior = match m {
-                Material::Dielectric { int_ior, ext_ior } => Ior {
+                Material::Dielectric {
+                    int_ior, ext_ior, ..
+                } => Ior {
                     outside: *ext_ior,
                     inside: *int_ior,
                 },

@@ -108,6 +108,7 @@ pub(super) fn material(
         "dielectric" => Material::Dielectric {
             int_ior: ior(&d.int_ior, "int_ior", DEFAULT_INT_IOR)?,
             ext_ior: ior(&d.ext_ior, "ext_ior", DEFAULT_EXT_IOR)?,
+            tint: [Rgb::ONE; 2],
         },
         "conductor" => {
             match (&d.metal, &d.eta, &d.k) {
@@ -122,11 +123,16 @@ pub(super) fn material(
                             ),
                         )
                     })?;
-                    Material::Conductor { eta, k }
+                    Material::Conductor {
+                        eta,
+                        k,
+                        tint: Rgb::ONE,
+                    }
                 }
                 (None, Some(eta), Some(k)) => Material::Conductor {
                     eta: color(eta, "eta", |x| x.is_finite() && x > 0.0, "finite and > 0")?,
                     k: color(k, "k", |x| x.is_finite() && x >= 0.0, "finite and >= 0")?,
+                    tint: Rgb::ONE,
                 },
                 _ => {
                     return Err(cx.err(

@@ -3,8 +3,8 @@
 //! | Mitsuba plugin | parameters read | pathcuts material |
 //! |---|---|---|
 //! | `diffuse` | `reflectance` (default 0.5) | `Diffuse` |
-//! | `conductor` | `material` (Au, Ag, Cu, Al; `none`: a mirror) or `eta` + `k`; 0.6: `extEta` divides both | `Conductor` / `Mirror` |
-//! | `dielectric` | `int_ior` (default bk7 1.5046), `ext_ior` (default air 1.000277): numbers or names of [`named_ior`] | `Dielectric` |
+//! | `conductor` | `material` (Au, Ag, Cu, Al; `none`: a mirror) or `eta` + `k`; 0.6: `extEta` divides both; `specular_reflectance` (a mirror's is read as 1, with a warning) | `Conductor` / `Mirror` |
+//! | `dielectric` | `int_ior` (default bk7 1.5046), `ext_ior` (default air 1.000277): numbers or names of [`named_ior`]; `specular_reflectance`, `specular_transmittance` | `Dielectric` |
 //! | `roughconductor`, `roughdielectric` | as the smooth ones; roughness ignored with a warning | as the smooth ones |
 //! | `plastic`, `roughplastic` | `diffuse_reflectance` (default 0.5); the coating ignored with a warning | `Diffuse` |
 //! | `twosided` | its one nested bsdf | that bsdf's (pathcuts shades both sides) |
@@ -108,13 +108,22 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
             Material::Diffuse { albedo }
         }
         "conductor" | "roughconductor" => {
-            let m = conductor(cx, &p, ids)?;
+            let mut m = conductor(cx, &p, ids)?;
             if kind == "roughconductor" {
                 cx.warn(el, "roughconductor is read as a smooth conductor");
             }
-            let mut known = vec!["specular_reflectance"];
-            known.extend_from_slice(ROUGH);
-            p.finish(cx, &known)?;
+            let reflect = colour_param(cx, &p, "specular_reflectance", ids)?;
+            match (&mut m, reflect) {
+                (Material::Conductor { tint, .. }, Some(r)) => *tint = r,
+                (Material::Mirror, Some(r)) if r != Rgb::ONE => cx.warn(
+                    el,
+                    format!(
+                        "specular_reflectance {r:?} of a perfect mirror (material none) is read as 1"
+                    ),
+                ),
+                _ => {}
+            }
+            p.finish(cx, ROUGH)?;
             m
         }
         "dielectric" | "roughdielectric" => {
@@ -123,10 +132,14 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
             if kind == "roughdielectric" {
                 cx.warn(el, "roughdielectric is read as a smooth dielectric");
             }
-            let mut known = vec!["specular_reflectance", "specular_transmittance"];
-            known.extend_from_slice(ROUGH);
-            p.finish(cx, &known)?;
-            Material::Dielectric { int_ior, ext_ior }
+            let reflect = colour_param(cx, &p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
+            let transmit = colour_param(cx, &p, "specular_transmittance", ids)?.unwrap_or(Rgb::ONE);
+            p.finish(cx, ROUGH)?;
+            Material::Dielectric {
+                int_ior,
+                ext_ior,
+                tint: [reflect, transmit],
+            }
         }
         "twosided" => {
             let mut inner: Vec<&Element> = p.objects("bsdf");
@@ -201,6 +214,7 @@ fn conductor(cx: &mut Ctx<'_>, p: &Props<'_>, ids: &Ids<'_>) -> Result<Material,
     Ok(Material::Conductor {
         eta: eta / ext,
         k: k / ext,
+        tint: Rgb::ONE,
     })
 }
 

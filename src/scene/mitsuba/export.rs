@@ -225,11 +225,18 @@ fn material(w: &mut String, m: &Material, id: &str, options: &ExportOptions) {
             let _ = writeln!(w, "        </bsdf>");
             let _ = writeln!(w, "    </bsdf>");
         }
-        Material::Conductor { eta, k } => {
+        Material::Conductor { eta, k, tint } => {
             let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
             let _ = writeln!(w, "        <bsdf type=\"conductor\">");
             let _ = writeln!(w, "            <rgb name=\"eta\" value=\"{}\"/>", rgb(eta));
             let _ = writeln!(w, "            <rgb name=\"k\" value=\"{}\"/>", rgb(k));
+            if *tint != Rgb::ONE {
+                let _ = writeln!(
+                    w,
+                    "            <rgb name=\"specular_reflectance\" value=\"{}\"/>",
+                    rgb(tint)
+                );
+            }
             let _ = writeln!(w, "        </bsdf>");
             let _ = writeln!(w, "    </bsdf>");
         }
@@ -240,7 +247,11 @@ fn material(w: &mut String, m: &Material, id: &str, options: &ExportOptions) {
             let _ = writeln!(w, "        </bsdf>");
             let _ = writeln!(w, "    </bsdf>");
         }
-        Material::Dielectric { int_ior, ext_ior } => {
+        Material::Dielectric {
+            int_ior,
+            ext_ior,
+            tint,
+        } => {
             let _ = writeln!(w, "    <bsdf type=\"dielectric\" id=\"{id}\">");
             let _ = writeln!(w, "        <float name=\"int_ior\" value=\"{int_ior}\"/>");
             let _ = writeln!(w, "        <float name=\"ext_ior\" value=\"{ext_ior}\"/>");
@@ -248,6 +259,19 @@ fn material(w: &mut String, m: &Material, id: &str, options: &ExportOptions) {
                 let _ = writeln!(
                     w,
                     "        <spectrum name=\"specular_reflectance\" value=\"0\"/>"
+                );
+            } else if tint[0] != Rgb::ONE {
+                let _ = writeln!(
+                    w,
+                    "        <rgb name=\"specular_reflectance\" value=\"{}\"/>",
+                    rgb(&tint[0])
+                );
+            }
+            if tint[1] != Rgb::ONE {
+                let _ = writeln!(
+                    w,
+                    "        <rgb name=\"specular_transmittance\" value=\"{}\"/>",
+                    rgb(&tint[1])
                 );
             }
             let _ = writeln!(w, "    </bsdf>");

@@ -1,0 +1,138 @@
+//! The tints of specular materials (Mitsuba's `specular_reflectance` and
+//! `specular_transmittance`): read from a Mitsuba scene, and a factor of
+//! every path through the vertex in every estimator. Behind a glass slab
+//! (chain TT) whose transmittance is tinted `(0.5, 1, 1)` the caustic's
+//! red is a quarter of the untinted one's and its green and blue are
+//! unchanged, in the gather (the same solutions) and in the light tracer
+//! (the same photons: a branch is picked by its Fresnel share alone).
+
+mod common;
+
+use pathcuts::math::{Float, Rgb};
+use pathcuts::render::caustics::{CausticSettings, TupleFinder};
+use pathcuts::render::reference::{ReferenceOptions, light_trace};
+use pathcuts::render::{self, Film, RenderOptions, World};
+use pathcuts::scene::{Material, Scene};
+use pathcuts::solve::SolveOptions;
+use pathcuts::tuples::PhotonOptions;
+
+fn tinted(scene: &Scene, transmit: Rgb) -> Scene {
+    let mut s = scene.clone();
+    for m in &mut s.materials {
+        if let Material::Dielectric { tint, .. } = m {
+            tint[1] = transmit;
+        }
+    }
+    s
+}
+
+fn sums(f: &Film) -> [Float; 3] {
+    let mut s = [0.0; 3];
+    for p in &f.pixels {
+        for (c, v) in s.iter_mut().zip(p.0) {
+            *c += v;
+        }
+    }
+    s
+}
+
+fn gather(scene: &Scene) -> Film {
+    let world = World::new(scene);
+    let options = RenderOptions {
+        caustics: Some(CausticSettings {
+            chains: scene.render.chains.clone(),
+            solve: SolveOptions::default(),
+            tuples: TupleFinder::Photons(PhotonOptions {
+                photons: 1 << 16,
+                ..Default::default()
+            }),
+        }),
+        direct_light: false,
+        // (Seen directly: through the slab the camera's own radiance is
+        // tinted too.)
+        path: render::integrator::PathSettings {
+            max_depth: 0,
+            ..Default::default()
+        },
+        ..RenderOptions::default()
+    };
+    render::render(&world, &options, &|_| {}).0
+}
+
+fn traced(scene: &Scene) -> Film {
+    let world = World::new(scene);
+    let options = ReferenceOptions {
+        photons: 1 << 16,
+        chains: Some(scene.render.chains.clone()),
+        ..ReferenceOptions::default()
+    };
+    light_trace(&world, &options, &|_| {}).0
+}
+
+#[test]
+fn a_tinted_transmittance_scales_each_channel_of_the_caustic() {
+    let (scene, _d) = common::coarse("slab", 4, 24);
+    let red = tinted(&scene, Rgb::new(0.5, 1.0, 1.0));
+    for (name, render) in [
+        ("gather", gather as fn(&Scene) -> Film),
+        ("light tracer", traced),
+    ] {
+        let (a, b) = (sums(&render(&scene)), sums(&render(&red)));
+        assert!(a[0] > 0.0, "{name}: no caustic");
+        let ratio = [b[0] / a[0], b[1] / a[1], b[2] / a[2]];
+        eprintln!("{name}: {ratio:?}");
+        assert!((ratio[0] - 0.25).abs() < 1e-9, "{name}: {ratio:?}");
+        assert!((ratio[1] - 1.0).abs() < 1e-9, "{name}: {ratio:?}");
+        assert!((ratio[2] - 1.0).abs() < 1e-9, "{name}: {ratio:?}");
+    }
+}
+
+/// Mitsuba's `specular_reflectance` and `specular_transmittance` are read
+/// (they were ignored), and the export writes them back.
+#[test]
+fn mitsuba_tints_are_read_and_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = dir.path().join("s.xml");
+    std::fs::write(
+        &xml,
+        r#"<scene version="3.0.0">
+  <bsdf type="dielectric" id="glass"><rgb name="specular_transmittance" value="0.5, 0.8, 1"/><float name="specular_reflectance" value="0"/></bsdf>
+  <bsdf type="conductor" id="gold"><string name="material" value="Au"/><rgb name="specular_reflectance" value="0.9, 0.6, 0.3"/></bsdf>
+  <shape type="rectangle"><ref id="glass"/></shape>
+  <shape type="rectangle"><ref id="gold"/></shape>
+  <emitter type="point"><point name="position" value="0, 0, 3"/></emitter>
+  <sensor type="perspective"><float name="fov" value="45"/><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+</scene>"#,
+    )
+    .unwrap();
+    let s = pathcuts::scene::load(&xml).unwrap().scene;
+    let glass = s.material_names.iter().position(|n| n == "glass").unwrap();
+    let gold = s.material_names.iter().position(|n| n == "gold").unwrap();
+    match &s.materials[glass] {
+        Material::Dielectric { tint, .. } => {
+            assert_eq!(*tint, [Rgb::ZERO, Rgb::new(0.5, 0.8, 1.0)]);
+        }
+        m => panic!("{m:?}"),
+    }
+    match &s.materials[gold] {
+        Material::Conductor { tint, .. } => assert_eq!(*tint, Rgb::new(0.9, 0.6, 0.3)),
+        m => panic!("{m:?}"),
+    }
+    let out = dir.path().join("out.xml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_pathcuts"))
+        .args([
+            "export",
+            xml.to_str().unwrap(),
+            "--mitsuba",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let back = pathcuts::scene::load(&out).unwrap().scene;
+    let mut want = s.materials.clone();
+    let mut got = back.materials.clone();
+    want.sort_by_key(|m| format!("{m:?}"));
+    got.sort_by_key(|m| format!("{m:?}"));
+    assert_eq!(got, want);
+}
