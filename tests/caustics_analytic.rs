@@ -126,7 +126,10 @@ fn flat_water_surface_t() {
     let s = scene(
         tris,
         vec![
-            Material::Diffuse { albedo: Rgb::ONE },
+            Material::Diffuse {
+                albedo: Rgb::ONE,
+                two_sided: true,
+            },
             Material::Dielectric {
                 int_ior: n,
                 ext_ior: 1.0,
@@ -160,7 +163,10 @@ fn flat_glass_slab_tt() {
     let s = scene(
         tris,
         vec![
-            Material::Diffuse { albedo: Rgb::ONE },
+            Material::Diffuse {
+                albedo: Rgb::ONE,
+                two_sided: true,
+            },
             Material::Dielectric {
                 int_ior: n,
                 ext_ior: 1.0,
@@ -192,7 +198,13 @@ fn plane_mirror_r() {
     tris.extend(square(2.0, 50.0, false, 0, 0));
     let s = scene(
         tris,
-        vec![Material::Diffuse { albedo: Rgb::ONE }, Material::Mirror],
+        vec![
+            Material::Diffuse {
+                albedo: Rgb::ONE,
+                two_sided: true,
+            },
+            Material::Mirror,
+        ],
         light,
     );
     let image = Vec3::new(light.x, -light.y, light.z);

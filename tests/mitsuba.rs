@@ -368,7 +368,8 @@ fn shapes_transforms_and_materials() {
     assert_eq!(
         *s.material_of(s.meshes[1].first_triangle),
         Material::Diffuse {
-            albedo: Rgb::new(0.2, 0.4, 0.6)
+            albedo: Rgb::new(0.2, 0.4, 0.6),
+            two_sided: true,
         }
     );
     // The sphere: every vertex at distance 2 from (5, 0, 0), normals radial.
@@ -386,7 +387,7 @@ fn shapes_transforms_and_materials() {
         Material::Conductor { .. }
     ));
     // plastic: its diffuse part; srgb 1 decodes to 1.
-    let Material::Diffuse { albedo } = s.material_of(s.meshes[4].first_triangle) else {
+    let Material::Diffuse { albedo, .. } = s.material_of(s.meshes[4].first_triangle) else {
         panic!()
     };
     assert!((albedo.0[0] - 1.0).abs() < 1e-12);
@@ -429,7 +430,7 @@ fn mesh_files_and_bitmap_textures() {
     img.save(d.path().join("t.png")).unwrap();
     let l = load_mitsuba(&d.path().join("s.xml"), &opts()).unwrap();
     assert_eq!(l.scene.meshes[0].name, "tri");
-    let Material::Diffuse { albedo } = l.scene.material_of(0) else {
+    let Material::Diffuse { albedo, .. } = l.scene.material_of(0) else {
         panic!()
     };
     assert!(
@@ -602,8 +603,14 @@ fn export_writes_transmission_only_and_max_depth() {
     );
     let l = load_mitsuba(&out, &opts()).unwrap();
     assert_eq!(l.scene.render.spp, 64);
+    // The transmission-only dielectric reads back as one: its reflection
+    // tinted black (the tint was ignored with a warning before).
+    assert!(l.scene.materials.iter().any(|m| matches!(
+        m,
+        Material::Dielectric { tint, .. } if tint[0] == Rgb::ZERO && tint[1] == Rgb::ONE
+    )));
     assert!(
-        l.warnings
+        !l.warnings
             .iter()
             .any(|w| w.contains("specular_reflectance"))
     );

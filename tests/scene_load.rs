@@ -210,7 +210,8 @@ face_normals = true
     assert_eq!(
         s.materials[1],
         Material::Diffuse {
-            albedo: Rgb::new(0.25, 0.5, 0.75)
+            albedo: Rgb::new(0.25, 0.5, 0.75),
+            two_sided: true,
         }
     );
     assert_eq!(

@@ -53,7 +53,6 @@
 //! the light tracer's batches are seeded and summed exactly.
 
 use crate::math::{Float, Pcg32, Rgb};
-use crate::scene::Material;
 use crate::transport::{self, Carried};
 
 use super::integrator::{self, DiffusePoint};
@@ -284,13 +283,16 @@ fn path(world: &World, dp: &DiffusePoint, mut used: u32, max: u32, rng: &mut Pcg
             }
             let fc = hit.facing(ray.dir);
             let material = world.material(&hit);
-            if let Material::Diffuse { albedo } = material {
+            if let Some(albedo) = material.diffuse_albedo(fc.front) {
+                if albedo.is_black() {
+                    break None;
+                }
                 break Some(DiffusePoint {
                     hit,
                     wo: -fc.d,
                     ng: fc.ng,
                     ns: fc.ns,
-                    albedo: *albedo,
+                    albedo,
                     depth: 0,
                 });
             }

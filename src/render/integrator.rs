@@ -3,7 +3,6 @@
 //! points with direct light from each point light.
 
 use crate::math::{Float, Ray, Rgb, Vec3};
-use crate::scene::Material;
 use crate::transport::{self, Carried};
 
 use super::world::{SurfaceHit, World};
@@ -93,13 +92,13 @@ fn trace(
         }
     };
     let material = world.material(&hit);
-    if let Material::Diffuse { albedo } = material {
+    if let Some(albedo) = material.diffuse_albedo(fc.front) {
         let dp = DiffusePoint {
             hit,
             wo,
             ng,
             ns,
-            albedo: *albedo,
+            albedo,
             depth,
         };
         *sum += throughput * shade(&dp, throughput);

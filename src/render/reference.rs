@@ -32,7 +32,7 @@ use std::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Rgb, Vec3};
-use crate::scene::{AreaLight, ChainType, Interaction, Light, Material, PointLight};
+use crate::scene::{AreaLight, ChainType, Interaction, Light, PointLight};
 use crate::transport::{self, Carried};
 
 use super::exact::ExactFilm;
@@ -508,14 +508,17 @@ fn trace_paths(
         let (ng, ns) = (fc.ng, fc.ns);
         let wi = -fc.d;
         let material = world.material(&hit);
-        if let Material::Diffuse { albedo } = material {
+        if let Some(albedo) = material.diffuse_albedo(fc.front) {
+            if albedo.is_black() {
+                return;
+            }
             if diffuse == 0 {
-                land(Some(history), &hit.p, ng, ns, wi, *albedo * flux);
+                land(Some(history), &hit.p, ng, ns, wi, albedo * flux);
                 if later == LaterLandings::None {
                     return;
                 }
             } else if later.takes(first_specular) {
-                land(None, &hit.p, ng, ns, wi, *albedo * flux);
+                land(None, &hit.p, ng, ns, wi, albedo * flux);
             }
             if vertices >= max_depth {
                 return;
@@ -527,7 +530,7 @@ fn trace_paths(
                 }
             }
             let u = [rng.uniform(), rng.uniform()];
-            let Some((dir, w)) = transport::diffuse::bounce(ng, ns, wi, *albedo, Carried::Flux, u)
+            let Some((dir, w)) = transport::diffuse::bounce(ng, ns, wi, albedo, Carried::Flux, u)
             else {
                 return;
             };
@@ -668,9 +671,9 @@ pub(crate) fn trace_branching(
             let (ng, ns) = (fc.ng, fc.ns);
             let wi = -fc.d;
             let material = world.material(&hit);
-            if let Material::Diffuse { albedo } = material {
-                if live.chain[node as usize] {
-                    land(history, &hit.p, ng, ns, wi, *albedo * flux);
+            if let Some(albedo) = material.diffuse_albedo(fc.front) {
+                if live.chain[node as usize] && !albedo.is_black() {
+                    land(history, &hit.p, ng, ns, wi, albedo * flux);
                 }
                 break;
             }

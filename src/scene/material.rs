@@ -12,6 +12,10 @@ pub enum Material {
     Diffuse {
         /// Reflectance in [0, 1] per channel.
         albedo: Rgb,
+        /// Whether the back (the side the geometric normal points away
+        /// from) reflects too; one-sided, it is black and absorbs, as
+        /// Mitsuba's `diffuse` without `twosided` is.
+        two_sided: bool,
     },
     /// A smooth conductor with complex index of refraction `eta + i k` per
     /// channel (relative to the exterior, assumed to be vacuum/air).
@@ -46,6 +50,20 @@ impl Material {
         matches!(self, Material::Diffuse { .. })
     }
 
+    /// The reflectance of a diffuse material seen from the `front` (the
+    /// geometric normal's side) or the back: black on the back of a
+    /// one-sided one; `None` for a specular material.
+    pub fn diffuse_albedo(&self, front: bool) -> Option<Rgb> {
+        match self {
+            Material::Diffuse { albedo, two_sided } => Some(if *two_sided || front {
+                *albedo
+            } else {
+                Rgb::ZERO
+            }),
+            _ => None,
+        }
+    }
+
     /// True for materials that can hold a specular vertex.
     pub fn is_specular(&self) -> bool {
         !self.is_diffuse()
@@ -64,7 +82,7 @@ impl Material {
     /// A short human-readable description (for `pathcuts info`).
     pub fn describe(&self) -> String {
         match self {
-            Material::Diffuse { albedo } => format!(
+            Material::Diffuse { albedo, .. } => format!(
                 "diffuse albedo ({:.3}, {:.3}, {:.3})",
                 albedo.0[0], albedo.0[1], albedo.0[2]
             ),

@@ -2,7 +2,7 @@
 //! and what three corners say about one chain.
 
 use crate::math::{Float, Ray, Rgb, Vec3};
-use crate::scene::{ChainType, Interaction, Material, PointLight, Triangle};
+use crate::scene::{ChainType, Interaction, PointLight, Triangle};
 use crate::transport::{self, Carried};
 use crate::tuples::walk::Adjacency;
 
@@ -229,7 +229,7 @@ impl Tracer<'_, '_> {
         let signature =
             (signature ^ (2 * patch + u64::from(fc.front))).wrapping_mul(0x100_0000_01b3);
         let material = world.material(&hit);
-        if let Material::Diffuse { albedo } = material {
+        if let Some(albedo) = material.diffuse_albedo(fc.front) {
             let Some(chain) = self.trie.chain[node] else {
                 return;
             };
@@ -242,7 +242,7 @@ impl Tracer<'_, '_> {
             let weight = on_image
                 .then(|| transport::camera_importance(world, &hit.p, fc.ng, fc.ns, -fc.d))
                 .flatten()
-                .map(|w| through * *albedo * w);
+                .map(|w| through * albedo * w);
             let seen = weight.is_some() && world.visible(hit.p + fc.ng * world.eps, cam.origin);
             out.lands.push(Landing {
                 chain,

@@ -104,6 +104,7 @@ pub(super) fn material(
                 Some(a) => color(a, "albedo", |x| (0.0..=1.0).contains(&x), "in [0, 1]")?,
                 None => Rgb::new(DEFAULT_ALBEDO, DEFAULT_ALBEDO, DEFAULT_ALBEDO),
             },
+            two_sided: true,
         },
         "dielectric" => Material::Dielectric {
             int_ior: ior(&d.int_ior, "int_ior", DEFAULT_INT_IOR)?,

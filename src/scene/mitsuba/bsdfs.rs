@@ -7,7 +7,7 @@
 //! | `dielectric` | `int_ior` (default bk7 1.5046), `ext_ior` (default air 1.000277): numbers or names of [`named_ior`]; `specular_reflectance`, `specular_transmittance` | `Dielectric` |
 //! | `roughconductor`, `roughdielectric` | as the smooth ones; roughness ignored with a warning | as the smooth ones |
 //! | `plastic`, `roughplastic` | `diffuse_reflectance` (default 0.5); the coating ignored with a warning | `Diffuse` |
-//! | `twosided` | its one nested bsdf | that bsdf's (pathcuts shades both sides) |
+//! | `twosided` | its one nested bsdf | that bsdf's, a diffuse one two-sided (a bare `diffuse` or `plastic` is one-sided: black and absorbing from the back, as in Mitsuba; conductors and mirrors reflect on both sides) |
 //!
 //! A conductor's default `material` is Mitsuba 0.6's `Cu` in 0.x files and
 //! Mitsuba 3's `none` (a perfect mirror) otherwise. Colours are `<rgb>`,
@@ -93,7 +93,11 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
             let albedo = colour_param(cx, &p, "reflectance", ids)?
                 .unwrap_or(Rgb::splat(DEFAULT_REFLECTANCE));
             p.finish(cx, &[])?;
-            Material::Diffuse { albedo }
+            // (One-sided, as Mitsuba's; `twosided` makes it two-sided.)
+            Material::Diffuse {
+                albedo,
+                two_sided: false,
+            }
         }
         "plastic" | "roughplastic" => {
             let albedo = colour_param(cx, &p, "diffuse_reflectance", ids)?
@@ -105,7 +109,10 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
             let mut known = vec!["specular_reflectance", "int_ior", "ext_ior", "nonlinear"];
             known.extend_from_slice(ROUGH);
             p.finish(cx, &known)?;
-            Material::Diffuse { albedo }
+            Material::Diffuse {
+                albedo,
+                two_sided: false,
+            }
         }
         "conductor" | "roughconductor" => {
             let mut m = conductor(cx, &p, ids)?;
@@ -148,7 +155,15 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
             }
             p.finish(cx, &[])?;
             match inner.as_slice() {
-                [one] => return material(cx, one, ids),
+                [one] => {
+                    return Ok(material(cx, one, ids)?.map(|m| match m {
+                        Material::Diffuse { albedo, .. } => Material::Diffuse {
+                            albedo,
+                            two_sided: true,
+                        },
+                        m => m,
+                    }));
+                }
                 _ => {
                     return Err(el.err(format!(
                         "twosided needs exactly one nested bsdf, found {}",

@@ -214,15 +214,23 @@ fn sensor(w: &mut String, scene: &Scene, options: &ExportOptions) {
 
 fn material(w: &mut String, m: &Material, id: &str, options: &ExportOptions) {
     match m {
-        Material::Diffuse { albedo } => {
-            let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
-            let _ = writeln!(w, "        <bsdf type=\"diffuse\">");
+        Material::Diffuse { albedo, two_sided } => {
+            let pad = if *two_sided {
+                let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
+                let _ = writeln!(w, "        <bsdf type=\"diffuse\">");
+                "            "
+            } else {
+                let _ = writeln!(w, "    <bsdf type=\"diffuse\" id=\"{id}\">");
+                "        "
+            };
             let _ = writeln!(
                 w,
-                "            <rgb name=\"reflectance\" value=\"{}\"/>",
+                "{pad}<rgb name=\"reflectance\" value=\"{}\"/>",
                 rgb(albedo)
             );
-            let _ = writeln!(w, "        </bsdf>");
+            if *two_sided {
+                let _ = writeln!(w, "        </bsdf>");
+            }
             let _ = writeln!(w, "    </bsdf>");
         }
         Material::Conductor { eta, k, tint } => {

@@ -434,6 +434,7 @@ impl Builder {
         let id = self.materials.len() as MaterialId;
         self.materials.push(Material::Diffuse {
             albedo: crate::math::Rgb::splat(bsdfs::DEFAULT_REFLECTANCE),
+            two_sided: false,
         });
         self.material_names.push("default-diffuse".into());
         self.default_diffuse = Some(id);

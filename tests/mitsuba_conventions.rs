@@ -1,5 +1,7 @@
-//! The tints of specular materials (Mitsuba's `specular_reflectance` and
-//! `specular_transmittance`): read from a Mitsuba scene, and a factor of
+//! Mitsuba's material conventions. A bare `diffuse` is one-sided: black
+//! and absorbing from the back, unless wrapped in `twosided`. The tints of
+//! specular materials (Mitsuba's `specular_reflectance` and
+//! `specular_transmittance`) are read from a Mitsuba scene and are a factor of
 //! every path through the vertex in every estimator. Behind a glass slab
 //! (chain TT) whose transmittance is tinted `(0.5, 1, 1)` the caustic's
 //! red is a quarter of the untinted one's and its green and blue are
@@ -135,4 +137,56 @@ fn mitsuba_tints_are_read_and_written() {
     want.sort_by_key(|m| format!("{m:?}"));
     got.sort_by_key(|m| format!("{m:?}"));
     assert_eq!(got, want);
+}
+
+/// A rectangle facing away from the camera and the light: bare `diffuse`
+/// (one-sided) it is black to the default render and to the light tracer,
+/// wrapped in `twosided` it is lit.
+#[test]
+fn a_bare_diffuse_is_black_from_the_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |bsdf: &str, name: &str| {
+        let xml = dir.path().join(format!("{name}.xml"));
+        std::fs::write(
+            &xml,
+            format!(
+                r#"<scene version="3.0.0">
+  <shape type="rectangle">{bsdf}</shape>
+  <emitter type="point"><point name="position" value="0.3, 0.2, -2"/><rgb name="intensity" value="5, 5, 5"/></emitter>
+  <sensor type="perspective"><float name="fov" value="60"/>
+    <transform name="to_world"><lookat origin="0, 0, -3" target="0, 0, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+</scene>"#
+            ),
+        )
+        .unwrap();
+        let total = |args: &[&str], out: &str| {
+            let exr = dir.path().join(out);
+            let mut a = args.to_vec();
+            a.extend([xml.to_str().unwrap(), "--exr", exr.to_str().unwrap()]);
+            let o = std::process::Command::new(env!("CARGO_BIN_EXE_pathcuts"))
+                .args(&a)
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let f = pathcuts::render::output::read_exr(&exr).unwrap();
+            f.pixels.iter().map(|p| p.luminance()).sum::<Float>()
+        };
+        (
+            total(&["render"], &format!("{name}-render.exr")),
+            total(
+                &["reference", "--photons", "65536"],
+                &format!("{name}-reference.exr"),
+            ),
+        )
+    };
+    let diffuse = r#"<bsdf type="diffuse"><rgb name="reflectance" value="0.5, 0.5, 0.5"/></bsdf>"#;
+    let (render, reference) = run(diffuse, "one");
+    assert_eq!((render, reference), (0.0, 0.0));
+    let (render, reference) = run(&format!(r#"<bsdf type="twosided">{diffuse}</bsdf>"#), "two");
+    assert!(render > 0.0 && reference > 0.0, "{render} {reference}");
+    assert!(
+        (render / reference - 1.0).abs() < 0.05,
+        "{render} {reference}"
+    );
 }
