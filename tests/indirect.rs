@@ -123,18 +123,7 @@ fn the_default_render_has_every_path_once() {
     let g = pathcuts::scene::generate::generate("box", Some(12)).unwrap();
     pathcuts::scene::generate::write(&g, dir.path()).unwrap();
     let scene = dir.path().join("box.toml");
-    let run = |args: &[&str]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathcuts"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        out
-    };
+    let run = common::pathcuts_ok;
     let path = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
     let s = scene.to_str().unwrap();
     // The default estimators, with more paths than the default's for a
@@ -218,11 +207,7 @@ fn a_pool_seen_from_above_renders_its_caustic_with_every_chain() {
             exr.to_str().unwrap(),
         ];
         args.extend_from_slice(extra);
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_pathcuts"))
-            .args(&args)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        common::pathcuts_ok(&args);
         pathcuts::render::output::read_exr(&exr).unwrap()
     };
     let all = render(&[], "all.exr");

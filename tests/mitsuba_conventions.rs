@@ -121,16 +121,12 @@ fn mitsuba_tints_are_read_and_written() {
         m => panic!("{m:?}"),
     }
     let out = dir.path().join("out.xml");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_pathcuts"))
-        .args([
-            "export",
-            xml.to_str().unwrap(),
-            "--mitsuba",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::pathcuts_ok(&[
+        "export",
+        xml.to_str().unwrap(),
+        "--mitsuba",
+        out.to_str().unwrap(),
+    ]);
     let back = pathcuts::scene::load(&out).unwrap().scene;
     let mut want = s.materials.clone();
     let mut got = back.materials.clone();
@@ -164,11 +160,7 @@ fn a_bare_diffuse_is_black_from_the_back() {
             let exr = dir.path().join(out);
             let mut a = args.to_vec();
             a.extend([xml.to_str().unwrap(), "--exr", exr.to_str().unwrap()]);
-            let o = std::process::Command::new(env!("CARGO_BIN_EXE_pathcuts"))
-                .args(&a)
-                .output()
-                .unwrap();
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            common::pathcuts_ok(&a);
             let f = pathcuts::render::output::read_exr(&exr).unwrap();
             f.pixels.iter().map(|p| p.luminance()).sum::<Float>()
         };

@@ -14,24 +14,14 @@
 //! default, beams and shadow rays, has no noise of its own to speak of):
 //! `relMSE(A, B) / 2` for either.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+use common::pathcuts_ok as run;
 
 use pathcuts::render::compare::compare;
 use pathcuts::render::output::read_exr;
-
-fn run(args: &[&str]) -> std::process::Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_pathcuts"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
 
 fn check(name: &str) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))

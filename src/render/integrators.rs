@@ -145,7 +145,7 @@ impl Integrator for IndirectLight<'_, '_> {
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {
         let diffuse = self.settings.diffuse == super::indirect::DiffuseBy::Photons;
-        let budget = self.seconds.filter(|_| schedule.seconds.is_some());
+        let budget = self.seconds;
         let options = ReferenceOptions {
             photons: if budget.is_some() {
                 1 << 40
@@ -168,15 +168,9 @@ impl Integrator for IndirectLight<'_, '_> {
             until_batches: schedule.until.map(|u| u.indirect_batches),
             branching: false,
         };
+        // (An overflow of the exact sums carries over in the merge, where
+        // the render reports it.)
         let (f, s) = reference::light_trace_exact(self.world, &options, &|_| {});
-        if let Some(i) = f.overflow {
-            let w = film.width;
-            stats.first_invalid = Some(format!(
-                "pixel ({}, {}) of the light-traced indirect light left the range of the exact sums",
-                i as u32 % w,
-                i as u32 / w
-            ));
-        }
         film.merge(&f);
         stats.indirect_photons = s.photons;
     }

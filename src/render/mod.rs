@@ -314,10 +314,9 @@ pub fn render_scheduled(
     if let Some(s) = &splat {
         s.render_into(schedule, &mut film, &mut splat_stats, progress);
     }
-    // The light-traced indirect light (after a specular vertex next to the
-    // light: a caustic that reflects on, so only where there are chains),
-    // after the splat, before the camera's passes.
-    let mut indirect_stats = RenderStats::default();
+    // The light-traced indirect light (caustics that reflect on, where
+    // there are chains; every later landing, where it takes the diffuse
+    // class), after the splat, before the camera's passes.
     if let Some(i) = traced.filter(|_| !schedule.interrupted()) {
         // (Stopped already: none of its batches, as a replay then does.)
         let lt = integrators::IndirectLight {
@@ -329,7 +328,7 @@ pub fn render_scheduled(
                 .seconds
                 .map(|t| (t * (1.0 - camera) - schedule.elapsed()).max(0.0)),
         };
-        lt.render_into(schedule, &mut film, &mut indirect_stats, progress);
+        lt.render_into(schedule, &mut film, &mut stats, progress);
     }
     gather.render_into(schedule, &mut film, &mut stats, progress);
     if let Some(s) = split.as_ref().filter(|_| majors_only) {
@@ -342,9 +341,7 @@ pub fn render_scheduled(
         stats.first_invalid = stats.first_invalid.take().or(splat_stats.first_invalid);
         stats.splat = splat_stats.splat;
     }
-    stats.indirect_photons = indirect_stats.indirect_photons;
     stats.indirect_diffuse = options.indirect.map(|i| i.diffuse);
-    stats.first_invalid = stats.first_invalid.take().or(indirect_stats.first_invalid);
     if let (None, Some(i)) = (&stats.first_invalid, film.overflow) {
         let w = film.width as usize;
         stats.first_invalid = Some(format!(
