@@ -60,8 +60,10 @@ fn scene(triangles: Vec<Triangle>, materials: Vec<Material>, light: Vec3) -> Sce
             triangle_count: triangles.len() as u32,
             dropped_degenerate: 0,
             computed_normals: false,
+            texcoords: false,
         }],
         triangles,
+        texcoords: Vec::new(),
         materials,
         material_names: names,
         lights: vec![Light::Point(PointLight::isotropic(light, Rgb::splat(1.0)))],
@@ -126,10 +128,7 @@ fn flat_water_surface_t() {
     let s = scene(
         tris,
         vec![
-            Material::Diffuse {
-                albedo: Rgb::ONE,
-                two_sided: true,
-            },
+            Material::diffuse(Rgb::ONE),
             Material::Dielectric {
                 int_ior: n,
                 ext_ior: 1.0,
@@ -163,10 +162,7 @@ fn flat_glass_slab_tt() {
     let s = scene(
         tris,
         vec![
-            Material::Diffuse {
-                albedo: Rgb::ONE,
-                two_sided: true,
-            },
+            Material::diffuse(Rgb::ONE),
             Material::Dielectric {
                 int_ior: n,
                 ext_ior: 1.0,
@@ -198,13 +194,7 @@ fn plane_mirror_r() {
     tris.extend(square(2.0, 50.0, false, 0, 0));
     let s = scene(
         tris,
-        vec![
-            Material::Diffuse {
-                albedo: Rgb::ONE,
-                two_sided: true,
-            },
-            Material::Mirror,
-        ],
+        vec![Material::diffuse(Rgb::ONE), Material::Mirror],
         light,
     );
     let image = Vec3::new(light.x, -light.y, light.z);

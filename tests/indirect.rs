@@ -78,7 +78,7 @@ fn camera_paths_render_the_light_tracers_diffuse_class() {
     let (scene, _d) = common::coarse("box", 12, 24);
     // Mitsuba's max_depth 6: five scattering vertices.
     let max_vertices = 5;
-    let (pt, pt_noise) = path_traced_halves(&scene, 16, 16, max_vertices);
+    let (pt, pt_noise) = path_traced_halves(&scene, 64, 16, max_vertices);
     let world = World::new(&scene);
     let (lt, s) = light_trace_halves(
         &world,

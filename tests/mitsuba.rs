@@ -367,10 +367,7 @@ fn shapes_transforms_and_materials() {
     assert_eq!(s.meshes[1].triangle_count, 12);
     assert_eq!(
         *s.material_of(s.meshes[1].first_triangle),
-        Material::Diffuse {
-            albedo: Rgb::new(0.2, 0.4, 0.6),
-            two_sided: true,
-        }
+        Material::diffuse(Rgb::new(0.2, 0.4, 0.6))
     );
     // The sphere: every vertex at distance 2 from (5, 0, 0), normals radial.
     let m2 = &s.meshes[2];
@@ -390,7 +387,7 @@ fn shapes_transforms_and_materials() {
     let Material::Diffuse { albedo, .. } = s.material_of(s.meshes[4].first_triangle) else {
         panic!()
     };
-    assert!((albedo.0[0] - 1.0).abs() < 1e-12);
+    assert!((albedo.mean().0[0] - 1.0).abs() < 1e-12);
     // Mitsuba 3's default conductor is a perfect mirror.
     assert_eq!(*s.material_of(s.meshes[5].first_triangle), Material::Mirror);
     let p = |v, i| Light::Point(PointLight::isotropic(v, i));
@@ -433,15 +430,13 @@ fn mesh_files_and_bitmap_textures() {
     let Material::Diffuse { albedo, .. } = l.scene.material_of(0) else {
         panic!()
     };
-    assert!(
-        (albedo.0[0] - 0.5).abs() < 1e-6 && albedo.0[1] == 0.0,
-        "{albedo:?}"
-    );
-    assert!(
-        l.warnings.join("\n").contains("mean colour"),
-        "{:?}",
-        l.warnings
-    );
+    // Read as the texture it is: its mean linear 0.5; the left texel
+    // (bilinear, at its centre u = 1/4) 1, the right one 0.
+    let m = albedo.mean();
+    assert!((m.0[0] - 0.5).abs() < 1e-6 && m.0[1] == 0.0, "{albedo:?}");
+    assert!((albedo.eval([0.25, 0.5]).0[0] - 1.0).abs() < 1e-6);
+    assert!(albedo.eval([0.75, 0.5]).0[0].abs() < 1e-6);
+    assert!(albedo.varies());
 }
 
 #[test]

@@ -207,13 +207,7 @@ face_normals = true
         s.material_names,
         ["custom", "floor", "glass", "gold", "mirror"]
     );
-    assert_eq!(
-        s.materials[1],
-        Material::Diffuse {
-            albedo: Rgb::new(0.25, 0.5, 0.75),
-            two_sided: true,
-        }
-    );
+    assert_eq!(s.materials[1], Material::diffuse(Rgb::new(0.25, 0.5, 0.75)));
     assert_eq!(
         s.materials[2],
         Material::Dielectric {

@@ -4,7 +4,10 @@
 # scene as `pathcuts export --mitsuba` writes it, at 64x64, Mitsuba's
 # `ptracer` image of it as the mean of two halves, and its noise).
 #
-#     bash bench/mitsuba/references.sh [SECONDS_PER_HALF]   (default 150)
+#     bash bench/mitsuba/references.sh [SECONDS_PER_HALF [NAME...]]
+#
+# SECONDS_PER_HALF defaults to 150; NAMEs (box, slab) pick references
+# (default: all).
 #
 # PC=path/to/pathcuts uses that binary instead of building one.
 #
@@ -34,5 +37,12 @@ make_ref() {
     --seconds "$seconds" --out "$root/$dir/reference.exr" --json "$root/$dir/reference.json")
   rm -rf "$tmp"
 }
-make_ref box box --resolution 12
-make_ref slab wavy-slab --triangles 2000 --seed 7
+shift || true
+names="${*:-box slab}"
+for name in $names; do
+  case "$name" in
+    box) make_ref box box --resolution 12 ;;
+    slab) make_ref slab wavy-slab --triangles 2000 --seed 7 ;;
+    *) echo "unknown reference '$name' (box, slab)" >&2; exit 2 ;;
+  esac
+done

@@ -283,7 +283,7 @@ fn path(world: &World, dp: &DiffusePoint, mut used: u32, max: u32, rng: &mut Pcg
             }
             let fc = hit.facing(ray.dir);
             let material = world.material(&hit);
-            if let Some(albedo) = material.diffuse_albedo(fc.front) {
+            if let Some(albedo) = world.albedo(&hit, fc.front) {
                 if albedo.is_black() {
                     break None;
                 }

@@ -92,7 +92,13 @@ fn trace(
         }
     };
     let material = world.material(&hit);
-    if let Some(albedo) = material.diffuse_albedo(fc.front) {
+    // Seen directly, a texture is filtered over the pixel (`render::albedo`).
+    let albedo = if depth == 0 {
+        world.seen_albedo(&hit, fc.front)
+    } else {
+        world.albedo(&hit, fc.front)
+    };
+    if let Some(albedo) = albedo {
         let dp = DiffusePoint {
             hit,
             wo,

@@ -5,6 +5,7 @@
 //! pixel's value depends on nothing but its own samples.
 
 pub mod adaptive;
+pub mod albedo;
 pub mod caustics;
 pub mod compare;
 pub mod direct_edges;

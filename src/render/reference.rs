@@ -508,7 +508,7 @@ fn trace_paths(
         let (ng, ns) = (fc.ng, fc.ns);
         let wi = -fc.d;
         let material = world.material(&hit);
-        if let Some(albedo) = material.diffuse_albedo(fc.front) {
+        if let Some(albedo) = world.albedo(&hit, fc.front) {
             if albedo.is_black() {
                 return;
             }
@@ -671,7 +671,7 @@ pub(crate) fn trace_branching(
             let (ng, ns) = (fc.ng, fc.ns);
             let wi = -fc.d;
             let material = world.material(&hit);
-            if let Some(albedo) = material.diffuse_albedo(fc.front) {
+            if let Some(albedo) = world.albedo(&hit, fc.front) {
                 if live.chain[node as usize] && !albedo.is_black() {
                     land(history, &hit.p, ng, ns, wi, albedo * flux);
                 }

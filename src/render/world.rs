@@ -2,8 +2,8 @@
 //! data, and segment visibility with robust offsets.
 
 use crate::bvh::Bvh;
-use crate::math::{Float, Ray, Vec3};
-use crate::scene::{Material, PointLight, Scene};
+use crate::math::{Float, Ray, Rgb, Vec3};
+use crate::scene::{Material, PointLight, Scene, Texture};
 
 /// What a ray hit: the point, its normals and material.
 #[derive(Clone, Copy, Debug)]
@@ -104,6 +104,9 @@ pub struct World<'a> {
     /// in light order: what a light index means to the gather, the photon
     /// tuples, path cuts and the splat.
     pub lights: Vec<PointLight>,
+    /// Per pixel, the textures the camera sees directly over their means
+    /// ([`super::albedo`]); `None` in a scene without textures.
+    pub albedo_ratios: Option<Vec<Rgb>>,
 }
 
 impl<'a> World<'a> {
@@ -111,12 +114,15 @@ impl<'a> World<'a> {
     pub fn new(scene: &'a Scene) -> Self {
         let bvh = Bvh::build(&scene.triangles);
         let diag = scene.bounds().diagonal().max(1e-300);
-        World {
+        let mut world = World {
             scene,
             bvh,
             eps: 1e-7 * diag.max(1.0),
             lights: scene.point_lights().copied().collect(),
-        }
+            albedo_ratios: None,
+        };
+        world.albedo_ratios = super::albedo::ratios(&world);
+        world
     }
 
     /// The closest hit along `ray`, with its surface data.
@@ -145,6 +151,33 @@ impl<'a> World<'a> {
     /// The material at a hit.
     pub fn material(&self, hit: &SurfaceHit) -> &Material {
         self.scene.material_of(hit.tri)
+    }
+
+    /// The diffuse reflectance at a hit seen from the `front` or the back
+    /// ([`Material::diffuse_albedo`] at the hit's surface coordinates);
+    /// `None` on a specular material.
+    pub fn albedo(&self, hit: &SurfaceHit, front: bool) -> Option<Rgb> {
+        match self.material(hit).diffuse_texture(front)? {
+            Texture::Constant(c) => Some(*c),
+            t => Some(t.eval(self.scene.uv(hit.tri, hit.u, hit.v))),
+        }
+    }
+
+    /// The diffuse reflectance at a hit the camera sees directly: a
+    /// texture's mean times its pixel's ratio to it ([`super::albedo`]),
+    /// else [`albedo`](Self::albedo).
+    pub fn seen_albedo(&self, hit: &SurfaceHit, front: bool) -> Option<Rgb> {
+        let material = self.material(hit);
+        if let (Some(r), true) = (&self.albedo_ratios, material.is_textured()) {
+            let cam = &self.scene.camera;
+            if let Some((x, y)) = cam.raster(hit.p) {
+                let i = (x.floor().clamp(0.0, (cam.width - 1) as Float) as usize)
+                    + (y.floor().clamp(0.0, (cam.height - 1) as Float) as usize)
+                        * cam.width as usize;
+                return material.mean_albedo(front).map(|m| m * r[i]);
+            }
+        }
+        self.albedo(hit, front)
     }
 
     /// A ray leaving surface point `p` (geometric normal `ng`) along `dir`,

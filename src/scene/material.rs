@@ -2,16 +2,18 @@
 
 use crate::math::{Float, Rgb};
 
+use super::texture::Texture;
+
 /// Index into [`crate::scene::Scene::materials`].
 pub type MaterialId = u32;
 
 /// The material of a surface.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Material {
-    /// Lambertian: BRDF `albedo / pi` per unit projected solid angle.
+    /// Lambertian: BRDF `albedo(uv) / pi` per unit projected solid angle.
     Diffuse {
-        /// Reflectance in [0, 1] per channel.
-        albedo: Rgb,
+        /// Reflectance in [0, 1] per channel, over the surface's UV.
+        albedo: Texture,
         /// Whether the back (the side the geometric normal points away
         /// from) reflects too; one-sided, it is black and absorbs, as
         /// Mitsuba's `diffuse` without `twosided` is.
@@ -50,18 +52,43 @@ impl Material {
         matches!(self, Material::Diffuse { .. })
     }
 
-    /// The reflectance of a diffuse material seen from the `front` (the
-    /// geometric normal's side) or the back: black on the back of a
-    /// one-sided one; `None` for a specular material.
-    pub fn diffuse_albedo(&self, front: bool) -> Option<Rgb> {
+    /// A constant diffuse material (two-sided).
+    pub fn diffuse(albedo: Rgb) -> Material {
+        Material::Diffuse {
+            albedo: Texture::Constant(albedo),
+            two_sided: true,
+        }
+    }
+
+    /// The reflectance of a diffuse material at surface coordinates `uv`
+    /// seen from the `front` (the geometric normal's side) or the back:
+    /// black on the back of a one-sided one; `None` for a specular material.
+    pub fn diffuse_albedo(&self, front: bool, uv: [Float; 2]) -> Option<Rgb> {
+        self.diffuse_texture(front).map(|t| t.eval(uv))
+    }
+
+    /// [`diffuse_albedo`](Self::diffuse_albedo)'s mean over the texture
+    /// (the constant itself where it is one).
+    pub fn mean_albedo(&self, front: bool) -> Option<Rgb> {
+        self.diffuse_texture(front).map(Texture::mean)
+    }
+
+    /// The reflectance texture seen from the `front` or the back (a black
+    /// constant on the back of a one-sided one); `None` for a specular
+    /// material.
+    pub fn diffuse_texture(&self, front: bool) -> Option<&Texture> {
+        const BLACK: Texture = Texture::Constant(Rgb::ZERO);
         match self {
-            Material::Diffuse { albedo, two_sided } => Some(if *two_sided || front {
-                *albedo
-            } else {
-                Rgb::ZERO
-            }),
+            Material::Diffuse { albedo, two_sided } => {
+                Some(if *two_sided || front { albedo } else { &BLACK })
+            }
             _ => None,
         }
+    }
+
+    /// True for a diffuse material whose reflectance varies over the surface.
+    pub fn is_textured(&self) -> bool {
+        matches!(self, Material::Diffuse { albedo, .. } if albedo.varies())
     }
 
     /// True for materials that can hold a specular vertex.
@@ -82,10 +109,18 @@ impl Material {
     /// A short human-readable description (for `pathcuts info`).
     pub fn describe(&self) -> String {
         match self {
-            Material::Diffuse { albedo, .. } => format!(
-                "diffuse albedo ({:.3}, {:.3}, {:.3})",
-                albedo.0[0], albedo.0[1], albedo.0[2]
-            ),
+            Material::Diffuse { albedo, .. } => {
+                let m = albedo.mean();
+                let what = match albedo {
+                    Texture::Constant(_) => "albedo",
+                    Texture::Checkerboard { .. } => "checkerboard albedo of mean",
+                    Texture::Bitmap { .. } => "bitmap albedo of mean",
+                };
+                format!(
+                    "diffuse {what} ({:.3}, {:.3}, {:.3})",
+                    m.0[0], m.0[1], m.0[2]
+                )
+            }
             Material::Conductor { eta, k, .. } => format!(
                 "conductor eta ({:.3}, {:.3}, {:.3}) k ({:.3}, {:.3}, {:.3})",
                 eta.0[0], eta.0[1], eta.0[2], k.0[0], k.0[1], k.0[2]

@@ -13,6 +13,7 @@ pub mod light;
 pub mod load;
 pub mod material;
 pub mod mitsuba;
+pub mod texture;
 mod triangle;
 
 pub use camera::{Camera, FovAxis};
@@ -20,9 +21,10 @@ pub use chain::{ChainType, Interaction};
 pub use light::{AreaLight, Light, PointLight};
 pub use load::{Loaded, load};
 pub use material::{Material, MaterialId};
+pub use texture::Texture;
 pub use triangle::Triangle;
 
-use crate::math::Aabb;
+use crate::math::{Aabb, Float};
 
 /// One mesh as loaded: a named range of the scene's triangles with one material.
 #[derive(Clone, Debug)]
@@ -40,6 +42,8 @@ pub struct Mesh {
     /// True when the file had no normals and area-weighted vertex normals
     /// were computed.
     pub computed_normals: bool,
+    /// True when the file gave surface coordinates (UV).
+    pub texcoords: bool,
 }
 
 /// Settings a scene file carries for rendering; the command line overrides them.
@@ -112,6 +116,10 @@ impl Default for RenderSettings {
 pub struct Scene {
     /// All triangles of all meshes, in mesh order.
     pub triangles: Vec<Triangle>,
+    /// Per triangle, the surface coordinates `(u, v)` of its three
+    /// corners, parallel to `triangles`; empty when no mesh has any (then
+    /// a point's coordinates are its barycentrics, as in Mitsuba).
+    pub texcoords: Vec<[[Float; 2]; 3]>,
     /// The meshes, in file order.
     pub meshes: Vec<Mesh>,
     /// Materials, indexed by [`MaterialId`].
@@ -143,6 +151,22 @@ impl Scene {
     /// The material of triangle `id`.
     pub fn material_of(&self, id: u32) -> &Material {
         &self.materials[self.triangles[id as usize].material as usize]
+    }
+
+    /// The surface coordinates of the point at barycentrics `(u, v)` of
+    /// triangle `id`: its corners' coordinates interpolated, or `(u, v)`
+    /// itself for a mesh without any (Mitsuba's default).
+    pub fn uv(&self, id: u32, u: Float, v: Float) -> [Float; 2] {
+        match self.texcoords.get(id as usize) {
+            Some(t) => {
+                let w = 1.0 - u - v;
+                [
+                    w * t[0][0] + u * t[1][0] + v * t[2][0],
+                    w * t[0][1] + u * t[1][1] + v * t[2][1],
+                ]
+            }
+            None => [u, v],
+        }
     }
 
     /// The mesh holding triangle `id` and the face index within it.

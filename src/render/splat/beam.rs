@@ -64,6 +64,9 @@ pub(super) struct Landing {
     pub point: Vec3,
     /// The smooth patch of the receiver.
     pub patch: u32,
+    /// Whether the receiver's reflectance is a texture: `weight` holds its
+    /// mean.
+    pub textured: bool,
 }
 
 impl Landing {
@@ -229,7 +232,9 @@ impl Tracer<'_, '_> {
         let signature =
             (signature ^ (2 * patch + u64::from(fc.front))).wrapping_mul(0x100_0000_01b3);
         let material = world.material(&hit);
-        if let Some(albedo) = material.diffuse_albedo(fc.front) {
+        // A texture's mean stands for it here: the splat multiplies each
+        // pixel by the texture's own ratio there (`crate::render::albedo`).
+        if let Some(albedo) = material.mean_albedo(fc.front) {
             let Some(chain) = self.trie.chain[node] else {
                 return;
             };
@@ -252,6 +257,7 @@ impl Tracer<'_, '_> {
                 seen,
                 point: hit.p,
                 patch: self.patches[hit.tri as usize],
+                textured: material.is_textured(),
             });
             return;
         }
@@ -307,6 +313,8 @@ pub(super) struct Seen {
     pub points: [Vec3; 3],
     /// The smooth patch they landed on.
     pub patch: u32,
+    /// Whether its reflectance is a texture: `weight` holds its mean.
+    pub textured: bool,
 }
 
 impl Seen {
@@ -356,6 +364,7 @@ pub(super) fn beam(c: &Corners, chain: u32) -> Beam {
                     seen: l.map(|x| x.seen),
                     points: l.map(|x| x.point),
                     patch: a.patch,
+                    textured: a.textured,
                 })
             } else {
                 Beam::Mixed

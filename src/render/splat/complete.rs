@@ -426,7 +426,8 @@ impl Ctx<'_, '_> {
                     continue;
                 };
                 if x >= 0.0 && y >= 0.0 && x < cam.width as Float && y < cam.height as Float {
-                    u.out.push((y as u32 * cam.width + x as u32, f * w));
+                    let i = y as u32 * cam.width + x as u32;
+                    u.out.push((i, self.textured(l.textured, i, f * w)));
                 }
             }
         }

@@ -722,8 +722,18 @@ impl Ctx<'_, '_> {
                 None => f,
             };
             if f > 0.0 {
-                u.out.push((i, value * f));
+                u.out.push((i, self.textured(b.textured, i, value * f)));
             }
         });
+    }
+
+    /// `v` deposited on pixel `i` from a landing on a textured receiver
+    /// (`textured`), whose weight holds the texture's mean: times the
+    /// pixel's ratio to it ([`crate::render::albedo`]).
+    fn textured(&self, textured: bool, i: u32, v: Rgb) -> Rgb {
+        match (&self.world.albedo_ratios, textured) {
+            (Some(r), true) => v * r[i as usize],
+            _ => v,
+        }
     }
 }

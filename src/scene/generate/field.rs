@@ -103,6 +103,7 @@ fn slab(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
     mesh_entry(&mut toml, &name, "floor.obj", "floor");
     mesh_entry(&mut toml, &name, "slab.obj", "glass");
     GeneratedScene {
+        images: Vec::new(),
         name,
         resolution: n,
         toml,
@@ -133,6 +134,7 @@ fn ball(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
     mesh_entry(&mut toml, &name, "floor.obj", "floor");
     mesh_entry(&mut toml, &name, "ball.obj", "glass");
     GeneratedScene {
+        images: Vec::new(),
         name,
         resolution: n,
         toml,
@@ -165,6 +167,7 @@ fn water(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
     mesh_entry(&mut toml, &name, "floor.obj", "tiles");
     mesh_entry(&mut toml, &name, "water.obj", "water");
     GeneratedScene {
+        images: Vec::new(),
         name,
         resolution: n,
         toml,
@@ -202,6 +205,7 @@ fn ring(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
     mesh_entry(&mut toml, &name, "floor.obj", "floor");
     mesh_entry(&mut toml, &name, "ring.obj", "gold");
     GeneratedScene {
+        images: Vec::new(),
         name,
         resolution: n,
         toml,

@@ -13,12 +13,21 @@ pub struct MeshData {
     pub normals: Vec<Vec3>,
     /// Triangles, counter-clockwise seen from the side the normals point to.
     pub indices: Vec<[u32; 3]>,
+    /// Texture coordinates (OBJ `vt`: `v` up), parallel to `positions`;
+    /// empty for none.
+    pub uv: Vec<[Float; 2]>,
 }
 
 impl MeshData {
     /// Appends another mesh.
     pub fn append(&mut self, o: &MeshData) {
         let base = self.positions.len() as u32;
+        assert_eq!(
+            self.uv.is_empty(),
+            o.uv.is_empty(),
+            "appending meshes with and without texture coordinates"
+        );
+        self.uv.extend_from_slice(&o.uv);
         self.positions.extend_from_slice(&o.positions);
         self.normals.extend_from_slice(&o.normals);
         self.indices
@@ -75,12 +84,30 @@ impl MeshData {
         Self::grid(1, 1, false, |s, t| (o + a * s + b * t, n))
     }
 
+    /// The mesh with texture coordinates `uv(s, t)` at its vertices, for a
+    /// mesh made by [`grid`](Self::grid) (whose vertices run over `(s, t)`
+    /// row by row, `nu + 1` per row).
+    pub fn with_grid_uv(mut self, nu: u32, uv: impl Fn(Float, Float) -> [Float; 2]) -> Self {
+        let row = nu as usize + 1;
+        let nv = self.positions.len() / row - 1;
+        self.uv = (0..self.positions.len())
+            .map(|k| {
+                uv(
+                    (k % row) as Float / nu as Float,
+                    (k / row) as Float / nv as Float,
+                )
+            })
+            .collect();
+        self
+    }
+
     /// The number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.indices.len()
     }
 
-    /// The mesh as Wavefront OBJ text with `v`, `vn` and `f v//vn` lines.
+    /// The mesh as Wavefront OBJ text with `v`, `vn` and `f v//vn` lines
+    /// (`vt` and `f v/vt/vn` with texture coordinates).
     pub fn to_obj(&self, comment: &str) -> String {
         let mut s = String::new();
         for line in comment.lines() {
@@ -92,9 +119,16 @@ impl MeshData {
         for n in &self.normals {
             let _ = writeln!(s, "vn {:.9} {:.9} {:.9}", n.x, n.y, n.z);
         }
+        for t in &self.uv {
+            let _ = writeln!(s, "vt {:.9} {:.9}", t[0], t[1]);
+        }
         for t in &self.indices {
             let [a, b, c] = t.map(|i| i + 1);
-            let _ = writeln!(s, "f {a}//{a} {b}//{b} {c}//{c}");
+            if self.uv.is_empty() {
+                let _ = writeln!(s, "f {a}//{a} {b}//{b} {c}//{c}");
+            } else {
+                let _ = writeln!(s, "f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}");
+            }
         }
         s
     }

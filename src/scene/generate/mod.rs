@@ -45,6 +45,15 @@ pub fn write(scene: &GeneratedScene, dir: &Path) -> Result<()> {
             std::io::Write::write_all(w, text.as_bytes()).map_err(|e| e.to_string())
         })?;
     }
+    for (file, img) in &scene.images {
+        let path = mesh_dir.join(file);
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut bytes, image::ImageFormat::Png)
+            .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
+        crate::render::output::write_atomically(&path, |w| {
+            std::io::Write::write_all(w, bytes.get_ref()).map_err(|e| e.to_string())
+        })?;
+    }
     let path = dir.join(format!("{}.toml", scene.name));
     crate::render::output::write_atomically(&path, |w| {
         std::io::Write::write_all(w, scene.toml.as_bytes()).map_err(|e| e.to_string())

@@ -19,6 +19,8 @@ pub struct GeneratedScene {
     pub toml: String,
     /// Mesh files: name and content.
     pub meshes: Vec<(String, MeshData)>,
+    /// Texture images beside the meshes: name and texels (8-bit sRGB).
+    pub images: Vec<(String, image::RgbImage)>,
 }
 
 /// Names accepted by [`generate`].
@@ -170,6 +172,7 @@ fn slab(n: u32) -> GeneratedScene {
     mesh_entry(&mut toml, "slab", "floor.obj", "floor");
     mesh_entry(&mut toml, "slab", "slab.obj", "glass");
     GeneratedScene {
+        images: Vec::new(),
         name: "slab".into(),
         resolution: n,
         toml,
@@ -230,6 +233,7 @@ fn pool(n: u32) -> GeneratedScene {
     mesh_entry(&mut toml, "pool", "walls.obj", "walls");
     mesh_entry(&mut toml, "pool", "water.obj", "water");
     GeneratedScene {
+        images: Vec::new(),
         name: "pool".into(),
         resolution: n,
         toml,
@@ -264,6 +268,7 @@ fn ring(n: u32) -> GeneratedScene {
     mesh_entry(&mut toml, "ring", "floor.obj", "floor");
     mesh_entry(&mut toml, "ring", "ring.obj", "gold");
     GeneratedScene {
+        images: Vec::new(),
         name: "ring".into(),
         resolution: n,
         toml,
@@ -271,8 +276,9 @@ fn ring(n: u32) -> GeneratedScene {
     }
 }
 
-/// A closed box `[-1, 1]^3` (walls facing in: white floor, ceiling and
-/// back, red left, green right, a white front wall behind the camera) with
+/// A closed box `[-1, 1]^3` (walls facing in: a floor of tiles (a bitmap,
+/// [`tiles`], three times across), white ceiling and back, red left, green
+/// right, a white front wall behind the camera) with
 /// a glass ball and a gold ball on the floor and a point light under the
 /// ceiling: most of its light reaches the camera after two or more diffuse
 /// vertices (Mitsuba's `max_depth` 8).
@@ -280,9 +286,9 @@ fn closed_box(n: u32) -> GeneratedScene {
     let n = n.max(4);
     let mut toml = head(
         "box",
-        "a closed box with coloured walls, a glass and a gold ball",
-        Vec3::new(0.0, 0.0, 0.95),
-        Vec3::new(0.0, -0.1, -1.0),
+        "a closed box with coloured walls, a tiled floor, a glass and a gold ball",
+        Vec3::new(0.0, 0.2, 0.95),
+        Vec3::new(0.0, -0.55, -1.0),
         70.0,
         None,
         Vec3::new(0.15, 0.8, 0.1),
@@ -290,6 +296,7 @@ fn closed_box(n: u32) -> GeneratedScene {
     );
     toml.push_str(concat!(
         "[materials.white]\ntype = \"diffuse\"\nalbedo = [0.75, 0.75, 0.72]\n\n",
+        "[materials.tiles]\ntype = \"diffuse\"\ntexture = \"box/tiles.png\"\nuv_scale = [3.0, 3.0]\n\n",
         "[materials.red]\ntype = \"diffuse\"\nalbedo = [0.65, 0.12, 0.1]\n\n",
         "[materials.green]\ntype = \"diffuse\"\nalbedo = [0.14, 0.55, 0.16]\n\n",
         "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n",
@@ -299,13 +306,15 @@ fn closed_box(n: u32) -> GeneratedScene {
         MeshData::quad(Vec3::from(o), Vec3::from(a), Vec3::from(b))
     };
     // Each wall faces into the box (`a x b` points inside).
-    let mut white = q([-1.0, -1.0, -1.0], [0.0, 0.0, 2.0], [2.0, 0.0, 0.0]);
-    white.append(&q([-1.0, 1.0, -1.0], [2.0, 0.0, 0.0], [0.0, 0.0, 2.0]));
+    let floor =
+        q([-1.0, -1.0, -1.0], [0.0, 0.0, 2.0], [2.0, 0.0, 0.0]).with_grid_uv(1, |s, t| [t, s]);
+    let mut white = q([-1.0, 1.0, -1.0], [2.0, 0.0, 0.0], [0.0, 0.0, 2.0]);
     white.append(&q([-1.0, -1.0, -1.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]));
     white.append(&q([-1.0, -1.0, 1.0], [0.0, 2.0, 0.0], [2.0, 0.0, 0.0]));
     let red = q([-1.0, -1.0, -1.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]);
     let green = q([1.0, -1.0, -1.0], [0.0, 0.0, 2.0], [0.0, 2.0, 0.0]);
     for (file, material) in [
+        ("floor.obj", "tiles"),
         ("white.obj", "white"),
         ("red.obj", "red"),
         ("green.obj", "green"),
@@ -318,7 +327,9 @@ fn closed_box(n: u32) -> GeneratedScene {
         name: "box".into(),
         resolution: n,
         toml,
+        images: vec![("tiles.png".into(), tiles())],
         meshes: vec![
+            ("floor.obj".into(), floor),
             ("white.obj".into(), white),
             ("red.obj".into(), red),
             ("green.obj".into(), green),
@@ -332,6 +343,21 @@ fn closed_box(n: u32) -> GeneratedScene {
             ),
         ],
     }
+}
+
+/// The box's floor texture: 2 x 2 tiles of 32 x 32 texels, cream and
+/// terracotta, with dark grout along their edges (8-bit sRGB).
+pub fn tiles() -> image::RgbImage {
+    image::RgbImage::from_fn(64, 64, |x, y| {
+        let (i, j) = (x % 32, y % 32);
+        if i < 2 || j < 2 {
+            image::Rgb([70, 64, 58])
+        } else if (x / 32 + y / 32) % 2 == 0 {
+            image::Rgb([228, 218, 196])
+        } else {
+            image::Rgb([176, 92, 60])
+        }
+    })
 }
 
 fn ball(n: u32) -> GeneratedScene {
@@ -353,6 +379,7 @@ fn ball(n: u32) -> GeneratedScene {
     mesh_entry(&mut toml, "sphere", "floor.obj", "floor");
     mesh_entry(&mut toml, "sphere", "ball.obj", "glass");
     GeneratedScene {
+        images: Vec::new(),
         name: "sphere".into(),
         resolution: n,
         toml,
@@ -419,6 +446,7 @@ fn plates(n: u32) -> GeneratedScene {
     mesh_entry(&mut toml, "plates", "floor.obj", "floor");
     mesh_entry(&mut toml, "plates", "plates.obj", "glass");
     GeneratedScene {
+        images: Vec::new(),
         name: "plates".into(),
         resolution: n,
         toml,

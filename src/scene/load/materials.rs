@@ -15,6 +15,7 @@ use crate::error::Error;
 use crate::math::Rgb;
 use crate::scene::Material;
 use crate::scene::material::{CONDUCTOR_NAMES, named_conductor};
+use crate::scene::texture::{Bitmap, Filter, Texture, UvMap, Wrap};
 
 /// Default interior index of a dielectric: BK7 glass (Mitsuba's default).
 pub const DEFAULT_INT_IOR: f64 = 1.5046;
@@ -29,6 +30,13 @@ pub(super) struct MaterialDef {
     #[serde(rename = "type")]
     kind: Spanned<String>,
     albedo: Option<Spanned<Color>>,
+    texture: Option<Spanned<String>>,
+    checkerboard: Option<Spanned<[Color; 2]>>,
+    raw: Option<Spanned<bool>>,
+    filter: Option<Spanned<String>>,
+    wrap: Option<Spanned<String>>,
+    uv_scale: Option<Spanned<[f64; 2]>>,
+    uv_offset: Option<Spanned<[f64; 2]>>,
     int_ior: Option<Spanned<f64>>,
     ext_ior: Option<Spanned<f64>>,
     metal: Option<Spanned<String>>,
@@ -44,8 +52,15 @@ pub(super) fn material(
 ) -> Result<Material, Error> {
     let d = m.get_ref();
     let kind = d.kind.get_ref().as_str();
-    let present: [(&str, Option<Range<usize>>); 6] = [
+    let present: [(&str, Option<Range<usize>>); 13] = [
         ("albedo", d.albedo.as_ref().map(|v| v.span())),
+        ("texture", d.texture.as_ref().map(|v| v.span())),
+        ("checkerboard", d.checkerboard.as_ref().map(|v| v.span())),
+        ("raw", d.raw.as_ref().map(|v| v.span())),
+        ("filter", d.filter.as_ref().map(|v| v.span())),
+        ("wrap", d.wrap.as_ref().map(|v| v.span())),
+        ("uv_scale", d.uv_scale.as_ref().map(|v| v.span())),
+        ("uv_offset", d.uv_offset.as_ref().map(|v| v.span())),
         ("int_ior", d.int_ior.as_ref().map(|v| v.span())),
         ("ext_ior", d.ext_ior.as_ref().map(|v| v.span())),
         ("metal", d.metal.as_ref().map(|v| v.span())),
@@ -53,7 +68,16 @@ pub(super) fn material(
         ("k", d.k.as_ref().map(|v| v.span())),
     ];
     let allowed: &[&str] = match kind {
-        "diffuse" => &["albedo"],
+        "diffuse" => &[
+            "albedo",
+            "texture",
+            "checkerboard",
+            "raw",
+            "filter",
+            "wrap",
+            "uv_scale",
+            "uv_offset",
+        ],
         "dielectric" => &["int_ior", "ext_ior"],
         "conductor" => &["metal", "eta", "k"],
         "mirror" => &[],
@@ -100,10 +124,7 @@ pub(super) fn material(
     };
     Ok(match kind {
         "diffuse" => Material::Diffuse {
-            albedo: match &d.albedo {
-                Some(a) => color(a, "albedo", |x| (0.0..=1.0).contains(&x), "in [0, 1]")?,
-                None => Rgb::new(DEFAULT_ALBEDO, DEFAULT_ALBEDO, DEFAULT_ALBEDO),
-            },
+            albedo: albedo(cx, name, d, &color)?,
             two_sided: true,
         },
         "dielectric" => Material::Dielectric {
@@ -144,5 +165,130 @@ pub(super) fn material(
             }
         }
         _ => Material::Mirror,
+    })
+}
+
+type ColorCheck<'c> =
+    dyn Fn(&Spanned<Color>, &str, fn(f64) -> bool, &str) -> Result<Rgb, Error> + 'c;
+
+/// A diffuse material's reflectance: `albedo`, `texture` or
+/// `checkerboard` (at most one), with the texture's keys.
+fn albedo(
+    cx: &Ctx<'_>,
+    name: &str,
+    d: &MaterialDef,
+    color: &ColorCheck<'_>,
+) -> Result<Texture, Error> {
+    let unit = |x: f64| (0.0..=1.0).contains(&x);
+    let given: Vec<Range<usize>> = [
+        d.albedo.as_ref().map(|v| v.span()),
+        d.texture.as_ref().map(|v| v.span()),
+        d.checkerboard.as_ref().map(|v| v.span()),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if given.len() > 1 {
+        return Err(cx.err(
+            given[1].clone(),
+            format!("material '{name}': give one of albedo, texture and checkerboard"),
+        ));
+    }
+    let bitmap_only = [
+        ("raw", d.raw.as_ref().map(|v| v.span())),
+        ("filter", d.filter.as_ref().map(|v| v.span())),
+        ("wrap", d.wrap.as_ref().map(|v| v.span())),
+    ];
+    let uv_keys = [
+        ("uv_scale", d.uv_scale.as_ref().map(|v| v.span())),
+        ("uv_offset", d.uv_offset.as_ref().map(|v| v.span())),
+    ];
+    let refuse = |keys: &[(&str, Option<Range<usize>>)], what: &str| match keys
+        .iter()
+        .find_map(|(k, s)| s.clone().map(|s| (k, s)))
+    {
+        Some((k, s)) => Err(cx.err(
+            s,
+            format!("material '{name}': key `{k}` applies only with {what}"),
+        )),
+        None => Ok(()),
+    };
+    let to_uv = || -> Result<UvMap, Error> {
+        let s = d.uv_scale.as_ref().map_or([1.0; 2], |v| *v.get_ref());
+        let o = d.uv_offset.as_ref().map_or([0.0; 2], |v| *v.get_ref());
+        if s.iter().chain(&o).any(|x| !x.is_finite()) {
+            let span = d
+                .uv_scale
+                .as_ref()
+                .or(d.uv_offset.as_ref())
+                .map(|v| v.span());
+            return Err(cx.err(
+                span.unwrap_or_default(),
+                format!("material '{name}': uv_scale and uv_offset must be finite"),
+            ));
+        }
+        Ok(UvMap([[s[0], 0.0, o[0]], [0.0, s[1], o[1]]]))
+    };
+    if let Some(c) = &d.checkerboard {
+        refuse(&bitmap_only, "a texture")?;
+        let [a, b] = c.get_ref();
+        let check = |v: &Color| -> Result<Rgb, Error> {
+            if v.0.iter().all(|x| unit(*x)) {
+                Ok(Rgb::new(v.0[0], v.0[1], v.0[2]))
+            } else {
+                Err(cx.err(
+                    c.span(),
+                    format!(
+                        "material '{name}': checkerboard colour {:?} must be in [0, 1]",
+                        v.0
+                    ),
+                ))
+            }
+        };
+        return Ok(Texture::Checkerboard {
+            color0: check(a)?,
+            color1: check(b)?,
+            to_uv: to_uv()?,
+        });
+    }
+    let Some(file) = &d.texture else {
+        refuse(&bitmap_only, "a texture")?;
+        refuse(&uv_keys, "a texture or a checkerboard")?;
+        return Ok(Texture::Constant(match &d.albedo {
+            Some(a) => color(a, "albedo", unit, "in [0, 1]")?,
+            None => Rgb::splat(DEFAULT_ALBEDO),
+        }));
+    };
+    let choice = |v: &Option<Spanned<String>>, what: &str, names: &[&str]| match v {
+        None => Ok(0),
+        Some(s) => names.iter().position(|n| n == s.get_ref()).ok_or_else(|| {
+            cx.err(
+                s.span(),
+                format!(
+                    "material '{name}': unknown {what} '{}': expected {}",
+                    s.get_ref(),
+                    names.join(" or ")
+                ),
+            )
+        }),
+    };
+    let filter =
+        [Filter::Bilinear, Filter::Nearest][choice(&d.filter, "filter", &["bilinear", "nearest"])?];
+    let wrap = [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp]
+        [choice(&d.wrap, "wrap", &["repeat", "mirror", "clamp"])?];
+    let raw = d.raw.as_ref().is_some_and(|r| *r.get_ref());
+    let path = cx.dir().join(file.get_ref());
+    let image = Bitmap::read(&path, raw).map_err(|e| {
+        cx.err(
+            file.span(),
+            format!("material '{name}': texture '{}': {e}", path.display()),
+        )
+    })?;
+    Ok(Texture::Bitmap {
+        image: std::sync::Arc::new(image),
+        filter,
+        wrap,
+        to_uv: to_uv()?,
+        scale: 1.0,
     })
 }

@@ -21,6 +21,10 @@
 //!    point to is the outside (a dielectric's `ext_ior` side), and the
 //!    triangles are counted.
 //!
+//! Surface coordinates (UV) travel with their triangle's corners through
+//! every swap; a mesh without any gets each triangle's barycentric corners
+//! `(0, 0), (1, 0), (0, 1)`, Mitsuba's default.
+//!
 //! Every count above becomes one warning per mesh in the loader's list.
 
 use std::path::Path;
@@ -45,6 +49,24 @@ pub struct RawMesh {
     /// Triangles as indices into `positions`, counter-clockwise seen from
     /// the side the normals point to.
     pub indices: Vec<[u32; 3]>,
+    /// Per triangle, the surface coordinates `(u, v)` of its corners,
+    /// parallel to `indices` (per corner, since an OBJ's seams give one
+    /// position several).
+    pub texcoords: Option<Vec<[[Float; 2]; 3]>>,
+}
+
+/// The corners' coordinates of a triangle without any: its barycentrics.
+pub const BARYCENTRIC_UV: [[Float; 2]; 3] = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+
+/// One mesh's triangles, their corners' surface coordinates (parallel)
+/// and its record.
+pub struct Built {
+    /// The triangles.
+    pub triangles: Vec<Triangle>,
+    /// Their corners' `(u, v)`.
+    pub texcoords: Vec<[[Float; 2]; 3]>,
+    /// The mesh's record.
+    pub mesh: Mesh,
 }
 
 /// Per-mesh switches of the scene file.
@@ -84,8 +106,32 @@ pub fn build_triangles(
     raw: &RawMesh,
     spec: &MeshSpec<'_>,
     warnings: &mut Vec<String>,
-) -> Result<(Vec<Triangle>, Mesh), Error> {
+) -> Result<Built, Error> {
     let file = spec.file;
+    if let Some(uv) = &raw.texcoords {
+        if uv.len() != raw.indices.len() {
+            return Err(Error::parse(
+                file,
+                None,
+                format!(
+                    "{} texture coordinate triples for {} faces",
+                    uv.len(),
+                    raw.indices.len()
+                ),
+            ));
+        }
+        if let Some(f) = uv
+            .iter()
+            .position(|t| t.iter().flatten().any(|x| !x.is_finite()))
+        {
+            return Err(Error::parse(
+                file,
+                None,
+                format!("face {f} has non-finite texture coordinates {:?}", uv[f]),
+            ));
+        }
+    }
+    let uv_of = |f: usize| raw.texcoords.as_ref().map_or(BARYCENTRIC_UV, |t| t[f]);
     let label = format!("mesh '{}' ({})", spec.name, file.display());
     let nv = raw.positions.len();
     if let Some(normals) = &raw.normals
@@ -156,15 +202,22 @@ pub fn build_triangles(
         (bbox.max - bbox.min).norm_squared()
     };
     let mut kept: Vec<[u32; 3]> = Vec::with_capacity(raw.indices.len());
+    let mut kept_uv: Vec<[[Float; 2]; 3]> = Vec::with_capacity(raw.indices.len());
     let mut dropped = 0u32;
-    for &[a, b, c] in &raw.indices {
-        let t = if swap { [a, c, b] } else { [a, b, c] };
+    for (f, &[a, b, c]) in raw.indices.iter().enumerate() {
+        let [ua, ub, uc] = uv_of(f);
+        let (t, uv) = if swap {
+            ([a, c, b], [ua, uc, ub])
+        } else {
+            ([a, b, c], [ua, ub, uc])
+        };
         let g = cross(&positions, t);
         let area = 0.5 * g.norm();
         if area == 0.0 || area <= DEGENERATE_AREA * diag2 || !area.is_finite() {
             dropped += 1;
         } else {
             kept.push(t);
+            kept_uv.push(uv);
         }
     }
     if dropped > 0 {
@@ -212,12 +265,13 @@ pub fn build_triangles(
     let mut replaced = 0u32;
     let mut rewound = 0u32;
     let mut triangles = Vec::with_capacity(kept.len());
-    for &t in &kept {
+    for (&t, uv) in kept.iter().zip(kept_uv.iter_mut()) {
         let mut t = t;
         if !computed && let Some(ns) = &vertex_normals {
             let g = cross(&positions, t);
             if t.iter().all(|&i| ns[i as usize].dot(&g) < 0.0) {
                 t = [t[0], t[2], t[1]];
+                uv.swap(1, 2);
                 rewound += 1;
             }
         }
@@ -265,8 +319,13 @@ pub fn build_triangles(
         triangle_count: count,
         dropped_degenerate: dropped,
         computed_normals: computed,
+        texcoords: raw.texcoords.is_some(),
     };
-    Ok((triangles, mesh))
+    Ok(Built {
+        triangles,
+        texcoords: kept_uv,
+        mesh,
+    })
 }
 
 /// `(p1-p0) x (p2-p0)` of triangle `t`.
@@ -294,6 +353,7 @@ mod tests {
             ],
             normals: None,
             indices: vec![[0, 1, 2], [0, 2, 3]],
+            texcoords: None,
         }
     }
 
@@ -312,8 +372,8 @@ mod tests {
             transform: xf,
             options,
         };
-        let (t, m) = build_triangles(raw, &spec, &mut w).unwrap();
-        (t, m, w)
+        let b = build_triangles(raw, &spec, &mut w).unwrap();
+        (b.triangles, b.mesh, w)
     }
 
     /// A triangle wound against its file normals is rewound to agree with

@@ -8,7 +8,11 @@
 //! do. Each failure names the file and its 1-based line.
 //!
 //! Then `tobj` loads with `single_index` (one index per distinct position /
-//! texcoord / normal triple) and `triangulate` (fans). Every object and
+//! normal pair) and `triangulate` (fans). Texture coordinates (`vt`) are
+//! read here, per face corner, so that a UV seam does not split the
+//! vertices that computed normals share; `v` is flipped to `1 - v`, as
+//! Mitsuba reads an OBJ (an image's top row is `v = 0` to a bitmap
+//! lookup). A face without them gets its barycentric corners. Every object and
 //! group (`o`, `g`) of the file is merged into one mesh whose vertices are
 //! shared across groups. Materials (`mtllib`, `usemtl`) are ignored: the
 //! scene file assigns the material; polylines and points (`l`, `p`) are
@@ -17,7 +21,7 @@
 use std::path::Path;
 
 use crate::error::Error;
-use crate::math::Vec3;
+use crate::math::{Float, Vec3};
 
 use super::mesh::RawMesh;
 
@@ -85,7 +89,62 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<RawMesh, Error> {
     if all_have_normals && !raw.indices.is_empty() {
         raw.normals = Some(normals);
     }
+    raw.texcoords = face_texcoords(text);
+    if let Some(uv) = &raw.texcoords
+        && uv.len() != raw.indices.len()
+    {
+        return Err(Error::parse(
+            path,
+            None,
+            format!(
+                "{} faces with texture coordinates, but tobj read {} triangles",
+                uv.len(),
+                raw.indices.len()
+            ),
+        ));
+    }
     Ok(raw)
+}
+
+/// Per triangle of the fans `(0, i, i + 1)` of every face, its corners'
+/// `(u, 1 - v)`; `None` when no face references a texture coordinate.
+/// The references were checked by [`check_text`].
+fn face_texcoords(text: &str) -> Option<Vec<[[Float; 2]; 3]>> {
+    let mut vt: Vec<[Float; 2]> = Vec::new();
+    let mut out = Vec::new();
+    let mut any = false;
+    for line in text.lines() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("vt") => {
+                let mut c = words.map(|w| w.parse::<Float>().unwrap_or(0.0));
+                let u = c.next().unwrap_or(0.0);
+                let v = c.next().unwrap_or(0.0);
+                vt.push([u, 1.0 - v]);
+            }
+            Some("f") => {
+                let corners: Vec<Option<[Float; 2]>> = words
+                    .map(|r| {
+                        let t = r.split('/').nth(1).filter(|t| !t.is_empty())?;
+                        let i: i64 = t.parse().ok()?;
+                        let k = if i < 0 { vt.len() as i64 + i } else { i - 1 };
+                        vt.get(usize::try_from(k).ok()?).copied()
+                    })
+                    .collect();
+                let all = corners.iter().all(Option::is_some);
+                any |= all;
+                for i in 1..corners.len().saturating_sub(1) {
+                    out.push(if all {
+                        [0, i, i + 1].map(|k| corners[k].unwrap_or_default())
+                    } else {
+                        super::mesh::BARYCENTRIC_UV
+                    });
+                }
+            }
+            _ => {}
+        }
+    }
+    any.then_some(out)
 }
 
 /// A face vertex `v`, `v/vt`, `v//vn` or `v/vt/vn` without its texcoord.

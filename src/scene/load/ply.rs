@@ -2,7 +2,9 @@
 //! `ply-rs-bw`.
 //!
 //! Accepted content: an element `vertex` with scalar properties `x`, `y`,
-//! `z` (any numeric type) and optionally all three of `nx`, `ny`, `nz`; an
+//! `z` (any numeric type), optionally all three of `nx`, `ny`, `nz`, and
+//! optionally texture coordinates named as Mitsuba reads them (`u`/`v`,
+//! `s`/`t`, `texture_u`/`texture_v` or `texture_s`/`texture_t`); an
 //! element `face` with a list property `vertex_indices` (or `vertex_index`)
 //! of any integer type. Polygons are triangulated as fans `(0, i, i+1)`.
 //! Other elements and properties are ignored. Errors name the file and the
@@ -84,6 +86,31 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
     if has_normals == 3 {
         raw.normals = Some(normals);
     }
+    // Texture coordinates under any of the names Mitsuba reads (not flipped).
+    let props = &ply.header.elements["vertex"].properties;
+    let uv_names = [
+        ("u", "v"),
+        ("s", "t"),
+        ("texture_u", "texture_v"),
+        ("texture_s", "texture_t"),
+    ]
+    .into_iter()
+    .find(|(a, b)| props.contains_key(*a) && props.contains_key(*b));
+    let mut uvs: Vec<[f64; 2]> = Vec::new();
+    if let Some((a, b)) = uv_names {
+        for (i, v) in vertices.iter().enumerate() {
+            let get = |k: &str| v.get(k).and_then(scalar);
+            match (get(a), get(b)) {
+                (Some(x), Some(y)) if x.is_finite() && y.is_finite() => uvs.push([x, y]),
+                _ => {
+                    return Err(err(format!(
+                        "vertex {i} has no finite texture coordinates '{a}', '{b}'"
+                    )));
+                }
+            }
+        }
+    }
+    let mut texcoords = Vec::new();
 
     let nv = raw.positions.len();
     for (f, face) in ply.payload.get("face").unwrap_or(&empty).iter().enumerate() {
@@ -111,8 +138,15 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
         }
         let idx: Vec<u32> = idx.into_iter().map(|i| i as u32).collect();
         for k in 1..idx.len() - 1 {
-            raw.indices.push([idx[0], idx[k], idx[k + 1]]);
+            let t = [idx[0], idx[k], idx[k + 1]];
+            raw.indices.push(t);
+            if !uvs.is_empty() {
+                texcoords.push(t.map(|i| uvs[i as usize]));
+            }
         }
+    }
+    if !uvs.is_empty() {
+        raw.texcoords = Some(texcoords);
     }
     Ok(raw)
 }

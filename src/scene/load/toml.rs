@@ -34,6 +34,12 @@
 //! [materials.floor]                # any number of named materials
 //! type = "diffuse"
 //! albedo = [0.8, 0.8, 0.8]         # or a single number; each in [0, 1]; default 0.5
+//! [materials.tiles]                # a textured diffuse: instead of albedo, either
+//! type = "diffuse"                 #   texture = "tiles.png" (PNG, JPEG or EXR, relative to
+//! texture = "tiles.png"            #   this file; raw = false, filter = "bilinear" | "nearest",
+//! uv_scale = [4.0, 4.0]            #   wrap = "repeat" | "mirror" | "clamp" as Mitsuba's bitmap)
+//!                                  # or checkerboard = [[r, g, b], [r, g, b]] (color0, color1);
+//!                                  # uv_scale, uv_offset: u' = u s + o (Mitsuba's to_uv)
 //! [materials.glass]
 //! type = "dielectric"              # the side the geometric normal points to is outside
 //! int_ior = 1.5                    # inside; default 1.5046 (BK7, Mitsuba's default)
@@ -209,6 +215,11 @@ pub(super) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// The directory that relative paths of the file are resolved against.
+    pub(super) fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new("."))
+    }
+
     pub(super) fn err(&self, span: Range<usize>, msg: impl Into<String>) -> Error {
         Error::parse(self.path, Some(line_of(self.text, span.start)), msg)
     }
@@ -289,6 +300,7 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
     }
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut triangles = Vec::new();
+    let mut texcoords = Vec::new();
     let mut meshes = Vec::new();
     for m in &def.mesh {
         let material = match (&m.material, &m.emitter) {
@@ -345,7 +357,8 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
                 face_normals: m.face_normals,
             },
         };
-        let (tris, mesh) = build_triangles(&raw, &spec, &mut warnings).map_err(referenced)?;
+        let built = build_triangles(&raw, &spec, &mut warnings).map_err(referenced)?;
+        let (tris, mesh) = (built.triangles, built.mesh);
         if let Some(e) = &m.emitter {
             let l = e.get_ref().radiance.get_ref().0;
             if l.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
@@ -370,14 +383,19 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
             continue;
         }
         triangles.extend(tris);
+        texcoords.extend(built.texcoords);
         meshes.push(mesh);
     }
 
     if lights.is_empty() {
         warnings.push(format!("{}: the scene has no lights", path.display()));
     }
+    if !meshes.iter().any(|m| m.texcoords) {
+        texcoords = Vec::new();
+    }
     let scene = Scene {
         triangles,
+        texcoords,
         meshes,
         materials,
         material_names,

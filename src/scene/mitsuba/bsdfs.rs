@@ -11,21 +11,27 @@
 //!
 //! A conductor's default `material` is Mitsuba 0.6's `Cu` in 0.x files and
 //! Mitsuba 3's `none` (a perfect mirror) otherwise. Colours are `<rgb>`,
-//! `<srgb>`, one-number `<spectrum>`, `<float>`, or a texture: `bitmap`
-//! (the image's mean linear colour, since pathcuts has constant albedo
-//! only; 8-bit images are sRGB-decoded as Mitsuba does unless `raw`),
-//! `checkerboard` (the mean of `color0` and `color1`) and `scale` (its
-//! `scale` times its nested texture). A bitmap that cannot be found is a
-//! warning naming the file and line, and the colour falls back to 0.5.
+//! `<srgb>`, one-number `<spectrum>`, `<float>`, or a texture
+//! ([`crate::scene::texture`]): `bitmap` (PNG, JPEG, EXR; `raw`,
+//! `filter_type` bilinear or nearest, `wrap_mode` repeat, mirror or clamp;
+//! 8-bit images are sRGB-decoded as Mitsuba does unless `raw`),
+//! `checkerboard` (`color0`, `color1`) and `scale` (its `scale` times its
+//! nested texture), each with `to_uv` (or 0.6's `uscale`, `vscale`,
+//! `uoffset`, `voffset`). Only a diffuse reflectance varies over the
+//! surface; a texture given for a tint or a checkerboard's colour is read
+//! as its mean, with a warning. A bitmap that cannot be found is a warning
+//! naming the file and line, and the colour falls back to 0.5.
 
 use std::collections::HashMap;
 
 use super::parse::Element;
-use super::props::{Ctx, Props, color, srgb_to_linear};
+use super::props::{Ctx, Props, color};
+use super::transform::transform_param;
 use crate::error::Error;
-use crate::math::{Float, Rgb};
+use crate::math::{Float, Rgb, Vec3};
 use crate::scene::Material;
 use crate::scene::material::{CONDUCTOR_NAMES, named_conductor};
+use crate::scene::texture::{Filter, Texture, UvMap, Wrap};
 
 /// Mitsuba's default diffuse reflectance.
 pub const DEFAULT_REFLECTANCE: Float = 0.5;
@@ -90,8 +96,8 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
     let kind = p.kind();
     let m = match kind {
         "diffuse" => {
-            let albedo = colour_param(cx, &p, "reflectance", ids)?
-                .unwrap_or(Rgb::splat(DEFAULT_REFLECTANCE));
+            let albedo = texture_param(cx, &p, "reflectance", ids)?
+                .unwrap_or(Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE)));
             p.finish(cx, &[])?;
             // (One-sided, as Mitsuba's; `twosided` makes it two-sided.)
             Material::Diffuse {
@@ -100,8 +106,8 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
             }
         }
         "plastic" | "roughplastic" => {
-            let albedo = colour_param(cx, &p, "diffuse_reflectance", ids)?
-                .unwrap_or(Rgb::splat(DEFAULT_REFLECTANCE));
+            let albedo = texture_param(cx, &p, "diffuse_reflectance", ids)?
+                .unwrap_or(Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE)));
             cx.warn(
                 el,
                 format!("{kind} is read as diffuse with its diffuse_reflectance (the coating is dropped)"),
@@ -277,7 +283,8 @@ pub fn lookup<'a>(
     Ok(target)
 }
 
-/// A colour parameter: a constant or a texture (see the module docs).
+/// A colour parameter that must be constant over the surface (a tint, a
+/// checkerboard's colour): a texture is read as its mean, with a warning.
 pub fn colour_param(
     cx: &mut Ctx<'_>,
     p: &Props<'_>,
@@ -287,44 +294,109 @@ pub fn colour_param(
     let Some(e) = p.get(name) else {
         return Ok(None);
     };
-    colour_of(cx, e, ids).map(Some)
+    let t = texture_of(cx, e, ids)?;
+    if t.varies() {
+        let m = t.mean();
+        cx.warn(
+            e,
+            format!(
+                "{name} is read as its texture's mean ({:.4}, {:.4}, {:.4}): it is constant in pathcuts",
+                m.0[0], m.0[1], m.0[2]
+            ),
+        );
+    }
+    Ok(Some(t.mean()))
 }
 
-fn colour_of(cx: &mut Ctx<'_>, e: &Element, ids: &Ids<'_>) -> Result<Rgb, Error> {
+/// A reflectance parameter: a constant or a texture (see the module docs).
+pub fn texture_param(
+    cx: &mut Ctx<'_>,
+    p: &Props<'_>,
+    name: &str,
+    ids: &Ids<'_>,
+) -> Result<Option<Texture>, Error> {
+    p.get(name).map(|e| texture_of(cx, e, ids)).transpose()
+}
+
+fn texture_of(cx: &mut Ctx<'_>, e: &Element, ids: &Ids<'_>) -> Result<Texture, Error> {
     match e.tag.as_str() {
         "texture" => texture(cx, e, ids),
         "ref" => {
             let t = lookup(cx, e, ids, "texture")?;
             texture(cx, t, ids)
         }
-        _ => color(cx, e),
+        _ => color(cx, e).map(Texture::Constant),
     }
 }
 
-fn texture(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Rgb, Error> {
+/// The `to_uv` map of a texture: Mitsuba 3's `to_uv` transform (its action
+/// on the plane `z = 0`), or Mitsuba 0.6's `uscale`, `vscale`, `uoffset`,
+/// `voffset` (`u' = u uscale + uoffset`).
+fn uv_map(cx: &mut Ctx<'_>, p: &Props<'_>) -> Result<UvMap, Error> {
+    let mut m = match transform_param(cx, p, "to_uv")? {
+        Some(t) => {
+            let o = t.point(&Vec3::zeros());
+            let (a, b) = (t.point(&Vec3::x()) - o, t.point(&Vec3::y()) - o);
+            UvMap([[a.x, b.x, o.x], [a.y, b.y, o.y]])
+        }
+        None => UvMap::IDENTITY,
+    };
+    let get = |cx: &mut Ctx<'_>, k: &str, d: Float| -> Result<Float, Error> {
+        Ok(p.float(cx, k)?.unwrap_or(d))
+    };
+    let (us, vs) = (get(cx, "uscale", 1.0)?, get(cx, "vscale", 1.0)?);
+    let (uo, vo) = (get(cx, "uoffset", 0.0)?, get(cx, "voffset", 0.0)?);
+    for (row, (s, o)) in m.0.iter_mut().zip([(us, uo), (vs, vo)]) {
+        for x in row.iter_mut() {
+            *x *= s;
+        }
+        row[2] += o;
+    }
+    if m.0.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(p.el.err("the texture's UV map is not finite"));
+    }
+    Ok(m)
+}
+
+fn texture(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Texture, Error> {
     let p = Props::new(cx, el)?;
-    let fallback = Rgb::splat(DEFAULT_REFLECTANCE);
-    let c = match p.kind() {
+    let fallback = Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE));
+    const UV: [&str; 5] = ["to_uv", "uscale", "vscale", "uoffset", "voffset"];
+    let t = match p.kind() {
         "bitmap" => {
             let raw = p.bool(cx, "raw")?.unwrap_or(false);
             let file = p
                 .string(cx, "filename")?
                 .ok_or_else(|| el.err("bitmap texture needs a filename"))?;
-            let c = match cx.resolve(el, file) {
-                Ok(path) => match mean_colour(&path, raw) {
-                    Ok(c) => {
-                        cx.warn(
-                            el,
-                            format!(
-                                "bitmap '{}' read as its mean colour ({:.4}, {:.4}, {:.4}): pathcuts has constant albedo only",
-                                path.display(),
-                                c.0[0],
-                                c.0[1],
-                                c.0[2]
-                            ),
-                        );
-                        c
-                    }
+            let filter = match p.string(cx, "filter_type")?.unwrap_or("bilinear") {
+                "bilinear" | "ewa" | "trilinear" => Filter::Bilinear,
+                "nearest" => Filter::Nearest,
+                other => {
+                    return Err(el.err(format!(
+                        "unknown filter_type '{other}' (expected bilinear or nearest)"
+                    )));
+                }
+            };
+            let wrap = match p.string(cx, "wrap_mode")?.unwrap_or("repeat") {
+                "repeat" => Wrap::Repeat,
+                "mirror" => Wrap::Mirror,
+                "clamp" => Wrap::Clamp,
+                other => {
+                    return Err(el.err(format!(
+                        "unknown wrap_mode '{other}' (expected repeat, mirror or clamp)"
+                    )));
+                }
+            };
+            let to_uv = uv_map(cx, &p)?;
+            let t = match cx.resolve(el, file) {
+                Ok(path) => match cx.bitmap(&path, raw) {
+                    Ok(image) => Texture::Bitmap {
+                        image,
+                        filter,
+                        wrap,
+                        to_uv,
+                        scale: 1.0,
+                    },
                     Err(msg) => return Err(el.err(format!("bitmap '{}': {msg}", path.display()))),
                 },
                 Err(tried) => {
@@ -338,22 +410,17 @@ fn texture(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Rgb, Error> 
                     fallback
                 }
             };
-            let known = [
-                "uscale",
-                "vscale",
-                "uoffset",
-                "voffset",
-                "filter_type",
-                "wrap_mode",
-                "to_uv",
+            let mut known = vec![
                 "gamma",
                 "max_anisotropy",
                 "cache",
                 "format",
                 "channel",
+                "accel",
             ];
+            known.extend_from_slice(&UV);
             p.finish(cx, &known)?;
-            c
+            t
         }
         "scale" => {
             let s = p.float(cx, "scale")?.unwrap_or(1.0);
@@ -362,19 +429,47 @@ fn texture(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Rgb, Error> 
                 nested.push(lookup(cx, r, ids, "texture")?);
             }
             let inner = match (p.get("texture"), nested.as_slice()) {
-                (Some(named), []) => colour_of(cx, named, ids)?,
+                (Some(named), []) => texture_of(cx, named, ids)?,
                 (None, [one]) => texture(cx, one, ids)?,
                 _ => return Err(el.err("scale texture needs exactly one nested texture")),
             };
             p.finish(cx, &[])?;
-            inner * s
+            match inner {
+                Texture::Constant(c) => Texture::Constant(c * s),
+                Texture::Checkerboard {
+                    color0,
+                    color1,
+                    to_uv,
+                } => Texture::Checkerboard {
+                    color0: color0 * s,
+                    color1: color1 * s,
+                    to_uv,
+                },
+                Texture::Bitmap {
+                    image,
+                    filter,
+                    wrap,
+                    to_uv,
+                    scale,
+                } => Texture::Bitmap {
+                    image,
+                    filter,
+                    wrap,
+                    to_uv,
+                    scale: scale * s,
+                },
+            }
         }
         "checkerboard" => {
-            let a = colour_param(cx, &p, "color0", ids)?.unwrap_or(Rgb::splat(0.4));
-            let b = colour_param(cx, &p, "color1", ids)?.unwrap_or(Rgb::splat(0.2));
-            cx.warn(el, "checkerboard read as the mean of its two colours");
-            p.finish(cx, &["to_uv", "uscale", "vscale", "uoffset", "voffset"])?;
-            (a + b) * 0.5
+            let color0 = colour_param(cx, &p, "color0", ids)?.unwrap_or(Rgb::splat(0.4));
+            let color1 = colour_param(cx, &p, "color1", ids)?.unwrap_or(Rgb::splat(0.2));
+            let to_uv = uv_map(cx, &p)?;
+            p.finish(cx, &UV)?;
+            Texture::Checkerboard {
+                color0,
+                color1,
+                to_uv,
+            }
         }
         other => {
             cx.unsupported(
@@ -386,29 +481,7 @@ fn texture(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Rgb, Error> 
             fallback
         }
     };
-    Ok(c)
-}
-
-/// The mean linear colour of the image at `path`: 8-bit and 16-bit
-/// images are sRGB-decoded unless `raw`.
-fn mean_colour(path: &std::path::Path, raw: bool) -> Result<Rgb, String> {
-    let img = image::open(path).map_err(|e| e.to_string())?;
-    let rgb = img.to_rgb32f();
-    let n = (rgb.width() as Float) * (rgb.height() as Float);
-    if n == 0.0 {
-        return Err("the image is empty".into());
-    }
-    let decode = |v: f32| {
-        let v = v as Float;
-        if raw { v } else { srgb_to_linear(v) }
-    };
-    let mut sum = [0.0; 3];
-    for px in rgb.pixels() {
-        for (acc, &v) in sum.iter_mut().zip(&px.0) {
-            *acc += decode(v);
-        }
-    }
-    Ok(Rgb::new(sum[0] / n, sum[1] / n, sum[2] / n))
+    Ok(t)
 }
 
 #[cfg(test)]

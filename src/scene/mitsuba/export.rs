@@ -30,6 +30,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::math::{Rgb, Vec3};
+use crate::scene::texture::{Filter, Texture, UvMap, Wrap};
 use crate::scene::{FovAxis, Light, Material, Scene};
 
 /// How meshes are written.
@@ -83,8 +84,14 @@ pub fn export_mitsuba(
     }
     let _ = writeln!(w, "    </integrator>");
     sensor(w, scene, options);
+    let mut textures = Vec::new();
     for (m, name) in scene.materials.iter().zip(&scene.material_names) {
-        material(w, m, &xml_escape(name), options);
+        let dest = Assets {
+            dir: &mesh_dir,
+            name: &mesh_dir_name,
+            written: &mut textures,
+        };
+        material(w, m, &xml_escape(name), options, dest)?;
     }
     for l in &scene.lights {
         if let Light::Area(a) = l
@@ -115,19 +122,24 @@ pub fn export_mitsuba(
         let _ = writeln!(w, "    </emitter>");
     }
     let mut written = vec![out.to_path_buf()];
+    written.extend(textures);
     let mut used: Vec<String> = Vec::new();
     // Meshes with their material, then area emitters as emitting shapes.
     let meshes = scene.meshes.iter().map(|mesh| {
         let a = mesh.first_triangle as usize;
-        let tris = &scene.triangles[a..a + mesh.triangle_count as usize];
+        let range = a..a + mesh.triangle_count as usize;
+        let uv = (mesh.texcoords && !scene.texcoords.is_empty())
+            .then(|| &scene.texcoords[range.clone()]);
+        let tris = &scene.triangles[range];
         let mat = &scene.material_names[mesh.material as usize];
         let inner = format!("        <ref id=\"{}\"/>", xml_escape(mat));
-        (&mesh.name, tris, inner)
+        (&mesh.name, tris, uv, inner)
     });
     let emitters = scene.lights.iter().filter_map(|l| match l {
         Light::Area(a) if a.sphere.is_none() => Some((
             &a.name,
             &a.triangles[..],
+            None,
             format!(
                 "        <emitter type=\"area\">\n            <rgb name=\"radiance\" value=\"{}\"/>\n        </emitter>",
                 rgb(&a.radiance)
@@ -135,7 +147,7 @@ pub fn export_mitsuba(
         )),
         _ => None,
     });
-    for (mesh_name, tris, inner) in meshes.chain(emitters) {
+    for (mesh_name, tris, uv, inner) in meshes.chain(emitters) {
         let base = sanitize(mesh_name);
         let mut name = base.clone();
         let mut k = 2;
@@ -145,7 +157,7 @@ pub fn export_mitsuba(
         }
         used.push(name.clone());
         let file = mesh_dir.join(format!("{name}.ply"));
-        let bytes = ply_bytes(tris, options.ply, mesh_name);
+        let bytes = ply_bytes(tris, uv, options.ply, mesh_name);
         std::fs::write(&file, bytes).map_err(|e| Error::io(&file, e))?;
         written.push(file);
         let _ = writeln!(w, "    <shape type=\"ply\">");
@@ -212,7 +224,123 @@ fn sensor(w: &mut String, scene: &Scene, options: &ExportOptions) {
     let _ = writeln!(w, "    </sensor>");
 }
 
-fn material(w: &mut String, m: &Material, id: &str, options: &ExportOptions) {
+/// Where a material's image files go: the meshes' folder.
+struct Assets<'a> {
+    dir: &'a Path,
+    name: &'a str,
+    written: &'a mut Vec<PathBuf>,
+}
+
+/// A diffuse reflectance at indent `pad`: `<rgb>`, or a `bitmap` (its file
+/// copied beside the meshes) or `checkerboard` texture with its `to_uv`.
+fn reflectance(w: &mut String, t: &Texture, pad: &str, dest: Assets<'_>) -> Result<(), Error> {
+    let to_uv = |w: &mut String, m: &UvMap| {
+        if *m != UvMap::IDENTITY {
+            let [a, b] = m.0;
+            let _ = writeln!(
+                w,
+                "{pad}    <transform name=\"to_uv\"><matrix value=\"{:?} {:?} 0 {:?} {:?} {:?} 0 {:?} 0 0 1 0 0 0 0 1\"/></transform>",
+                a[0], a[1], a[2], b[0], b[1], b[2]
+            );
+        }
+    };
+    match t {
+        Texture::Constant(c) => {
+            let _ = writeln!(w, "{pad}<rgb name=\"reflectance\" value=\"{}\"/>", rgb(c));
+        }
+        Texture::Checkerboard {
+            color0,
+            color1,
+            to_uv: m,
+        } => {
+            let _ = writeln!(
+                w,
+                "{pad}<texture type=\"checkerboard\" name=\"reflectance\">"
+            );
+            let _ = writeln!(
+                w,
+                "{pad}    <rgb name=\"color0\" value=\"{}\"/>",
+                rgb(color0)
+            );
+            let _ = writeln!(
+                w,
+                "{pad}    <rgb name=\"color1\" value=\"{}\"/>",
+                rgb(color1)
+            );
+            to_uv(w, m);
+            let _ = writeln!(w, "{pad}</texture>");
+        }
+        Texture::Bitmap {
+            image,
+            filter,
+            wrap,
+            to_uv: m,
+            scale,
+        } => {
+            let file = image
+                .path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "texture.png".into());
+            let target = dest.dir.join(&file);
+            if !dest.written.contains(&target) {
+                std::fs::copy(&image.path, &target).map_err(|e| Error::io(&target, e))?;
+                dest.written.push(target);
+            }
+            let (open, inner) = if *scale != 1.0 {
+                let _ = writeln!(w, "{pad}<texture type=\"scale\" name=\"reflectance\">");
+                let _ = writeln!(w, "{pad}    <float name=\"scale\" value=\"{scale:?}\"/>");
+                (true, format!("{pad}    "))
+            } else {
+                (false, pad.to_string())
+            };
+            let name = if open { "" } else { " name=\"reflectance\"" };
+            let _ = writeln!(w, "{inner}<texture type=\"bitmap\"{name}>");
+            let _ = writeln!(
+                w,
+                "{inner}    <string name=\"filename\" value=\"{}/{}\"/>",
+                xml_escape(dest.name),
+                xml_escape(&file)
+            );
+            let filter = match filter {
+                Filter::Bilinear => "bilinear",
+                Filter::Nearest => "nearest",
+            };
+            let wrap = match wrap {
+                Wrap::Repeat => "repeat",
+                Wrap::Mirror => "mirror",
+                Wrap::Clamp => "clamp",
+            };
+            let _ = writeln!(
+                w,
+                "{inner}    <string name=\"filter_type\" value=\"{filter}\"/>"
+            );
+            let _ = writeln!(
+                w,
+                "{inner}    <string name=\"wrap_mode\" value=\"{wrap}\"/>"
+            );
+            let _ = writeln!(
+                w,
+                "{inner}    <boolean name=\"raw\" value=\"{}\"/>",
+                image.raw
+            );
+            to_uv(w, m);
+            let _ = writeln!(w, "{inner}</texture>");
+            if open {
+                let _ = writeln!(w, "{pad}</texture>");
+            }
+        }
+    }
+    Ok(())
+}
+
+fn material(
+    w: &mut String,
+    m: &Material,
+    id: &str,
+    options: &ExportOptions,
+    dest: Assets<'_>,
+) -> Result<(), Error> {
     match m {
         Material::Diffuse { albedo, two_sided } => {
             let pad = if *two_sided {
@@ -223,11 +351,7 @@ fn material(w: &mut String, m: &Material, id: &str, options: &ExportOptions) {
                 let _ = writeln!(w, "    <bsdf type=\"diffuse\" id=\"{id}\">");
                 "        "
             };
-            let _ = writeln!(
-                w,
-                "{pad}<rgb name=\"reflectance\" value=\"{}\"/>",
-                rgb(albedo)
-            );
+            reflectance(w, albedo, pad, dest)?;
             if *two_sided {
                 let _ = writeln!(w, "        </bsdf>");
             }
@@ -285,24 +409,43 @@ fn material(w: &mut String, m: &Material, id: &str, options: &ExportOptions) {
             let _ = writeln!(w, "    </bsdf>");
         }
     }
+    Ok(())
 }
 
-/// A PLY of `tris`: vertices shared where position and normal agree exactly.
-fn ply_bytes(tris: &[crate::scene::Triangle], format: PlyFormat, name: &str) -> Vec<u8> {
-    let mut index: std::collections::HashMap<[u64; 6], u32> = std::collections::HashMap::new();
-    let mut verts: Vec<(Vec3, Vec3)> = Vec::new();
+/// A PLY of `tris` (with their corners' `uv`, as Mitsuba reads a PLY's
+/// `u`, `v`: not flipped): vertices shared where position, normal and
+/// coordinates agree exactly.
+fn ply_bytes(
+    tris: &[crate::scene::Triangle],
+    uv: Option<&[[[f64; 2]; 3]]>,
+    format: PlyFormat,
+    name: &str,
+) -> Vec<u8> {
+    type Vertex = (Vec3, Vec3, [f64; 2]);
+    let mut index: std::collections::HashMap<[u64; 8], u32> = std::collections::HashMap::new();
+    let mut verts: Vec<Vertex> = Vec::new();
     let mut faces: Vec<[u32; 3]> = Vec::with_capacity(tris.len());
-    for t in tris {
+    for (k, t) in tris.iter().enumerate() {
         let f = [0, 1, 2].map(|i| {
             let (p, n) = (t.p[i], t.n[i]);
-            let key = [p.x, p.y, p.z, n.x, n.y, n.z].map(f64::to_bits);
+            let c = uv.map_or([0.0; 2], |u| u[k][i]);
+            let key = [p.x, p.y, p.z, n.x, n.y, n.z, c[0], c[1]].map(f64::to_bits);
             *index.entry(key).or_insert_with(|| {
-                verts.push((p, n));
+                verts.push((p, n, c));
                 (verts.len() - 1) as u32
             })
         });
         faces.push(f);
     }
+    let props: &[&str] = if uv.is_some() {
+        &["x", "y", "z", "nx", "ny", "nz", "u", "v"]
+    } else {
+        &["x", "y", "z", "nx", "ny", "nz"]
+    };
+    let values = |(p, n, c): &Vertex| {
+        let all = [p.x, p.y, p.z, n.x, n.y, n.z, c[0], c[1]];
+        all.into_iter().take(props.len())
+    };
     let enc = match format {
         PlyFormat::Binary => "binary_little_endian",
         PlyFormat::Ascii => "ascii",
@@ -314,7 +457,7 @@ fn ply_bytes(tris: &[crate::scene::Triangle], format: PlyFormat, name: &str) -> 
         sanitize(name)
     );
     let _ = writeln!(h, "element vertex {}", verts.len());
-    for p in ["x", "y", "z", "nx", "ny", "nz"] {
+    for p in props {
         let _ = writeln!(h, "property double {p}");
     }
     let _ = writeln!(h, "element face {}", faces.len());
@@ -322,9 +465,9 @@ fn ply_bytes(tris: &[crate::scene::Triangle], format: PlyFormat, name: &str) -> 
     let mut out = h.into_bytes();
     match format {
         PlyFormat::Binary => {
-            for (p, n) in &verts {
-                for v in [p.x, p.y, p.z, n.x, n.y, n.z] {
-                    out.extend_from_slice(&v.to_le_bytes());
+            for v in &verts {
+                for x in values(v) {
+                    out.extend_from_slice(&x.to_le_bytes());
                 }
             }
             for f in &faces {
@@ -336,12 +479,9 @@ fn ply_bytes(tris: &[crate::scene::Triangle], format: PlyFormat, name: &str) -> 
         }
         PlyFormat::Ascii => {
             let mut s = String::new();
-            for (p, n) in &verts {
-                let _ = writeln!(
-                    s,
-                    "{:?} {:?} {:?} {:?} {:?} {:?}",
-                    p.x, p.y, p.z, n.x, n.y, n.z
-                );
+            for v in &verts {
+                let row: Vec<String> = values(v).map(|x| format!("{x:?}")).collect();
+                let _ = writeln!(s, "{}", row.join(" "));
             }
             for f in &faces {
                 let _ = writeln!(s, "3 {} {} {}", f[0], f[1], f[2]);

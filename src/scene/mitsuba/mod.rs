@@ -184,8 +184,12 @@ fn load_document(
         // Mitsuba's default integrator is unlimited in depth.
         b.render.max_depth = (DEFAULT_MAX_DEPTH - 2) as u32;
     }
+    if !b.meshes.iter().any(|m| m.texcoords) {
+        b.texcoords = Vec::new();
+    }
     let scene = Scene {
         triangles: b.triangles,
+        texcoords: b.texcoords,
         meshes: b.meshes,
         materials: b.materials,
         material_names: b.material_names,
@@ -310,6 +314,8 @@ fn collect_ids<'a>(el: &'a Element, ids: &mut Ids<'a>) -> Result<(), Error> {
 #[derive(Default)]
 struct Builder {
     triangles: Vec<crate::scene::Triangle>,
+    /// Parallel to `triangles`.
+    texcoords: Vec<[[crate::math::Float; 2]; 3]>,
     meshes: Vec<crate::scene::Mesh>,
     materials: Vec<Material>,
     material_names: Vec<String>,
@@ -387,7 +393,8 @@ impl Builder {
             transform: &geo.transform,
             options: geo.options,
         };
-        let (tris, mesh) = build_triangles(&geo.raw, &spec, &mut cx.warnings)?;
+        let built = build_triangles(&geo.raw, &spec, &mut cx.warnings)?;
+        let (tris, mesh) = (built.triangles, built.mesh);
         if let Some(e) = emitter_els.first() {
             if emitter_els.len() > 1 {
                 return Err(el.err("a shape has more than one emitter"));
@@ -423,6 +430,7 @@ impl Builder {
             return Ok(());
         }
         self.triangles.extend(tris);
+        self.texcoords.extend(built.texcoords);
         self.meshes.push(mesh);
         Ok(())
     }
@@ -433,7 +441,9 @@ impl Builder {
         }
         let id = self.materials.len() as MaterialId;
         self.materials.push(Material::Diffuse {
-            albedo: crate::math::Rgb::splat(bsdfs::DEFAULT_REFLECTANCE),
+            albedo: crate::scene::Texture::Constant(crate::math::Rgb::splat(
+                bsdfs::DEFAULT_REFLECTANCE,
+            )),
             two_sided: false,
         });
         self.material_names.push("default-diffuse".into());

@@ -32,6 +32,8 @@ pub struct Ctx<'o> {
     /// the file naming a relative path (Mitsuba's file resolver).
     pub scene_dir: PathBuf,
     ignored: BTreeSet<String>,
+    /// Bitmaps read so far, by path and `raw`: each file is read once.
+    bitmaps: Vec<(PathBuf, bool, std::sync::Arc<crate::scene::texture::Bitmap>)>,
 }
 
 impl<'o> Ctx<'o> {
@@ -44,7 +46,23 @@ impl<'o> Ctx<'o> {
             missing: Vec::new(),
             scene_dir: scene_dir.to_path_buf(),
             ignored: BTreeSet::new(),
+            bitmaps: Vec::new(),
         }
+    }
+
+    /// The bitmap at `path` ([`crate::scene::texture::Bitmap::read`]),
+    /// read once however many textures name it.
+    pub fn bitmap(
+        &mut self,
+        path: &Path,
+        raw: bool,
+    ) -> Result<std::sync::Arc<crate::scene::texture::Bitmap>, String> {
+        if let Some((_, _, b)) = self.bitmaps.iter().find(|(p, r, _)| p == path && *r == raw) {
+            return Ok(b.clone());
+        }
+        let b = std::sync::Arc::new(crate::scene::texture::Bitmap::read(path, raw)?);
+        self.bitmaps.push((path.to_path_buf(), raw, b.clone()));
+        Ok(b)
     }
 
     /// Resolves `file` named at `el`: relative to `el`'s file, then to the

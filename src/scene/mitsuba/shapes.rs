@@ -98,11 +98,14 @@ pub fn geometry(cx: &mut Ctx<'_>, p: &Props<'_>) -> Result<Option<Geometry>, Err
                         .map_err(|e| el.err(format!("sphere: {e}")))?;
                     transform = local;
                     let m = sphere(Vec3::zeros(), 1.0, SPHERE_SEGMENTS);
-                    RawMesh {
+                    let mut raw = RawMesh {
                         positions: m.positions,
                         normals: Some(m.normals),
                         indices: m.indices,
-                    }
+                        texcoords: None,
+                    };
+                    raw.texcoords = Some(sphere_uv(&raw));
+                    raw
                 }
             };
             p.finish(cx, SHAPE_KNOWN)?;
@@ -161,36 +164,65 @@ pub fn rectangle() -> RawMesh {
         ],
         normals: Some(vec![Vec3::z(); 4]),
         indices: vec![[0, 1, 2], [0, 2, 3]],
+        // Mitsuba's `((x + 1) / 2, (y + 1) / 2)`.
+        texcoords: Some(vec![
+            [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
+            [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        ]),
     }
 }
 
-/// Mitsuba's `cube`: `[-1, 1]^3`, four vertices per face, outward normals.
+/// Mitsuba's `cube`: `[-1, 1]^3`, four vertices per face, outward
+/// normals, and Mitsuba 3's own vertices, faces and UVs
+/// (`src/shapes/cube.cpp`), so that a texture lands as it does there.
 pub fn cube() -> RawMesh {
-    let mut m = RawMesh {
-        normals: Some(Vec::new()),
-        ..RawMesh::default()
-    };
-    for axis in 0..3 {
-        for sign in [-1.0, 1.0] {
-            let mut n = Vec3::zeros();
-            n[axis] = sign;
-            // Two tangents with u x v = n.
-            let mut u = Vec3::zeros();
-            u[(axis + 1) % 3] = 1.0;
-            let mut v = Vec3::zeros();
-            v[(axis + 2) % 3] = sign;
-            let base = m.positions.len() as u32;
-            for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                m.positions.push(n + u * a + v * b);
-                if let Some(ns) = m.normals.as_mut() {
-                    ns.push(n);
-                }
-            }
-            m.indices.push([base, base + 1, base + 2]);
-            m.indices.push([base, base + 2, base + 3]);
+    const P: [[Float; 3]; 24] = [
+        [1., -1., -1.],
+        [1., -1., 1.],
+        [-1., -1., 1.],
+        [-1., -1., -1.],
+        [1., 1., -1.],
+        [-1., 1., -1.],
+        [-1., 1., 1.],
+        [1., 1., 1.],
+        [1., -1., -1.],
+        [1., 1., -1.],
+        [1., 1., 1.],
+        [1., -1., 1.],
+        [1., -1., 1.],
+        [1., 1., 1.],
+        [-1., 1., 1.],
+        [-1., -1., 1.],
+        [-1., -1., 1.],
+        [-1., 1., 1.],
+        [-1., 1., -1.],
+        [-1., -1., -1.],
+        [1., 1., -1.],
+        [1., -1., -1.],
+        [-1., -1., -1.],
+        [-1., 1., -1.],
+    ];
+    const UV: [[Float; 2]; 4] = [[0., 1.], [1., 1.], [1., 0.], [0., 0.]];
+    let positions: Vec<Vec3> = P.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+    let mut indices = Vec::new();
+    let mut texcoords = Vec::new();
+    let mut normals = vec![Vec3::zeros(); 24];
+    for f in 0..6u32 {
+        let b = 4 * f;
+        for t in [[0, 1, 2], [3, 0, 2]] {
+            indices.push(t.map(|i| b + i));
+            texcoords.push(t.map(|i| UV[i as usize]));
         }
+        let [p0, p1, p2] = [0, 1, 2].map(|i| positions[(b + i) as usize]);
+        let n = (p1 - p0).cross(&(p2 - p0)).normalize();
+        normals[b as usize..(b + 4) as usize].fill(n);
     }
-    m
+    RawMesh {
+        positions,
+        normals: Some(normals),
+        indices,
+        texcoords: Some(texcoords),
+    }
 }
 
 /// Mitsuba's `disk`: the unit disk at `z = 0`, normal `+z`, as a fan of
@@ -202,11 +234,52 @@ pub fn disk(n: u32) -> RawMesh {
         positions.push(Vec3::new(a.cos(), a.sin(), 0.0));
     }
     let indices = (0..n).map(|i| [0, 1 + i, 1 + (i + 1) % n]).collect();
+    // Mitsuba's `(r, phi / 2 pi)`; the centre takes its face's middle angle.
+    let texcoords = (0..n)
+        .map(|i| {
+            let (a, b) = (i as Float / n as Float, (i + 1) as Float / n as Float);
+            [[0.0, 0.5 * (a + b)], [1.0, a], [1.0, b]]
+        })
+        .collect();
     RawMesh {
         normals: Some(vec![Vec3::z(); positions.len()]),
         positions,
         indices,
+        texcoords: Some(texcoords),
     }
+}
+
+/// Mitsuba's UVs of a unit sphere about the origin, per corner: `(phi / 2
+/// pi, theta / pi)`, `theta` from `+z` and `phi = atan2(y, x)` in `[0, 2
+/// pi)`. A face across the seam `phi = 0` takes its small angles past 1; a
+/// corner on the axis takes its face's other corners' mean angle.
+pub fn sphere_uv(m: &RawMesh) -> Vec<[[Float; 2]; 3]> {
+    use std::f64::consts::{PI, TAU};
+    m.indices
+        .iter()
+        .map(|t| {
+            let p = t.map(|i| m.positions[i as usize].normalize());
+            let on_axis = p.map(|p| p.x.hypot(p.y) < 1e-9);
+            let mut u = p.map(|p| p.y.atan2(p.x).rem_euclid(TAU) / TAU);
+            let off: Vec<Float> = (0..3).filter(|&k| !on_axis[k]).map(|k| u[k]).collect();
+            let (lo, hi) = off.iter().fold((1.0 as Float, 0.0 as Float), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+            if hi - lo > 0.5 {
+                for k in 0..3 {
+                    if !on_axis[k] && u[k] < 0.5 {
+                        u[k] += 1.0;
+                    }
+                }
+            }
+            let mid = (0..3).filter(|&k| !on_axis[k]).map(|k| u[k]).sum::<Float>()
+                / off.len().max(1) as Float;
+            std::array::from_fn(|k| {
+                let v = p[k].z.clamp(-1.0, 1.0).acos() / PI;
+                [if on_axis[k] { mid } else { u[k] }, v]
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
         <float name="fov" value="70"/>
         <string name="fov_axis" value="x"/>
         <transform name="to_world">
-            <lookat origin="0.0, 0.0, 0.95" target="0.0, -0.0512147519731584, -0.048687663476588705" up="0.0, 0.9986876634765887, -0.0512147519731584"/>
+            <lookat origin="0.0, 0.2, 0.95" target="0.0, -0.158979079308869, 0.016654393796940448" up="0.0, 0.9333456062030595, -0.358979079308869"/>
         </transform>
         <sampler type="independent">
             <integer name="sample_count" value="1"/>
@@ -40,6 +40,17 @@
             <rgb name="reflectance" value="0.65, 0.12, 0.1"/>
         </bsdf>
     </bsdf>
+    <bsdf type="twosided" id="tiles">
+        <bsdf type="diffuse">
+            <texture type="bitmap" name="reflectance">
+                <string name="filename" value="scene-meshes/tiles.png"/>
+                <string name="filter_type" value="bilinear"/>
+                <string name="wrap_mode" value="repeat"/>
+                <boolean name="raw" value="false"/>
+                <transform name="to_uv"><matrix value="3.0 0.0 0 0.0 0.0 3.0 0 0.0 0 0 1 0 0 0 0 1"/></transform>
+            </texture>
+        </bsdf>
+    </bsdf>
     <bsdf type="twosided" id="white">
         <bsdf type="diffuse">
             <rgb name="reflectance" value="0.75, 0.75, 0.72"/>
@@ -49,6 +60,10 @@
         <point name="position" value="0.15, 0.8, 0.1"/>
         <rgb name="intensity" value="3.0, 3.0, 3.0"/>
     </emitter>
+    <shape type="ply">
+        <string name="filename" value="scene-meshes/floor.ply"/>
+        <ref id="tiles"/>
+    </shape>
     <shape type="ply">
         <string name="filename" value="scene-meshes/white.ply"/>
         <ref id="white"/>
