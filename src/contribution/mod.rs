@@ -2,10 +2,12 @@
 //!
 //! Irradiance at `x` through one solution (field notes, "The problem"):
 //!
-//! `E = I * prod_i F_i * |d omega / d A_x|`  (W/m^2)
+//! `E = I * prod_i F_i C_i * |d omega / d A_x|`  (W/m^2)
 //!
 //! with `I` the light's intensity (W/sr), `F_i` each vertex's Fresnel factor
-//! ([`fresnel`]) and the generalized geometric term ([`geometric`]). The
+//! ([`fresnel`]), `C_i` its shading-normal correction
+//! ([`crate::transport::shading_correction`], as the light tracer's flux
+//! takes it) and the generalized geometric term ([`geometric`]). The
 //! diffuse radiance towards the camera is `albedo / pi * E`. Nothing is
 //! clamped: near a caustic singularity `E` is large.
 
@@ -60,13 +62,15 @@ pub fn irradiance(
     let mut prev = light;
     for (i, v) in vertices.iter().enumerate() {
         let n = v.shading_normal(uv[i][0], uv[i][1]);
-        f *= vertex_fresnel(
-            materials[i],
-            v.kind,
-            prev,
-            points[i],
-            n,
-            v.geometric_normal(),
+        let ng = v.geometric_normal();
+        f *= vertex_fresnel(materials[i], v.kind, prev, points[i], n, ng);
+        // The flux's shading-normal correction, as the light tracer's.
+        let next = points.get(i + 1).copied().unwrap_or(x);
+        f *= crate::transport::shading_correction(
+            (prev - points[i]).normalize(),
+            (next - points[i]).normalize(),
+            n.normalize(),
+            ng.normalize(),
         );
         prev = points[i];
     }

@@ -44,14 +44,10 @@ pub fn bounce(
     }
     let weight = match carried {
         Carried::Radiance => albedo,
-        Carried::Flux => {
-            let num = wi.dot(&ns).abs() * cos_go;
-            let den = wi.dot(&ng).abs() * dir.dot(&ns).abs();
-            if den <= 0.0 {
-                return None;
-            }
-            albedo * (num / den)
-        }
+        Carried::Flux => match super::shading_correction(wi, dir, ns, ng) {
+            c if c > 0.0 => albedo * c,
+            _ => return None,
+        },
     };
     Some((dir, weight))
 }

@@ -10,4 +10,4 @@ pub mod diffuse;
 pub mod scatter;
 
 pub use camera::{camera_importance, camera_weight};
-pub use scatter::{Branch, Carried, branches, fresnel_weight, scatter};
+pub use scatter::{Branch, Carried, branches, fresnel_weight, scatter, shading_correction};

@@ -48,6 +48,24 @@ pub struct Branch {
     pub blocked: bool,
 }
 
+/// Veach's (1997, eq. 5.17) correction of the adjoint BSDF for shading
+/// normals: `|w_i.n_s| |w_o.n_g| / (|w_i.n_g| |w_o.n_s|)`, with `w_i` the
+/// unit direction back towards the light, `w_o` the one the flux leaves
+/// along, `ns` and `ng` the unit shading and geometric normals (either
+/// side). It is 1 where the two normals agree, and for a mirror reflection
+/// about `n_s` it is `|w_o.n_g| / |w_i.n_g|` (the solid angle is kept, the
+/// projected area is not). Zero where a denominator vanishes (a direction
+/// in the surface).
+pub fn shading_correction(wi: Vec3, wo: Vec3, ns: Vec3, ng: Vec3) -> Float {
+    let num = wi.dot(&ns).abs() * wo.dot(&ng).abs();
+    let den = wi.dot(&ng).abs() * wo.dot(&ns).abs();
+    if den > 0.0 && num.is_finite() {
+        num / den
+    } else {
+        0.0
+    }
+}
+
 /// The Fresnel fraction of flux that a specular `material` sends into
 /// branch `kind` at incidence cosine `cos_i` on the shading normal, for a
 /// path arriving from the side the geometric normal points to (`front`;
@@ -125,6 +143,10 @@ pub fn scatter(
         _ => return None,
     };
     let crosses = dir.dot(&fc.ng) < 0.0;
+    let weight = match carried {
+        Carried::Radiance => weight,
+        Carried::Flux => weight * shading_correction(-fc.d, dir, fc.ns, fc.ng),
+    };
     Some(Branch {
         dir,
         weight,
@@ -240,5 +262,90 @@ mod tests {
         assert!(b.dir.dot(&fc.ng) < 0.0);
         assert!(b.blocked);
         assert!(scatter(&Material::Mirror, &fc, Interaction::Refract, Carried::Flux).is_none());
+    }
+
+    /// The solid angle of the small spherical triangle of unit directions
+    /// `a`, `b`, `c` (Van Oosterom and Strackee).
+    fn solid_angle(a: Vec3, b: Vec3, c: Vec3) -> Float {
+        // (a . (b x c), written without its cancellation.)
+        let num = a.dot(&(b - a).cross(&(c - a))).abs();
+        let den = 1.0 + a.dot(&b) + b.dot(&c) + c.dot(&a);
+        2.0 * num.atan2(den)
+    }
+
+    /// The flux correction is the camera side's energy balance: a pencil of
+    /// light of radiance `L` along `d` (solid angle `dw_d` through area `dA`
+    /// of the surface) carries `L |d.n_g| dA dw_d`; the camera side's
+    /// shading-normal BSDF sends `F L (n_t / n_i)^2` (refracted) or `F L`
+    /// (reflected) into the pencil it maps `dw_d` to, measured here by
+    /// finite differences of the map. The ratio of the two fluxes over
+    /// `F` is the flux's factor: `scatter`'s weight over its Fresnel share,
+    /// and [`shading_correction`], for seeded shading normals tilted up to
+    /// 0.4 rad.
+    #[test]
+    fn the_flux_correction_is_the_radiance_sides_etendue_ratio() {
+        let mut rng = crate::math::Pcg32::new(20261223, 1);
+        let mut checked = [0; 2];
+        for _ in 0..400 {
+            let tilt = 0.4 * rng.uniform();
+            let phi = std::f64::consts::TAU * rng.uniform();
+            let mut h = hit();
+            h.ns = Vec3::new(tilt.sin() * phi.cos(), tilt.sin() * phi.sin(), tilt.cos());
+            let down = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            let d = Vec3::new(
+                rng.uniform() - 0.5,
+                rng.uniform() - 0.5,
+                down * (0.3 + rng.uniform()),
+            )
+            .normalize();
+            let fc = h.facing(d);
+            if fc.ns == fc.ng {
+                continue; // the shading normal faced away: the geometric one stands
+            }
+            for (k, kind) in [Interaction::Reflect, Interaction::Refract]
+                .into_iter()
+                .enumerate()
+            {
+                let Some(b) = scatter(&GLASS, &fc, kind, Carried::Flux) else {
+                    continue;
+                };
+                // (Near the critical angle the map's curvature spoils the
+                // finite differences.)
+                if b.blocked || b.dir.dot(&fc.ns).abs() < 0.2 {
+                    continue;
+                }
+                // The map of incident directions to leaving ones, at three
+                // directions about `d` (centred: second-order accurate).
+                let e = 1e-6;
+                let frame = crate::math::Frame::from_normal(d);
+                let dirs = [0.0, 1.0, 2.0].map(|k: Float| {
+                    let a = k * std::f64::consts::TAU / 3.0;
+                    (d + frame.to_world(Vec3::new(a.cos(), a.sin(), 0.0) * e)).normalize()
+                });
+                let out = dirs.map(|di| {
+                    let f = h.facing(di);
+                    scatter(&GLASS, &f, kind, Carried::Flux).map(|b| b.dir)
+                });
+                let [Some(o0), Some(o1), Some(o2)] = out else {
+                    continue;
+                };
+                let ratio = solid_angle(o0, o1, o2) / solid_angle(dirs[0], dirs[1], dirs[2]);
+                let (n_i, n_t) = fc.indices(1.5, 1.0);
+                let radiance = match kind {
+                    Interaction::Reflect => 1.0,
+                    Interaction::Refract => (n_t / n_i) * (n_t / n_i),
+                };
+                let want = radiance * b.dir.dot(&fc.ng).abs() * ratio / d.dot(&fc.ng).abs();
+                let got = b.weight.0[0] / b.fresnel;
+                assert!(
+                    (got / want - 1.0).abs() < 1e-5,
+                    "{kind:?}, tilt {tilt}: flux factor {got}, etendue ratio {want}"
+                );
+                let c = shading_correction(-fc.d, b.dir, fc.ns, fc.ng);
+                assert!((c - got).abs() <= 1e-12 * c);
+                checked[k] += 1;
+            }
+        }
+        assert!(checked[0] > 200 && checked[1] > 100, "{checked:?}");
     }
 }
