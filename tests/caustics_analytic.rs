@@ -194,7 +194,7 @@ fn plane_mirror_r() {
     tris.extend(square(2.0, 50.0, false, 0, 0));
     let s = scene(
         tris,
-        vec![Material::diffuse(Rgb::ONE), Material::Mirror],
+        vec![Material::diffuse(Rgb::ONE), Material::MIRROR],
         light,
     );
     let image = Vec3::new(light.x, -light.y, light.z);

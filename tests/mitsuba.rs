@@ -344,6 +344,8 @@ fn shapes_transforms_and_materials() {
             eta: Rgb::new(0.2, 0.9, 1.1),
             k: Rgb::splat(3.0),
             tint: Rgb::ONE,
+            // A bare conductor is one-sided, as in Mitsuba.
+            two_sided: false,
         }
     );
     // The rectangle: (x, y) scaled by (2, 3), rotated +90 about x (y -> z),
@@ -388,8 +390,11 @@ fn shapes_transforms_and_materials() {
         panic!()
     };
     assert!((albedo.mean().0[0] - 1.0).abs() < 1e-12);
-    // Mitsuba 3's default conductor is a perfect mirror.
-    assert_eq!(*s.material_of(s.meshes[5].first_triangle), Material::Mirror);
+    // Mitsuba 3's default conductor is a perfect mirror (one-sided, bare).
+    assert_eq!(
+        *s.material_of(s.meshes[5].first_triangle),
+        Material::Mirror { two_sided: false }
+    );
     let p = |v, i| Light::Point(PointLight::isotropic(v, i));
     assert_eq!(
         s.lights[0],

@@ -182,3 +182,70 @@ fn a_bare_diffuse_is_black_from_the_back() {
         "{render} {reference}"
     );
 }
+
+/// A bare `conductor` is one-sided too: a mirror whose back faces the light
+/// casts no caustic on the floor in front of it (the render and the light
+/// tracer see the floor's direct light alone, as without the mirror), and
+/// inside `twosided` it casts one, the render's and the light tracer's
+/// alike.
+#[test]
+fn a_bare_conductor_is_black_from_the_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |mirror: &str, name: &str| {
+        let xml = dir.path().join(format!("{name}.xml"));
+        std::fs::write(
+            &xml,
+            format!(
+                r#"<scene version="3.0.0">
+  {mirror}
+  <shape type="rectangle"><transform name="to_world"><scale value="3"/><translate z="-4"/></transform>
+    <bsdf type="twosided"><bsdf type="diffuse"/></bsdf></shape>
+  <emitter type="point"><point name="position" value="0.3, 0.2, -1.5"/><rgb name="intensity" value="5, 5, 5"/></emitter>
+  <sensor type="perspective"><float name="fov" value="60"/>
+    <transform name="to_world"><lookat origin="0, 0, -1" target="0, 0, -4" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film></sensor>
+</scene>"#
+            ),
+        )
+        .unwrap();
+        let total = |args: &[&str], out: &str| {
+            let exr = dir.path().join(out);
+            let mut a = args.to_vec();
+            a.extend([xml.to_str().unwrap(), "--exr", exr.to_str().unwrap()]);
+            common::pathcuts_ok(&a);
+            let f = pathcuts::render::output::read_exr(&exr).unwrap();
+            f.pixels.iter().map(|p| p.luminance()).sum::<Float>()
+        };
+        (
+            total(&["render"], &format!("{name}-render.exr")),
+            total(
+                &["reference", "--photons", "1048576"],
+                &format!("{name}-reference.exr"),
+            ),
+        )
+    };
+    // The mirror's front (+z) faces away from the light and the floor.
+    let mirror = r#"<shape type="rectangle"><bsdf type="conductor"/></shape>"#;
+    let (none, none_ref) = run("", "none");
+    let (one, one_ref) = run(mirror, "one");
+    let (two, two_ref) = run(
+        &mirror.replace(
+            r#"<bsdf type="conductor"/>"#,
+            r#"<bsdf type="twosided"><bsdf type="conductor"/></bsdf>"#,
+        ),
+        "two",
+    );
+    eprintln!(
+        "no mirror {none} / {none_ref}, one-sided {one} / {one_ref}, two-sided {two} / {two_ref}"
+    );
+    assert!((one / none - 1.0).abs() < 1e-3, "{one} {none}");
+    assert!(
+        (one_ref / none_ref - 1.0).abs() < 0.02,
+        "{one_ref} {none_ref}"
+    );
+    assert!(
+        two > 1.2 * one,
+        "the two-sided mirror's caustic: {two} against {one}"
+    );
+    assert!((two / two_ref - 1.0).abs() < 0.05, "{two} {two_ref}");
+}

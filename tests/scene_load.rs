@@ -222,6 +222,7 @@ face_normals = true
             eta: Rgb::new(0.2, 0.3, 0.4),
             k: Rgb::new(3.0, 3.0, 3.0),
             tint: Rgb::ONE,
+            two_sided: true,
         }
     );
     let (eta, k) = pathcuts::scene::material::named_conductor("Au").unwrap();
@@ -230,10 +231,11 @@ face_normals = true
         Material::Conductor {
             eta,
             k,
-            tint: Rgb::ONE
+            tint: Rgb::ONE,
+            two_sided: true,
         }
     );
-    assert_eq!(s.materials[4], Material::Mirror);
+    assert_eq!(s.materials[4], Material::MIRROR);
 
     // Lights, camera, render settings.
     assert_eq!(s.lights.len(), 2);

@@ -29,6 +29,10 @@ pub enum Material {
         /// A factor of the reflectance per channel (Mitsuba's
         /// `specular_reflectance`; physically one).
         tint: Rgb,
+        /// Whether the back (the side the geometric normal points away
+        /// from) reflects too; one-sided, it is black and absorbs, as
+        /// Mitsuba's `conductor` without `twosided` is.
+        two_sided: bool,
     },
     /// A smooth dielectric interface. The side the geometric normal points
     /// to is outside (index `ext_ior`), the other side inside (`int_ior`).
@@ -42,14 +46,34 @@ pub enum Material {
         /// physically one). A branch is still picked by its Fresnel share.
         tint: [Rgb; 2],
     },
-    /// A perfect mirror: reflectance 1.
-    Mirror,
+    /// A perfect mirror: reflectance 1 (on the front alone unless
+    /// `two_sided`, as [`Material::Conductor`]).
+    Mirror {
+        /// Whether the back reflects too.
+        two_sided: bool,
+    },
 }
 
 impl Material {
     /// True for materials that end a specular chain (diffuse receivers).
     pub fn is_diffuse(&self) -> bool {
         matches!(self, Material::Diffuse { .. })
+    }
+
+    /// A two-sided perfect mirror.
+    pub const MIRROR: Material = Material::Mirror { two_sided: true };
+
+    /// True for a conductor or mirror that reflects on its front alone, at
+    /// a path arriving on its back (`front` false): there it absorbs.
+    pub fn absorbs_behind(&self, front: bool) -> bool {
+        !front
+            && matches!(
+                self,
+                Material::Conductor {
+                    two_sided: false,
+                    ..
+                } | Material::Mirror { two_sided: false }
+            )
     }
 
     /// A constant diffuse material (two-sided).
@@ -130,7 +154,7 @@ impl Material {
             } => {
                 format!("dielectric int_ior {int_ior} ext_ior {ext_ior}")
             }
-            Material::Mirror => "mirror".to_string(),
+            Material::Mirror { .. } => "mirror".to_string(),
         }
     }
 }

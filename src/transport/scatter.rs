@@ -72,9 +72,12 @@ pub fn shading_correction(wi: Vec3, wo: Vec3, ns: Vec3, ng: Vec3) -> Float {
 /// the dielectric's `ext_ior` side). Zero for a branch the material does
 /// not have (a refraction at a mirror, any branch at a diffuse surface).
 pub fn fresnel_weight(material: &Material, kind: Interaction, cos_i: Float, front: bool) -> Rgb {
+    if material.absorbs_behind(front) {
+        return Rgb::ZERO;
+    }
     match (material, kind) {
-        (Material::Mirror, Interaction::Reflect) => Rgb::ONE,
-        (Material::Conductor { eta, k, tint }, Interaction::Reflect) => {
+        (Material::Mirror { .. }, Interaction::Reflect) => Rgb::ONE,
+        (Material::Conductor { eta, k, tint, .. }, Interaction::Reflect) => {
             fresnel::conductor_reflectance(cos_i, *eta, *k) * *tint
         }
         (
@@ -110,9 +113,12 @@ pub fn scatter(
     kind: Interaction,
     carried: Carried,
 ) -> Option<Branch> {
+    if material.absorbs_behind(fc.front) {
+        return None;
+    }
     let (dir, weight, share) = match (material, kind) {
-        (Material::Mirror, Interaction::Reflect) => (fc.reflected(), Rgb::ONE, 1.0),
-        (Material::Conductor { eta, k, tint }, Interaction::Reflect) => (
+        (Material::Mirror { .. }, Interaction::Reflect) => (fc.reflected(), Rgb::ONE, 1.0),
+        (Material::Conductor { eta, k, tint, .. }, Interaction::Reflect) => (
             fc.reflected(),
             fresnel::conductor_reflectance(fc.cos_i, *eta, *k) * *tint,
             1.0,
@@ -225,11 +231,19 @@ mod tests {
         // `fresnel_weight` (used on solved paths) and `scatter` (used on
         // traced rays) give the same fraction for every material and branch.
         let materials = [
-            Material::Mirror,
+            Material::MIRROR,
+            Material::Mirror { two_sided: false },
             Material::Conductor {
                 eta: Rgb::splat(0.2),
                 k: Rgb::splat(3.9),
                 tint: Rgb::new(1.0, 0.5, 0.25),
+                two_sided: true,
+            },
+            Material::Conductor {
+                eta: Rgb::splat(0.2),
+                k: Rgb::splat(3.9),
+                tint: Rgb::ONE,
+                two_sided: false,
             },
             Material::Dielectric {
                 int_ior: 1.5,
@@ -246,6 +260,11 @@ mod tests {
                     let a = fresnel_weight(m, kind, fc.cos_i, fc.front);
                     let b = scatter(m, &fc, kind, Carried::Flux).map_or(Rgb::ZERO, |b| b.weight);
                     assert_eq!(a, b, "{m:?} {kind:?}");
+                    // A one-sided metal is black from behind (Mitsuba's
+                    // conductor without twosided); the rest reflect.
+                    if kind == Interaction::Reflect {
+                        assert_eq!(a.is_black(), m.absorbs_behind(fc.front), "{m:?}");
+                    }
                 }
             }
         }
@@ -258,10 +277,10 @@ mod tests {
         let mut h = hit();
         h.ns = Vec3::new(0.9, 0.0, 0.19f64.sqrt());
         let fc = h.facing(Vec3::new(-0.5, 0.0, -(0.75f64.sqrt())));
-        let b = scatter(&Material::Mirror, &fc, Interaction::Reflect, Carried::Flux).unwrap();
+        let b = scatter(&Material::MIRROR, &fc, Interaction::Reflect, Carried::Flux).unwrap();
         assert!(b.dir.dot(&fc.ng) < 0.0);
         assert!(b.blocked);
-        assert!(scatter(&Material::Mirror, &fc, Interaction::Refract, Carried::Flux).is_none());
+        assert!(scatter(&Material::MIRROR, &fc, Interaction::Refract, Carried::Flux).is_none());
     }
 
     /// The solid angle of the small spherical triangle of unit directions

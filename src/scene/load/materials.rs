@@ -149,12 +149,14 @@ pub(super) fn material(
                         eta,
                         k,
                         tint: Rgb::ONE,
+                        two_sided: true,
                     }
                 }
                 (None, Some(eta), Some(k)) => Material::Conductor {
                     eta: color(eta, "eta", |x| x.is_finite() && x > 0.0, "finite and > 0")?,
                     k: color(k, "k", |x| x.is_finite() && x >= 0.0, "finite and >= 0")?,
                     tint: Rgb::ONE,
+                    two_sided: true,
                 },
                 _ => {
                     return Err(cx.err(
@@ -164,7 +166,7 @@ pub(super) fn material(
                 }
             }
         }
-        _ => Material::Mirror,
+        _ => Material::MIRROR,
     })
 }
 

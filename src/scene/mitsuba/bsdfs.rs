@@ -7,7 +7,7 @@
 //! | `dielectric` | `int_ior` (default bk7 1.5046), `ext_ior` (default air 1.000277): numbers or names of [`named_ior`]; `specular_reflectance`, `specular_transmittance` | `Dielectric` |
 //! | `roughconductor`, `roughdielectric` | as the smooth ones; roughness ignored with a warning | as the smooth ones |
 //! | `plastic`, `roughplastic` | `diffuse_reflectance` (default 0.5); the coating ignored with a warning | `Diffuse` |
-//! | `twosided` | its one nested bsdf | that bsdf's, a diffuse one two-sided (a bare `diffuse` or `plastic` is one-sided: black and absorbing from the back, as in Mitsuba; conductors and mirrors reflect on both sides) |
+//! | `twosided` | its one nested bsdf | that bsdf's, two-sided (a bare `diffuse`, `plastic` or `conductor` is one-sided: black and absorbing from the back, as in Mitsuba; a dielectric has two sides anyway) |
 //!
 //! A conductor's default `material` is Mitsuba 0.6's `Cu` in 0.x files and
 //! Mitsuba 3's `none` (a perfect mirror) otherwise. Colours are `<rgb>`,
@@ -128,7 +128,7 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
             let reflect = colour_param(cx, &p, "specular_reflectance", ids)?;
             match (&mut m, reflect) {
                 (Material::Conductor { tint, .. }, Some(r)) => *tint = r,
-                (Material::Mirror, Some(r)) if r != Rgb::ONE => cx.warn(
+                (Material::Mirror { .. }, Some(r)) if r != Rgb::ONE => cx.warn(
                     el,
                     format!(
                         "specular_reflectance {r:?} of a perfect mirror (material none) is read as 1"
@@ -167,6 +167,13 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
                             albedo,
                             two_sided: true,
                         },
+                        Material::Conductor { eta, k, tint, .. } => Material::Conductor {
+                            eta,
+                            k,
+                            tint,
+                            two_sided: true,
+                        },
+                        Material::Mirror { .. } => Material::MIRROR,
                         m => m,
                     }));
                 }
@@ -213,7 +220,7 @@ fn conductor(cx: &mut Ctx<'_>, p: &Props<'_>, ids: &Ids<'_>) -> Result<Material,
             let default = if cx.version.is_legacy() { "Cu" } else { "none" };
             let name = name.unwrap_or(default);
             if name == "none" {
-                return Ok(Material::Mirror);
+                return Ok(Material::Mirror { two_sided: false });
             }
             named_conductor(name).ok_or_else(|| {
                 p.el.err(format!(
@@ -232,10 +239,12 @@ fn conductor(cx: &mut Ctx<'_>, p: &Props<'_>, ids: &Ids<'_>) -> Result<Material,
             "conductor eta {eta:?} must be > 0 and k {k:?} >= 0"
         )));
     }
+    // (One-sided, as Mitsuba's; `twosided` makes it two-sided.)
     Ok(Material::Conductor {
         eta: eta / ext,
         k: k / ext,
         tint: Rgb::ONE,
+        two_sided: false,
     })
 }
 

@@ -7,8 +7,8 @@
 //! - Materials (every one, in order, `id` = the pathcuts name): `Diffuse`
 //!   as `diffuse` and `Conductor` as `conductor` with `eta`/`k`, `Mirror`
 //!   as `conductor` with `material` `none`, each wrapped in `twosided`
-//!   because Mitsuba's opaque BSDFs are black from behind while pathcuts
-//!   shades both sides; `Dielectric` as `dielectric` with `int_ior`/
+//!   where it is two-sided (Mitsuba's bare opaque BSDFs are black from
+//!   behind, as pathcuts' one-sided ones); `Dielectric` as `dielectric` with `int_ior`/
 //!   `ext_ior`, and with `specular_reflectance` 0 when
 //!   [`ExportOptions::transmission_only`] (so that Mitsuba renders only the
 //!   paths of a chain of refractions, with their `1 - F` weights).
@@ -334,6 +334,27 @@ fn reflectance(w: &mut String, t: &Texture, pad: &str, dest: Assets<'_>) -> Resu
     Ok(())
 }
 
+/// Opens `<bsdf type=kind id>`, inside a `twosided` where `two_sided`;
+/// returns the indent of its parameters.
+fn open_sided(w: &mut String, id: &str, two_sided: bool, kind: &str) -> &'static str {
+    if two_sided {
+        let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
+        let _ = writeln!(w, "        <bsdf type=\"{kind}\">");
+        "            "
+    } else {
+        let _ = writeln!(w, "    <bsdf type=\"{kind}\" id=\"{id}\">");
+        "        "
+    }
+}
+
+/// Closes what [`open_sided`] opened.
+fn close_sided(w: &mut String, two_sided: bool) {
+    if two_sided {
+        let _ = writeln!(w, "        </bsdf>");
+    }
+    let _ = writeln!(w, "    </bsdf>");
+}
+
 fn material(
     w: &mut String,
     m: &Material,
@@ -343,41 +364,32 @@ fn material(
 ) -> Result<(), Error> {
     match m {
         Material::Diffuse { albedo, two_sided } => {
-            let pad = if *two_sided {
-                let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
-                let _ = writeln!(w, "        <bsdf type=\"diffuse\">");
-                "            "
-            } else {
-                let _ = writeln!(w, "    <bsdf type=\"diffuse\" id=\"{id}\">");
-                "        "
-            };
+            let pad = open_sided(w, id, *two_sided, "diffuse");
             reflectance(w, albedo, pad, dest)?;
-            if *two_sided {
-                let _ = writeln!(w, "        </bsdf>");
-            }
-            let _ = writeln!(w, "    </bsdf>");
+            close_sided(w, *two_sided);
         }
-        Material::Conductor { eta, k, tint } => {
-            let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
-            let _ = writeln!(w, "        <bsdf type=\"conductor\">");
-            let _ = writeln!(w, "            <rgb name=\"eta\" value=\"{}\"/>", rgb(eta));
-            let _ = writeln!(w, "            <rgb name=\"k\" value=\"{}\"/>", rgb(k));
+        Material::Conductor {
+            eta,
+            k,
+            tint,
+            two_sided,
+        } => {
+            let pad = open_sided(w, id, *two_sided, "conductor");
+            let _ = writeln!(w, "{pad}<rgb name=\"eta\" value=\"{}\"/>", rgb(eta));
+            let _ = writeln!(w, "{pad}<rgb name=\"k\" value=\"{}\"/>", rgb(k));
             if *tint != Rgb::ONE {
                 let _ = writeln!(
                     w,
-                    "            <rgb name=\"specular_reflectance\" value=\"{}\"/>",
+                    "{pad}<rgb name=\"specular_reflectance\" value=\"{}\"/>",
                     rgb(tint)
                 );
             }
-            let _ = writeln!(w, "        </bsdf>");
-            let _ = writeln!(w, "    </bsdf>");
+            close_sided(w, *two_sided);
         }
-        Material::Mirror => {
-            let _ = writeln!(w, "    <bsdf type=\"twosided\" id=\"{id}\">");
-            let _ = writeln!(w, "        <bsdf type=\"conductor\">");
-            let _ = writeln!(w, "            <string name=\"material\" value=\"none\"/>");
-            let _ = writeln!(w, "        </bsdf>");
-            let _ = writeln!(w, "    </bsdf>");
+        Material::Mirror { two_sided } => {
+            let pad = open_sided(w, id, *two_sided, "conductor");
+            let _ = writeln!(w, "{pad}<string name=\"material\" value=\"none\"/>");
+            close_sided(w, *two_sided);
         }
         Material::Dielectric {
             int_ior,
