@@ -656,3 +656,56 @@ fn integrator_max_depth_sets_the_chains() {
     let e = err_text(r);
     assert!(e.contains("max_depth 0") && e.contains("s.xml:"), "{e}");
 }
+
+/// Textures survive the export: a bitmap (its file copied beside the
+/// meshes), a 0.6 `scale` around one (Mitsuba 3 has no `scale` texture: a
+/// linear EXR of the scaled texels), a checkerboard with its `to_uv`, and
+/// an OBJ's UVs (written as PLY `u`, `v`) read back to the same lookups at
+/// the same surface points.
+#[test]
+fn textures_and_uvs_round_trip_through_the_export() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.1 0.2\nvt 0.9 0.3\nvt 0.4 0.8\nf 1/1 2/2 3/3\n";
+    let bitmap = r#"<texture type="bitmap" name="reflectance"><string name="filename" value="t.png"/><string name="wrap_mode" value="mirror"/></texture>"#;
+    let shapes = [
+        bitmap.to_string(),
+        format!(
+            r#"<texture type="scale" name="reflectance"><float name="scale" value="0.5"/>{}</texture>"#,
+            bitmap.replace(r#" name="reflectance""#, "")
+        ),
+        r#"<texture type="checkerboard" name="reflectance"><transform name="to_uv"><scale x="3" y="2"/><translate x="0.25"/></transform></texture>"#
+            .to_string(),
+    ]
+    .map(|t| {
+        format!(
+            r#"<shape type="obj"><string name="filename" value="m/tri.obj"/><bsdf type="diffuse">{t}</bsdf></shape>"#
+        )
+    });
+    let d = dir_with(&[("m/tri.obj", obj), ("s.xml", &scene3(&shapes.join("\n")))]);
+    let img = image::RgbImage::from_fn(3, 2, |x, y| image::Rgb([40 * x as u8, 90 * y as u8, 200]));
+    img.save(d.path().join("t.png")).unwrap();
+    let a = load_mitsuba(&d.path().join("s.xml"), &opts())
+        .unwrap()
+        .scene;
+    let out = d.path().join("out/x.xml");
+    std::fs::create_dir_all(out.parent().unwrap()).unwrap();
+    export_mitsuba(&a, &out, &ExportOptions::default()).unwrap();
+    let b = load_mitsuba(&out, &opts()).unwrap().scene;
+    assert_eq!(a.triangles.len(), b.triangles.len());
+    for t in 0..a.triangles.len() as u32 {
+        let (ma, mb) = (a.material_of(t), b.material_of(t));
+        for (u, v) in [(0.2, 0.3), (0.6, 0.1), (0.1, 0.7), (0.33, 0.33)] {
+            let (ua, ub) = (a.uv(t, u, v), b.uv(t, u, v));
+            assert!((ua[0] - ub[0]).abs() < 1e-12 && (ua[1] - ub[1]).abs() < 1e-12);
+            let (x, y) = (
+                ma.diffuse_albedo(true, ua).unwrap(),
+                mb.diffuse_albedo(true, ub).unwrap(),
+            );
+            for c in 0..3 {
+                assert!(
+                    (x.0[c] - y.0[c]).abs() < 1e-6,
+                    "triangle {t}: {x:?} vs {y:?}"
+                );
+            }
+        }
+    }
+}

@@ -138,39 +138,56 @@ fn mitsuba_tints_are_read_and_written() {
 /// A rectangle facing away from the camera and the light: bare `diffuse`
 /// (one-sided) it is black to the default render and to the light tracer,
 /// wrapped in `twosided` it is lit.
+/// The image totals (luminance) of the default render and of `pathcuts
+/// reference` with `photons`, of the Mitsuba 3 scene whose body (shapes and
+/// emitters) is `body`, seen by a `size`^2 camera at `origin` looking at
+/// `target`, written as `name` in `dir`.
+fn totals(
+    dir: &std::path::Path,
+    name: &str,
+    body: &str,
+    (origin, target, size): (&str, &str, u32),
+    photons: &str,
+) -> (Float, Float) {
+    let xml = dir.join(format!("{name}.xml"));
+    std::fs::write(
+        &xml,
+        format!(
+            r#"<scene version="3.0.0">
+  {body}
+  <sensor type="perspective"><float name="fov" value="60"/>
+    <transform name="to_world"><lookat origin="{origin}" target="{target}" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="{size}"/><integer name="height" value="{size}"/></film></sensor>
+</scene>"#
+        ),
+    )
+    .unwrap();
+    let total = |args: &[&str], out: &str| {
+        let exr = dir.join(out);
+        let mut a = args.to_vec();
+        a.extend([xml.to_str().unwrap(), "--exr", exr.to_str().unwrap()]);
+        common::pathcuts_ok(&a);
+        let f = pathcuts::render::output::read_exr(&exr).unwrap();
+        f.pixels.iter().map(|p| p.luminance()).sum::<Float>()
+    };
+    (
+        total(&["render"], &format!("{name}-render.exr")),
+        total(
+            &["reference", "--photons", photons],
+            &format!("{name}-reference.exr"),
+        ),
+    )
+}
+
 #[test]
 fn a_bare_diffuse_is_black_from_the_back() {
     let dir = tempfile::tempdir().unwrap();
     let run = |bsdf: &str, name: &str| {
-        let xml = dir.path().join(format!("{name}.xml"));
-        std::fs::write(
-            &xml,
-            format!(
-                r#"<scene version="3.0.0">
-  <shape type="rectangle">{bsdf}</shape>
-  <emitter type="point"><point name="position" value="0.3, 0.2, -2"/><rgb name="intensity" value="5, 5, 5"/></emitter>
-  <sensor type="perspective"><float name="fov" value="60"/>
-    <transform name="to_world"><lookat origin="0, 0, -3" target="0, 0, 0" up="0, 1, 0"/></transform>
-    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
-</scene>"#
-            ),
-        )
-        .unwrap();
-        let total = |args: &[&str], out: &str| {
-            let exr = dir.path().join(out);
-            let mut a = args.to_vec();
-            a.extend([xml.to_str().unwrap(), "--exr", exr.to_str().unwrap()]);
-            common::pathcuts_ok(&a);
-            let f = pathcuts::render::output::read_exr(&exr).unwrap();
-            f.pixels.iter().map(|p| p.luminance()).sum::<Float>()
-        };
-        (
-            total(&["render"], &format!("{name}-render.exr")),
-            total(
-                &["reference", "--photons", "65536"],
-                &format!("{name}-reference.exr"),
-            ),
-        )
+        let body = format!(
+            r#"<shape type="rectangle">{bsdf}</shape>
+  <emitter type="point"><point name="position" value="0.3, 0.2, -2"/><rgb name="intensity" value="5, 5, 5"/></emitter>"#
+        );
+        totals(dir.path(), name, &body, ("0, 0, -3", "0, 0, 0", 8), "65536")
     };
     let diffuse = r#"<bsdf type="diffuse"><rgb name="reflectance" value="0.5, 0.5, 0.5"/></bsdf>"#;
     let (render, reference) = run(diffuse, "one");
@@ -192,36 +209,18 @@ fn a_bare_diffuse_is_black_from_the_back() {
 fn a_bare_conductor_is_black_from_the_back() {
     let dir = tempfile::tempdir().unwrap();
     let run = |mirror: &str, name: &str| {
-        let xml = dir.path().join(format!("{name}.xml"));
-        std::fs::write(
-            &xml,
-            format!(
-                r#"<scene version="3.0.0">
-  {mirror}
+        let body = format!(
+            r#"{mirror}
   <shape type="rectangle"><transform name="to_world"><scale value="3"/><translate z="-4"/></transform>
     <bsdf type="twosided"><bsdf type="diffuse"/></bsdf></shape>
-  <emitter type="point"><point name="position" value="0.3, 0.2, -1.5"/><rgb name="intensity" value="5, 5, 5"/></emitter>
-  <sensor type="perspective"><float name="fov" value="60"/>
-    <transform name="to_world"><lookat origin="0, 0, -1" target="0, 0, -4" up="0, 1, 0"/></transform>
-    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film></sensor>
-</scene>"#
-            ),
-        )
-        .unwrap();
-        let total = |args: &[&str], out: &str| {
-            let exr = dir.path().join(out);
-            let mut a = args.to_vec();
-            a.extend([xml.to_str().unwrap(), "--exr", exr.to_str().unwrap()]);
-            common::pathcuts_ok(&a);
-            let f = pathcuts::render::output::read_exr(&exr).unwrap();
-            f.pixels.iter().map(|p| p.luminance()).sum::<Float>()
-        };
-        (
-            total(&["render"], &format!("{name}-render.exr")),
-            total(
-                &["reference", "--photons", "1048576"],
-                &format!("{name}-reference.exr"),
-            ),
+  <emitter type="point"><point name="position" value="0.3, 0.2, -1.5"/><rgb name="intensity" value="5, 5, 5"/></emitter>"#
+        );
+        totals(
+            dir.path(),
+            name,
+            &body,
+            ("0, 0, -1", "0, 0, -4", 16),
+            "1048576",
         )
     };
     // The mirror's front (+z) faces away from the light and the floor.

@@ -251,6 +251,19 @@ impl Texture {
         }
     }
 
+    /// The texture times `s` everywhere (Mitsuba 0.6's `scale` texture).
+    pub fn scaled(mut self, s: Float) -> Texture {
+        match &mut self {
+            Texture::Constant(c) => *c *= s,
+            Texture::Checkerboard { color0, color1, .. } => {
+                *color0 *= s;
+                *color1 *= s;
+            }
+            Texture::Bitmap { scale, .. } => *scale *= s,
+        }
+        self
+    }
+
     /// The mean over one period of the UV square (a checkerboard's two
     /// colours equally, a bitmap's texels): what a constant reflectance
     /// standing for it would be.

@@ -443,31 +443,7 @@ fn texture(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Texture, Err
                 _ => return Err(el.err("scale texture needs exactly one nested texture")),
             };
             p.finish(cx, &[])?;
-            match inner {
-                Texture::Constant(c) => Texture::Constant(c * s),
-                Texture::Checkerboard {
-                    color0,
-                    color1,
-                    to_uv,
-                } => Texture::Checkerboard {
-                    color0: color0 * s,
-                    color1: color1 * s,
-                    to_uv,
-                },
-                Texture::Bitmap {
-                    image,
-                    filter,
-                    wrap,
-                    to_uv,
-                    scale,
-                } => Texture::Bitmap {
-                    image,
-                    filter,
-                    wrap,
-                    to_uv,
-                    scale: scale * s,
-                },
-            }
+            inner.scaled(s)
         }
         "checkerboard" => {
             let color0 = colour_param(cx, &p, "color0", ids)?.unwrap_or(Rgb::splat(0.4));

@@ -277,28 +277,37 @@ fn reflectance(w: &mut String, t: &Texture, pad: &str, dest: Assets<'_>) -> Resu
             to_uv: m,
             scale,
         } => {
-            let file = image
+            let stem = image
                 .path
                 .file_name()
                 .map(|f| f.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "texture.png".into());
+            // Mitsuba 3 has no `scale` texture: a scaled bitmap is written
+            // as a linear EXR of its scaled texels.
+            let file = if *scale == 1.0 {
+                stem
+            } else {
+                format!("{stem}-x{scale}.exr")
+            };
             let target = dest.dir.join(&file);
             if !dest.written.contains(&target) {
-                std::fs::copy(&image.path, &target).map_err(|e| Error::io(&target, e))?;
+                if *scale == 1.0 {
+                    std::fs::copy(&image.path, &target).map_err(|e| Error::io(&target, e))?;
+                } else {
+                    let (w, h) = (image.width as usize, image.height as usize);
+                    let s = *scale as f32;
+                    exr::prelude::write_rgb_file(&target, w, h, |x, y| {
+                        let t = image.texels[y * w + x];
+                        (t[0] * s, t[1] * s, t[2] * s)
+                    })
+                    .map_err(|e| Error::Invalid(format!("{}: {e}", target.display())))?;
+                }
                 dest.written.push(target);
             }
-            let (open, inner) = if *scale != 1.0 {
-                let _ = writeln!(w, "{pad}<texture type=\"scale\" name=\"reflectance\">");
-                let _ = writeln!(w, "{pad}    <float name=\"scale\" value=\"{scale:?}\"/>");
-                (true, format!("{pad}    "))
-            } else {
-                (false, pad.to_string())
-            };
-            let name = if open { "" } else { " name=\"reflectance\"" };
-            let _ = writeln!(w, "{inner}<texture type=\"bitmap\"{name}>");
+            let _ = writeln!(w, "{pad}<texture type=\"bitmap\" name=\"reflectance\">");
             let _ = writeln!(
                 w,
-                "{inner}    <string name=\"filename\" value=\"{}/{}\"/>",
+                "{pad}    <string name=\"filename\" value=\"{}/{}\"/>",
                 xml_escape(dest.name),
                 xml_escape(&file)
             );
@@ -313,22 +322,14 @@ fn reflectance(w: &mut String, t: &Texture, pad: &str, dest: Assets<'_>) -> Resu
             };
             let _ = writeln!(
                 w,
-                "{inner}    <string name=\"filter_type\" value=\"{filter}\"/>"
+                "{pad}    <string name=\"filter_type\" value=\"{filter}\"/>"
             );
-            let _ = writeln!(
-                w,
-                "{inner}    <string name=\"wrap_mode\" value=\"{wrap}\"/>"
-            );
-            let _ = writeln!(
-                w,
-                "{inner}    <boolean name=\"raw\" value=\"{}\"/>",
-                image.raw
-            );
+            let _ = writeln!(w, "{pad}    <string name=\"wrap_mode\" value=\"{wrap}\"/>");
+            // (The scaled EXR is linear whatever the source was.)
+            let raw = image.raw || *scale != 1.0;
+            let _ = writeln!(w, "{pad}    <boolean name=\"raw\" value=\"{raw}\"/>");
             to_uv(w, m);
-            let _ = writeln!(w, "{inner}</texture>");
-            if open {
-                let _ = writeln!(w, "{pad}</texture>");
-            }
+            let _ = writeln!(w, "{pad}</texture>");
         }
     }
     Ok(())
