@@ -11,33 +11,17 @@
 mod common;
 
 use pathcuts::render::adaptive::Adaptive;
-use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::compare::compare;
 use pathcuts::render::reference::{ReferenceOptions, light_trace, light_trace_halves};
 use pathcuts::render::{self, Film, RenderOptions, World};
 use pathcuts::scene::{self, Scene};
-use pathcuts::solve::SolveOptions;
-use pathcuts::tuples::PhotonOptions;
 
 fn deterministic(scene: &Scene, spp: u32, adaptive: Option<Adaptive>) -> Film {
     let world = World::new(scene);
     let options = RenderOptions {
         spp,
         adaptive,
-        caustics: Some(CausticSettings {
-            chains: scene.render.chains.clone(),
-            solve: SolveOptions::default(),
-            tuples: TupleFinder::Photons(PhotonOptions {
-                photons: 1 << 20,
-                ..Default::default()
-            }),
-        }),
-        direct_light: false,
-        path: render::integrator::PathSettings {
-            max_depth: 0,
-            ..Default::default()
-        },
-        ..RenderOptions::default()
+        ..common::caustics_only(scene, 1 << 20)
     };
     render::render(&world, &options, &|_| {}).0
 }

@@ -11,12 +11,9 @@
 mod common;
 
 use pathcuts::math::{Float, Rgb};
-use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::reference::{ReferenceOptions, light_trace};
-use pathcuts::render::{self, Film, RenderOptions, World};
+use pathcuts::render::{self, Film, World};
 use pathcuts::scene::{Material, Scene};
-use pathcuts::solve::SolveOptions;
-use pathcuts::tuples::PhotonOptions;
 
 fn tinted(scene: &Scene, transmit: Rgb) -> Scene {
     let mut s = scene.clone();
@@ -40,24 +37,9 @@ fn sums(f: &Film) -> [Float; 3] {
 
 fn gather(scene: &Scene) -> Film {
     let world = World::new(scene);
-    let options = RenderOptions {
-        caustics: Some(CausticSettings {
-            chains: scene.render.chains.clone(),
-            solve: SolveOptions::default(),
-            tuples: TupleFinder::Photons(PhotonOptions {
-                photons: 1 << 16,
-                ..Default::default()
-            }),
-        }),
-        direct_light: false,
-        // (Seen directly: through the slab the camera's own radiance is
-        // tinted too.)
-        path: render::integrator::PathSettings {
-            max_depth: 0,
-            ..Default::default()
-        },
-        ..RenderOptions::default()
-    };
+    // (Seen directly: through the slab the camera's own radiance is tinted
+    // too.)
+    let options = common::caustics_only(scene, 1 << 16);
     render::render(&world, &options, &|_| {}).0
 }
 

@@ -614,6 +614,12 @@ fn non_finite_obj_coordinates_name_the_line() {
     assert_names(&e, "inf.obj", Some(4), &["non-finite", "normal"]);
     let e = mesh_err("big.obj", "v 0 0 0\nv 1e400 0 0\nv 0 1 0\nf 1 2 3\n");
     assert_names(&e, "big.obj", Some(2), &["non-finite"]);
+    // A texture coordinate that is not a finite number.
+    let e = mesh_err(
+        "vt.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt nan 1\nvt 1 x\nf 1/1 2/2 3/3\n",
+    );
+    assert_names(&e, "vt.obj", Some(5), &["texture coordinate"]);
 }
 
 #[test]

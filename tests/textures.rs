@@ -37,19 +37,10 @@ fn with_floor(scene: &Scene, albedo: Texture) -> Scene {
 
 fn splat(scene: &Scene) -> Film {
     let world = World::new(scene);
+    let photons = pathcuts::tuples::PhotonOptions::default().photons;
     let options = RenderOptions {
-        caustics: Some(render::caustics::CausticSettings {
-            chains: scene.render.chains.clone(),
-            solve: pathcuts::solve::SolveOptions::default(),
-            tuples: render::caustics::TupleFinder::Photons(Default::default()),
-        }),
         splat: Some(SplatOptions::default()),
-        direct_light: false,
-        path: render::integrator::PathSettings {
-            max_depth: 0,
-            ..Default::default()
-        },
-        ..RenderOptions::default()
+        ..common::caustics_only(scene, photons)
     };
     render::render(&world, &options, &|_| {}).0
 }

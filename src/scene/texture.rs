@@ -89,6 +89,8 @@ pub struct Bitmap {
     pub texels: Vec<[f32; 3]>,
     /// Whether the file's values were taken as they are (Mitsuba's `raw`).
     pub raw: bool,
+    /// The texels' mean, computed once (the splat reads it per landing).
+    mean: Rgb,
 }
 
 impl Bitmap {
@@ -125,13 +127,36 @@ impl Bitmap {
                 i as u32 / width
             ));
         }
-        Ok(Bitmap {
-            path: path.to_path_buf(),
+        Ok(Bitmap::new(
+            path.to_path_buf(),
+            (width, height),
+            texels,
+            raw,
+        ))
+    }
+
+    /// An image of `width x height` linear `texels`, row by row.
+    pub fn new(
+        path: std::path::PathBuf,
+        (width, height): (u32, u32),
+        texels: Vec<[f32; 3]>,
+        raw: bool,
+    ) -> Bitmap {
+        let mut s = [0.0; 3];
+        for t in &texels {
+            for (a, &v) in s.iter_mut().zip(t) {
+                *a += Float::from(v);
+            }
+        }
+        let n = texels.len().max(1) as Float;
+        Bitmap {
+            path,
             width,
             height,
             texels,
             raw,
-        })
+            mean: Rgb::new(s[0] / n, s[1] / n, s[2] / n),
+        }
     }
 
     /// The texel at column `x`, row `y`.
@@ -142,14 +167,7 @@ impl Bitmap {
 
     /// The mean of the texels.
     pub fn mean(&self) -> Rgb {
-        let mut s = [0.0; 3];
-        for t in &self.texels {
-            for (a, &v) in s.iter_mut().zip(t) {
-                *a += Float::from(v);
-            }
-        }
-        let n = self.texels.len() as Float;
-        Rgb::new(s[0] / n, s[1] / n, s[2] / n)
+        self.mean
     }
 
     /// The filtered value at `uv` (already mapped).
@@ -279,24 +297,6 @@ impl Texture {
     pub fn varies(&self) -> bool {
         !matches!(self, Texture::Constant(_))
     }
-
-    /// The largest value of any channel anywhere (a bound of [`eval`](Self::eval)).
-    pub fn max_channel(&self) -> Float {
-        match self {
-            Texture::Constant(c) => c.max_channel(),
-            Texture::Checkerboard { color0, color1, .. } => {
-                color0.max_channel().max(color1.max_channel())
-            }
-            Texture::Bitmap { image, scale, .. } => {
-                let m = image
-                    .texels
-                    .iter()
-                    .flat_map(|t| t.iter())
-                    .fold(0.0f32, |a, &v| a.max(v));
-                Float::from(m) * *scale
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -304,13 +304,12 @@ mod tests {
     use super::*;
 
     fn bitmap(w: u32, h: u32) -> Bitmap {
-        Bitmap {
-            path: "t.png".into(),
-            width: w,
-            height: h,
-            texels: (0..w * h).map(|i| [i as f32, 0.0, 1.0]).collect(),
-            raw: true,
-        }
+        Bitmap::new(
+            "t.png".into(),
+            (w, h),
+            (0..w * h).map(|i| [i as f32, 0.0, 1.0]).collect(),
+            true,
+        )
     }
 
     #[test]
@@ -353,6 +352,5 @@ mod tests {
         assert_eq!(t.eval([0.3, 0.3]).0[0], 0.4);
         assert_eq!(t.eval([-0.1, 0.1]).0[0], 0.2);
         assert!((t.mean().0[0] - 0.3).abs() < 1e-15);
-        assert_eq!(t.max_channel(), 0.4);
     }
 }

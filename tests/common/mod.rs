@@ -24,6 +24,30 @@ pub fn ring(size: u32) -> (Scene, tempfile::TempDir) {
     coarse("ring", 32, size)
 }
 
+/// The caustics of `scene`'s chains alone, gathered at the camera's
+/// samples with `photons` photon tuples per light, without direct light
+/// and with the camera's own bounces off (what a light tracer restricted
+/// to the chains renders).
+pub fn caustics_only(scene: &Scene, photons: u64) -> pathcuts::render::RenderOptions {
+    use pathcuts::render::{self, caustics};
+    render::RenderOptions {
+        caustics: Some(caustics::CausticSettings {
+            chains: scene.render.chains.clone(),
+            solve: pathcuts::solve::SolveOptions::default(),
+            tuples: caustics::TupleFinder::Photons(pathcuts::tuples::PhotonOptions {
+                photons,
+                ..Default::default()
+            }),
+        }),
+        direct_light: false,
+        path: render::integrator::PathSettings {
+            max_depth: 0,
+            ..Default::default()
+        },
+        ..render::RenderOptions::default()
+    }
+}
+
 /// Runs `f` on a rayon pool of `threads` threads.
 pub fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new()

@@ -2,7 +2,7 @@
 //!
 //! `tobj` reports errors without a line, so the text is first checked here:
 //! every `v` and `vn` statement must hold three finite numbers (a fourth
-//! `w` of a `v` must be finite and non-zero), every `f` and `l` index must
+//! `w` of a `v` must be finite and non-zero), every `vt` one to three, every `f` and `l` index must
 //! parse and refer to an element defined before it (1-based, or negative
 //! relative to the end), and faces must either all reference normals or none
 //! do. Each failure names the file and its 1-based line.
@@ -117,6 +117,7 @@ fn face_texcoords(text: &str) -> Option<Vec<[[Float; 2]; 3]>> {
         let mut words = line.split_whitespace();
         match words.next() {
             Some("vt") => {
+                // (Checked finite by `check_text`.)
                 let mut c = words.map(|w| w.parse::<Float>().unwrap_or(0.0));
                 let u = c.next().unwrap_or(0.0);
                 let v = c.next().unwrap_or(0.0);
@@ -202,7 +203,20 @@ fn check_text(text: &str, path: &Path) -> Result<(), Error> {
                     nn += 1;
                 }
             }
-            "vt" => nt += 1,
+            "vt" => {
+                // u, and optionally v and w, each a finite number.
+                if !(1..=3).contains(&args.len())
+                    || args
+                        .iter()
+                        .any(|a| !a.parse::<f64>().is_ok_and(f64::is_finite))
+                {
+                    return Err(err(format!(
+                        "malformed OBJ texture coordinate: expected 1 to 3 finite numbers, found '{}'",
+                        args.join(" ")
+                    )));
+                }
+                nt += 1;
+            }
             "f" | "l" => {
                 let min = if keyword == "f" { 3 } else { 2 };
                 if args.len() < min {
