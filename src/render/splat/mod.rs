@@ -197,14 +197,6 @@ const BORDER_SLACK: u32 = 2;
 /// occluder's edge.
 const DARK_STAKE: Float = 0.1;
 
-/// Without a budget, a beam whose image is too wide counts its stake over
-/// this share as its error: spread whole it errs where its landing map
-/// bends, which the stake alone does not see, so it splits while its stake
-/// is at least this share of the tolerance. (Under a budget the stake
-/// alone orders it: on the tuning slab at 4 s, relMSE 1.6e-4 against
-/// 2.0e-4 with the boost.)
-pub const WIDE_FLOOR: Float = 0.1;
-
 /// The most open sub-triangles held at once (about 1 KiB each).
 const MAX_OPEN: usize = 1 << 20;
 
@@ -571,14 +563,13 @@ impl Ctx<'_, '_> {
                 Beam::Seen(b) => {
                     if b.width() > b.final_edge(o.max_edge) && deeper {
                         keep.push(chain);
-                        // Without a budget a wide beam splits further
-                        // than the tolerance alone would take it.
-                        let boost = if self.complete_by.is_none() {
-                            WIDE_FLOOR
-                        } else {
-                            1.0
-                        };
-                        error += self.stake(flux, &c, chain) / boost;
+                        // By its stake alone, with or without a budget: a
+                        // tenth of the floor for wide beams (split further
+                        // than the tolerance takes the rest) changed the
+                        // converged tuning scenes by a relMSE of 1e-6 at
+                        // most and cost the metal ring 2.5x its time
+                        // (BENCHMARKS.md, "The unbudgeted splat").
+                        error += self.stake(flux, &c, chain);
                     } else {
                         self.splat_beam(light, &p, &b, u);
                     }
