@@ -68,8 +68,18 @@ fn scene(emitter: &str) -> (tempfile::TempDir, Scene) {
 }
 
 /// The irradiance the renderer's direct light gives at `x` on the surface
-/// hit by a ray from `from` (albedo 1: `E = pi L_o`).
+/// hit by a ray from `from` (albedo 1: `E = pi L_o`), the mean of 64
+/// estimates, from `from` moved along x (each point and direction draws
+/// its own rotation of the light's samples).
 fn irradiance(world: &World, from: Vec3, x: Vec3) -> Float {
+    (0..64)
+        .map(|k| irradiance_once(world, from + Vec3::x() * (1e-3 * k as Float), x))
+        .sum::<Float>()
+        / 64.0
+}
+
+/// One estimate of [`irradiance`].
+fn irradiance_once(world: &World, from: Vec3, x: Vec3) -> Float {
     let ray = Ray::new(from, (x - from).normalize());
     let hit = world.intersect(&ray).unwrap();
     assert!((hit.p - x).norm() < 1e-9, "{:?} vs {x:?}", hit.p);
@@ -377,10 +387,11 @@ fn an_area_light_exports_as_an_emitting_shape() {
 }
 
 #[test]
-fn sphere_emitter_radiates_outwards_as_a_point_at_its_centre() {
+fn sphere_emitter_lights_as_the_cone_it_subtends() {
     // A Lambertian sphere of radius r and radiance L lights a point at
     // distance d whose horizon it is wholly above as an isotropic point of
-    // intensity pi L r^2 at its centre: E = pi L r^2 cos(theta) / d^2.
+    // intensity pi L r^2 at its centre would: E = pi L r^2 cos(theta) /
+    // d^2 (the direct light samples the cone it subtends).
     let (_d, s) = scene(SPHERE);
     let Light::Area(a) = &s.lights[0] else {
         panic!("not an area light")
@@ -483,4 +494,171 @@ emitter = { radiance = 10.0 }
         e.contains("c.toml:17") && e.contains("needs a material"),
         "{e}"
     );
+}
+
+/// The scene of [`scene`] with `emitter`, seen by a 9 x 9 camera at
+/// `origin` looking at `target`, rendered at 1 spp; `hide` sets the
+/// integrator's `hide_emitters`.
+fn seen(emitter: &str, origin: Vec3, target: Vec3, hide: bool) -> render::film::Film {
+    let (_d, mut s) = scene(emitter);
+    let up = if (target - origin).normalize().y.abs() > 0.9 {
+        Vec3::z()
+    } else {
+        Vec3::y()
+    };
+    s.camera = pathcuts::scene::Camera::look_at(
+        origin,
+        target,
+        up,
+        30.0,
+        pathcuts::scene::FovAxis::X,
+        9,
+        9,
+    )
+    .unwrap();
+    let world = World::new(&s);
+    let mut o = RenderOptions::default();
+    o.path.hide_emitters = hide;
+    render::render(&world, &o, &|_| {}).0
+}
+
+const MIRROR: &str = r#"<shape type="rectangle">
+    <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>
+  <shape type="rectangle">
+    <transform name="to_world"><scale value="3"/><rotate y="1" angle="-90"/><translate x="2"/></transform>
+    <bsdf type="conductor"><string name="material" value="none"/></bsdf>
+  </shape>"#;
+
+#[test]
+fn camera_paths_see_an_emitters_radiance_on_its_front_only() {
+    // Looking up at the rectangle emitter (facing down, radiance 10) from
+    // below: its front, exactly L; from above: its back, black (the
+    // ceiling above it faces down, away from that camera, and is black
+    // too).
+    let rect = r#"<shape type="rectangle">
+    <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>"#;
+    let below = seen(
+        rect,
+        Vec3::new(0.0, 0.2, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        false,
+    );
+    assert_eq!(below.get(4, 4), Rgb::splat(10.0));
+    let above = seen(
+        rect,
+        Vec3::new(0.0, 1.8, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        false,
+    );
+    assert_eq!(above.get(4, 4), Rgb::ZERO);
+    // hide_emitters hides it from the camera.
+    let hidden = seen(
+        rect,
+        Vec3::new(0.0, 0.2, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        true,
+    );
+    assert_eq!(hidden.get(4, 4), Rgb::ZERO);
+    // The sphere emitter (radiance 10) seen head-on from outside.
+    let sphere = seen(
+        SPHERE,
+        Vec3::new(0.0, 1.0, 1.5),
+        Vec3::new(0.0, 1.0, 0.0),
+        false,
+    );
+    assert_eq!(sphere.get(4, 4), Rgb::splat(10.0));
+}
+
+#[test]
+fn an_emitter_seen_in_a_mirror_keeps_its_radiance_even_when_hidden() {
+    // A perfect mirror in the plane x = 2 (facing -x): a camera at x = 1,
+    // below the emitter, looking at the mirror point whose reflection
+    // reaches the emitter's centre, sees L through it; hide_emitters hides
+    // only what the camera sees directly (Mitsuba's convention).
+    let origin = Vec3::new(1.0, 0.5, 0.0);
+    // The emitter's image in the mirror is at x = 4; aim at it.
+    let target = Vec3::new(4.0, 1.0, 0.0);
+    for hide in [false, true] {
+        let f = seen(MIRROR, origin, target, hide);
+        assert_eq!(f.get(4, 4), Rgb::splat(10.0), "hide_emitters {hide}");
+    }
+}
+
+#[test]
+fn mitsubas_hide_emitters_is_read_and_written() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("s.xml");
+    std::fs::write(
+        &p,
+        r#"<scene version="3.0.0">
+  <integrator type="path"><boolean name="hide_emitters" value="true"/></integrator>
+  <sensor type="perspective">
+    <float name="fov" value="40"/>
+    <film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film>
+  </sensor>
+  <shape type="rectangle"><emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+</scene>"#,
+    )
+    .unwrap();
+    let s = load_mitsuba(&p, &MitsubaOptions::default()).unwrap().scene;
+    assert!(s.render.hide_emitters);
+    let out = d.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    pathcuts::scene::mitsuba::export_mitsuba(&s, &out.join("e.xml"), &Default::default()).unwrap();
+    let back = load_mitsuba(&out.join("e.xml"), &MitsubaOptions::default())
+        .unwrap()
+        .scene;
+    assert!(back.render.hide_emitters);
+}
+
+#[test]
+fn a_sphere_emitters_penumbra_matches_the_light_tracer() {
+    // The sphere emitter (radius 0.2 at height 1) over an occluder, a
+    // diffuse square of side 0.3 at height 0.5: the floor's shadow has a
+    // penumbra as wide as the umbra (a point at the centre would cast a
+    // hard one). The render's direct light against the light tracer, which
+    // samples the sphere exactly, over the shadow.
+    let occluder = r#"<shape type="rectangle">
+    <transform name="to_world"><scale value="0.15"/><rotate x="1" angle="-90"/><translate y="0.5"/></transform>
+    <ref id="white"/>
+  </shape>"#;
+    let (_d, mut s) = scene(&format!("{SPHERE}\n{occluder}"));
+    s.camera = pathcuts::scene::Camera::look_at(
+        Vec3::new(0.0, 0.45, 0.0),
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::z(),
+        120.0,
+        pathcuts::scene::FovAxis::X,
+        24,
+        24,
+    )
+    .unwrap();
+    let world = World::new(&s);
+    let o = RenderOptions {
+        spp: 16,
+        ..RenderOptions::default()
+    };
+    let (det, _) = render::render(&world, &o, &|_| {});
+    let ro = ReferenceOptions {
+        photons: 1 << 24,
+        seed: 9,
+        ..ReferenceOptions::default()
+    };
+    let (r, rs) = light_trace_halves(&world, &ro, &|_| {});
+    let noise = rs.noise.unwrap();
+    let m = compare(&det, &r, 0.0).unwrap();
+    eprintln!(
+        "penumbra: relmse {:.3e}, noise {noise:.3e}, bias {:+.3}%",
+        m.relmse,
+        100.0 * m.bias
+    );
+    // The umbra's centre is dark, the penumbra between dark and lit.
+    let (centre, edge) = (det.get(12, 12).0[0], det.get(12, 3).0[0]);
+    assert!(centre < 0.05 * edge, "centre {centre}, edge {edge}");
+    assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
+    assert!(m.relmse < 3.0 * noise + 1e-4, "relmse {}", m.relmse);
 }

@@ -477,8 +477,8 @@ fn errors_name_file_and_line() {
     assert!(err_text(r).contains("unsupported shape type 'hair'"));
     let (_d, r) = load_str(r#"<bsdf type="blendbsdf" id="b"/>"#, &opts());
     assert!(err_text(r).contains("unsupported bsdf type 'blendbsdf'"));
-    let (_d, r) = load_str(r#"<emitter type="constant"/>"#, &opts());
-    assert!(err_text(r).contains("unsupported emitter type 'constant'"));
+    let (_d, r) = load_str(r#"<emitter type="sunsky"/>"#, &opts());
+    assert!(err_text(r).contains("unsupported emitter type 'sunsky'"));
     let (_d, r) = load_str(r#"<thing/>"#, &opts());
     assert!(err_text(r).contains("s.xml:7: unknown element <thing>"));
     let (_d, r) = load_str(r#"<thing/>"#, &lenient());

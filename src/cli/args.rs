@@ -18,8 +18,10 @@ pub struct Cli {
     /// warnings instead of errors.
     #[arg(long, global = true)]
     pub lenient: bool,
-    /// Mitsuba area lights are stood for by this many cosine-lobe points
-    /// (stratified over the emitter; the light tracer samples it exactly).
+    /// Area lights: the caustics see each as this many cosine-lobe points
+    /// (stratified over the emitter), and the direct light takes this many
+    /// samples of it per shading point (randomized per point); the light
+    /// tracer samples it exactly.
     #[arg(long, global = true, default_value_t = crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS,
           value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub area_light_points: u32,

@@ -262,6 +262,21 @@ pub fn info(a: InfoArgs) -> Result<()> {
                     a.points.len()
                 );
             }
+            Light::Environment(e) => {
+                let m = e.max_radiance().0;
+                outln!(
+                    "  environment '{}': {}, largest radiance ({}, {}, {}) W/(m^2 sr); direct and indirect light only (no caustics)",
+                    e.name,
+                    if e.radiance.varies() {
+                        "a latitude-longitude map"
+                    } else {
+                        "constant"
+                    },
+                    m[0],
+                    m[1],
+                    m[2]
+                );
+            }
         }
     }
     let c = &scene.camera;

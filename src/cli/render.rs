@@ -250,6 +250,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
         ..RenderOptions::default()
     };
     options.path.max_depth = camera_depth;
+    options.path.hide_emitters = scene.render.hide_emitters;
     let spec = render::spec::RenderSpec::of(&options, scene_options().area_light_points).to_json();
     let until = match &a.stop_at {
         Some(f) => Some(stop_point_of(f, &spec)?),

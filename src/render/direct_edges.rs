@@ -51,7 +51,7 @@ impl Default for DirectEdges {
 /// `(x, y)` (pixel units), after the camera's own specular bounces.
 fn direct_at(world: &World, options: &RenderOptions, (x, y): (Float, Float)) -> Rgb {
     let ray = world.scene.camera.ray(x, y);
-    integrator::radiance(world, &ray, &options.path, &mut |dp| {
+    integrator::radiance(world, &ray, &options.seen_path(), &mut |dp| {
         gather::direct(world, options, dp)
     })
 }

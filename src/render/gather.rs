@@ -466,6 +466,7 @@ pub(crate) fn estimate(
     stop: &dyn Fn() -> bool,
 ) -> Option<(Vec<Rgb>, Vec<Float>)> {
     let cam = &world.scene.camera;
+    let path = options.seen_path();
     let per_slot = per_slot.max(1);
     let n = per_slot as Float;
     let slots = positions.chunks(per_slot);
@@ -486,7 +487,7 @@ pub(crate) fn estimate(
                     }
                     l
                 };
-                sum += integrator::radiance(world, &cam.ray(x, y), &options.path, &mut shade);
+                sum += integrator::radiance(world, &cam.ray(x, y), &path, &mut shade);
             }
             out.push(sum / n);
             counts.push((count(cstats) - before) as Float / n);
@@ -506,12 +507,7 @@ pub(crate) fn estimate(
                 }
                 diffuse(world, options, dp)
             };
-            sum += integrator::radiance_with_throughput(
-                world,
-                &cam.ray(x, y),
-                &options.path,
-                &mut shade,
-            );
+            sum += integrator::radiance_with_throughput(world, &cam.ray(x, y), &path, &mut shade);
         }
         out.push(sum / n);
     }

@@ -195,6 +195,11 @@ pub(crate) fn integrate_tile(
         paths: 1,
         ..*settings
     };
+    // (The emitters these camera paths meet are the main pass's.)
+    let path = super::integrator::PathSettings {
+        emitters: false,
+        ..options.path
+    };
     let mut i = 0;
     for y in y0..y1 {
         for x in x0..x1 {
@@ -206,7 +211,7 @@ pub(crate) fn integrate_tile(
                 let (dx, dy) = super::sampling::pixel_sample(k, n);
                 let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
                 let ray = cam.ray(x as Float + dx, y as Float + dy);
-                sum += integrator::radiance(world, &ray, &options.path, &mut |dp| {
+                sum += integrator::radiance(world, &ray, &path, &mut |dp| {
                     path_traced(world, dp, &one)
                 });
             }
@@ -219,7 +224,7 @@ pub(crate) fn integrate_tile(
 
 /// The stream of the point `dp`: a hash (SplitMix64's finalizer over the
 /// bits of the point and of its outgoing direction) with `seed`.
-fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
+pub(crate) fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
     let mix = |mut z: u64| {
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);

@@ -1,8 +1,10 @@
 //! The camera path: follow specular bounces deterministically (both
-//! branches at a dielectric, weighted by exact Fresnel) and shade diffuse
-//! points with direct light from each point light.
+//! branches at a dielectric, weighted by exact Fresnel), see the area
+//! emitters met on the way, and shade diffuse points with direct light from
+//! each light.
 
 use crate::math::{Float, Ray, Rgb, Vec3};
+use crate::scene::{Light, PointLight};
 use crate::transport::{self, Carried};
 
 use super::world::{SurfaceHit, World};
@@ -15,6 +17,12 @@ pub struct PathSettings {
     /// Branches whose throughput (largest channel) falls below this are
     /// dropped: the energy lost is at most this fraction per dropped branch.
     pub min_throughput: Float,
+    /// Whether the path sees the area emitters it meets
+    /// ([`super::emitters`]); off where another estimator takes them.
+    pub emitters: bool,
+    /// Whether an emitter met directly (before any bounce) is hidden, as
+    /// Mitsuba's integrators' `hide_emitters` hides it.
+    pub hide_emitters: bool,
 }
 
 impl Default for PathSettings {
@@ -22,6 +30,8 @@ impl Default for PathSettings {
         PathSettings {
             max_depth: 8,
             min_throughput: 1e-6,
+            emitters: true,
+            hide_emitters: false,
         }
     }
 }
@@ -78,7 +88,24 @@ fn trace(
     shade: &mut dyn FnMut(&DiffusePoint, Rgb) -> Rgb,
     sum: &mut Rgb,
 ) {
-    let Some(hit) = world.intersect(ray) else {
+    let hit = world.intersect(ray);
+    if settings.emitters
+        && let Some(l) = world
+            .emitters
+            .seen(ray, hit.map_or(Float::INFINITY, |h| h.t))
+    {
+        if depth > 0 || !settings.hide_emitters {
+            *sum += throughput * l;
+        }
+        return;
+    }
+    let Some(hit) = hit else {
+        if settings.emitters
+            && (depth > 0 || !settings.hide_emitters)
+            && let Some(env) = &world.emitters.environment
+        {
+            *sum += throughput * env.radiance(ray.dir);
+        }
         return;
     };
     let fc = hit.facing(ray.dir);
@@ -120,28 +147,41 @@ fn trace(
     }
 }
 
-/// Direct light at a diffuse point from every light point, with shadow
-/// rays: `L = albedo / pi * sum_l I_l(-w_l) cos(theta_l) / d_l^2`.
+/// Direct light at a diffuse point from every light, with shadow rays:
+/// `L = albedo / pi * E`, where a point light gives `E = I_l(-w_l)
+/// cos(theta_l) / d_l^2` and an area light its sampled irradiance
+/// ([`super::emitters::irradiance`]).
 pub fn direct_light(world: &World, dp: &DiffusePoint) -> Rgb {
     let mut e = Rgb::ZERO;
-    for light in &world.lights {
-        let to = light.position - dp.hit.p;
-        let d2 = to.norm_squared();
-        if d2 == 0.0 {
-            continue;
-        }
-        let wl = to / d2.sqrt();
-        if wl.dot(&dp.ng) <= 0.0 {
-            continue;
-        }
-        let cos = wl.dot(&dp.ns);
-        if cos <= 0.0 {
-            continue;
-        }
-        let origin = dp.hit.p + dp.ng * world.eps;
-        if world.visible(origin, light.position) {
-            e += light.intensity_towards(-wl) * (cos / d2);
+    for light in &world.scene.lights {
+        match light {
+            Light::Point(light) => e += point_irradiance(world, light, dp),
+            Light::Area(a) => e += super::emitters::irradiance(world, a, dp),
+            Light::Environment(env) => e += super::emitters::environment_irradiance(world, env, dp),
         }
     }
     dp.albedo * e * std::f64::consts::FRAC_1_PI
+}
+
+/// The irradiance at `dp` from the point light `light`, with a shadow ray.
+fn point_irradiance(world: &World, light: &PointLight, dp: &DiffusePoint) -> Rgb {
+    let to = light.position - dp.hit.p;
+    let d2 = to.norm_squared();
+    if d2 == 0.0 {
+        return Rgb::ZERO;
+    }
+    let wl = to / d2.sqrt();
+    if wl.dot(&dp.ng) <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let cos = wl.dot(&dp.ns);
+    if cos <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let origin = dp.hit.p + dp.ng * world.eps;
+    if world.visible(origin, light.position) {
+        light.intensity_towards(-wl) * (cos / d2)
+    } else {
+        Rgb::ZERO
+    }
 }

@@ -9,6 +9,7 @@ pub mod albedo;
 pub mod caustics;
 pub mod compare;
 pub mod direct_edges;
+pub mod emitters;
 pub mod exact;
 pub mod false_color;
 pub mod film;
@@ -90,6 +91,16 @@ impl RenderOptions {
     /// without [`RenderOptions::splat`], else only behind specular bounces.
     pub(crate) fn gathers_at(&self, dp: &integrator::DiffusePoint) -> bool {
         self.splat.is_none() || dp.depth > 0
+    }
+
+    /// The camera path of the image's samples: it sees the emitters it
+    /// meets where the render adds the direct light (not in a render of
+    /// caustics alone).
+    pub(crate) fn seen_path(&self) -> PathSettings {
+        PathSettings {
+            emitters: self.path.emitters && self.direct_light,
+            ..self.path
+        }
     }
 }
 

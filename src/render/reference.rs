@@ -196,7 +196,8 @@ pub fn light_trace_exact(
     let mut film = super::exact_film(world);
     let batches = options.photons.div_ceil(BATCH).max(1);
     // Photons that can only count after a specular interaction are aimed at
-    // the specular objects; direct light (the empty chain) needs the sphere.
+    // the specular objects; direct light (the empty chain) needs the
+    // scene's whole box.
     let aimed = options.chains.as_ref().filter(|cs| {
         matches!(
             options.later,
@@ -210,6 +211,10 @@ pub fn light_trace_exact(
             .filter(|t| scene.materials[t.material as usize].is_specular())
             .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
     });
+    // Unaimed, a point light outside the sphere holding the scene sends
+    // light into the scene only through its cone (a directional light's far
+    // point): photons outside it would hit nothing.
+    let bounds = scene.bounds();
     // The part's batches, dealt by index: under a time budget `photons`
     // is 2^40 (2^28 batches), too many to list.
     let owned = options.part.share_of(batches);
@@ -234,7 +239,7 @@ pub fn light_trace_exact(
                             world,
                             options,
                             light,
-                            emission_cone(light.position, specular_box),
+                            emission_cone(light.position, specular_box.or(Some(bounds))),
                             batches,
                             stream,
                             &mut out,
@@ -242,6 +247,8 @@ pub fn light_trace_exact(
                         Light::Area(area) => {
                             trace_area_batch(world, options, area, batches, stream, &mut out)
                         }
+                        // (The light tracer does not trace the environment.)
+                        Light::Environment(_) => {}
                     }
                 }
                 progress(BATCH);
@@ -368,11 +375,19 @@ fn trace_area_batch(
     out: &mut Vec<(u32, Rgb)>,
 ) {
     let flux = light.radiance * (std::f64::consts::PI * light.area() / (batches * BATCH) as Float);
+    // Tracing every path, the emitter is seen too: each photon's origin
+    // connects to the camera, the emission a Lambertian reflection of the
+    // photon's flux (`L = Phi / (pi A)`), as Mitsuba's `ptracer` does.
+    let mut seen = Vec::new();
     trace_stratified(world, options, stream, out, &mut |rng, w| {
         let u = [rng.uniform(), rng.uniform()];
-        let (p, dir, _) = light.sample(u, w)?;
+        let (p, dir, n) = light.sample(u, w)?;
+        if options.chains.is_none() {
+            splat(world, &p, n, n, n, flux, &mut seen);
+        }
         Some((Ray::new(p, dir), flux))
     });
+    out.extend(seen);
 }
 
 /// Turns a stratified point of the unit square (and, where it needs them,

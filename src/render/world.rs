@@ -107,6 +107,8 @@ pub struct World<'a> {
     /// Per pixel, the textures the camera sees directly over their means
     /// ([`super::albedo`]); `None` in a scene without textures.
     pub albedo_ratios: Option<Vec<Rgb>>,
+    /// The area emitters, for camera paths to see ([`super::emitters`]).
+    pub emitters: super::emitters::Emitters,
 }
 
 impl<'a> World<'a> {
@@ -120,6 +122,7 @@ impl<'a> World<'a> {
             eps: 1e-7 * diag.max(1.0),
             lights: scene.point_lights().copied().collect(),
             albedo_ratios: None,
+            emitters: super::emitters::Emitters::new(scene),
         };
         world.albedo_ratios = super::albedo::ratios(&world);
         world

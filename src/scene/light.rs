@@ -2,11 +2,11 @@
 //!
 //! Every estimator that needs a path's light end to be a point (path cuts,
 //! the photon tuples, the solver, the gather, the splat) sees a light as its
-//! [`Light::points`]: a point light is one; an area emitter is a
-//! deterministic stratified set of points on it, each a *cosine-lobe* point
-//! light carrying its share of the emitter's flux. The light tracer, the
-//! unbiased check, samples an area emitter exactly instead
-//! ([`AreaLight::sample`]).
+//! [`Light::points`]: a point light is one; an area emitter (a sphere too)
+//! is a deterministic stratified set of points on it, each a *cosine-lobe*
+//! point light carrying its share of the emitter's flux. The direct light
+//! ([`crate::render::emitters`]) and the light tracer sample an area
+//! emitter exactly instead ([`AreaLight::point_at`], [`AreaLight::sample`]).
 
 use crate::math::{Float, Rgb, Vec3};
 use crate::scene::Triangle;
@@ -24,6 +24,8 @@ pub struct PointLight {
     pub intensity: Rgb,
     /// The unit axis of a cosine lobe; `None`: isotropic.
     pub normal: Option<Vec3>,
+    /// A spot's falloff about its axis (Mitsuba's `spot`); `None`: none.
+    pub spot: Option<Spot>,
 }
 
 impl PointLight {
@@ -33,6 +35,7 @@ impl PointLight {
             position,
             intensity,
             normal: None,
+            spot: None,
         }
     }
 
@@ -40,14 +43,33 @@ impl PointLight {
     /// an isotropic light, `I max(0, n . w / |w|)` for a lobe (so that an
     /// isotropic light costs no normalization).
     pub fn intensity_towards(&self, w: Vec3) -> Rgb {
-        match self.normal {
+        let i = match self.normal {
             None => self.intensity,
             Some(n) => self.intensity * (n.dot(&w) / w.norm()).max(0.0),
+        };
+        match &self.spot {
+            Some(s) => i * s.falloff(w),
+            None => i,
         }
     }
 
-    /// The flux (W): `4 pi I` isotropic, `pi I` for a cosine lobe.
+    /// A spot light at `position` of intensity `intensity` along its axis
+    /// ([`Spot`]).
+    pub fn spot(position: Vec3, intensity: Rgb, spot: Spot) -> Self {
+        PointLight {
+            position,
+            intensity,
+            normal: None,
+            spot: Some(spot),
+        }
+    }
+
+    /// The flux (W): `4 pi I` isotropic, `pi I` for a cosine lobe, `I`
+    /// times [`Spot::solid_angle`] for a spot.
     pub fn flux(&self) -> Rgb {
+        if let Some(s) = &self.spot {
+            return self.intensity * s.solid_angle();
+        }
         match self.normal {
             None => self.intensity * (4.0 * std::f64::consts::PI),
             Some(_) => self.intensity * std::f64::consts::PI,
@@ -59,12 +81,96 @@ impl PointLight {
     /// angle; for a lobe `I` times its projected solid angle on the front
     /// side, `int max(0, n . w) dw`, exactly by Lambert's formula for a
     /// polygon after clipping it to the front half-space
-    /// ([`projected_solid_angle`]).
+    /// ([`projected_solid_angle`]); for a spot, `I` times its falloff
+    /// integrated over the triangle ([`Spot::over_triangle`]).
     pub fn beam_flux(&self, p: &[Vec3; 3]) -> Rgb {
+        if let Some(s) = &self.spot {
+            return self.intensity * s.over_triangle(self.position, p);
+        }
         match self.normal {
             None => self.intensity * solid_angle(self.position, p),
             Some(n) => self.intensity * projected_solid_angle(self.position, n, p),
         }
+    }
+}
+
+/// Mitsuba 3's spot falloff about a unit `axis`: 1 within `beam` radians
+/// of it, falling linearly in the angle to 0 at `cutoff`, 0 beyond
+/// (`spot.cpp`'s `falloff_curve`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spot {
+    /// The unit axis.
+    pub axis: Vec3,
+    /// The cutoff angle (radians).
+    pub cutoff: Float,
+    /// The angle of the full beam (radians), `<= cutoff`.
+    pub beam: Float,
+}
+
+/// The most levels [`Spot::over_triangle`] splits a triangle that crosses
+/// the falloff's transition.
+const SPOT_LEVELS: u32 = 6;
+
+impl Spot {
+    /// The falloff towards `w` (any length).
+    pub fn falloff(&self, w: Vec3) -> Float {
+        let c = self.axis.dot(&w) / w.norm();
+        if c >= self.beam.cos() {
+            return 1.0;
+        }
+        if c <= self.cutoff.cos() {
+            return 0.0;
+        }
+        ((self.cutoff - c.clamp(-1.0, 1.0).acos()) / (self.cutoff - self.beam)).clamp(0.0, 1.0)
+    }
+
+    /// `int falloff dw` over the sphere: `2 pi (1 - cos(beam))` plus the
+    /// transition's `2 pi / (g - b) int_b^g (g - t) sin(t) dt`, together
+    /// `2 pi (1 + (sin(b) - sin(g)) / (g - b))` (`2 pi (1 - cos(g))` as `b
+    /// -> g`).
+    pub fn solid_angle(&self) -> Float {
+        let (b, g) = (self.beam, self.cutoff);
+        let tau = std::f64::consts::TAU;
+        if g - b <= 1e-9 {
+            return tau * (1.0 - g.cos());
+        }
+        tau * (1.0 + (b.sin() - g.sin()) / (g - b))
+    }
+
+    /// `int falloff dw` over the triangle `p` seen from `o`: its solid angle
+    /// where it lies within the beam (a spherical triangle lies within a
+    /// cap holding its corners), nothing where its directions' cone lies
+    /// beyond the cutoff, else the sum over its midpoint split, to
+    /// [`SPOT_LEVELS`] levels and then the falloff at the centroid times
+    /// the solid angle (the transition's one approximation).
+    pub fn over_triangle(&self, o: Vec3, p: &[Vec3; 3]) -> Float {
+        self.split(o, p, 0)
+    }
+
+    fn split(&self, o: Vec3, p: &[Vec3; 3], level: u32) -> Float {
+        let d = p.map(|x| (x - o).normalize());
+        let cb = self.beam.cos();
+        if d.iter().all(|v| self.axis.dot(v) >= cb) {
+            return solid_angle(o, p);
+        }
+        let centre = (d[0] + d[1] + d[2]).normalize();
+        let angle = |u: &Vec3, v: &Vec3| u.dot(v).clamp(-1.0, 1.0).acos();
+        let radius = d.iter().map(|v| angle(&centre, v)).fold(0.0, Float::max);
+        if angle(&centre, &self.axis) - radius > self.cutoff {
+            return 0.0;
+        }
+        if level >= SPOT_LEVELS {
+            return self.falloff(centre) * solid_angle(o, p);
+        }
+        let m = [
+            0.5 * (p[0] + p[1]),
+            0.5 * (p[1] + p[2]),
+            0.5 * (p[2] + p[0]),
+        ];
+        self.split(o, &[p[0], m[0], m[2]], level + 1)
+            + self.split(o, &[m[0], p[1], m[1]], level + 1)
+            + self.split(o, &[m[2], m[1], p[2]], level + 1)
+            + self.split(o, &m, level + 1)
     }
 }
 
@@ -114,6 +220,7 @@ impl AreaLight {
                 position,
                 intensity,
                 normal: Some(triangles[t].geometric_normal()),
+                spot: None,
             })
             .collect();
         AreaLight {
@@ -127,21 +234,34 @@ impl AreaLight {
     }
 
     /// A sphere of `radius` at `center` emitting `radiance` outwards
-    /// (`triangles` tessellate it, for export): outside it, exactly an
-    /// isotropic point at the centre of intensity `pi L r^2` wherever the
-    /// whole sphere is above a receiver's horizon (each direction sees a
-    /// disk of radius `r` of radiance `L`), so that is its one point.
+    /// (`triangles` tessellate it, for export), stood for by `m` cosine-lobe
+    /// points on the true sphere, each along its radial normal with
+    /// intensity `L 4 pi r^2 / m` (together the flux `pi L 4 pi r^2`): the
+    /// tessellation's stratified points ([`stratified_points`]) pushed out
+    /// radially, so that its shadows and caustics are soft as a sphere's.
     pub fn sphere(
         name: String,
         triangles: Vec<Triangle>,
         radiance: Rgb,
         center: Vec3,
         radius: Float,
+        m: u32,
     ) -> Self {
-        let points = vec![PointLight::isotropic(
-            center,
-            radiance * (std::f64::consts::PI * radius * radius),
-        )];
+        let m = m.max(1);
+        let area = 4.0 * std::f64::consts::PI * radius * radius;
+        let intensity = radiance * (area / m as Float);
+        let points = stratified_points(&triangles, m)
+            .into_iter()
+            .filter_map(|(p, _)| {
+                let n = (p - center).try_normalize(0.0)?;
+                Some(PointLight {
+                    position: center + n * radius,
+                    intensity,
+                    normal: Some(n),
+                    spot: None,
+                })
+            })
+            .collect();
         AreaLight {
             name,
             cumulative: cumulative_areas(&triangles),
@@ -162,21 +282,32 @@ impl AreaLight {
 
     /// A point and direction of emission for the uniform numbers `u`
     /// (position) and `w` (direction), with its unit normal: the point
-    /// uniform by area, the direction cosine-distributed about the normal
-    /// (Malley's method), so that every sample carries the same flux
-    /// `pi L A / N` of `N`. `None` without area.
+    /// uniform by area ([`Self::point_at`]), the direction
+    /// cosine-distributed about the normal (Malley's method), so that every
+    /// sample carries the same flux `pi L A / N` of `N`. `None` without
+    /// area.
     pub fn sample(&self, u: [Float; 2], w: [Float; 2]) -> Option<(Vec3, Vec3, Vec3)> {
         let r = w[0].sqrt();
         let phi = std::f64::consts::TAU * w[1];
         let local = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - w[0]).max(0.0).sqrt());
+        let (p, n) = self.point_at(u)?;
+        let dir = crate::math::Frame::from_normal(n).to_world(local);
+        Some((p, dir, n))
+    }
+
+    /// The point of the emitter and its unit (emitting) normal for the
+    /// uniform numbers `u`, uniform by area (density `1 / A`): on a sphere
+    /// by Archimedes' map (`z` uniform in `[-1, 1]`); on triangles the one
+    /// `u[0]` picks along the cumulative areas, `u[0]` rescaled within it,
+    /// by the warp `b1 = 1 - sqrt(u0)`, `b2 = u1 sqrt(u0)`. `None` without
+    /// area.
+    pub fn point_at(&self, u: [Float; 2]) -> Option<(Vec3, Vec3)> {
         if let Some((c, radius)) = self.sphere {
-            // Uniform on the sphere (Archimedes: z uniform in [-1, 1]).
             let z = 1.0 - 2.0 * u[0];
             let s = (1.0 - z * z).max(0.0).sqrt();
             let a = std::f64::consts::TAU * u[1];
             let n = Vec3::new(s * a.cos(), s * a.sin(), z);
-            let dir = crate::math::Frame::from_normal(n).to_world(local);
-            return Some((c + n * radius, dir, n));
+            return Some((c + n * radius, n));
         }
         let total = self.area();
         if total.is_nan() || total <= 0.0 {
@@ -198,10 +329,26 @@ impl AreaLight {
             0.5
         };
         let su = u0.sqrt();
-        let p = tri.point(1.0 - su, u[1] * su);
-        let n = tri.geometric_normal();
-        let dir = crate::math::Frame::from_normal(n).to_world(local);
-        Some((p, dir, n))
+        Some((tri.point(1.0 - su, u[1] * su), tri.geometric_normal()))
+    }
+
+    /// The point of a triangle emitter and its unit normal for three
+    /// uniform numbers: `pick` chooses the triangle by area, `uv` the point
+    /// in it (the warp of [`Self::point_at`]), so that a stratified `uv`
+    /// stays stratified on each triangle however thin (a disk's fan).
+    /// Density `1 / A`; `None` without area or on a sphere.
+    pub fn point_in(&self, pick: Float, uv: [Float; 2]) -> Option<(Vec3, Vec3)> {
+        let total = self.area();
+        if self.sphere.is_some() || total.is_nan() || total <= 0.0 {
+            return None;
+        }
+        let t = self
+            .cumulative
+            .partition_point(|&c| c <= pick * total)
+            .min(self.triangles.len() - 1);
+        let tri = &self.triangles[t];
+        let su = uv[0].sqrt();
+        Some((tri.point(1.0 - su, uv[1] * su), tri.geometric_normal()))
     }
 }
 
@@ -212,6 +359,9 @@ pub enum Light {
     Point(PointLight),
     /// An area emitter.
     Area(AreaLight),
+    /// Radiance from infinitely far away (no points: it lights the
+    /// direct light and the indirect light's next events, not caustics).
+    Environment(crate::scene::Environment),
 }
 
 impl Light {
@@ -221,6 +371,7 @@ impl Light {
         match self {
             Light::Point(p) => std::slice::from_ref(p),
             Light::Area(a) => &a.points,
+            Light::Environment(_) => &[],
         }
     }
 
@@ -228,7 +379,7 @@ impl Light {
     pub fn as_point_mut(&mut self) -> Option<&mut PointLight> {
         match self {
             Light::Point(p) => Some(p),
-            Light::Area(_) => None,
+            _ => None,
         }
     }
 
@@ -237,6 +388,7 @@ impl Light {
         match self {
             Light::Point(p) => p.flux(),
             Light::Area(a) => a.radiance * (std::f64::consts::PI * a.area()),
+            Light::Environment(e) => e.flux(),
         }
     }
 }
@@ -244,10 +396,14 @@ impl Light {
 /// The solid angle of the triangle `p` seen from `o` (Van Oosterom and
 /// Strackee 1983): `tan(Omega / 2) = |a . (b x c)| / (abc + (a.b)c +
 /// (a.c)b + (b.c)a)` for the corner vectors from `o` and their lengths.
+///
+/// The triple product is taken as `a . ((b - a) x (c - a))`, equal to `a .
+/// (b x c)`, so that a light far from a small triangle (a directional
+/// light's far point) loses no digits to cancellation.
 pub fn solid_angle(o: Vec3, p: &[Vec3; 3]) -> Float {
     let (a, b, c) = (p[0] - o, p[1] - o, p[2] - o);
     let (la, lb, lc) = (a.norm(), b.norm(), c.norm());
-    let num = a.dot(&b.cross(&c)).abs();
+    let num = a.dot(&(p[1] - p[0]).cross(&(p[2] - p[0]))).abs();
     let den = la * lb * lc + a.dot(&b) * lc + a.dot(&c) * lb + b.dot(&c) * la;
     2.0 * num.atan2(den)
 }
@@ -413,6 +569,100 @@ mod tests {
         ];
         let ps = projected_solid_angle(o, Vec3::z(), &p);
         assert!((ps / solid_angle(o, &p) - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_spots_falloff_integrates_as_its_closed_form() {
+        // Over the sphere, by a fine midpoint sum in the polar angle; over
+        // triangles across the transition, by brute force over their
+        // directions.
+        let s = Spot {
+            axis: Vec3::new(0.2, -1.0, 0.1).normalize(),
+            cutoff: 25f64.to_radians(),
+            beam: 15f64.to_radians(),
+        };
+        let n = 200_000;
+        let dt = std::f64::consts::PI / n as Float;
+        let frame = crate::math::Frame::from_normal(s.axis);
+        let sum: Float = (0..n)
+            .map(|i| {
+                let t = (i as Float + 0.5) * dt;
+                let w = frame.to_world(Vec3::new(t.sin(), 0.0, t.cos()));
+                s.falloff(w) * std::f64::consts::TAU * t.sin() * dt
+            })
+            .sum();
+        assert!(
+            (sum / s.solid_angle() - 1.0).abs() < 1e-6,
+            "{sum} vs {}",
+            s.solid_angle()
+        );
+        let o = Vec3::new(0.0, 2.0, 0.0);
+        for p in [
+            // Wholly in the beam, across the transition, past the cutoff,
+            // and one holding the whole cone with its corners outside.
+            [
+                Vec3::new(0.3, 0.0, 0.3),
+                Vec3::new(0.5, 0.0, 0.3),
+                Vec3::new(0.4, 0.0, 0.5),
+            ],
+            [
+                Vec3::new(0.3, 0.0, 0.0),
+                Vec3::new(1.4, 0.0, 0.4),
+                Vec3::new(0.6, 0.0, 1.2),
+            ],
+            [
+                Vec3::new(2.0, 0.0, 2.0),
+                Vec3::new(3.0, 0.0, 2.0),
+                Vec3::new(2.0, 0.0, 3.0),
+            ],
+            [
+                Vec3::new(-9.0, 0.0, -9.0),
+                Vec3::new(9.0, 0.0, -9.0),
+                Vec3::new(0.0, 0.0, 9.0),
+            ],
+        ] {
+            let k = 600;
+            let mut brute = 0.0;
+            let e = (p[1] - p[0]).cross(&(p[2] - p[0]));
+            let cell = 0.5 * e.norm() / (k * k) as Float;
+            let normal = e.normalize();
+            for i in 0..k {
+                for j in 0..k - i {
+                    for up in [true, false] {
+                        if !up && i + j + 1 >= k {
+                            continue;
+                        }
+                        let f = if up { 1.0 / 3.0 } else { 2.0 / 3.0 };
+                        let (a, b) = ((i as Float + f) / k as Float, (j as Float + f) / k as Float);
+                        let x = p[0] + (p[1] - p[0]) * a + (p[2] - p[0]) * b;
+                        let d = x - o;
+                        let d2 = d.norm_squared();
+                        let w = d / d2.sqrt();
+                        brute += s.falloff(w) * cell * w.dot(&normal).abs() / d2;
+                    }
+                }
+            }
+            let got = s.over_triangle(o, &p);
+            assert!(
+                (got - brute).abs() <= 2e-3 * brute.max(1e-4),
+                "{p:?}: {got} vs brute force {brute}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_solid_angle_of_a_far_small_triangle_keeps_its_digits() {
+        // A triangle of area 1e-4 facing a point 1e5 away: Omega = A / d^2
+        // to 1e-9 (the plain triple product loses about (d / size)^2 eps).
+        let d = 1e5;
+        let p = [
+            Vec3::new(0.0, 0.0, d),
+            Vec3::new(0.01, 0.0, d),
+            Vec3::new(0.0, 0.02, d),
+        ];
+        let want = 1e-4 / (d * d);
+        let got = solid_angle(Vec3::new(1e-3, 2e-3, 0.0), &p);
+        assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
     }
 
     #[test]

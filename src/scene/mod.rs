@@ -8,6 +8,7 @@
 
 pub mod camera;
 pub mod chain;
+pub mod environment;
 pub mod generate;
 pub mod light;
 pub mod load;
@@ -18,6 +19,7 @@ mod triangle;
 
 pub use camera::{Camera, FovAxis};
 pub use chain::{ChainType, Interaction};
+pub use environment::Environment;
 pub use light::{AreaLight, Light, PointLight};
 pub use load::{Loaded, load};
 pub use material::{Material, MaterialId};
@@ -60,6 +62,9 @@ pub struct RenderSettings {
     pub max_depth: u32,
     /// The integrator's settings the scene file gives (`[integrator]`).
     pub integrator: IntegratorSettings,
+    /// Hide the emitters the camera sees directly (Mitsuba's integrators'
+    /// `hide_emitters`); their reflections stay.
+    pub hide_emitters: bool,
 }
 
 /// The integrator's settings a scene file may carry (TOML `[integrator]`),
@@ -107,6 +112,7 @@ impl Default for RenderSettings {
             spp: 1,
             max_depth: 8,
             integrator: IntegratorSettings::default(),
+            hide_emitters: false,
         }
     }
 }

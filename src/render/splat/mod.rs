@@ -418,7 +418,7 @@ pub fn splat_scheduled(
 }
 
 /// The root triangles: every specular triangle, per light (a lobe's roots
-/// behind it carry nothing).
+/// behind it, and a spot's outside its cone, carry nothing).
 fn roots(world: &World) -> Vec<(usize, u32)> {
     let scene = world.scene;
     (0..world.lights.len())
@@ -429,7 +429,7 @@ fn roots(world: &World) -> Vec<(usize, u32)> {
                 .enumerate()
                 .filter(move |(_, t)| {
                     scene.materials[t.material as usize].is_specular()
-                        && (world.lights[li].normal.is_none()
+                        && (world.lights[li].normal.is_none() && world.lights[li].spot.is_none()
                             || !world.lights[li].beam_flux(&t.p).is_black())
                 })
                 .map(move |(ti, _)| (li, ti as u32))

@@ -82,6 +82,12 @@ pub fn export_mitsuba(
     if let Some(d) = options.max_depth {
         let _ = writeln!(w, "        <integer name=\"max_depth\" value=\"{d}\"/>");
     }
+    if scene.render.hide_emitters {
+        let _ = writeln!(
+            w,
+            "        <boolean name=\"hide_emitters\" value=\"true\"/>"
+        );
+    }
     let _ = writeln!(w, "    </integrator>");
     sensor(w, scene, options);
     let mut textures = Vec::new();
@@ -107,7 +113,44 @@ pub fn export_mitsuba(
             );
             let _ = writeln!(w, "    </shape>");
         }
+        if let Light::Environment(e) = l {
+            environment(w, e, &mesh_dir, &mesh_dir_name, &mut textures)?;
+            continue;
+        }
         let Light::Point(l) = l else { continue };
+        if let Some(spot) = &l.spot {
+            let a = spot.axis;
+            let up = if a.x.abs() < 0.9 {
+                Vec3::x()
+            } else {
+                Vec3::y()
+            };
+            let _ = writeln!(w, "    <emitter type=\"spot\">");
+            let _ = writeln!(
+                w,
+                "        <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>",
+                v3(&l.position),
+                v3(&(l.position + a)),
+                v3(&up)
+            );
+            let _ = writeln!(
+                w,
+                "        <rgb name=\"intensity\" value=\"{}\"/>",
+                rgb(&l.intensity)
+            );
+            let _ = writeln!(
+                w,
+                "        <float name=\"cutoff_angle\" value=\"{:?}\"/>",
+                spot.cutoff.to_degrees()
+            );
+            let _ = writeln!(
+                w,
+                "        <float name=\"beam_width\" value=\"{:?}\"/>",
+                spot.beam.to_degrees()
+            );
+            let _ = writeln!(w, "    </emitter>");
+            continue;
+        }
         let _ = writeln!(w, "    <emitter type=\"point\">");
         let _ = writeln!(
             w,
@@ -225,6 +268,55 @@ fn sensor(w: &mut String, scene: &Scene, options: &ExportOptions) {
 }
 
 /// Where a material's image files go: the meshes' folder.
+/// The environment: `constant` with its radiance, or `envmap` with its
+/// image copied beside the meshes, its `scale` and rotation.
+fn environment(
+    w: &mut String,
+    e: &crate::scene::Environment,
+    dir: &Path,
+    dir_name: &str,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), Error> {
+    match &e.radiance {
+        Texture::Bitmap { image, scale, .. } => {
+            let file = image
+                .path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "envmap.exr".into());
+            let target = dir.join(&file);
+            if !written.contains(&target) {
+                std::fs::copy(&image.path, &target).map_err(|e| Error::io(&target, e))?;
+                written.push(target);
+            }
+            let [c0, c1, c2] = e.to_world;
+            let _ = writeln!(w, "    <emitter type=\"envmap\">");
+            let _ = writeln!(
+                w,
+                "        <string name=\"filename\" value=\"{}/{}\"/>",
+                xml_escape(dir_name),
+                xml_escape(&file)
+            );
+            let _ = writeln!(w, "        <float name=\"scale\" value=\"{scale:?}\"/>");
+            let _ = writeln!(
+                w,
+                "        <transform name=\"to_world\"><matrix value=\"{:?} {:?} {:?} 0 {:?} {:?} {:?} 0 {:?} {:?} {:?} 0 0 0 0 1\"/></transform>",
+                c0.x, c1.x, c2.x, c0.y, c1.y, c2.y, c0.z, c1.z, c2.z
+            );
+        }
+        t => {
+            let _ = writeln!(w, "    <emitter type=\"constant\">");
+            let _ = writeln!(
+                w,
+                "        <rgb name=\"radiance\" value=\"{}\"/>",
+                rgb(&t.mean())
+            );
+        }
+    }
+    let _ = writeln!(w, "    </emitter>");
+    Ok(())
+}
+
 struct Assets<'a> {
     dir: &'a Path,
     name: &'a str,

@@ -89,10 +89,21 @@ pub fn load_scene(path: &Path, options: &MitsubaOptions) -> Result<Loaded, Error
     let m = options.area_light_points.max(1);
     for light in &mut loaded.scene.lights {
         if let crate::scene::Light::Area(a) = light
-            && a.sphere.is_none()
             && a.points.len() != m as usize
         {
-            *a = crate::scene::AreaLight::new(a.name.clone(), a.triangles.clone(), a.radiance, m);
+            *a = match a.sphere {
+                Some((c, r)) => crate::scene::AreaLight::sphere(
+                    a.name.clone(),
+                    a.triangles.clone(),
+                    a.radiance,
+                    c,
+                    r,
+                    m,
+                ),
+                None => {
+                    crate::scene::AreaLight::new(a.name.clone(), a.triangles.clone(), a.radiance, m)
+                }
+            };
         }
     }
     Ok(loaded)
@@ -145,8 +156,29 @@ fn load_document(
             "texture" => {}
             "shape" => b.shape(&mut cx, el, &ids)?,
             "emitter" => {
-                if let Some(l) = emitters::point_light(&mut cx, el)? {
-                    b.scene_lights.push(crate::scene::Light::Point(l));
+                if let Some(t) = emitters::top_level(&mut cx, el)? {
+                    let l = match t {
+                        emitters::TopLevel::Light(l) => *l,
+                        emitters::TopLevel::Directional {
+                            direction,
+                            irradiance,
+                        } => {
+                            b.directional
+                                .push((b.scene_lights.len(), direction, irradiance));
+                            crate::scene::Light::Point(crate::scene::PointLight::isotropic(
+                                crate::math::Vec3::zeros(),
+                                irradiance,
+                            ))
+                        }
+                    };
+                    if matches!(l, crate::scene::Light::Environment(_))
+                        && b.scene_lights
+                            .iter()
+                            .any(|l| matches!(l, crate::scene::Light::Environment(_)))
+                    {
+                        return Err(el.err("a second environment emitter"));
+                    }
+                    b.scene_lights.push(l);
                 }
             }
             "integrator" => integrator = Some(el),
@@ -186,6 +218,26 @@ fn load_document(
     }
     if !b.meshes.iter().any(|m| m.texcoords) {
         b.texcoords = Vec::new();
+    }
+    // The environment's flux is bounded over the sphere holding the scene.
+    let bounds = b
+        .triangles
+        .iter()
+        .fold(crate::math::Aabb::EMPTY, |a, t| a.union(&t.bounds()));
+    let (center, radius) = if bounds.is_empty() {
+        (crate::math::Vec3::zeros(), 1.0)
+    } else {
+        (bounds.center(), (0.5 * bounds.diagonal()).max(1e-9))
+    };
+    for l in &mut b.scene_lights {
+        if let crate::scene::Light::Environment(e) = l {
+            e.radius = radius;
+        }
+    }
+    for &(i, direction, irradiance) in &b.directional {
+        b.scene_lights[i] = crate::scene::Light::Point(emitters::directional_light(
+            direction, irradiance, center, radius,
+        ));
     }
     let scene = Scene {
         triangles: b.triangles,
@@ -239,12 +291,14 @@ fn read_integrator(
             )));
         }
     };
+    if let Some(h) = p.bool(cx, "hide_emitters")? {
+        render.hide_emitters = h;
+    }
     if KNOWN.contains(&p.kind()) {
         p.finish(
             cx,
             &[
                 "rr_depth",
-                "hide_emitters",
                 "samples_per_pass",
                 "timeout",
                 "shading_samples",
@@ -325,6 +379,9 @@ struct Builder {
     /// Material of each bsdf element already converted, by (file, line).
     by_element: HashMap<(String, usize), MaterialId>,
     default_diffuse: Option<MaterialId>,
+    /// The directional lights: their index in `scene_lights`, direction
+    /// and irradiance, placed once the scene's extent is known.
+    directional: Vec<(usize, crate::math::Vec3, crate::math::Rgb)>,
 }
 
 impl Builder {
