@@ -244,9 +244,15 @@ pub fn light_trace_exact(
                             stream,
                             &mut out,
                         ),
-                        Light::Area(area) => {
-                            trace_area_batch(world, options, area, batches, stream, &mut out)
-                        }
+                        Light::Area(area) => trace_area_batch(
+                            world,
+                            options,
+                            area,
+                            specular_box,
+                            batches,
+                            stream,
+                            &mut out,
+                        ),
                         // (The light tracer does not trace the environment.)
                         Light::Environment(_) => {}
                     }
@@ -365,16 +371,44 @@ fn trace_batch(
 /// One batch of photons from an area emitter, sampled exactly: points
 /// uniform by area, directions cosine-distributed about the normal (the
 /// grid of the batch stratifies the directions), each photon the flux
-/// `pi L A / N` of the `N` traced.
+/// `pi L A / N` of the `N` traced. Aimed (`aim`: photons that count only
+/// after a specular vertex), the directions are uniform over the cone of
+/// the specular objects' bounding sphere seen from the point instead, of
+/// solid angle `Omega_p`, each photon `L cos(theta) A Omega_p / N` (zero
+/// behind the emitter): no photon is spent where no specular object is.
 fn trace_area_batch(
     world: &World,
     options: &ReferenceOptions,
     light: &AreaLight,
+    aim: Option<Aabb>,
     batches: u64,
     stream: u64,
     out: &mut Vec<(u32, Rgb)>,
 ) {
-    let flux = light.radiance * (std::f64::consts::PI * light.area() / (batches * BATCH) as Float);
+    let n = (batches * BATCH) as Float;
+    if let Some(target) = aim.filter(|b| !b.is_empty()) {
+        let area = light.area();
+        trace_stratified(world, options, stream, out, &mut |rng, w| {
+            let (p, normal) = light.point_at([rng.uniform(), rng.uniform()])?;
+            let (axis, cos_max) = emission_cone(p, Some(target));
+            let cos_t = 1.0 - w[0] * (1.0 - cos_max);
+            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+            let phi = std::f64::consts::TAU * w[1];
+            let dir = Frame::from_normal(axis).to_world(Vec3::new(
+                sin_t * phi.cos(),
+                sin_t * phi.sin(),
+                cos_t,
+            ));
+            let c = normal.dot(&dir);
+            if c <= 0.0 {
+                return None;
+            }
+            let omega = std::f64::consts::TAU * (1.0 - cos_max);
+            Some((Ray::new(p, dir), light.radiance * (c * area * omega / n)))
+        });
+        return;
+    }
+    let flux = light.radiance * (std::f64::consts::PI * light.area() / n);
     // Tracing every path, the emitter is seen too: each photon's origin
     // connects to the camera, the emission a Lambertian reflection of the
     // photon's flux (`L = Phi / (pi A)`), as Mitsuba's `ptracer` does.
