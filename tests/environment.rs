@@ -195,3 +195,75 @@ fn an_envmap_is_seen_at_mitsubas_coordinates_also_after_export() {
         }
     }
 }
+
+#[test]
+fn a_suns_light_is_sampled_by_its_radiance() {
+    // A 32 x 16 map: a dim sky of 0.1 and a one-texel sun of 2000 (its
+    // bilinear footprint 2 x 2 texels, 40 degrees from the zenith). The
+    // floor's irradiance, E = int L(w) cos(theta) dw over the upper
+    // hemisphere, by a fine quadrature of the map's own lookups against the
+    // direct light's estimates at 64 points: their mean within 1%, each
+    // within 10% (cosine-weighted directions would meet the sun about once
+    // in two estimates).
+    let d = tempfile::tempdir().unwrap();
+    let (w, h) = (32usize, 16usize);
+    let sun = (5usize, 3usize);
+    exr::prelude::write_rgb_file(d.path().join("sun.exr"), w, h, |x, y| {
+        if (x, y) == sun {
+            (2000.0, 1800.0, 1500.0)
+        } else {
+            (0.1, 0.1, 0.1)
+        }
+    })
+    .unwrap();
+    let env = r#"<emitter type="envmap"><string name="filename" value="sun.exr"/></emitter>"#;
+    let s = load(
+        &format!("{FLOOR}\n{env}"),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.0, 0.0, 0.0),
+        &d,
+    );
+    let Some(pathcuts::scene::Light::Environment(e)) = s.lights.first() else {
+        panic!("no environment")
+    };
+    // The quadrature: 2048 x 1024 cells of the map's square, each
+    // 2 pi^2 sin(theta) du dv of solid angle.
+    let (n, m) = (2048, 1024);
+    let mut want = 0.0;
+    for j in 0..m {
+        let v = (j as Float + 0.5) / m as Float;
+        for i in 0..n {
+            let u = (i as Float + 0.5) / n as Float;
+            let dir = e.direction([u, v]);
+            if dir.y > 0.0 {
+                let sin = (std::f64::consts::PI * v).sin();
+                want += e.radiance(dir).0[0] * dir.y * 2.0 * std::f64::consts::PI.powi(2) * sin
+                    / (n * m) as Float;
+            }
+        }
+    }
+    let world = World::new(&s);
+    let mut got = Vec::new();
+    for k in 0..64 {
+        let p = Vec3::new(0.01 * k as Float, 0.0, 0.0);
+        let from = p + Vec3::new(0.0, 0.5, 0.3);
+        let ray = Ray::new(from, (p - from).normalize());
+        let hit = world.intersect(&ray).unwrap();
+        let fc = hit.facing(ray.dir);
+        let dp = DiffusePoint {
+            hit,
+            wo: -fc.d,
+            ng: fc.ng,
+            ns: fc.ns,
+            albedo: Rgb::ONE,
+            depth: 0,
+        };
+        got.push(direct_light(&world, &dp).0[0] * std::f64::consts::PI);
+    }
+    let mean = got.iter().sum::<Float>() / got.len() as Float;
+    eprintln!("sun: E {mean:.4} vs quadrature {want:.4}");
+    assert!((mean / want - 1.0).abs() < 0.01, "{mean} vs {want}");
+    for g in &got {
+        assert!((g / want - 1.0).abs() < 0.1, "one estimate {g} vs {want}");
+    }
+}

@@ -246,10 +246,34 @@ pub const ENVIRONMENT_SAMPLES: u32 = 64;
 /// L(w_i) V(w_i)`), those below the geometric horizon counting zero. A
 /// direction is visible when its ray leaves the scene (the area emitters
 /// do not block it).
+///
+/// A map ([`Environment::importance`]) is sampled by its radiance instead:
+/// `E = 1/N sum_i L(w_i) cos(theta_s) V(w_i) / pdf(w_i)`, the density's
+/// weights bounding `L / pdf` (no firefly from a small bright sun that
+/// cosine-weighted directions would meet rarely).
 pub fn environment_irradiance(world: &World, env: &Environment, dp: &DiffusePoint) -> Rgb {
     let (s, t) = super::indirect::stream_of(dp, SEED ^ 0xe4);
     let mut rng = Pcg32::new(s, t);
     let shift = (rng.next_u32(), rng.next_u32());
+    if let Some(imp) = &env.importance {
+        let mut e = Rgb::ZERO;
+        for i in 0..ENVIRONMENT_SAMPLES {
+            let (u0, u1) = sobol_02(i, shift);
+            let (uv, pdf_uv) = imp.sample([u0, u1]);
+            let wi = env.direction(uv);
+            let sin = (std::f64::consts::PI * uv[1]).sin();
+            let cos = wi.dot(&dp.ns);
+            if cos <= 0.0 || wi.dot(&dp.ng) <= 0.0 || sin <= 0.0 || pdf_uv <= 0.0 {
+                continue;
+            }
+            let ray = world.spawn(dp.hit.p, dp.ng, wi);
+            if !world.bvh.occluded(&world.scene.triangles, &ray) {
+                let pdf = pdf_uv / (2.0 * std::f64::consts::PI * std::f64::consts::PI * sin);
+                e += env.radiance(wi) * (cos / pdf);
+            }
+        }
+        return e / Float::from(ENVIRONMENT_SAMPLES);
+    }
     let frame = Frame::from_normal(dp.ns);
     let mut e = Rgb::ZERO;
     for i in 0..ENVIRONMENT_SAMPLES {

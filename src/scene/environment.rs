@@ -26,6 +26,8 @@ pub struct Environment {
     pub to_world: [Vec3; 3],
     /// The radius of a sphere holding the scene (for its flux).
     pub radius: Float,
+    /// A map's density for sampling directions by their radiance.
+    pub importance: Option<std::sync::Arc<Importance>>,
 }
 
 impl Environment {
@@ -37,6 +39,7 @@ impl Environment {
             to_local: [Vec3::x(), Vec3::y(), Vec3::z()],
             to_world: [Vec3::x(), Vec3::y(), Vec3::z()],
             radius: 1.0,
+            importance: None,
         }
     }
 
@@ -51,8 +54,10 @@ impl Environment {
         // (A rotation's inverse is its transpose: the rows of the inverse
         // are the columns.)
         let to_local = to_world;
+        let importance = Some(std::sync::Arc::new(Importance::new(&image)));
         Environment {
             name,
+            importance,
             radiance: Texture::Bitmap {
                 image,
                 filter: Filter::Bilinear,
@@ -80,6 +85,16 @@ impl Environment {
         let u = v.x.atan2(-v.z) * (0.5 * std::f64::consts::FRAC_1_PI);
         let t = (v.y / len).clamp(-1.0, 1.0).acos() * std::f64::consts::FRAC_1_PI;
         [u - u.floor(), t]
+    }
+
+    /// The unit world direction of Mitsuba's coordinates `uv` (the inverse
+    /// of [`Self::uv`]): `phi = 2 pi u`, `theta = pi v`, local `(sin theta
+    /// sin phi, cos theta, -sin theta cos phi)`.
+    pub fn direction(&self, uv: [Float; 2]) -> Vec3 {
+        let (phi, theta) = (std::f64::consts::TAU * uv[0], std::f64::consts::PI * uv[1]);
+        let (st, ct) = theta.sin_cos();
+        let local = Vec3::new(st * phi.sin(), ct, -st * phi.cos());
+        self.to_world[0] * local.x + self.to_world[1] * local.y + self.to_world[2] * local.z
     }
 
     /// The radiance seen along the direction of travel `d` (any length).
@@ -112,6 +127,112 @@ impl Environment {
     pub fn flux(&self) -> Rgb {
         self.max_radiance()
             * (std::f64::consts::PI * std::f64::consts::PI * self.radius * self.radius)
+    }
+}
+
+/// A piecewise-constant density over a latitude-longitude map's texels
+/// for sampling directions by radiance (pbrt-v4's `ImageInfiniteLight`
+/// does the same): texel `(i, j)` weighs the largest luminance of the 3 x 3
+/// texels around it (the bilinear lookup blends them in) times `sin(theta)`
+/// at its row's centre (the map's area element), plus `1e-3` of the mean
+/// weight, so that every direction with radiance has density. A sample's
+/// density over the unit square is its texel's weight over the mean; over
+/// solid angle that divided by `2 pi^2 sin(theta)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Importance {
+    width: usize,
+    height: usize,
+    /// The texels' weights, row by row.
+    weight: Vec<Float>,
+    /// The cumulative sums of the rows' weights.
+    rows: Vec<Float>,
+    /// Per row, the cumulative sums of its texels' weights.
+    cols: Vec<Float>,
+    /// The mean weight.
+    mean: Float,
+}
+
+impl Importance {
+    /// The density of `image`'s map.
+    pub fn new(image: &crate::scene::texture::Bitmap) -> Self {
+        let (w, h) = (image.width as usize, image.height as usize);
+        let lum = |x: usize, y: usize| {
+            let t = image.texels[y * w + x];
+            0.2126 * Float::from(t[0]) + 0.7152 * Float::from(t[1]) + 0.0722 * Float::from(t[2])
+        };
+        let mut weight = vec![0.0; w * h];
+        for y in 0..h {
+            let sin = (std::f64::consts::PI * (y as Float + 0.5) / h as Float).sin();
+            for x in 0..w {
+                let mut m: Float = 0.0;
+                for dy in [-1i64, 0, 1] {
+                    let yy = (y as i64 + dy).rem_euclid(h as i64) as usize;
+                    for dx in [-1i64, 0, 1] {
+                        let xx = (x as i64 + dx).rem_euclid(w as i64) as usize;
+                        m = m.max(lum(xx, yy));
+                    }
+                }
+                weight[y * w + x] = m * sin;
+            }
+        }
+        let mean0 = weight.iter().sum::<Float>() / (w * h) as Float;
+        let floor = if mean0 > 0.0 { 1e-3 * mean0 } else { 1.0 };
+        for v in &mut weight {
+            *v += floor;
+        }
+        let mut cols = Vec::with_capacity(w * h);
+        let mut rows = Vec::with_capacity(h);
+        let mut total = 0.0;
+        for y in 0..h {
+            let mut s = 0.0;
+            for x in 0..w {
+                s += weight[y * w + x];
+                cols.push(s);
+            }
+            total += s;
+            rows.push(total);
+        }
+        Importance {
+            width: w,
+            height: h,
+            mean: total / (w * h) as Float,
+            weight,
+            rows,
+            cols,
+        }
+    }
+
+    /// The map's coordinates for the uniform numbers `u`, with their
+    /// density over the unit square: a row by its weight, a texel in it by
+    /// its weight, a uniform point in the texel.
+    pub fn sample(&self, u: [Float; 2]) -> ([Float; 2], Float) {
+        let total = *self.rows.last().unwrap_or(&1.0);
+        let target = u[1] * total;
+        let y = self
+            .rows
+            .partition_point(|&c| c <= target)
+            .min(self.height - 1);
+        let before = if y > 0 { self.rows[y - 1] } else { 0.0 };
+        let row = &self.cols[y * self.width..(y + 1) * self.width];
+        let in_row = row[self.width - 1];
+        let fy = ((target - before) / in_row).clamp(0.0, 1.0);
+        let t = u[0] * in_row;
+        let x = row.partition_point(|&c| c <= t).min(self.width - 1);
+        let left = if x > 0 { row[x - 1] } else { 0.0 };
+        let wx = self.weight[y * self.width + x];
+        let fx = ((t - left) / wx).clamp(0.0, 1.0);
+        let uv = [
+            (x as Float + fx) / self.width as Float,
+            (y as Float + fy) / self.height as Float,
+        ];
+        (uv, wx / self.mean)
+    }
+
+    /// The density over the unit square at `uv` (of [`Self::sample`]).
+    pub fn pdf(&self, uv: [Float; 2]) -> Float {
+        let x = ((uv[0] * self.width as Float) as usize).min(self.width - 1);
+        let y = ((uv[1] * self.height as Float) as usize).min(self.height - 1);
+        self.weight[y * self.width + x] / self.mean
     }
 }
 
