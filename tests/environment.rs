@@ -5,8 +5,11 @@
 //! - under a square roof the floor's irradiance is `pi L` less `L` times
 //!   the roof's projected solid angle (Lambert's formula);
 //! - a latitude-longitude map is looked up at Mitsuba's coordinates: the
-//!   camera looking at a texel's centre sees that texel, also after the
-//!   emitter's rotation and after an export to Mitsuba 3 and back.
+//!   camera looking at a texel's place (Mitsuba 3's `envmap`: column `i`
+//!   at `u = (i + 1/2) / w`, row `j` at `v = j / (h - 1)`) sees that texel,
+//!   also after the emitter's rotation and after an export and back;
+//! - a small sun in a map is sampled by its radiance (the floor's
+//!   irradiance against a quadrature of the map).
 
 use pathcuts::math::{Float, Ray, Rgb, Vec3};
 use pathcuts::render::integrator::{DiffusePoint, direct_light};
@@ -133,9 +136,9 @@ fn a_roof_shades_the_floor_by_its_projected_solid_angle() {
     }
 }
 
-/// A 4 x 2 linear EXR whose texel `(i, j)` is `(i, j, 1)` plus one.
+/// A 4 x 3 linear EXR whose texel `(i, j)` is `(i + 1, j + 1, 2)`.
 fn texels(path: &std::path::Path) {
-    exr::prelude::write_rgb_file(path, 4, 2, |x, y| (x as f32 + 1.0, y as f32 + 1.0, 2.0)).unwrap();
+    exr::prelude::write_rgb_file(path, 4, 3, |x, y| (x as f32 + 1.0, y as f32 + 1.0, 2.0)).unwrap();
 }
 
 /// Mitsuba's direction (in the emitter's frame) of the map's `(u, v)`.
@@ -162,9 +165,16 @@ fn an_envmap_is_seen_at_mitsubas_coordinates_also_after_export() {
         let env = format!(
             r#"<emitter type="envmap"><string name="filename" value="sky.exr"/><float name="scale" value="0.5"/>{rotation}</emitter>"#
         );
+        // Mitsuba's texel (i, j) at u = (i + 1/2) / w, v = j / (h - 1):
+        // the middle row is the horizon, the others the poles.
         for i in 0..4 {
-            for j in 0..2 {
-                let mut dir = direction((i as Float + 0.5) / 4.0, (j as Float + 0.5) / 2.0);
+            for j in 0..3 {
+                let mut dir = direction((i as Float + 0.5) / 4.0, j as Float / 2.0);
+                if j != 1 {
+                    // (At a pole every column meets: the row's texels
+                    // blended as Mitsuba blends them, not one texel.)
+                    continue;
+                }
                 if turn.is_some() {
                     // A right-handed turn by 90 degrees about y: x -> -z.
                     dir = Vec3::new(dir.z, dir.y, -dir.x);
@@ -177,7 +187,7 @@ fn an_envmap_is_seen_at_mitsubas_coordinates_also_after_export() {
                     "texel ({i}, {j}), turned {}: {got:?} vs {want:?}",
                     turn.is_some()
                 );
-                if i == 1 && j == 0 {
+                if i == 1 {
                     let out = d.path().join(format!("out{}", turn.is_some()));
                     std::fs::create_dir_all(&out).unwrap();
                     pathcuts::scene::mitsuba::export_mitsuba(

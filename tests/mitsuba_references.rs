@@ -71,3 +71,12 @@ fn closed_box_renders_as_mitsuba_renders_it() {
 fn glass_slab_over_a_floor_renders_as_mitsuba_renders_it() {
     check("slab");
 }
+
+/// A floor and a box under a rotated, scaled latitude-longitude map with a
+/// sun (Mitsuba's `path`, made by `bench/mitsuba/environment.py`): the
+/// envmap's coordinates, where its texels sit (texel centres a half texel
+/// off in both axes gave a bias of -1.7%), its rotation and scale.
+#[test]
+fn an_environment_map_lights_as_in_mitsuba() {
+    check("env");
+}

@@ -5,10 +5,10 @@
 //! the texel of a latitude-longitude image at Mitsuba's coordinates of the
 //! direction in the emitter's frame (`v = to_world^-1 d`, `y` up):
 //! `u = atan2(v_x, -v_z) / (2 pi)` (wrapped to `[0, 1)`), `v = acos(v_y) /
-//! pi`, row 0 at the top, looked up bilinearly with the bitmap texture's
-//! repeat (Mitsuba's envmap puts its texels' centres half a texel apart
-//! from these and clamps at the poles: the two differ by at most a texel's
-//! variation), times `scale`.
+//! pi`, row 0 at the top, looked up bilinearly as Mitsuba 3's `envmap`
+//! looks it up (`eval_spectrum`): column `i` at `u = (i + 1/2) / w`,
+//! periodic in `u`; row `j` at `v = j / (h - 1)`, so that the first and the
+//! last rows are the poles; times `scale`.
 
 use crate::math::{Float, Rgb, Vec3};
 use crate::scene::texture::{Filter, Texture, UvMap, Wrap};
@@ -100,7 +100,7 @@ impl Environment {
     /// The radiance seen along the direction of travel `d` (any length).
     pub fn radiance(&self, d: Vec3) -> Rgb {
         match &self.radiance {
-            Texture::Constant(c) => *c,
+            Texture::Bitmap { image, scale, .. } => map_lookup(image, self.uv(d)) * *scale,
             t => t.eval(self.uv(d)),
         }
     }
@@ -128,6 +128,26 @@ impl Environment {
         self.max_radiance()
             * (std::f64::consts::PI * std::f64::consts::PI * self.radius * self.radius)
     }
+}
+
+/// The bilinear lookup of a latitude-longitude map at `uv` (the module
+/// docs): `x = (u - 1/(2w)) w` wrapped, `y = v (h - 1)`.
+fn map_lookup(image: &crate::scene::texture::Bitmap, uv: [Float; 2]) -> Rgb {
+    let (w, h) = (image.width as usize, image.height as usize);
+    let texel = |x: usize, y: usize| {
+        let t = image.texels[y * w + x];
+        Rgb::new(t[0].into(), t[1].into(), t[2].into())
+    };
+    let u = uv[0] - 0.5 / w as Float;
+    let x = (u - u.floor()) * w as Float;
+    let y = uv[1].clamp(0.0, 1.0) * (h.max(2) - 1) as Float;
+    let i0 = (x.floor() as usize).min(w - 1);
+    let j0 = (y.floor() as usize).min(h.saturating_sub(2));
+    let (fx, fy) = (x - i0 as Float, (y - j0 as Float).clamp(0.0, 1.0));
+    let (i1, j1) = ((i0 + 1) % w, (j0 + 1).min(h - 1));
+    let top = texel(i0, j0) * (1.0 - fx) + texel(i1, j0) * fx;
+    let bottom = texel(i0, j1) * (1.0 - fx) + texel(i1, j1) * fx;
+    top * (1.0 - fy) + bottom * fy
 }
 
 /// A piecewise-constant density over a latitude-longitude map's texels
