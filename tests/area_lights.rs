@@ -11,10 +11,9 @@
 
 mod common;
 
-use pathcuts::math::{Float, Ray, Rgb, Vec3};
+use pathcuts::math::{Float, Rgb, Vec3};
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
 use pathcuts::render::compare::compare;
-use pathcuts::render::integrator::{DiffusePoint, direct_light};
 use pathcuts::render::reference::{ReferenceOptions, light_trace_halves};
 use pathcuts::render::splat::SplatOptions;
 use pathcuts::render::{self, RenderOptions, World};
@@ -73,26 +72,9 @@ fn scene(emitter: &str) -> (tempfile::TempDir, Scene) {
 /// its own rotation of the light's samples).
 fn irradiance(world: &World, from: Vec3, x: Vec3) -> Float {
     (0..64)
-        .map(|k| irradiance_once(world, from + Vec3::x() * (1e-3 * k as Float), x))
+        .map(|k| common::direct_irradiance(world, from + Vec3::x() * (1e-3 * k as Float), x))
         .sum::<Float>()
         / 64.0
-}
-
-/// One estimate of [`irradiance`].
-fn irradiance_once(world: &World, from: Vec3, x: Vec3) -> Float {
-    let ray = Ray::new(from, (x - from).normalize());
-    let hit = world.intersect(&ray).unwrap();
-    assert!((hit.p - x).norm() < 1e-9, "{:?} vs {x:?}", hit.p);
-    let fc = hit.facing(ray.dir);
-    let dp = DiffusePoint {
-        hit,
-        wo: -fc.d,
-        ng: fc.ng,
-        ns: fc.ns,
-        albedo: Rgb::ONE,
-        depth: 0,
-    };
-    direct_light(world, &dp).0[0] * std::f64::consts::PI
 }
 
 fn check_floor(name: &str, s: &Scene, poly: &[Vec3]) {

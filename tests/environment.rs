@@ -11,8 +11,9 @@
 //! - a small sun in a map is sampled by its radiance (the floor's
 //!   irradiance against a quadrature of the map).
 
-use pathcuts::math::{Float, Ray, Rgb, Vec3};
-use pathcuts::render::integrator::{DiffusePoint, direct_light};
+mod common;
+
+use pathcuts::math::{Float, Rgb, Vec3};
 use pathcuts::render::{self, RenderOptions, World};
 use pathcuts::scene::Scene;
 use pathcuts::scene::light::projected_solid_angle;
@@ -117,18 +118,7 @@ fn a_roof_shades_the_floor_by_its_projected_solid_angle() {
         let mut sum = 0.0;
         for k in 0..64 {
             let from = Vec3::new(x + 1e-3 * k as Float, 0.5, 0.3);
-            let ray = Ray::new(from, (p - from).normalize());
-            let hit = world.intersect(&ray).unwrap();
-            let fc = hit.facing(ray.dir);
-            let dp = DiffusePoint {
-                hit,
-                wo: -fc.d,
-                ng: fc.ng,
-                ns: fc.ns,
-                albedo: Rgb::ONE,
-                depth: 0,
-            };
-            sum += direct_light(&world, &dp).0[0] * std::f64::consts::PI;
+            sum += common::direct_irradiance(&world, from, p);
         }
         let got = sum / 64.0;
         eprintln!("roof: x = {x}: E {got:.6} vs {want:.6}");
@@ -257,18 +247,7 @@ fn a_suns_light_is_sampled_by_its_radiance() {
     for k in 0..64 {
         let p = Vec3::new(0.01 * k as Float, 0.0, 0.0);
         let from = p + Vec3::new(0.0, 0.5, 0.3);
-        let ray = Ray::new(from, (p - from).normalize());
-        let hit = world.intersect(&ray).unwrap();
-        let fc = hit.facing(ray.dir);
-        let dp = DiffusePoint {
-            hit,
-            wo: -fc.d,
-            ng: fc.ng,
-            ns: fc.ns,
-            albedo: Rgb::ONE,
-            depth: 0,
-        };
-        got.push(direct_light(&world, &dp).0[0] * std::f64::consts::PI);
+        got.push(common::direct_irradiance(&world, from, p));
     }
     let mean = got.iter().sum::<Float>() / got.len() as Float;
     eprintln!("sun: E {mean:.4} vs quadrature {want:.4}");

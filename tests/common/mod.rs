@@ -71,3 +71,25 @@ pub fn pathcuts_ok(args: &[&str]) -> std::process::Output {
     );
     out
 }
+
+/// The irradiance the renderer's direct light gives (albedo 1: `E = pi
+/// L_o`) at the point `x` seen by a ray from `from` (which must hit it).
+pub fn direct_irradiance(
+    world: &pathcuts::render::World,
+    from: pathcuts::math::Vec3,
+    x: pathcuts::math::Vec3,
+) -> pathcuts::math::Float {
+    let ray = pathcuts::math::Ray::new(from, (x - from).normalize());
+    let hit = world.intersect(&ray).unwrap();
+    assert!((hit.p - x).norm() < 1e-9, "{:?} vs {x:?}", hit.p);
+    let fc = hit.facing(ray.dir);
+    let dp = pathcuts::render::integrator::DiffusePoint {
+        hit,
+        wo: -fc.d,
+        ng: fc.ng,
+        ns: fc.ns,
+        albedo: pathcuts::math::Rgb::ONE,
+        depth: 0,
+    };
+    pathcuts::render::integrator::direct_light(world, &dp).0[0] * std::f64::consts::PI
+}
