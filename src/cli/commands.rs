@@ -267,7 +267,7 @@ pub fn info(a: InfoArgs) -> Result<()> {
                 outln!(
                     "  environment '{}': {}, largest radiance ({}, {}, {}) W/(m^2 sr); direct and indirect light only (no caustics)",
                     e.name,
-                    if e.radiance.varies() {
+                    if e.importance().is_some() {
                         "a latitude-longitude map"
                     } else {
                         "constant"

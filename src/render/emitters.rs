@@ -27,7 +27,7 @@ use crate::math::{Float, Frame, Pcg32, Ray, Rgb, Vec3};
 use crate::scene::{AreaLight, Environment, Light, Scene, Triangle};
 
 use super::integrator::DiffusePoint;
-use super::sampling::sobol_02;
+use super::sampling::{sobol_02, uniform_cone};
 use super::world::World;
 
 /// The area emitters of a scene, for camera paths to meet.
@@ -165,14 +165,7 @@ pub fn sample_towards(a: &AreaLight, x: Vec3, u: [Float; 3]) -> Option<EmitterSa
         let cos_max = (1.0 - sin2).max(0.0).sqrt();
         // 1 - cos(theta_max), without cancellation for a small sphere.
         let omega_over = sin2 / (1.0 + cos_max);
-        let cos_t = 1.0 - u[0] * omega_over;
-        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-        let phi = std::f64::consts::TAU * u[1];
-        let wi = Frame::from_normal(dc / d).to_world(Vec3::new(
-            sin_t * phi.cos(),
-            sin_t * phi.sin(),
-            cos_t,
-        ));
+        let wi = uniform_cone(&Frame::from_normal(dc / d), omega_over, [u[0], u[1]]);
         let ray = Ray::new(x, wi);
         // (At the cone's rim the ray grazes: the tangent point.)
         let t = sphere_hit(&ray, c, r).map_or(d * cos_max, |h| h.0);
@@ -255,7 +248,7 @@ pub fn environment_irradiance(world: &World, env: &Environment, dp: &DiffusePoin
     let (s, t) = super::indirect::stream_of(dp, SEED ^ 0xe4);
     let mut rng = Pcg32::new(s, t);
     let shift = (rng.next_u32(), rng.next_u32());
-    if let Some(imp) = &env.importance {
+    if let Some(imp) = env.importance() {
         let mut e = Rgb::ZERO;
         for i in 0..ENVIRONMENT_SAMPLES {
             let (u0, u1) = sobol_02(i, shift);

@@ -356,11 +356,8 @@ fn trace_batch(
     let frame = Frame::from_normal(axis);
     let solid_angle = 2.0 * std::f64::consts::PI * (1.0 - cos_max);
     let share = solid_angle / (batches * BATCH) as Float;
-    trace_stratified(world, options, stream, out, &mut |_, [u1, u2]| {
-        let cos_t = 1.0 - u1 * (1.0 - cos_max);
-        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-        let phi = 2.0 * std::f64::consts::PI * u2;
-        let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
+    trace_stratified(world, options, stream, out, &mut |_, u| {
+        let dir = super::sampling::uniform_cone(&frame, 1.0 - cos_max, u);
         Some((
             Ray::new(light.position, dir),
             light.intensity_towards(dir) * share,
@@ -391,14 +388,7 @@ fn trace_area_batch(
         trace_stratified(world, options, stream, out, &mut |rng, w| {
             let (p, normal) = light.point_at([rng.uniform(), rng.uniform()])?;
             let (axis, cos_max) = emission_cone(p, Some(target));
-            let cos_t = 1.0 - w[0] * (1.0 - cos_max);
-            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            let phi = std::f64::consts::TAU * w[1];
-            let dir = Frame::from_normal(axis).to_world(Vec3::new(
-                sin_t * phi.cos(),
-                sin_t * phi.sin(),
-                cos_t,
-            ));
+            let dir = super::sampling::uniform_cone(&Frame::from_normal(axis), 1.0 - cos_max, w);
             let c = normal.dot(&dir);
             if c <= 0.0 {
                 return None;

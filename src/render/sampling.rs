@@ -1,6 +1,6 @@
 //! The fixed, stratified pattern of sub-pixel sample positions.
 
-use crate::math::Float;
+use crate::math::{Float, Frame, Vec3};
 
 /// The van der Corput radical inverse of `i` in base 2.
 pub fn radical_inverse_2(i: u32) -> Float {
@@ -54,6 +54,18 @@ pub fn pass_offset(p: u32) -> (Float, Float) {
     const A1: Float = 0.754_877_666_246_692_8; // 1 / phi_2
     const A2: Float = 0.569_840_290_998_053_3; // 1 / phi_2^2
     ((p as Float * A1).fract(), (p as Float * A2).fract())
+}
+
+/// A direction uniform over the cone about `frame.n` whose `1 -
+/// cos(theta_max)` is `one_minus_cos` (given, so that a narrow cone keeps
+/// its digits), for the uniform numbers `u`: `cos(theta) = 1 - u_0 (1 -
+/// cos(theta_max))`, `phi = 2 pi u_1`; density `1 / (2 pi (1 -
+/// cos(theta_max)))`.
+pub fn uniform_cone(frame: &Frame, one_minus_cos: Float, u: [Float; 2]) -> Vec3 {
+    let cos_t = 1.0 - u[0] * one_minus_cos;
+    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    let phi = std::f64::consts::TAU * u[1];
+    frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t))
 }
 
 #[cfg(test)]

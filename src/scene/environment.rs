@@ -11,23 +11,40 @@
 //! last rows are the poles; times `scale`.
 
 use crate::math::{Float, Rgb, Vec3};
-use crate::scene::texture::{Filter, Texture, UvMap, Wrap};
+use std::sync::Arc;
+
+use crate::scene::texture::Bitmap;
+
+/// What the environment sends.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Sky {
+    /// The same radiance from every direction (`constant`).
+    Constant(Rgb),
+    /// A latitude-longitude map times `scale` (`envmap`), with its density
+    /// for sampling directions by radiance.
+    Map {
+        /// The texels.
+        image: Arc<Bitmap>,
+        /// A factor of every lookup.
+        scale: Float,
+        /// The density ([`Importance`]).
+        importance: Arc<Importance>,
+    },
+}
 
 /// Radiance from infinitely far away.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Environment {
     /// The name it was loaded from (an id or the image's file).
     pub name: String,
-    /// The radiance: a constant, or a bitmap over Mitsuba's (u, v).
-    pub radiance: Texture,
-    /// The rows of the emitter's world-to-local rotation.
-    pub to_local: [Vec3; 3],
-    /// The columns of its local-to-world rotation (for the export).
+    /// The radiance.
+    pub sky: Sky,
+    /// The columns of the emitter's local-to-world rotation (their dot
+    /// products with a world direction are its local coordinates: a
+    /// rotation's inverse is its transpose).
     pub to_world: [Vec3; 3],
     /// The radius of a sphere holding the scene (for its flux).
     pub radius: Float,
-    /// A map's density for sampling directions by their radiance.
-    pub importance: Option<std::sync::Arc<Importance>>,
 }
 
 impl Environment {
@@ -35,48 +52,42 @@ impl Environment {
     pub fn constant(name: String, l: Rgb) -> Self {
         Environment {
             name,
-            radiance: Texture::Constant(l),
-            to_local: [Vec3::x(), Vec3::y(), Vec3::z()],
+            sky: Sky::Constant(l),
             to_world: [Vec3::x(), Vec3::y(), Vec3::z()],
             radius: 1.0,
-            importance: None,
         }
     }
 
     /// A latitude-longitude map of `image` times `scale`, under the
     /// rotation whose columns are `to_world`.
-    pub fn map(
-        name: String,
-        image: std::sync::Arc<crate::scene::texture::Bitmap>,
-        scale: Float,
-        to_world: [Vec3; 3],
-    ) -> Self {
-        // (A rotation's inverse is its transpose: the rows of the inverse
-        // are the columns.)
-        let to_local = to_world;
-        let importance = Some(std::sync::Arc::new(Importance::new(&image)));
+    pub fn map(name: String, image: Arc<Bitmap>, scale: Float, to_world: [Vec3; 3]) -> Self {
+        let importance = Arc::new(Importance::new(&image));
         Environment {
             name,
-            importance,
-            radiance: Texture::Bitmap {
+            sky: Sky::Map {
                 image,
-                filter: Filter::Bilinear,
-                wrap: Wrap::Repeat,
-                to_uv: UvMap::IDENTITY,
                 scale,
+                importance,
             },
-            to_local,
             to_world,
             radius: 1.0,
+        }
+    }
+
+    /// The density of a map's directions; `None` for a constant sky.
+    pub fn importance(&self) -> Option<&Importance> {
+        match &self.sky {
+            Sky::Map { importance, .. } => Some(importance),
+            Sky::Constant(_) => None,
         }
     }
 
     /// Mitsuba's coordinates of the direction `d` (any length).
     pub fn uv(&self, d: Vec3) -> [Float; 2] {
         let v = Vec3::new(
-            self.to_local[0].dot(&d),
-            self.to_local[1].dot(&d),
-            self.to_local[2].dot(&d),
+            self.to_world[0].dot(&d),
+            self.to_world[1].dot(&d),
+            self.to_world[2].dot(&d),
         );
         let len = v.norm();
         if len == 0.0 || !len.is_finite() {
@@ -99,16 +110,17 @@ impl Environment {
 
     /// The radiance seen along the direction of travel `d` (any length).
     pub fn radiance(&self, d: Vec3) -> Rgb {
-        match &self.radiance {
-            Texture::Bitmap { image, scale, .. } => map_lookup(image, self.uv(d)) * *scale,
-            t => t.eval(self.uv(d)),
+        match &self.sky {
+            Sky::Constant(c) => *c,
+            Sky::Map { image, scale, .. } => map_lookup(image, self.uv(d)) * *scale,
         }
     }
 
     /// The largest radiance of any direction (a bound, per channel).
     pub fn max_radiance(&self) -> Rgb {
-        match &self.radiance {
-            Texture::Bitmap { image, scale, .. } => {
+        match &self.sky {
+            Sky::Constant(c) => *c,
+            Sky::Map { image, scale, .. } => {
                 let mut m = [0.0f32; 3];
                 for t in &image.texels {
                     for (a, &v) in m.iter_mut().zip(t) {
@@ -117,7 +129,6 @@ impl Environment {
                 }
                 Rgb::new(m[0].into(), m[1].into(), m[2].into()) * *scale
             }
-            t => t.mean(),
         }
     }
 
@@ -132,7 +143,7 @@ impl Environment {
 
 /// The bilinear lookup of a latitude-longitude map at `uv` (the module
 /// docs): `x = (u - 1/(2w)) w` wrapped, `y = v (h - 1)`.
-fn map_lookup(image: &crate::scene::texture::Bitmap, uv: [Float; 2]) -> Rgb {
+fn map_lookup(image: &Bitmap, uv: [Float; 2]) -> Rgb {
     let (w, h) = (image.width as usize, image.height as usize);
     let texel = |x: usize, y: usize| {
         let t = image.texels[y * w + x];
@@ -174,7 +185,7 @@ pub struct Importance {
 
 impl Importance {
     /// The density of `image`'s map.
-    pub fn new(image: &crate::scene::texture::Bitmap) -> Self {
+    pub fn new(image: &Bitmap) -> Self {
         let (w, h) = (image.width as usize, image.height as usize);
         let lum = |x: usize, y: usize| {
             let t = image.texels[y * w + x];

@@ -29,6 +29,24 @@ use crate::math::{Float, Rgb, Vec3};
 use crate::scene::light::Spot;
 use crate::scene::{AreaLight, Environment, Light, PointLight, Triangle};
 
+/// The spectrum parameter `name` of emitter `el` (`None` when absent),
+/// finite and not negative.
+fn spectrum(
+    cx: &mut Ctx<'_>,
+    el: &Element,
+    p: &Props<'_>,
+    name: &str,
+) -> Result<Option<Rgb>, Error> {
+    let Some(e) = p.get(name) else {
+        return Ok(None);
+    };
+    let c = color(cx, e)?;
+    if !(c.is_finite() && c.0.iter().all(|&v| v >= 0.0)) {
+        return Err(el.err(format!("{name} {c:?} must be finite and >= 0")));
+    }
+    Ok(Some(c))
+}
+
 /// A top-level emitter as read.
 pub enum TopLevel {
     /// A light as it is.
@@ -92,13 +110,7 @@ pub fn top_level(cx: &mut Ctx<'_>, el: &Element) -> Result<Option<TopLevel>, Err
                     "directional emitter: direction {direction:?} has no length"
                 )));
             }
-            let irradiance = match p.get("irradiance") {
-                Some(e) => color(cx, e)?,
-                None => Rgb::ONE,
-            };
-            if !(irradiance.is_finite() && irradiance.0.iter().all(|&v| v >= 0.0)) {
-                return Err(el.err(format!("irradiance {irradiance:?} must be finite and >= 0")));
-            }
+            let irradiance = spectrum(cx, el, &p, "irradiance")?.unwrap_or(Rgb::ONE);
             p.finish(cx, &["sampling_weight", "medium"])?;
             cx.warn(
                 el,
@@ -131,13 +143,7 @@ pub fn top_level(cx: &mut Ctx<'_>, el: &Element) -> Result<Option<TopLevel>, Err
 fn environment(cx: &mut Ctx<'_>, el: &Element, p: &Props<'_>) -> Result<Environment, Error> {
     let name = el.attr("id").unwrap_or(p.kind()).to_string();
     let env = if p.kind() == "constant" {
-        let radiance = match p.get("radiance") {
-            Some(e) => color(cx, e)?,
-            None => Rgb::ONE,
-        };
-        if !(radiance.is_finite() && radiance.0.iter().all(|&v| v >= 0.0)) {
-            return Err(el.err(format!("radiance {radiance:?} must be finite and >= 0")));
-        }
+        let radiance = spectrum(cx, el, p, "radiance")?.unwrap_or(Rgb::ONE);
         p.finish(cx, &["sampling_weight", "medium"])?;
         Environment::constant(name, radiance)
     } else {
@@ -207,13 +213,7 @@ fn spot_light(cx: &mut Ctx<'_>, el: &Element, p: &Props<'_>) -> Result<PointLigh
     if !(len.is_finite() && len > 0.0) {
         return Err(el.err("spot emitter: to_world maps +z to nothing"));
     }
-    let intensity = match p.get("intensity") {
-        Some(e) => color(cx, e)?,
-        None => Rgb::ONE,
-    };
-    if !(intensity.is_finite() && intensity.0.iter().all(|&v| v >= 0.0)) {
-        return Err(el.err(format!("intensity {intensity:?} must be finite and >= 0")));
-    }
+    let intensity = spectrum(cx, el, p, "intensity")?.unwrap_or(Rgb::ONE);
     let cutoff = p.float(cx, "cutoff_angle")?.unwrap_or(20.0);
     let beam = p.float(cx, "beam_width")?.unwrap_or(0.75 * cutoff);
     if !(cutoff > 0.0 && cutoff <= 180.0 && beam >= 0.0 && beam <= cutoff) {
@@ -245,13 +245,7 @@ fn point_light(cx: &mut Ctx<'_>, el: &Element, p: &Props<'_>) -> Result<Option<P
         (None, Some(t)) => t.point(&Vec3::zeros()),
         (None, None) => Vec3::zeros(),
     };
-    let intensity = match p.get("intensity") {
-        Some(e) => color(cx, e)?,
-        None => Rgb::ONE,
-    };
-    if !(intensity.is_finite() && intensity.0.iter().all(|&v| v >= 0.0)) {
-        return Err(el.err(format!("intensity {intensity:?} must be finite and >= 0")));
-    }
+    let intensity = spectrum(cx, el, p, "intensity")?.unwrap_or(Rgb::ONE);
     p.finish(cx, &["sampling_weight", "medium"])?;
     Ok(Some(PointLight::isotropic(position, intensity)))
 }
@@ -277,13 +271,8 @@ pub fn area_light(
         )?;
         return Ok(None);
     }
-    let radiance = match p.get("radiance") {
-        Some(e) => color(cx, e)?,
-        None => return Err(el.err("area emitter needs a radiance")),
-    };
-    if !(radiance.is_finite() && radiance.0.iter().all(|&v| v >= 0.0)) {
-        return Err(el.err(format!("radiance {radiance:?} must be finite and >= 0")));
-    }
+    let radiance =
+        spectrum(cx, el, &p, "radiance")?.ok_or_else(|| el.err("area emitter needs a radiance"))?;
     p.finish(cx, &["sampling_weight", "medium"])?;
     let area: Float = tris.iter().map(Triangle::area).sum();
     if area == 0.0 {

@@ -30,6 +30,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::math::{Rgb, Vec3};
+use crate::scene::environment::Sky;
 use crate::scene::texture::{Filter, Texture, UvMap, Wrap};
 use crate::scene::{FovAxis, Light, Material, Scene};
 
@@ -277,8 +278,8 @@ fn environment(
     dir_name: &str,
     written: &mut Vec<PathBuf>,
 ) -> Result<(), Error> {
-    match &e.radiance {
-        Texture::Bitmap { image, scale, .. } => {
+    match &e.sky {
+        Sky::Map { image, scale, .. } => {
             let file = image
                 .path
                 .file_name()
@@ -304,13 +305,9 @@ fn environment(
                 c0.x, c1.x, c2.x, c0.y, c1.y, c2.y, c0.z, c1.z, c2.z
             );
         }
-        t => {
+        Sky::Constant(c) => {
             let _ = writeln!(w, "    <emitter type=\"constant\">");
-            let _ = writeln!(
-                w,
-                "        <rgb name=\"radiance\" value=\"{}\"/>",
-                rgb(&t.mean())
-            );
+            let _ = writeln!(w, "        <rgb name=\"radiance\" value=\"{}\"/>", rgb(c));
         }
     }
     let _ = writeln!(w, "    </emitter>");
