@@ -36,7 +36,7 @@ fn path_traced(scene: &Scene, settings: &Indirect, spp: u32) -> Film {
                 let (dx, dy) = sampling::pixel_sample(s, spp);
                 let ray = cam.ray(x as Float + dx, y as Float + dy);
                 sum += integrator::radiance(&world, &ray, &path, &mut |dp| {
-                    indirect::path_traced(&world, dp, settings)
+                    indirect::path_traced(&world, dp, settings, None)
                 });
             }
             *film.get_mut(x, y) = sum / spp as Float;

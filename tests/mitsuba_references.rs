@@ -23,7 +23,10 @@ use common::pathcuts_ok as run;
 use pathcuts::render::compare::compare;
 use pathcuts::render::output::read_exr;
 
-fn check(name: &str) {
+/// The scene `name` rendered with `args` (the default's flags that keep it
+/// to what Mitsuba's integrator renders, or to a test's time) against its
+/// reference.
+fn check_with(name: &str, args: &[&str]) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/mitsuba_refs")
         .join(name);
@@ -36,17 +39,18 @@ fn check(name: &str) {
     let at = |f: &str| -> PathBuf { tmp.path().join(f) };
     let s = scene.to_str().unwrap();
     let render = |seed: &str, out: &str| {
-        run(&[
+        let out = at(out);
+        let mut all = vec![
             "render",
             s,
-            "--camera-specular-depth",
-            "0",
             "--indirect-seed",
             seed,
             "--exr",
-            at(out).to_str().unwrap(),
-        ]);
-        read_exr(&at(out)).unwrap()
+            out.to_str().unwrap(),
+        ];
+        all.extend_from_slice(args);
+        run(&all);
+        read_exr(&out).unwrap()
     };
     let (a, b) = (render("1", "a.exr"), render("2", "b.exr"));
     let own_noise = compare(&a, &b, 0.0).unwrap().relmse / 2.0;
@@ -60,6 +64,11 @@ fn check(name: &str) {
     let bound = 2.0 * (mitsuba_noise + own_noise);
     assert!(m.relmse < bound, "{name}: relMSE {} > {bound}", m.relmse);
     assert!(m.bias.abs() < 0.01, "{name}: bias {}", m.bias);
+}
+
+/// [`check_with`] the camera's own bounces off, what `ptracer` renders.
+fn check(name: &str) {
+    check_with(name, &["--camera-specular-depth", "0"]);
 }
 
 #[test]
@@ -79,4 +88,16 @@ fn glass_slab_over_a_floor_renders_as_mitsuba_renders_it() {
 #[test]
 fn an_environment_map_lights_as_in_mitsuba() {
     check("env");
+}
+
+/// The pool seen from above under a sphere light (Mitsuba's `path`): the
+/// floor is seen only through the water, so nearly all of its light is
+/// caustics gathered behind the camera's bounce and, a third of the image,
+/// caustics that land and reflect on before they leave through the water
+/// (the caustic photon map; without it the bias was -35%); the sphere is
+/// seen in the water. The caustics see the sphere as 16 points here, for
+/// time (the default's 64 in BENCHMARKS.md).
+#[test]
+fn a_pool_seen_from_above_under_a_sphere_light_renders_as_in_mitsuba() {
+    check_with("pool", &["--area-light-points", "16"]);
 }

@@ -6,8 +6,13 @@
 #
 #     bash bench/mitsuba/references.sh [SECONDS_PER_HALF [NAME...]]
 #
-# SECONDS_PER_HALF defaults to 150; NAMEs (box, slab) pick references
-# (default: all).
+# SECONDS_PER_HALF defaults to 150; NAMEs (box, slab, pool) pick
+# references (default: all).
+#
+# `pool` is the shipped pool seen from above with every chain to its
+# depth, its point light made a sphere of radius 0.5 of the same
+# intensity (radiance I / (pi r^2)), judged by Mitsuba's `path` (`ptracer`
+# cannot see the floor through the water).
 #
 # PC=path/to/pathcuts uses that binary instead of building one.
 #
@@ -29,20 +34,39 @@ make_ref() {
   dir="tests/mitsuba_refs/$name"
   rm -rf "$dir"
   mkdir -p "$dir"
+  # Every chain to the depth, not the shipped scene's own.
+  sed -i '/^chains = /d' "$tmp"/*.toml
   # Mitsuba's max_depth 8: the scenes' six specular vertices, the diffuse
   # one and the camera.
   "$pc" export "$tmp"/*.toml --mitsuba "$dir/scene.xml" --mitsuba-max-depth 8 > /dev/null
+  if [ "$name" = pool ]; then
+    python3 - "$dir/scene.xml" <<'PY'
+import math, re, sys
+path = sys.argv[1]
+s = open(path).read()
+m = re.search(r'<emitter type="point">\s*<point name="position" value="([^"]*)"/>\s*'
+              r'<rgb name="intensity" value="([^,"]*)[^"]*"/>\s*</emitter>', s)
+r = 0.5
+radiance = float(m.group(2)) / (math.pi * r * r)
+sphere = (f'<shape type="sphere"><point name="center" value="{m.group(1)}"/>'
+          f'<float name="radius" value="{r}"/><emitter type="area">'
+          f'<rgb name="radiance" value="{radiance}"/></emitter></shape>')
+s = s.replace(m.group(0), sphere).replace('type="ptracer"', 'type="path"')
+open(path, "w").write(s)
+PY
+  fi
   sed -i 's/name="width" value="[0-9]*"/name="width" value="64"/; s/name="height" value="[0-9]*"/name="height" value="64"/' "$dir/scene.xml"
   (cd bench/mitsuba && ../.venv/bin/python references.py "$root/$dir/scene.xml" \
     --seconds "$seconds" --out "$root/$dir/reference.exr" --json "$root/$dir/reference.json")
   rm -rf "$tmp"
 }
 shift || true
-names="${*:-box slab}"
+names="${*:-box slab pool}"
 for name in $names; do
   case "$name" in
     box) make_ref box box --resolution 12 ;;
     slab) make_ref slab wavy-slab --triangles 2000 --seed 7 ;;
-    *) echo "unknown reference '$name' (box, slab)" >&2; exit 2 ;;
+    pool) make_ref pool pool --resolution 16 ;;
+    *) echo "unknown reference '$name' (box, slab, pool)" >&2; exit 2 ;;
   esac
 done

@@ -120,14 +120,18 @@ pub fn image_bytes(w: u32, h: u32, films: u64) -> u64 {
     w as u64 * h as u64 * (24 * films + 12)
 }
 
-/// Photon tuples: at most every emitted photon is stored, `12 + 8k` bytes
-/// for a chain of `k` vertices (`tuples::photons`), plus its grid cell
-/// entry (4 bytes), per light and chain.
+/// Photon tuples: the chains of a family are traced together
+/// ([`crate::tuples::photons::families`]) and a photon lands after one of
+/// them at most, so at most every photon emitted for a family is stored,
+/// `12 + 8k` bytes for the family's longest chain of `k` vertices
+/// (`tuples::photons`), plus its grid cell entry (4 bytes), per light.
 pub fn photon_bytes(photons: u64, lights: usize, chains: &[ChainType]) -> u64 {
-    chains
+    crate::tuples::photons::families(chains)
         .iter()
-        .filter(|c| !c.is_empty())
-        .map(|c| photons.saturating_mul(16 + 8 * c.len() as u64))
+        .map(|f| {
+            let k = f.iter().map(|&c| chains[c].len()).max().unwrap_or(0) as u64;
+            photons.saturating_mul(16 + 8 * k)
+        })
         .fold(0u64, u64::saturating_add)
         .saturating_mul(lights as u64)
 }
@@ -167,7 +171,13 @@ mod tests {
             photon_bytes(1 << 20, 1, std::slice::from_ref(&tt)),
             32 << 20
         );
-        assert_eq!(photon_bytes(1 << 20, 2, &[tt, t30]), 2 * ((32 + 256) << 20));
+        // (One family: a photon lands after one of them.)
+        assert_eq!(
+            photon_bytes(1 << 20, 2, &[tt.clone(), t30]),
+            2 * (256 << 20)
+        );
+        let rt: ChainType = "RT".parse().unwrap();
+        assert_eq!(photon_bytes(1 << 20, 1, &[rt, tt]), 2 * (32 << 20));
         assert_eq!(photon_bytes(u64::MAX, 4, &["T".parse().unwrap()]), u64::MAX);
     }
 }

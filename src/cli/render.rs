@@ -397,6 +397,12 @@ pub fn render(a: RenderArgs) -> Result<()> {
             }
         );
     }
+    if stats.caustic_map_photons > 0 {
+        eprintln!(
+            "indirect light behind camera bounces: a caustic photon map of {} landings (caustics that reflect on diffusely)",
+            stats.caustic_map_photons
+        );
+    }
     if let Some(u) = &stats.ungathered {
         eprintln!(
             "behind camera bounces: {} chains not gathered ({:.2}% of the caustics' landed flux: about that share of the caustics seen through the camera's bounces is missing)",
@@ -437,6 +443,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             "edge_pixels": stats.edge_pixels,
             "edge_rays": stats.edge_rays,
             "indirect_photons": stats.indirect_photons,
+            "caustic_map_photons": stats.caustic_map_photons,
             "indirect_diffuse": stats.indirect_diffuse,
             "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
             "stage_thread_seconds": {

@@ -364,7 +364,7 @@ pub(crate) fn diffuse(
         .as_ref()
         .filter(|_| options.adaptive.is_some())
     {
-        l += super::indirect::path_traced(world, dp, i);
+        l += super::indirect::path_traced(world, dp, i, options.caustic_map.as_deref());
     }
     l
 }

@@ -55,6 +55,7 @@
 use crate::math::{Float, Pcg32, Rgb};
 use crate::transport::{self, Carried};
 
+use super::caustic_map::CausticMap;
 use super::integrator::{self, DiffusePoint};
 use super::world::World;
 
@@ -212,7 +213,7 @@ pub(crate) fn integrate_tile(
                 let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
                 let ray = cam.ray(x as Float + dx, y as Float + dy);
                 sum += integrator::radiance(world, &ray, &path, &mut |dp| {
-                    path_traced(world, dp, &one)
+                    path_traced(world, dp, &one, options.caustic_map.as_deref())
                 });
             }
             out[i] += sum / n as Float;
@@ -240,7 +241,12 @@ pub(crate) fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
 /// The mean of `settings.paths` paths from `dp` (black when the camera
 /// path has used every vertex): the indirect light whose vertex next to
 /// the light is diffuse.
-pub fn path_traced(world: &World, dp: &DiffusePoint, settings: &Indirect) -> Rgb {
+pub fn path_traced(
+    world: &World,
+    dp: &DiffusePoint,
+    settings: &Indirect,
+    map: Option<&CausticMap>,
+) -> Rgb {
     // x_1 is vertex depth + 1; a further diffuse vertex needs one more.
     let used = dp.depth + 1;
     let photons_here = dp.depth == 0 && settings.diffuse == DiffuseBy::Photons;
@@ -249,16 +255,27 @@ pub fn path_traced(world: &World, dp: &DiffusePoint, settings: &Indirect) -> Rgb
     }
     let (seed, stream) = stream_of(dp, settings.seed);
     let mut rng = Pcg32::new(seed, stream);
+    // Behind the camera's bounces the caustics that land and reflect on
+    // come from the map (the light tracer's reach the points seen directly).
+    let map = map.filter(|_| dp.depth > 0);
     let mut sum = Rgb::ZERO;
     for _ in 0..settings.paths {
-        sum += path(world, dp, used, settings.max_vertices, &mut rng);
+        sum += path(world, dp, used, settings.max_vertices, map, &mut rng);
     }
     sum / settings.paths as Float
 }
 
 /// One path from `dp` (its `used` vertices so far): the sum of its
-/// throughput times the direct light at each diffuse point it reaches.
-fn path(world: &World, dp: &DiffusePoint, mut used: u32, max: u32, rng: &mut Pcg32) -> Rgb {
+/// throughput times the direct light at each diffuse point it reaches,
+/// and the caustic radiance of `map` there.
+fn path(
+    world: &World,
+    dp: &DiffusePoint,
+    mut used: u32,
+    max: u32,
+    map: Option<&CausticMap>,
+    rng: &mut Pcg32,
+) -> Rgb {
     let mut at = *dp;
     let mut beta = Rgb::ONE;
     let mut sum = Rgb::ZERO;
@@ -325,6 +342,9 @@ fn path(world: &World, dp: &DiffusePoint, mut used: u32, max: u32, rng: &mut Pcg
             break;
         };
         sum += beta * integrator::direct_light(world, &next);
+        if let Some(map) = map {
+            sum += beta * map.radiance(&next, max - used);
+        }
         if used >= max {
             break;
         }

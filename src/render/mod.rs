@@ -6,6 +6,7 @@
 
 pub mod adaptive;
 pub mod albedo;
+pub mod caustic_map;
 pub mod caustics;
 pub mod compare;
 pub mod direct_edges;
@@ -84,6 +85,10 @@ pub struct RenderOptions {
     /// neighbouring pixels across tiles, so a part of several must leave
     /// it off (the command line refuses the pair).
     pub part: Part,
+    /// The caustic photon map of the indirect light behind the camera's
+    /// bounces ([`caustic_map`]); the render builds it where it is needed,
+    /// so `None` here unless given.
+    pub caustic_map: Option<Arc<caustic_map::CausticMap>>,
 }
 
 impl RenderOptions {
@@ -121,6 +126,7 @@ impl Default for RenderOptions {
             direct_edges: None,
             splat: None,
             part: Part::WHOLE,
+            caustic_map: None,
         }
     }
 }
@@ -172,6 +178,9 @@ pub struct RenderStats {
     /// Photons per light light-traced for the indirect light
     /// ([`integrators::IndirectLight`]).
     pub indirect_photons: u64,
+    /// Landings stored in the caustic photon map ([`caustic_map`]; 0: none
+    /// built).
+    pub caustic_map_photons: u64,
     /// The estimator that took the indirect light whose vertex next to the
     /// light is diffuse, at the points seen directly ([`indirect::resolve`]).
     pub indirect_diffuse: Option<indirect::DiffuseBy>,
@@ -250,8 +259,32 @@ pub fn render_scheduled(
         }
         _ => options,
     };
+    let mapped;
+    // (A replay of a render stopped in its setup draws nothing.)
+    let replays_setup = schedule.until.is_some_and(|u| u.setup);
+    let options = match caustic_map::wanted(world, options).filter(|_| !replays_setup) {
+        Some((photons, seed, max_vertices)) => {
+            let stop = || schedule.interrupted();
+            mapped = RenderOptions {
+                caustic_map: caustic_map::CausticMap::build_until(
+                    world,
+                    photons,
+                    seed,
+                    max_vertices,
+                    &stop,
+                )
+                .map(Arc::new),
+                ..options.clone()
+            };
+            &mapped
+        }
+        None => options,
+    };
     let mut film = exact_film(world);
-    let mut stats = RenderStats::default();
+    let mut stats = RenderStats {
+        caustic_map_photons: options.caustic_map.as_ref().map_or(0, |m| m.len() as u64),
+        ..Default::default()
+    };
     // The census runs once: the splat's beams and tail, and behind the
     // camera's own specular bounces the gather's chains (the major ones
     // where there are many: the tail's chains each bring under a per cent

@@ -192,7 +192,6 @@ pub fn light_trace_exact(
     progress: &(dyn Fn(u64) + Sync),
 ) -> (ExactFilm, ReferenceStats) {
     let start = std::time::Instant::now();
-    let scene = world.scene;
     let mut film = super::exact_film(world);
     let batches = options.photons.div_ceil(BATCH).max(1);
     // Photons that can only count after a specular interaction are aimed at
@@ -204,17 +203,11 @@ pub fn light_trace_exact(
             LaterLandings::None | LaterLandings::LightSpecular
         ) && cs.iter().all(|c| !c.0.is_empty())
     });
-    let specular_box = aimed.map(|_| {
-        scene
-            .triangles
-            .iter()
-            .filter(|t| scene.materials[t.material as usize].is_specular())
-            .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
-    });
-    // Unaimed, a point light outside the sphere holding the scene sends
-    // light into the scene only through its cone (a directional light's far
-    // point): photons outside it would hit nothing.
-    let bounds = scene.bounds();
+    let aims = Aims::of(world, aimed.is_some());
+    let wanted: Option<std::collections::HashSet<&[Interaction]>> = options
+        .chains
+        .as_ref()
+        .map(|cs| cs.iter().map(|c| c.0.as_slice()).collect());
     // The part's batches, dealt by index: under a time budget `photons`
     // is 2^40 (2^28 batches), too many to list.
     let owned = options.part.share_of(batches);
@@ -232,31 +225,13 @@ pub fn light_trace_exact(
             .par_iter()
             .map(|&b| {
                 let mut out = Vec::new();
-                for (li, light) in scene.lights.iter().enumerate() {
-                    let stream = b * scene.lights.len() as u64 + li as u64;
-                    match light {
-                        Light::Point(light) => trace_batch(
-                            world,
-                            options,
-                            light,
-                            emission_cone(light.position, specular_box.or(Some(bounds))),
-                            batches,
-                            stream,
-                            &mut out,
-                        ),
-                        Light::Area(area) => trace_area_batch(
-                            world,
-                            options,
-                            area,
-                            specular_box,
-                            batches,
-                            stream,
-                            &mut out,
-                        ),
-                        // (The light tracer does not trace the environment.)
-                        Light::Environment(_) => {}
+                let mut land = |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w| {
+                    // (`None`: a later landing, which `trace_paths` has checked.)
+                    if h.is_none_or(|h| wanted.as_ref().is_none_or(|w| w.contains(h))) {
+                        splat(world, p, ng, ns, wi, w, &mut out);
                     }
-                }
+                };
+                trace_lights(world, options, &aims, batches, b, &mut land);
                 progress(BATCH);
                 out
             })
@@ -341,6 +316,68 @@ pub fn light_trace_halves(
     (film, stats)
 }
 
+/// Where a batch's photons are aimed: the specular objects' box where
+/// only light after a specular vertex counts, else the scene's bounds (a
+/// point light outside the sphere holding the scene sends light into it
+/// only through that cone: photons outside it would hit nothing).
+pub(crate) struct Aims {
+    specular_box: Option<Aabb>,
+    bounds: Aabb,
+}
+
+impl Aims {
+    /// The aims of `world`'s photons, at its specular objects if `aimed`.
+    pub(crate) fn of(world: &World, aimed: bool) -> Self {
+        let scene = world.scene;
+        let specular_box = aimed.then(|| {
+            scene
+                .triangles
+                .iter()
+                .filter(|t| scene.materials[t.material as usize].is_specular())
+                .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
+        });
+        Aims {
+            specular_box,
+            bounds: scene.bounds(),
+        }
+    }
+}
+
+/// Batch `b` of `batches` from every light, each landing (its specular
+/// history, `None` for a landing after the first diffuse vertex, as
+/// `options.later` asks) handed to `land`; an area emitter's own points,
+/// when every photon is splatted, as later landings of their flux.
+pub(crate) fn trace_lights(
+    world: &World,
+    options: &ReferenceOptions,
+    aims: &Aims,
+    batches: u64,
+    b: u64,
+    land: &mut AnyLanding<'_>,
+) {
+    let lights = &world.scene.lights;
+    for (li, light) in lights.iter().enumerate() {
+        let stream = b * lights.len() as u64 + li as u64;
+        match light {
+            Light::Point(light) => {
+                let cone = emission_cone(light.position, aims.specular_box.or(Some(aims.bounds)));
+                trace_batch(world, options, light, cone, batches, stream, land)
+            }
+            Light::Area(area) => trace_area_batch(
+                world,
+                options,
+                area,
+                aims.specular_box,
+                batches,
+                stream,
+                land,
+            ),
+            // (The light tracer does not trace the environment.)
+            Light::Environment(_) => {}
+        }
+    }
+}
+
 /// One batch of photons from a point light into the cone `(axis,
 /// cos_max)`, uniform over its solid angle, each with the intensity
 /// towards its direction.
@@ -351,12 +388,12 @@ fn trace_batch(
     (axis, cos_max): (Vec3, Float),
     batches: u64,
     stream: u64,
-    out: &mut Vec<(u32, Rgb)>,
+    land: &mut AnyLanding<'_>,
 ) {
     let frame = Frame::from_normal(axis);
     let solid_angle = 2.0 * std::f64::consts::PI * (1.0 - cos_max);
     let share = solid_angle / (batches * BATCH) as Float;
-    trace_stratified(world, options, stream, out, &mut |_, u| {
+    trace_stratified(world, options, stream, land, &mut |_, u| {
         let dir = super::sampling::uniform_cone(&frame, 1.0 - cos_max, u);
         Some((
             Ray::new(light.position, dir),
@@ -380,12 +417,12 @@ fn trace_area_batch(
     aim: Option<Aabb>,
     batches: u64,
     stream: u64,
-    out: &mut Vec<(u32, Rgb)>,
+    land: &mut AnyLanding<'_>,
 ) {
     let n = (batches * BATCH) as Float;
     if let Some(target) = aim.filter(|b| !b.is_empty()) {
         let area = light.area();
-        trace_stratified(world, options, stream, out, &mut |rng, w| {
+        trace_stratified(world, options, stream, land, &mut |rng, w| {
             let (p, normal) = light.point_at([rng.uniform(), rng.uniform()])?;
             let (axis, cos_max) = emission_cone(p, Some(target));
             let dir = super::sampling::uniform_cone(&Frame::from_normal(axis), 1.0 - cos_max, w);
@@ -403,15 +440,17 @@ fn trace_area_batch(
     // connects to the camera, the emission a Lambertian reflection of the
     // photon's flux (`L = Phi / (pi A)`), as Mitsuba's `ptracer` does.
     let mut seen = Vec::new();
-    trace_stratified(world, options, stream, out, &mut |rng, w| {
+    trace_stratified(world, options, stream, land, &mut |rng, w| {
         let u = [rng.uniform(), rng.uniform()];
         let (p, dir, n) = light.sample(u, w)?;
         if options.chains.is_none() {
-            splat(world, &p, n, n, n, flux, &mut seen);
+            seen.push((p, n));
         }
         Some((Ray::new(p, dir), flux))
     });
-    out.extend(seen);
+    for (p, n) in seen {
+        land(None, &p, n, n, n, flux);
+    }
 }
 
 /// Turns a stratified point of the unit square (and, where it needs them,
@@ -426,14 +465,10 @@ fn trace_stratified(
     world: &World,
     options: &ReferenceOptions,
     stream: u64,
-    out: &mut Vec<(u32, Rgb)>,
+    land: &mut AnyLanding<'_>,
     emit: &mut Emit<'_>,
 ) {
     let mut rng = Pcg32::new(options.seed, stream);
-    let wanted: Option<std::collections::HashSet<&[Interaction]>> = options
-        .chains
-        .as_ref()
-        .map(|cs| cs.iter().map(|c| c.0.as_slice()).collect());
     let live = options
         .chains
         .as_ref()
@@ -450,12 +485,6 @@ fn trace_stratified(
             continue;
         };
         history.clear();
-        let land = &mut |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w| {
-            // (`None`: a later landing, which `trace_paths` has checked.)
-            if h.is_none_or(|h| wanted.as_ref().is_none_or(|w| w.contains(h))) {
-                splat(world, p, ng, ns, wi, w, out);
-            }
-        };
         match &live {
             Some(live) => trace_branching(
                 world,
@@ -519,7 +548,8 @@ pub(crate) fn trace_photon(
 
 /// A landing of [`trace_paths`]: the specular history of a first landing
 /// (`None` for a later one), then as [`Landing`].
-type AnyLanding<'a> = dyn FnMut(Option<&[Interaction]>, &Vec3, Vec3, Vec3, Vec3, Rgb) + 'a;
+pub(crate) type AnyLanding<'a> =
+    dyn FnMut(Option<&[Interaction]>, &Vec3, Vec3, Vec3, Vec3, Rgb) + 'a;
 
 /// [`trace_photon`], going on past the first diffuse vertex to the later
 /// landings `later` asks for (each handed to `land` with no history).

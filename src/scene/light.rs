@@ -185,8 +185,9 @@ pub struct AreaLight {
     pub triangles: Vec<Triangle>,
     /// Radiance, W/(m^2 sr).
     pub radiance: Rgb,
-    /// The stratified cosine-lobe points standing for it
-    /// ([`AreaLight::new`]), or its centre ([`AreaLight::sphere`]).
+    /// The points standing for it: stratified cosine lobes
+    /// ([`AreaLight::new`]), or isotropic points inside a sphere
+    /// ([`AreaLight::sphere`]).
     pub points: Vec<PointLight>,
     /// For a sphere: its centre and radius (`triangles` tessellate it).
     pub sphere: Option<(Vec3, Float)>,
@@ -234,11 +235,13 @@ impl AreaLight {
     }
 
     /// A sphere of `radius` at `center` emitting `radiance` outwards
-    /// (`triangles` tessellate it, for export), stood for by `m` cosine-lobe
-    /// points on the true sphere, each along its radial normal with
-    /// intensity `L 4 pi r^2 / m` (together the flux `pi L 4 pi r^2`): the
-    /// tessellation's stratified points ([`stratified_points`]) pushed out
-    /// radially, so that its shadows and caustics are soft as a sphere's.
+    /// (`triangles` tessellate it, for export), stood for by `m` isotropic
+    /// points of intensity `L pi r^2 / m` inside it ([`ball_points`]): from
+    /// every direction a Lambertian sphere is a disc of radiance `L`,
+    /// intensity `L pi r^2`, and these points project onto that disc
+    /// uniformly, so that together they carry the sphere's intensity
+    /// towards every direction exactly (cosine lobes on its surface do so
+    /// only as `m` grows) and its shadows and caustics are soft.
     pub fn sphere(
         name: String,
         triangles: Vec<Triangle>,
@@ -248,18 +251,14 @@ impl AreaLight {
         m: u32,
     ) -> Self {
         let m = m.max(1);
-        let area = 4.0 * std::f64::consts::PI * radius * radius;
-        let intensity = radiance * (area / m as Float);
-        let points = stratified_points(&triangles, m)
+        let intensity = radiance * (std::f64::consts::PI * radius * radius / m as Float);
+        let points = ball_points(m)
             .into_iter()
-            .filter_map(|(p, _)| {
-                let n = (p - center).try_normalize(0.0)?;
-                Some(PointLight {
-                    position: center + n * radius,
-                    intensity,
-                    normal: Some(n),
-                    spot: None,
-                })
+            .map(|q| PointLight {
+                position: center + q * radius,
+                intensity,
+                normal: None,
+                spot: None,
             })
             .collect();
         AreaLight {
@@ -481,6 +480,38 @@ pub fn stratified_points(tris: &[Triangle], m: u32) -> Vec<(Vec3, usize)> {
     out
 }
 
+/// `m` points of the unit ball whose projection onto any plane through
+/// its centre is uniform over the unit disc: volume density proportional
+/// to `1 / sqrt(1 - s^2)` at radius `s` (the chord through a point of the
+/// disc at distance `rho` then has weight `pi` whatever `rho`). With `s =
+/// sin t` the radial density is `sin^2 t` on `[0, pi/2]`, of distribution
+/// `(t - sin t cos t) / (pi / 2)`, inverted by bisection. Directions are a
+/// spherical Fibonacci set (Swinbank and Purser 2006), radii stratified by
+/// the base-2 radical inverse of the index, so that the two do not align.
+pub fn ball_points(m: u32) -> Vec<Vec3> {
+    let golden = (5.0_f64.sqrt() - 1.0) / 2.0;
+    (0..m)
+        .map(|i| {
+            let z = 1.0 - (2.0 * i as Float + 1.0) / m as Float;
+            let rho = (1.0 - z * z).max(0.0).sqrt();
+            let phi = std::f64::consts::TAU * (i as Float * golden).fract();
+            let dir = Vec3::new(rho * phi.cos(), rho * phi.sin(), z);
+            let u = (crate::render::sampling::radical_inverse_2(i) + 0.5 / m as Float).fract();
+            let cdf = |t: Float| (t - t.sin() * t.cos()) / std::f64::consts::FRAC_PI_2;
+            let (mut lo, mut hi) = (0.0, std::f64::consts::FRAC_PI_2);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if cdf(mid) < u {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            dir * (0.5 * (lo + hi)).sin()
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -492,6 +523,43 @@ mod tests {
             material: 0,
             mesh: 0,
         }
+    }
+
+    #[test]
+    fn ball_points_project_uniformly_onto_every_disc() {
+        // Projected along any axis, a uniform disc: the share within radius
+        // rho is rho^2, so the mean of rho^2 is 1/2 and of rho^4 is 1/3.
+        let pts = ball_points(4096);
+        assert!(pts.iter().all(|p| p.norm() <= 1.0));
+        for axis in [
+            Vec3::z(),
+            Vec3::x(),
+            Vec3::new(1.0, 2.0, -0.5).normalize(),
+            Vec3::new(-0.3, 0.1, 0.9).normalize(),
+        ] {
+            let rho2: Vec<Float> = pts
+                .iter()
+                .map(|p| (p - axis * p.dot(&axis)).norm_squared())
+                .collect();
+            let m2 = rho2.iter().sum::<Float>() / rho2.len() as Float;
+            let m4 = rho2.iter().map(|r| r * r).sum::<Float>() / rho2.len() as Float;
+            assert!((m2 - 0.5).abs() < 0.01, "{axis:?}: {m2}");
+            assert!((m4 - 1.0 / 3.0).abs() < 0.01, "{axis:?}: {m4}");
+            // Centred, too.
+            let c = pts.iter().fold(Vec3::zeros(), |s, p| s + p) / pts.len() as Float;
+            assert!(c.norm() < 0.01, "{c:?}");
+        }
+        // A sphere's points carry its intensity L pi r^2 in all.
+        let s = AreaLight::sphere(
+            "s".into(),
+            Vec::new(),
+            Rgb::splat(2.0),
+            Vec3::zeros(),
+            0.5,
+            16,
+        );
+        let total: Float = s.points.iter().map(|p| p.intensity.0[0]).sum();
+        assert!((total - 2.0 * std::f64::consts::PI * 0.25).abs() < 1e-12);
     }
 
     #[test]

@@ -513,7 +513,7 @@ fn default_radius(groups: &[PhotonGroup], per_point: Float) -> Float {
 /// after exactly one such chain, the one of its number of hits), all chains
 /// of only reflections, and every other chain alone; chain indices in order,
 /// empty chains left out.
-fn families(chains: &[ChainType]) -> Vec<Vec<usize>> {
+pub fn families(chains: &[ChainType]) -> Vec<Vec<usize>> {
     let uniform = |c: &ChainType, k: Interaction| c.0.iter().all(|&i| i == k);
     let mut out: Vec<Vec<usize>> = Vec::new();
     let (mut t, mut r): (Vec<usize>, Vec<usize>) = (Vec::new(), Vec::new());
