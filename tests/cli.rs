@@ -729,3 +729,45 @@ fn stats_report_the_chains_left_out_behind_camera_bounces() {
     assert!(s["ungathered"].is_null(), "{s}");
     assert!(!err.contains("behind camera bounces"), "{err}");
 }
+
+/// `--stats` accounts for every start of the solver: each is a solution
+/// or a rejection by reason, and the starts the restarts rescued are
+/// counted by the restart that did it.
+#[test]
+fn stats_count_every_start_by_how_it_ended() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("s.exr");
+    let stats = dir.path().join("s.json");
+    let o = pathcuts(&[
+        "render",
+        &scene("ring"),
+        "--size",
+        "16x16",
+        "--gather",
+        "--exr",
+        exr.to_str().unwrap(),
+        "--stats",
+        stats.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+    let solver = &s["solver"];
+    let n = |v: &serde_json::Value| v.as_u64().unwrap();
+    let sum = |v: &serde_json::Value| v.as_object().unwrap().values().map(n).sum::<u64>();
+    assert!(n(&solver["starts"]) > 0);
+    assert_eq!(
+        n(&solver["starts"]),
+        n(&solver["solutions"]) + sum(&solver["rejected"]),
+        "{solver}"
+    );
+    let rescued = solver["rescued"].as_object().unwrap();
+    for k in ["levenberg-marquardt", "walk", "walk-spread", "walk-back"] {
+        assert!(rescued.contains_key(k), "{solver}");
+    }
+    assert_eq!(sum(&solver["rescued"]), n(&solver["restarted"]), "{solver}");
+    // (A rescued root may still be a duplicate of one found before.)
+    assert!(
+        n(&solver["restarted"]) <= n(&solver["solutions"]) + n(&solver["rejected"]["duplicate"]),
+        "{solver}"
+    );
+}

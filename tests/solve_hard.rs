@@ -95,3 +95,120 @@ fn mixed_chains_of_every_length_converge() {
         );
     }
 }
+
+/// Solves each chain from its traced path with every barycentric moved by
+/// up to `off` (a photon's start: the photon lands near the path, not on
+/// it): how many equal the traced path.
+fn rate_near(chains: &[(Problem, Vec<[Float; 2]>)], off: Float, seed: u64) -> usize {
+    let mut rng = pathcuts::solve::testing::Rng::new(seed);
+    let mut ws = Workspace::new();
+    let mut matched = 0;
+    for (p, truth) in chains {
+        let o = SolveOptions {
+            solver: LeastSquares::Banded,
+            length_scale: p.extent(),
+            ..SolveOptions::default()
+        };
+        let init: Vec<[Float; 2]> = truth
+            .iter()
+            .map(|q| [q[0] + rng.range(-off, off), q[1] + rng.range(-off, off)])
+            .collect();
+        if let Ok(s) = ws.solve_from(p, &init, &o) {
+            let traced = p.points(truth);
+            if s.points
+                .iter()
+                .zip(&traced)
+                .all(|(a, b)| (a - b).norm() < 1e-7 * p.extent())
+            {
+                matched += 1;
+            }
+        }
+    }
+    matched
+}
+
+/// The families that stand for real meshes (perturbed interpolated
+/// normals, curved faces, a grazing entry, R and T mixed on curved faces),
+/// 2 to 30 vertices, 100 chains of each, on the reported seed (the tuning
+/// seed was 100 + k): from the centroid the default solver accepts a
+/// specular path for at least 99.5% (the traced one, or on curved mirrors
+/// another through the same triangles: such a chain has several), and
+/// from a photon's start (within 0.01 in each barycentric) it finds the
+/// traced path of at least 99.9%.
+#[test]
+fn real_mesh_chains_converge() {
+    let mut short: Vec<String> = Vec::new();
+    for family in Hard::MESHES {
+        let (mut accepted, mut traced, mut near, mut all) = (0, 0, 0, 0);
+        for k in [2usize, 3, 5, 10, 15, 30] {
+            let chains = hard_chains(200 + k as u64, k, family, 100);
+            let (ok, matched) = rate(&chains, Cost::default(), Method::default());
+            let n = rate_near(&chains, 0.01, k as u64);
+            println!(
+                "{} k = {k}: from the centroid {ok}/100 accepted ({matched} the traced path), from a photon {n}/100",
+                family.name()
+            );
+            accepted += ok;
+            traced += matched;
+            near += n;
+            all += chains.len();
+        }
+        println!(
+            "{}: from the centroid {accepted}/{all} ({traced} traced), from a photon {near}/{all}",
+            family.name()
+        );
+        if accepted * 1000 < 995 * all || near * 1000 < 999 * all {
+            short.push(format!(
+                "{}: {accepted}/{all} from the centroid, {near}/{all} from a photon",
+                family.name()
+            ));
+        }
+    }
+    assert!(short.is_empty(), "{short:?}");
+}
+
+/// The solver's counts account for every start: each ends a solution or a
+/// rejection, and the starts rescued by restarts are counted by restart.
+/// Chains with a grazing entry need them from the centroid.
+#[test]
+fn every_start_is_counted_by_how_it_ended() {
+    use pathcuts::solve::SolveStats;
+    use pathcuts::solve::method::Restart;
+    let mut ws = Workspace::new();
+    let mut stats = SolveStats::default();
+    for (p, _) in hard_chains(7, 10, Hard::Grazing, 100)
+        .iter()
+        .chain(&hard_chains(8, 30, Hard::NearTir, 100))
+    {
+        let o = SolveOptions {
+            solver: LeastSquares::Banded,
+            length_scale: p.extent(),
+            seed_grid: 2,
+            ..SolveOptions::default()
+        };
+        ws.solve(p, &o, &mut stats);
+    }
+    assert_eq!(
+        stats.starts,
+        stats.solutions + stats.total_rejected(),
+        "{stats:?}"
+    );
+    assert_eq!(
+        stats.rescued.iter().sum::<u64>(),
+        stats.restarted,
+        "{stats:?}"
+    );
+    assert!(
+        stats.restarted > 0 && stats.restarts >= stats.restarted,
+        "{stats:?}"
+    );
+    // (A rescued root may still be a duplicate of one found before.)
+    let duplicates = stats.rejected(pathcuts::solve::RejectReason::Duplicate);
+    assert!(stats.restarted <= stats.solutions + duplicates, "{stats:?}");
+    println!(
+        "{} starts, {} solutions; rescued: {:?}",
+        stats.starts,
+        stats.solutions,
+        Restart::ALL.map(|r| (r.name(), stats.rescued[r.index()]))
+    );
+}

@@ -594,11 +594,17 @@ pub fn compare(a: CompareArgs) -> Result<()> {
     Ok(())
 }
 
-/// Solver counts as JSON: starts, solutions, iterations, rejections by reason.
+/// Solver counts as JSON: starts, solutions (those restarts rescued, by
+/// restart), iterations, rejections by reason (every start is a solution
+/// or a rejection).
 pub fn solve_stats_json(s: &crate::solve::SolveStats) -> serde_json::Value {
     let rejected: serde_json::Map<String, serde_json::Value> = crate::solve::RejectReason::ALL
         .iter()
         .map(|r| (r.name().to_string(), s.rejected(*r).into()))
+        .collect();
+    let rescued: serde_json::Map<String, serde_json::Value> = crate::solve::method::Restart::ALL
+        .iter()
+        .map(|r| (r.name().to_string(), s.rescued[r.index()].into()))
         .collect();
     serde_json::json!({
         "starts": s.starts,
@@ -606,6 +612,7 @@ pub fn solve_stats_json(s: &crate::solve::SolveStats) -> serde_json::Value {
         "iterations": s.iterations,
         "restarts": s.restarts,
         "restarted": s.restarted,
+        "rescued": rescued,
         "rejected": rejected,
     })
 }

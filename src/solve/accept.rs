@@ -96,11 +96,15 @@ pub struct SolveStats {
     pub solutions: u64,
     /// Trial steps over all starts.
     pub iterations: u64,
-    /// Starts that ended rejected and were restarted by the walk from the
-    /// first vertex ([`super::Method::Auto`]), one count per restart.
+    /// Restarts of starts that ended rejected, for any reason but an
+    /// invalid start ([`super::Method::Auto`]: Levenberg-Marquardt, then
+    /// the walks), one count per restart.
     pub restarts: u64,
-    /// Of them, those the walk turned into an accepted solution.
+    /// Starts a restart turned into an accepted solution.
     pub restarted: u64,
+    /// Of those, by the restart that did it, indexed like
+    /// [`super::method::Restart::ALL`] (they add up to `restarted`).
+    pub rescued: [u64; super::method::Restart::ALL.len()],
     /// Rejections, indexed like [`RejectReason::ALL`].
     pub rejected: [u64; RejectReason::ALL.len()],
 }
@@ -128,6 +132,9 @@ impl SolveStats {
         self.iterations += other.iterations;
         self.restarts += other.restarts;
         self.restarted += other.restarted;
+        for (a, b) in self.rescued.iter_mut().zip(&other.rescued) {
+            *a += b;
+        }
         for (a, b) in self.rejected.iter_mut().zip(&other.rejected) {
             *a += b;
         }

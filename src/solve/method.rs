@@ -60,6 +60,46 @@ impl Method {
     }
 }
 
+/// The restarts of [`Method::Auto`], in the order they are tried: what
+/// `--stats` counts each rescued start by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Restart {
+    /// Levenberg-Marquardt from the same start.
+    LevenbergMarquardt,
+    /// The walk from the first vertex, from the start or from where Newton
+    /// or Levenberg-Marquardt ended.
+    Walk,
+    /// The walk from the first vertex, from one of [`SPREAD`].
+    WalkSpread,
+    /// The walk back from the last vertex (any of its starts).
+    WalkBack,
+}
+
+impl Restart {
+    /// Every restart, in the order tried.
+    pub const ALL: [Restart; 4] = [
+        Restart::LevenbergMarquardt,
+        Restart::Walk,
+        Restart::WalkSpread,
+        Restart::WalkBack,
+    ];
+
+    /// The name used in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Restart::LevenbergMarquardt => "levenberg-marquardt",
+            Restart::Walk => "walk",
+            Restart::WalkSpread => "walk-spread",
+            Restart::WalkBack => "walk-back",
+        }
+    }
+
+    /// The position in [`Restart::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
 impl Workspace {
     /// One start by `options.method`, counting restarts in `stats`.
     pub(crate) fn attempt_by_method(
@@ -86,11 +126,12 @@ impl Workspace {
                 // Levenberg-Marquardt left it (pulled back into its
                 // triangle).
                 let mut iterations = a.iterations;
-                let mut rescued = |b: Attempt, stats: &mut SolveStats| {
+                let mut rescued = |b: Attempt, by: Restart, stats: &mut SolveStats| {
                     stats.restarts += 1;
                     iterations += b.iterations;
                     b.result.is_ok().then(|| {
                         stats.restarted += 1;
+                        stats.rescued[by.index()] += 1;
                         Attempt { iterations, ..b }
                     })
                 };
@@ -104,23 +145,30 @@ impl Workspace {
                 let last = problem.len() - 1;
                 let forward = [Some(init[0]), end(&a, 0), end(&lm, 0)];
                 let back = [Some(init[last]), end(&a, last), end(&lm, last)];
-                if let Some(b) = rescued(lm, stats) {
+                if let Some(b) = rescued(lm, Restart::LevenbergMarquardt, stats) {
                     return b;
                 }
                 // The walk from the first vertex, then back from the last
                 // (on the reversed chain, made once).
                 for (reversed, starts) in [(None, forward), (Some(problem.reversed()), back)] {
                     let first = starts[0];
-                    let starts = starts.into_iter().flatten().chain(SPREAD);
-                    for (n, q) in starts.enumerate() {
+                    let starts = starts
+                        .into_iter()
+                        .flatten()
+                        .map(|q| (q, Restart::Walk))
+                        .chain(SPREAD.map(|q| (q, Restart::WalkSpread)));
+                    for (n, (q, by)) in starts.enumerate() {
                         if n > 0 && Some(q) == first {
                             continue;
                         }
-                        let b = match &reversed {
-                            None => solve_reduced(problem, q, options),
-                            Some(r) => solve_reduced_back(problem, r, q, options),
+                        let (b, by) = match &reversed {
+                            None => (solve_reduced(problem, q, options), by),
+                            Some(r) => (
+                                solve_reduced_back(problem, r, q, options),
+                                Restart::WalkBack,
+                            ),
                         };
-                        if let Some(b) = rescued(b, stats) {
+                        if let Some(b) = rescued(b, by, stats) {
                             return b;
                         }
                     }

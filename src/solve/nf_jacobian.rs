@@ -177,6 +177,6 @@ mod tests {
                 }
             }
         }
-        assert_eq!(compared, 4 * 40 * 3);
+        assert_eq!(compared, Hard::ALL.len() * 40 * 3);
     }
 }

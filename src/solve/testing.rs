@@ -318,11 +318,41 @@ pub enum Hard {
     /// Plates with mirrors: in air, one vertex in four reflects (tilted up
     /// to 30 degrees).
     Mixed,
+    /// Plates as a real mesh's triangles: faces tilted up to 20 degrees,
+    /// vertex normals (interpolated) off the face's by up to about 8
+    /// degrees each, as a coarse mesh's smoothed normals are.
+    Meshes,
+    /// Curved interfaces: every face's vertex normals fan out like a
+    /// sphere's or a wave's, convex or concave, up to 0.6 radians across
+    /// the triangle; faces tilted up to 10 degrees.
+    Wavy,
+    /// Near-grazing entry: one face the path enters is met 70 to 82
+    /// degrees from its normal (a silhouette: where refraction bends most
+    /// and Fresnel reflects most), the others tilted up to 4 degrees, every
+    /// vertex normal perturbed as [`Hard::Meshes`]'.
+    Grazing,
+    /// Mixed reflections and refractions on curved, perturbed faces: one
+    /// vertex in three a mirror tilted up to 30 degrees, every normal fanned
+    /// as [`Hard::Wavy`]'s and perturbed as [`Hard::Meshes`]'.
+    CurvedMixed,
 }
 
 impl Hard {
     /// Every family.
-    pub const ALL: [Hard; 4] = [Hard::Plates, Hard::Shells, Hard::NearTir, Hard::Mixed];
+    pub const ALL: [Hard; 8] = [
+        Hard::Plates,
+        Hard::Shells,
+        Hard::NearTir,
+        Hard::Mixed,
+        Hard::Meshes,
+        Hard::Wavy,
+        Hard::Grazing,
+        Hard::CurvedMixed,
+    ];
+
+    /// The families that stand for real meshes' chains (interpolated and
+    /// perturbed normals, curved faces, grazing entry, R and T mixed).
+    pub const MESHES: [Hard; 4] = [Hard::Meshes, Hard::Wavy, Hard::Grazing, Hard::CurvedMixed];
 
     /// The family's name in reports.
     pub fn name(self) -> &'static str {
@@ -331,6 +361,10 @@ impl Hard {
             Hard::Shells => "shells",
             Hard::NearTir => "near-tir",
             Hard::Mixed => "mixed",
+            Hard::Meshes => "meshes",
+            Hard::Wavy => "wavy",
+            Hard::Grazing => "grazing",
+            Hard::CurvedMixed => "curved-mixed",
         }
     }
 }
@@ -353,8 +387,18 @@ pub fn hard_chain(rng: &mut Rng, k: usize, family: Hard) -> Option<(Problem, Vec
     // The vertex that passes near the critical angle (a leaving one).
     let near = 2 * (rng.uniform() * (k / 2) as Float) as usize + 1;
     let mut entered = Vec3::zeros();
+    // The entering vertex met near grazing (drawn only for that family).
+    let grazing = if family == Hard::Grazing {
+        2 * (rng.uniform() * k.div_ceil(2) as Float) as usize
+    } else {
+        usize::MAX
+    };
     for i in 0..k {
-        let mirror = family == Hard::Mixed && !inside && rng.uniform() < 0.25;
+        let mirror = match family {
+            Hard::Mixed => !inside && rng.uniform() < 0.25,
+            Hard::CurvedMixed => !inside && rng.uniform() < 1.0 / 3.0,
+            _ => false,
+        };
         let kind = if mirror {
             Interaction::Reflect
         } else {
@@ -383,10 +427,20 @@ pub fn hard_chain(rng: &mut Rng, k: usize, family: Hard) -> Option<(Problem, Vec
                 theta.sin() * phi.sin(),
                 theta.cos(),
             ))
+        } else if i == grazing {
+            let theta = rng.range(70.0, 82.0).to_radians();
+            let f = Frame::from_normal(axis);
+            let phi = rng.range(0.0, std::f64::consts::TAU);
+            f.to_world(Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            ))
         } else {
             let tilt = match family {
-                Hard::Shells => 10.0,
                 _ if mirror => 30.0,
+                Hard::Shells | Hard::Wavy | Hard::CurvedMixed => 10.0,
+                Hard::Meshes => 20.0,
                 _ => 4.0,
             };
             rng.cone(&axis, f64::to_radians(tilt))
@@ -400,19 +454,34 @@ pub fn hard_chain(rng: &mut Rng, k: usize, family: Hard) -> Option<(Problem, Vec
         );
         let p = place(&local, x, u, v);
         let centre = (p[0] + p[1] + p[2]) / 3.0;
-        let n = if family == Hard::Shells {
-            let curvature = rng.range(-0.3, 0.3) / size;
-            p.map(|pj| (g + (pj - centre) * curvature).normalize())
-        } else {
-            p.map(|_| {
-                let e = Vec3::new(
-                    rng.range(-0.02, 0.02),
-                    rng.range(-0.02, 0.02),
-                    rng.range(-0.02, 0.02),
-                );
-                (g + e).normalize()
-            })
+        // Curvature (normals fanned across the triangle) and perturbation
+        // (each vertex normal off on its own) per family.
+        let (curvature, perturbation) = match family {
+            Hard::Shells => (0.3, 0.0),
+            Hard::Wavy => (0.6, 0.0),
+            Hard::CurvedMixed => (0.6, 0.08),
+            Hard::Meshes | Hard::Grazing => (0.0, 0.08),
+            _ => (0.0, 0.02),
         };
+        // (Numbers are drawn only where used, so that each family's chains
+        // stay those it had before the others were added.)
+        let curvature = if curvature > 0.0 {
+            rng.range(-curvature, curvature) / size
+        } else {
+            0.0
+        };
+        let n = p.map(|pj| {
+            let e = if perturbation > 0.0 {
+                Vec3::new(
+                    rng.range(-perturbation, perturbation),
+                    rng.range(-perturbation, perturbation),
+                    rng.range(-perturbation, perturbation),
+                )
+            } else {
+                Vec3::zeros()
+            };
+            (g + (pj - centre) * curvature + e).normalize()
+        });
         let vx = SpecularVertex::new(kind, if mirror { 1.0 } else { eta }, p, n);
         d = scatter(&vx, u, v, &d)?;
         o = x;
