@@ -709,3 +709,42 @@ fn textures_and_uvs_round_trip_through_the_export() {
         }
     }
 }
+
+/// A perspective sensor without a `fov` has Mitsuba 3's `focal_length`
+/// (default 50mm, a 35 mm camera's diagonal): the horizontal fields of
+/// view are the `x_fov` Mitsuba 3.9 reports for the same sensors (42.3117
+/// degrees at 50mm and 57.8712 at 35mm on a 96 x 48 film); both a `fov`
+/// and a `focal_length`, or a focal length that is no length, are errors.
+#[test]
+fn a_sensor_without_a_fov_has_mitsubas_focal_length() {
+    let sensor = |extra: &str| {
+        format!(
+            r#"<scene version="3.0.0"><sensor type="perspective">{extra}<film type="hdrfilm"><integer name="width" value="96"/><integer name="height" value="48"/></film></sensor></scene>"#
+        )
+    };
+    for (extra, x_fov) in [
+        ("", 42.311_714_172_363_28),
+        (
+            r#"<string name="focal_length" value="35mm"/>"#,
+            57.871_192_932_128_906,
+        ),
+    ] {
+        let d = dir_with(&[("s.xml", &sensor(extra))]);
+        let s = load_mitsuba(&d.path().join("s.xml"), &opts())
+            .unwrap()
+            .scene;
+        let got = (2.0 * s.camera.tan_half_fov().0.atan()).to_degrees();
+        assert!((got - x_fov).abs() < 1e-4, "{extra}: {got} vs {x_fov}");
+    }
+    for bad in [
+        r#"<float name="fov" value="40"/><string name="focal_length" value="35mm"/>"#,
+        r#"<string name="focal_length" value="wide"/>"#,
+    ] {
+        let d = dir_with(&[("s.xml", &sensor(bad))]);
+        let e = load_mitsuba(&d.path().join("s.xml"), &opts())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("s.xml") && e.contains("focal_length"), "{e}");
+    }
+}

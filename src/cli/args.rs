@@ -18,8 +18,9 @@ pub struct Cli {
     /// warnings instead of errors.
     #[arg(long, global = true)]
     pub lenient: bool,
-    /// Area lights: the caustics see each as this many cosine-lobe points
-    /// (stratified over the emitter), and the direct light takes this many
+    /// Area lights: the caustics see each as this many points (cosine lobes
+    /// stratified over a flat emitter, isotropic points inside a sphere
+    /// emitter), and the direct light takes this many
     /// samples of it per shading point (randomized per point); the light
     /// tracer samples it exactly.
     #[arg(long, global = true, default_value_t = crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS,

@@ -280,10 +280,15 @@ pub fn area_light(
         return Ok(None);
     }
     let m = cx.options.area_light_points.max(1);
+    let points = if sphere.is_some() {
+        "isotropic points inside it"
+    } else {
+        "cosine-lobe points"
+    };
     cx.warn(
         el,
         format!(
-            "area light '{name}' (radiance {:?}, area {area:.6}, flux pi L A): sampled exactly for the direct light and by the light tracer, stood for by {m} cosine-lobe points for its caustics (--area-light-points); seen by camera paths, but it casts no shadow",
+            "area light '{name}' (radiance {:?}, area {area:.6}, flux pi L A): sampled exactly for the direct light and by the light tracer, stood for by {m} {points} for its caustics (--area-light-points); seen by camera paths, but it casts no shadow",
             radiance.0
         ),
     );

@@ -6,7 +6,8 @@
 //! the `perspective` sensor here. Top-level elements:
 //!
 //! - `sensor type="perspective"`: `fov`, `fov_axis` (x, y, larger, smaller,
-//!   diagonal; default x), `to_world`; its film's `width`/`height`
+//!   diagonal; default x) or `focal_length` (default `50mm`: a 35 mm
+//!   camera's diagonal field of view), `to_world`; its film's `width`/`height`
 //!   (Mitsuba's defaults 768 x 576); its sampler's `sample_count` (default
 //!   4) becomes [`crate::scene::RenderSettings::spp`], pixel supersampling;
 //! - `bsdf` and `texture` with an `id`, for `<ref id>` (every top-level
@@ -39,7 +40,7 @@ use self::bsdfs::Ids;
 use self::parse::Element;
 use self::props::{Ctx, Props};
 use crate::error::Error;
-use crate::math::Vec3;
+use crate::math::{Float, Vec3};
 use crate::scene::camera::CameraError;
 use crate::scene::load::{Loaded, MeshSpec, build_triangles};
 use crate::scene::{Camera, FovAxis, Material, MaterialId, RenderSettings, Scene};
@@ -509,6 +510,19 @@ impl Builder {
     }
 }
 
+/// The diagonal field of view (degrees) of a Mitsuba `focal_length` (a
+/// 35 mm camera's, `50mm` where a sensor names neither it nor a `fov`):
+/// `2 atan(d / 2f)` with `d = sqrt(36^2 + 24^2)` mm the full frame's
+/// diagonal, as Mitsuba 3's `parse_fov` reads it (checked against its
+/// `x_fov` for 64 x 64 and 96 x 48 films at 50 and 35 mm). `None` unless a
+/// positive number, optionally followed by `mm`.
+fn focal_length_fov(text: &str) -> Option<Float> {
+    let t = text.trim();
+    let f: Float = t.strip_suffix("mm").unwrap_or(t).trim().parse().ok()?;
+    (f.is_finite() && f > 0.0)
+        .then(|| (2.0 * (36.0f64.hypot(24.0) / (2.0 * f)).atan()).to_degrees())
+}
+
 /// The camera of `<sensor type="perspective">`, its film and sampler.
 fn sensor(
     cx: &mut Ctx<'_>,
@@ -526,16 +540,32 @@ fn sensor(
         )?;
         return Ok(None);
     }
-    let fov = p
-        .float(cx, "fov")?
-        .ok_or_else(|| el.err("perspective sensor needs a fov (degrees)"))?;
-    let axis = match p.string(cx, "fov_axis")? {
-        None => FovAxis::X,
-        Some(a) => FovAxis::parse(a).ok_or_else(|| {
-            el.err(format!(
-                "unknown fov_axis '{a}': expected x, y, larger, smaller or diagonal"
-            ))
-        })?,
+    let fov = p.float(cx, "fov")?;
+    let focal = p.string(cx, "focal_length")?;
+    let (fov, axis) = match (fov, focal) {
+        (Some(_), Some(_)) => {
+            return Err(el.err("perspective sensor has both a fov and a focal_length"));
+        }
+        (Some(fov), None) => {
+            let axis = match p.string(cx, "fov_axis")? {
+                None => FovAxis::X,
+                Some(a) => FovAxis::parse(a).ok_or_else(|| {
+                    el.err(format!(
+                        "unknown fov_axis '{a}': expected x, y, larger, smaller or diagonal"
+                    ))
+                })?,
+            };
+            (fov, axis)
+        }
+        (None, focal) => (
+            focal_length_fov(focal.unwrap_or("50mm")).ok_or_else(|| {
+                el.err(format!(
+                    "focal_length '{}' is not a length in millimetres (such as 50mm)",
+                    focal.unwrap_or_default()
+                ))
+            })?,
+            FovAxis::Diagonal,
+        ),
     };
     let xf = transform::transform_param(cx, &p, "to_world")?.unwrap_or_default();
     let (mut width, mut height) = (768i64, 576i64);
