@@ -25,17 +25,20 @@ fn rate(chains: &[(Problem, Vec<[Float; 2]>)], cost: Cost, method: Method) -> (u
         let init = vec![[1.0 / 3.0, 1.0 / 3.0]; p.len()];
         if let Ok(s) = ws.solve_from(p, &init, &o) {
             ok += 1;
-            let traced = p.points(truth);
-            if s.points
-                .iter()
-                .zip(&traced)
-                .all(|(a, b)| (a - b).norm() < 1e-7 * p.extent())
-            {
-                matched += 1;
-            }
+            matched += usize::from(is_traced(p, truth, &s.points));
         }
     }
     (ok, matched)
+}
+
+/// Whether `points` are the traced path of `truth`: every vertex within
+/// `1e-7` of the chain's extent.
+fn is_traced(p: &Problem, truth: &[[Float; 2]], points: &[pathcuts::math::Vec3]) -> bool {
+    let traced = p.points(truth);
+    points
+        .iter()
+        .zip(&traced)
+        .all(|(a, b)| (a - b).norm() < 1e-7 * p.extent())
 }
 
 /// 1,000 chains of 30 refractions (plates, shells, near-TIR): the default
@@ -114,14 +117,7 @@ fn rate_near(chains: &[(Problem, Vec<[Float; 2]>)], off: Float, seed: u64) -> us
             .map(|q| [q[0] + rng.range(-off, off), q[1] + rng.range(-off, off)])
             .collect();
         if let Ok(s) = ws.solve_from(p, &init, &o) {
-            let traced = p.points(truth);
-            if s.points
-                .iter()
-                .zip(&traced)
-                .all(|(a, b)| (a - b).norm() < 1e-7 * p.extent())
-            {
-                matched += 1;
-            }
+            matched += usize::from(is_traced(p, truth, &s.points));
         }
     }
     matched

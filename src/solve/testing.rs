@@ -420,22 +420,10 @@ pub fn hard_chain(rng: &mut Rng, k: usize, family: Hard) -> Option<(Problem, Vec
         } else if near_tir {
             let critical = (1.0 / eta).asin();
             let theta = critical - rng.range(0.5, 3.0).to_radians();
-            let f = Frame::from_normal(axis);
-            let phi = rng.range(0.0, std::f64::consts::TAU);
-            f.to_world(Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.sin() * phi.sin(),
-                theta.cos(),
-            ))
+            tilted(rng, &axis, theta)
         } else if i == grazing {
             let theta = rng.range(70.0, 82.0).to_radians();
-            let f = Frame::from_normal(axis);
-            let phi = rng.range(0.0, std::f64::consts::TAU);
-            f.to_world(Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.sin() * phi.sin(),
-                theta.cos(),
-            ))
+            tilted(rng, &axis, theta)
         } else {
             let tilt = match family {
                 _ if mirror => 30.0,
@@ -495,6 +483,17 @@ pub fn hard_chain(rng: &mut Rng, k: usize, family: Hard) -> Option<(Problem, Vec
     Some((
         Problem::new(start, o + d * rng.range(0.5, 1.5), vertices),
         uv,
+    ))
+}
+
+/// A unit vector `theta` off `axis`, at a uniform azimuth.
+fn tilted(rng: &mut Rng, axis: &Vec3, theta: Float) -> Vec3 {
+    let f = Frame::from_normal(*axis);
+    let phi = rng.range(0.0, std::f64::consts::TAU);
+    f.to_world(Vec3::new(
+        theta.sin() * phi.cos(),
+        theta.sin() * phi.sin(),
+        theta.cos(),
     ))
 }
 
