@@ -771,3 +771,63 @@ fn stats_count_every_start_by_how_it_ended() {
         "{solver}"
     );
 }
+
+/// `--seed` draws an independent image from every seeded estimator (the
+/// pool under a sphere light: the direct light's samples of the sphere,
+/// the census, the splat's and the gather's photons, the indirect light):
+/// seed 0 is the default bit for bit, two other seeds differ from it and
+/// from each other, their means agree with the default's to the noise
+/// (relMSE of the seeds' images against the default, and between them,
+/// within a factor of two), and the spec records the seed.
+#[test]
+fn a_seed_draws_an_independent_image() {
+    use pathcuts::render::compare::compare;
+    use pathcuts::render::output::read_exr;
+    let dir = tempfile::tempdir().unwrap();
+    let xml = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/mitsuba_refs/pool/scene.xml");
+    let render = |seed: Option<&str>, name: &str| {
+        let exr = dir.path().join(format!("{name}.exr"));
+        let stats = dir.path().join(format!("{name}.json"));
+        let mut args = vec![
+            "--area-light-points".to_string(),
+            "8".into(),
+            "render".into(),
+            xml.display().to_string(),
+            "--size".into(),
+            "32x32".into(),
+            // (Fewer photon tuples than the default's 2^21, for time.)
+            "--photons".into(),
+            "131072".into(),
+            "--exr".into(),
+            exr.display().to_string(),
+            "--stats".into(),
+            stats.display().to_string(),
+        ];
+        if let Some(s) = seed {
+            args.extend(["--seed".to_string(), s.to_string()]);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = pathcuts(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+        (read_exr(&exr).unwrap(), s["spec"]["seed"].as_u64().unwrap())
+    };
+    let (default, s0) = render(None, "default");
+    let (zero, z0) = render(Some("0"), "zero");
+    let (one, s1) = render(Some("1"), "one");
+    let (two, s2) = render(Some("2"), "two");
+    assert_eq!(default, zero);
+    assert_eq!((s0, z0, s1, s2), (0, 0, 1, 2));
+    assert_ne!(one, default);
+    assert_ne!(one, two);
+    let between = compare(&one, &two, 0.0).unwrap().relmse;
+    for (name, f) in [("1", &one), ("2", &two)] {
+        let m = compare(f, &default, 0.0).unwrap();
+        assert!(
+            m.relmse > 0.0 && m.relmse < 2.0 * between,
+            "seed {name}: {} vs {between}",
+            m.relmse
+        );
+        assert!(m.bias.abs() < 0.02, "seed {name}: bias {}", m.bias);
+    }
+}

@@ -299,6 +299,13 @@ pub struct RenderArgs {
     /// noise.
     #[arg(long)]
     pub indirect_seed: Option<u64>,
+    /// The seed of every seeded estimator: the census, the splat's and the
+    /// gather's photons, the direct light's samples of area lights and the
+    /// environment, the indirect light (unless --indirect-seed). Renders
+    /// with two seeds are independent images; 0 (the default) keeps the
+    /// fixed seeds, so that a render is reproducible.
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Adaptive refinement: after each pass, re-integrate the pixels off
     /// the line through their neighbours (a second difference) over a
     /// quadtree of cells down to 2^-L of a pixel side, splitting where a

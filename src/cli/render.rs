@@ -145,7 +145,8 @@ pub fn render(a: RenderArgs) -> Result<()> {
         super::args::StartArg::Photon => crate::tuples::NewtonStart::Photon,
         super::args::StartArg::Grid => crate::tuples::NewtonStart::Grid,
     };
-    let tuples = tuple_finder(
+    let seed = a.seed.unwrap_or(0);
+    let mut tuples = tuple_finder(
         a.tuples.unwrap_or(TupleMethod::Photons),
         a.variant.unwrap_or(super::args::VariantArg::Specialized),
         a.photons.unwrap_or(1 << 21),
@@ -153,6 +154,15 @@ pub fn render(a: RenderArgs) -> Result<()> {
         start,
         (a.photon_walk.unwrap_or(4), a.k.unwrap_or(128)),
     )?;
+    match &mut tuples {
+        render::caustics::TupleFinder::Photons(o) => {
+            o.seed = render::sampling::derive_seed(o.seed, seed);
+        }
+        render::caustics::TupleFinder::Hybrid(h) => {
+            h.photons.seed = render::sampling::derive_seed(h.photons.seed, seed);
+        }
+        _ => {}
+    }
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut need = super::limits::Estimate::default();
     need.add("scene", super::limits::scene_bytes(&scene))
@@ -225,7 +235,10 @@ pub fn render(a: RenderArgs) -> Result<()> {
             // Mitsuba's max_depth - 1: the specular vertices of the
             // longest chain plus its diffuse one.
             max_vertices: a.max_depth.unwrap_or(scene.render.max_depth) + 1,
-            seed: a.indirect_seed.unwrap_or(render::indirect::Indirect::SEED),
+            seed: a.indirect_seed.unwrap_or(render::sampling::derive_seed(
+                render::indirect::Indirect::SEED,
+                seed,
+            )),
             diffuse: render::indirect::DiffuseBy::Auto,
         }),
         // One pass, or a budget (whose first pass may be all the splat
@@ -251,13 +264,18 @@ pub fn render(a: RenderArgs) -> Result<()> {
     };
     options.path.max_depth = camera_depth;
     options.path.hide_emitters = scene.render.hide_emitters;
-    let spec = render::spec::RenderSpec::of(&options, scene_options().area_light_points).to_json();
+    let spec = render::spec::RenderSpec {
+        seed,
+        ..render::spec::RenderSpec::of(&options, scene_options().area_light_points)
+    }
+    .to_json();
     let until = match &a.stop_at {
         Some(f) => Some(stop_point_of(f, &spec)?),
         None => None,
     };
     let (exact, stats) = with_threads(a.threads, || {
-        let world = World::new(&scene);
+        let mut world = World::new(&scene);
+        world.seed = seed;
         let per_pass = w as u64 * h as u64;
         let bar_len = per_pass * (options.passes.min(1 << 20) as u64);
         let pb = if a.seconds.is_some() {

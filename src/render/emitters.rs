@@ -201,7 +201,7 @@ const SEED: u64 = 0x0a2e_a115_d1ec_7000;
 /// over `M` rotated stratified samples (the light's point count).
 pub fn irradiance(world: &World, a: &AreaLight, dp: &DiffusePoint) -> Rgb {
     let m = a.points.len().max(1);
-    let (s, t) = super::indirect::stream_of(dp, SEED);
+    let (s, t) = super::indirect::stream_of(dp, super::sampling::derive_seed(SEED, world.seed));
     let mut rng = Pcg32::new(s, t);
     let shift = (rng.next_u32(), rng.next_u32());
     let pick = rng.uniform();
@@ -245,7 +245,8 @@ pub const ENVIRONMENT_SAMPLES: u32 = 64;
 /// weights bounding `L / pdf` (no firefly from a small bright sun that
 /// cosine-weighted directions would meet rarely).
 pub fn environment_irradiance(world: &World, env: &Environment, dp: &DiffusePoint) -> Rgb {
-    let (s, t) = super::indirect::stream_of(dp, SEED ^ 0xe4);
+    let (s, t) =
+        super::indirect::stream_of(dp, super::sampling::derive_seed(SEED, world.seed) ^ 0xe4);
     let mut rng = Pcg32::new(s, t);
     let shift = (rng.next_u32(), rng.next_u32());
     if let Some(imp) = env.importance() {

@@ -226,11 +226,7 @@ pub(crate) fn integrate_tile(
 /// The stream of the point `dp`: a hash (SplitMix64's finalizer over the
 /// bits of the point and of its outgoing direction) with `seed`.
 pub(crate) fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
-    let mix = |mut z: u64| {
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    };
+    let mix = super::sampling::mix64;
     let mut h = mix(seed ^ 0x9e37_79b9_7f4a_7c15);
     for c in dp.hit.p.iter().chain(dp.wo.iter()) {
         h = mix(h ^ c.to_bits());

@@ -2,6 +2,25 @@
 
 use crate::math::{Float, Frame, Vec3};
 
+/// The seed of a seeded estimator whose fixed seed is `base`, in a render
+/// of seed `seed` (`--seed`): `base` itself for seed 0 (the default, so
+/// that renders stay what they were), else a hash of both (SplitMix64's
+/// finalizer), so that every seed draws independent streams.
+pub fn derive_seed(base: u64, seed: u64) -> u64 {
+    if seed == 0 {
+        return base;
+    }
+    mix64(base ^ mix64(seed.wrapping_add(0x9e37_79b9_7f4a_7c15)))
+}
+
+/// SplitMix64's finalizer (Steele et al. 2014): a bijective mix of `z`'s
+/// bits, for hashing seeds and points into streams.
+pub fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
 /// The van der Corput radical inverse of `i` in base 2.
 pub fn radical_inverse_2(i: u32) -> Float {
     i.reverse_bits() as Float * (1.0 / 4_294_967_296.0)

@@ -48,6 +48,8 @@ pub struct RenderSpec {
     pub area_light_points: u32,
     /// Tile side, pixels.
     pub tile: u32,
+    /// The render's seed (`--seed`; 0: every estimator's fixed seed).
+    pub seed: u64,
 }
 
 /// The caustics' settings.
@@ -176,6 +178,7 @@ impl RenderSpec {
             splat: options.splat,
             area_light_points,
             tile: options.tile,
+            seed: 0,
         }
     }
 

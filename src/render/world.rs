@@ -109,6 +109,11 @@ pub struct World<'a> {
     pub albedo_ratios: Option<Vec<Rgb>>,
     /// The area emitters, for camera paths to see ([`super::emitters`]).
     pub emitters: super::emitters::Emitters,
+    /// The render's seed (`--seed`; 0, the default, keeps every seeded
+    /// estimator's fixed seed): the census, the splat's photons and the
+    /// direct light's samples derive theirs from it
+    /// ([`super::sampling::derive_seed`]).
+    pub seed: u64,
 }
 
 impl<'a> World<'a> {
@@ -123,6 +128,7 @@ impl<'a> World<'a> {
             lights: scene.point_lights().copied().collect(),
             albedo_ratios: None,
             emitters: super::emitters::Emitters::new(scene),
+            seed: 0,
         };
         world.albedo_ratios = super::albedo::ratios(&world);
         world

@@ -180,7 +180,8 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
         .map(|&(li, k)| {
             let light = &world.lights[li];
             let (cos_max, frame, share) = cones[li];
-            let mut rng = Pcg32::new(SEED, li as u64 * chunks + k);
+            let seed = crate::render::sampling::derive_seed(SEED, world.seed);
+            let mut rng = Pcg32::new(seed, li as u64 * chunks + k);
             let mut t = Tally::default();
             let (mut history, mut seen) = (Vec::new(), Vec::new());
             for _ in k * CHUNK..per_light.min((k + 1) * CHUNK) {

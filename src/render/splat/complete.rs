@@ -29,6 +29,8 @@ use crate::math::{Float, Pcg32, Vec3};
 
 use super::beam::{self, Beam, beam};
 use super::refine::{absorb, free_aside};
+use crate::render::sampling::derive_seed;
+
 use super::{COMPLETION_MARGIN, COST_PROBES, Ctx, DARK_STAKE, GROUP, Open, SEED, SplatStats, Unit};
 use crate::render::exact::ExactFilm;
 
@@ -232,7 +234,7 @@ impl Ctx<'_, '_> {
             })
             .collect();
         let live: Vec<Float> = e.iter().copied().flatten().collect();
-        let offset = Pcg32::new(SEED, COUNT_STREAM).uniform();
+        let offset = Pcg32::new(derive_seed(SEED, self.world.seed), COUNT_STREAM).uniform();
         let mut counts = systematic(&live, offset).into_iter().zip(live);
         Some(
             e.iter()
@@ -353,7 +355,10 @@ impl Ctx<'_, '_> {
         match share {
             Some(s) => {
                 u.stats.unresolved += 1;
-                let mut rng = Pcg32::new(SEED ^ u64::from(o.root), o.key);
+                let mut rng = Pcg32::new(
+                    derive_seed(SEED, self.world.seed) ^ u64::from(o.root),
+                    o.key,
+                );
                 self.photons(o.root, &o.p, &rest, s.photons, s.expected, &mut rng, u);
             }
             None => self.sample(o.root, o.key, &o.p, &rest, stake, u),
@@ -376,7 +381,7 @@ impl Ctx<'_, '_> {
             return;
         }
         u.stats.unresolved += 1;
-        let mut rng = Pcg32::new(SEED ^ u64::from(root), key);
+        let mut rng = Pcg32::new(derive_seed(SEED, self.world.seed) ^ u64::from(root), key);
         let survive = if self.roulette > 0.0 {
             (stake / self.roulette).clamp(MIN_SURVIVAL, 1.0)
         } else {

@@ -360,7 +360,7 @@ pub fn splat_scheduled(
             world,
             &ReferenceOptions {
                 photons,
-                seed: SEED,
+                seed: super::sampling::derive_seed(SEED, world.seed),
                 chains: Some(split.minors.clone()),
                 max_depth: split.depth,
                 // (In a replay the stop point says where the tail ended.)
