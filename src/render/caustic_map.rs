@@ -51,15 +51,16 @@ pub const RADIUS: Float = 0.05;
 /// for the photon to count (the same side of the same surface).
 pub const NORMAL_COS: Float = 0.5;
 
-/// The map's photons per light. The map resolves the scene, not the
-/// image, so its size does not follow the resolution or the light tracer's
-/// photons (on the pool at 64 x 64 a map of 2^16 photons was 1.1% dark
-/// against Mitsuba, one of 2^20 0.1%: the nearest photons of a sparse map
-/// reach past the floor's edges); about a second's trace on two cores.
+/// The map's photons, shared by the lights. The map resolves the scene,
+/// not the image, so its size does not follow the resolution or the light
+/// tracer's photons (on the pool at 64 x 64 a map of 2^16 photons was 1.1%
+/// dark against Mitsuba, one of 2^20 0.1%: the nearest photons of a sparse
+/// map reach past the floor's edges); about a second's trace on two cores.
 pub const PHOTONS: u64 = 1 << 20;
 
 /// Whether the render of `options` needs a caustic map, and if so its
-/// photons per light ([`PHOTONS`]), seed and path length: where its camera paths
+/// photons per light ([`PHOTONS`] over the lights, at least a batch),
+/// seed and path length: where its camera paths
 /// bounce specularly before a diffuse point and trace indirect light
 /// there, the scene has specular objects and caustics, and no map is given.
 pub(crate) fn wanted(world: &World, options: &super::RenderOptions) -> Option<(u64, u64, u32)> {
@@ -81,7 +82,8 @@ pub(crate) fn wanted(world: &World, options: &super::RenderOptions) -> Option<(u
         && specular
         && caustics
         && !scene.lights.is_empty();
-    needed.then_some((PHOTONS, i.seed ^ 0x00ca_0571_c3a9, i.max_vertices))
+    let per_light = (PHOTONS / scene.lights.len().max(1) as u64).max(reference::BATCH);
+    needed.then_some((per_light, i.seed ^ 0x00ca_0571_c3a9, i.max_vertices))
 }
 
 /// Batches traced between checks of the stop flag.
