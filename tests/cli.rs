@@ -761,7 +761,13 @@ fn stats_count_every_start_by_how_it_ended() {
         "{solver}"
     );
     let rescued = solver["rescued"].as_object().unwrap();
-    for k in ["levenberg-marquardt", "walk", "walk-spread", "walk-back"] {
+    for k in [
+        "levenberg-marquardt",
+        "walk",
+        "walk-spread",
+        "walk-back",
+        "other-cost",
+    ] {
         assert!(rescued.contains_key(k), "{solver}");
     }
     assert_eq!(sum(&solver["rescued"]), n(&solver["restarted"]), "{solver}");

@@ -17,10 +17,13 @@
 //! few hundredths of the triangle wide); then by the walk back from the
 //! last vertex (the chain reversed: what leaves a face near the critical
 //! angle forward enters it near grazing backward), from the same kinds of
-//! start.
+//! start; last by full-path Newton on the other cost from the start (near
+//! grazing entry one cost's basin can hold the start where the other's
+//! does not).
 
 use super::accept::{Attempt, RejectReason, SolveStats};
 use super::chain::Problem;
+use super::cost::Cost;
 use super::lm::solve_lm;
 use super::newton::{SolveOptions, Workspace};
 use super::reduced::{solve_reduced, solve_reduced_back};
@@ -32,7 +35,8 @@ pub enum Method {
     /// Gauss-Newton on all `2k` barycentrics; a start that ends rejected is
     /// restarted by Levenberg-Marquardt, then by the walk from the first
     /// vertex (from the start, from where the others ended, and from
-    /// [`SPREAD`]), then by the walk back from the last vertex (the same).
+    /// [`SPREAD`]), then by the walk back from the last vertex (the same),
+    /// then by full-path Newton on the other cost.
     #[default]
     Auto,
     /// Gauss-Newton on all `2k` barycentrics only (the talk's solver).
@@ -73,15 +77,21 @@ pub enum Restart {
     WalkSpread,
     /// The walk back from the last vertex (any of its starts).
     WalkBack,
+    /// Full-path Newton from the start on the other cost (the path-cuts
+    /// cost where the normalization-free one failed, and the reverse):
+    /// where one cost converges and the other does not, `auto` takes the
+    /// one that works.
+    OtherCost,
 }
 
 impl Restart {
     /// Every restart, in the order tried.
-    pub const ALL: [Restart; 4] = [
+    pub const ALL: [Restart; 5] = [
         Restart::LevenbergMarquardt,
         Restart::Walk,
         Restart::WalkSpread,
         Restart::WalkBack,
+        Restart::OtherCost,
     ];
 
     /// The name used in JSON.
@@ -91,6 +101,7 @@ impl Restart {
             Restart::Walk => "walk",
             Restart::WalkSpread => "walk-spread",
             Restart::WalkBack => "walk-back",
+            Restart::OtherCost => "other-cost",
         }
     }
 
@@ -172,6 +183,20 @@ impl Workspace {
                             return b;
                         }
                     }
+                }
+                // Last, the other cost from the start (its roots differ:
+                // near grazing incidence one cost's basin holds the start
+                // where the other's does not).
+                let other = SolveOptions {
+                    cost: match options.cost {
+                        Cost::NormalizationFree => Cost::PathCuts,
+                        Cost::PathCuts => Cost::NormalizationFree,
+                    },
+                    ..*options
+                };
+                let b = self.attempt(problem, init, &other);
+                if let Some(b) = rescued(b, Restart::OtherCost, stats) {
+                    return b;
                 }
                 Attempt { iterations, ..a }
             }
