@@ -95,9 +95,13 @@ fn an_environment_map_lights_as_in_mitsuba() {
 /// caustics gathered behind the camera's bounce and, a third of the image,
 /// caustics that land and reflect on before they leave through the water
 /// (the caustic photon map; without it the bias was -35%); the sphere is
-/// seen in the water. The caustics see the sphere as 16 points here, for
-/// time (the default's 64 in BENCHMARKS.md).
+/// seen in the water. The caustics see the sphere as 16 points, and the
+/// gather traces 2^18 photon tuples per point instead of 2^21, for time
+/// (the same image here; the default's 64 points in BENCHMARKS.md).
 #[test]
 fn a_pool_seen_from_above_under_a_sphere_light_renders_as_in_mitsuba() {
-    check_with("pool", &["--area-light-points", "16"]);
+    check_with(
+        "pool",
+        &["--area-light-points", "16", "--photons", "262144"],
+    );
 }
