@@ -59,11 +59,7 @@ fn scene(emitter: &str) -> (tempfile::TempDir, Scene) {
   {emitter}
 </scene>"#
     );
-    let d = tempfile::tempdir().unwrap();
-    let p = d.path().join("s.xml");
-    std::fs::write(&p, xml).unwrap();
-    let s = load_mitsuba(&p, &MitsubaOptions::default()).unwrap().scene;
-    (d, s)
+    common::mitsuba_scene(&xml)
 }
 
 /// The irradiance the renderer's direct light gives at `x` on the surface

@@ -11,7 +11,8 @@ use pathcuts::render::World;
 use pathcuts::render::caustic_map::CausticMap;
 use pathcuts::render::integrator::DiffusePoint;
 use pathcuts::scene::Scene;
-use pathcuts::scene::mitsuba::{MitsubaOptions, load_mitsuba};
+
+mod common;
 
 /// A white floor at y = 0, a one-sided mirror at y = 2 facing down, and a
 /// point light of intensity 10 at y = 1: its image lies at y = 3.
@@ -35,11 +36,7 @@ fn scene() -> (tempfile::TempDir, Scene) {
     <rgb name="intensity" value="10"/>
   </emitter>
 </scene>"#;
-    let d = tempfile::tempdir().unwrap();
-    let p = d.path().join("s.xml");
-    std::fs::write(&p, xml).unwrap();
-    let s = load_mitsuba(&p, &MitsubaOptions::default()).unwrap().scene;
-    (d, s)
+    common::mitsuba_scene(xml)
 }
 
 /// The floor point `(x, 0, z)` as a camera path reaches it from above.

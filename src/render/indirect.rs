@@ -338,7 +338,9 @@ fn path(
             break;
         };
         sum += beta * integrator::direct_light(world, &next);
-        if let Some(map) = map {
+        // (A caustic photon has a specular vertex: none fits a path
+        // without one left.)
+        if let Some(map) = map.filter(|_| used < max) {
             sum += beta * map.radiance(&next, max - used);
         }
         if used >= max {

@@ -93,3 +93,16 @@ pub fn direct_irradiance(
     };
     pathcuts::render::integrator::direct_light(world, &dp).0[0] * std::f64::consts::PI
 }
+
+/// The scene of the Mitsuba XML `xml`, written as `s.xml` into a folder
+/// that lives as long as the returned guard, and loaded with the default
+/// options.
+pub fn mitsuba_scene(xml: &str) -> (tempfile::TempDir, Scene) {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("s.xml");
+    std::fs::write(&p, xml).unwrap();
+    let s = scene::mitsuba::load_mitsuba(&p, &scene::mitsuba::MitsubaOptions::default())
+        .unwrap()
+        .scene;
+    (d, s)
+}
