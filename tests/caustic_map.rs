@@ -51,6 +51,7 @@ fn floor(world: &World, x: Float, z: Float) -> DiffusePoint {
         ns: fc.ns,
         albedo: Rgb::ONE,
         depth: 1,
+        glossy: false,
     }
 }
 
@@ -70,7 +71,7 @@ fn the_map_lights_a_floor_as_the_mirror_image_of_its_light() {
                 -2.0 + 4.0 * (j as Float + 0.5) / n as Float,
             );
             let dp = floor(&world, x, z);
-            let l = map.radiance(&dp, 6).0[0];
+            let l = map.radiance(&world, &dp, 6).0[0];
             let d = (x * x + z * z + 9.0).sqrt();
             let e = 10.0 * 3.0 / (d * d * d);
             got += l * std::f64::consts::PI;
@@ -88,7 +89,7 @@ fn the_map_lights_a_floor_as_the_mirror_image_of_its_light() {
     eprintln!("map over closed form: {ratio:.4} ({} photons)", map.len());
     assert!((ratio - 1.0).abs() < 0.036, "mean ratio {ratio}");
     // A path with no specular vertex left takes none of them.
-    assert_eq!(map.radiance(&floor(&world, 0.0, 0.0), 0), Rgb::ZERO);
+    assert_eq!(map.radiance(&world, &floor(&world, 0.0, 0.0), 0), Rgb::ZERO);
 }
 
 /// The map, and so its estimates, is the same for any thread count.
@@ -105,7 +106,7 @@ fn the_map_is_thread_independent() {
         (0..50)
             .flat_map(|i| {
                 let x = -1.0 + 0.04 * i as Float;
-                map.radiance(&floor(&world, x, 0.3 * x), 6)
+                map.radiance(&world, &floor(&world, x, 0.3 * x), 6)
                     .0
                     .map(f64::to_bits)
             })

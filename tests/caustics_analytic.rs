@@ -105,6 +105,7 @@ fn caustic_irradiance(scene: &Scene, chain: &str, x: Vec3, n: Vec3) -> Float {
         ns: n,
         albedo: Rgb::ONE,
         depth: 0,
+        glossy: false,
     };
     let mut stats = CausticStats::default();
     c.radiance(&dp, &mut stats).0[0] * std::f64::consts::PI

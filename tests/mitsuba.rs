@@ -9,7 +9,7 @@ use pathcuts::math::{Rgb, Vec3};
 use pathcuts::scene::mitsuba::{
     ExportOptions, MitsubaOptions, PlyFormat, export_mitsuba, load_mitsuba,
 };
-use pathcuts::scene::{FovAxis, Light, Material, PointLight, Scene, load};
+use pathcuts::scene::{Distribution, FovAxis, Light, Material, PointLight, Roughness, Scene, load};
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/scenes");
 
@@ -381,15 +381,27 @@ fn shapes_transforms_and_materials() {
             assert!((r.norm() - 2.0).abs() < 1e-12 && (r / 2.0 - t.n[i]).norm() < 1e-12);
         }
     }
-    assert!(matches!(
-        s.material_of(s.meshes[3].first_triangle),
-        Material::Conductor { .. }
-    ));
-    // plastic: its diffuse part; srgb 1 decodes to 1.
-    let Material::Diffuse { albedo, .. } = s.material_of(s.meshes[4].first_triangle) else {
+    // roughconductor: Mitsuba's defaults (Beckmann, visible normals).
+    let Material::RoughConductor { roughness, .. } = s.material_of(s.meshes[3].first_triangle)
+    else {
         panic!()
     };
-    assert!((albedo.mean().0[0] - 1.0).abs() < 1e-12);
+    assert_eq!(
+        *roughness,
+        Roughness::isotropic(Distribution::Beckmann, 0.1)
+    );
+    // plastic: a smooth coating of polypropylene over its diffuse base;
+    // srgb 1 decodes to 1.
+    let Material::Plastic {
+        diffuse,
+        int_ior,
+        roughness: None,
+        ..
+    } = s.material_of(s.meshes[4].first_triangle)
+    else {
+        panic!()
+    };
+    assert!((diffuse.mean().0[0] - 1.0).abs() < 1e-12 && *int_ior == 1.49);
     // Mitsuba 3's default conductor is a perfect mirror (one-sided, bare).
     assert_eq!(
         *s.material_of(s.meshes[5].first_triangle),
@@ -402,14 +414,83 @@ fn shapes_transforms_and_materials() {
     );
     assert_eq!(s.lights[1], p(Vec3::new(7.0, 0.0, 0.0), Rgb::ONE));
     let w = l.warnings.join("\n");
-    assert!(
-        w.contains("roughconductor is read as a smooth conductor"),
-        "{w}"
-    );
-    assert!(w.contains("plastic is read as diffuse"), "{w}");
-    assert!(w.contains("parameter 'alpha'"), "{w}");
+    assert!(!w.contains("rough") && !w.contains("plastic"), "{w}");
     // `<integrator type="path">` with max_depth 3: one-vertex chains.
     assert!(!s.render.chains.is_empty() && s.render.chains.iter().all(|c| c.len() == 1));
+}
+
+/// The rough plugins as Mitsuba 3 reads them: `alpha` or `alpha_u` and
+/// `alpha_v`, `distribution`, `sample_visible`, the named and numeric
+/// indices, `twosided`; and a clear error naming the line for an unknown
+/// distribution, half an anisotropic pair, a non-positive alpha or an
+/// anisotropic `roughplastic`.
+#[test]
+fn rough_materials_are_read_as_mitsuba_defines_them() {
+    let body = r#"
+  <shape type="rectangle"><bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="alpha_u" value="0.05"/><float name="alpha_v" value="0.3"/><boolean name="sample_visible" value="false"/><string name="int_ior" value="water"/></bsdf></shape>
+  <shape type="rectangle"><bsdf type="twosided"><bsdf type="roughplastic"><float name="alpha" value="0.3"/><rgb name="diffuse_reflectance" value="0.2, 0.4, 0.6"/><boolean name="nonlinear" value="true"/></bsdf></bsdf></shape>
+  <shape type="rectangle"><bsdf type="twosided"><bsdf type="roughconductor"><string name="material" value="Au"/></bsdf></bsdf></shape>"#;
+    let (_d, r) = load_str(body, &opts());
+    let s = r.unwrap().scene;
+    let m = |i: usize| s.material_of(s.meshes[i].first_triangle).clone();
+    let Material::RoughDielectric {
+        int_ior, roughness, ..
+    } = m(0)
+    else {
+        panic!("{:?}", m(0))
+    };
+    assert_eq!(int_ior, 1.333);
+    assert_eq!(
+        roughness,
+        Roughness {
+            distribution: Distribution::Ggx,
+            alpha_u: 0.05,
+            alpha_v: 0.3,
+            sample_visible: false,
+        }
+    );
+    let Material::Plastic {
+        two_sided: true,
+        nonlinear: true,
+        roughness: Some(r),
+        coat,
+        ..
+    } = m(1)
+    else {
+        panic!("{:?}", m(1))
+    };
+    assert_eq!(r, Roughness::isotropic(Distribution::Beckmann, 0.3));
+    // The rough coating lets less through at grazing than at normal incidence.
+    assert!(coat.transmittance[0] < coat.transmittance[63] && coat.transmittance[63] < 1.0);
+    assert!(matches!(
+        m(2),
+        Material::RoughConductor {
+            two_sided: true,
+            ..
+        }
+    ));
+    for (bad, says) in [
+        (
+            r#"<string name="distribution" value="phong"/>"#,
+            "distribution 'phong'",
+        ),
+        (
+            r#"<float name="alpha_u" value="0.1"/>"#,
+            "alpha_u and alpha_v",
+        ),
+        (r#"<float name="alpha" value="0"/>"#, "must be a positive"),
+    ] {
+        let body = format!(
+            "\n  <shape type=\"rectangle\"><bsdf type=\"roughconductor\">{bad}</bsdf></shape>"
+        );
+        let (_d, r) = load_str(&body, &opts());
+        let e = err_text(r);
+        assert!(e.contains(says) && e.contains("s.xml:8"), "{bad}: {e}");
+    }
+    let body = r#"
+  <shape type="rectangle"><bsdf type="roughplastic"><float name="alpha_u" value="0.1"/><float name="alpha_v" value="0.2"/></bsdf></shape>"#;
+    let (_d, r) = load_str(body, &opts());
+    assert!(r.err().unwrap().to_string().contains("isotropic"));
 }
 
 #[test]

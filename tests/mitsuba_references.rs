@@ -105,3 +105,26 @@ fn a_pool_seen_from_above_under_a_sphere_light_renders_as_in_mitsuba() {
         &["--area-light-points", "16", "--photons", "262144"],
     );
 }
+
+/// Rough materials (Mitsuba's `path`, made by `bench/mitsuba/rough.py`): a
+/// rough plastic floor (GGX), cubes of rough gold (GGX), rough glass
+/// (Beckmann), smooth plastic and anisotropic rough aluminium under a
+/// small area light: the microfacet lobes, the plastics' coating tables,
+/// the shading frame of an anisotropic roughness and the paths through
+/// them. The light stands as 16 points for the caustics and the paths
+/// are 16 per pixel, for time (the bound is derived from the noise, so it
+/// holds for any count; the default's 64 in BENCHMARKS.md).
+#[test]
+fn rough_materials_render_as_in_mitsuba() {
+    check_with(
+        "rough",
+        &[
+            "--area-light-points",
+            "16",
+            "--photons",
+            "262144",
+            "--indirect-paths",
+            "16",
+        ],
+    );
+}

@@ -96,10 +96,15 @@ struct Photon {
     p: Vec3,
     /// The geometric normal on the side it arrived from.
     n: Vec3,
-    /// Flux times the albedo and the shading-normal correction (W).
+    /// Flux times the albedo and the shading-normal correction (W); on a
+    /// glossy surface, the flux over `|w_i.n_g|`.
     power: Rgb,
     /// Specular vertices on its way from the light.
     specular: u32,
+    /// The unit direction back towards the light (for a glossy lobe).
+    wi: Vec3,
+    /// Whether it landed on a glossy surface.
+    glossy: bool,
 }
 
 /// A balanced k-d tree of caustic landings (implicit: the node of the
@@ -160,7 +165,8 @@ impl CausticMap {
                                     ng: Vec3,
                                     ns: Vec3,
                                     wi: Vec3,
-                                    w: Rgb| {
+                                    w: Rgb,
+                                    glossy: bool| {
                         let Some(h) = h.filter(|h| !h.is_empty()) else {
                             return;
                         };
@@ -168,11 +174,19 @@ impl CausticMap {
                         if cg <= 0.0 || !w.is_finite() || w.is_black() {
                             return;
                         }
+                        // (A glossy lobe's cosine is its own: `eval` has it.)
+                        let power = if glossy {
+                            w * (1.0 / cg)
+                        } else {
+                            w * (cs / cg)
+                        };
                         out.push(Photon {
                             p: *p,
                             n: ng,
-                            power: w * (cs / cg),
+                            power,
                             specular: h.len() as u32,
+                            wi,
+                            glossy,
                         });
                     };
                     reference::trace_lights(world, &options, &aims, batches, b, &mut land);
@@ -207,10 +221,26 @@ impl CausticMap {
 
     /// The caustic radiance `dp` reflects towards `dp.wo` (the module's
     /// equation), from photons of at most `specular` specular vertices.
-    pub fn radiance(&self, dp: &DiffusePoint, specular: u32) -> Rgb {
+    pub fn radiance(&self, world: &World, dp: &DiffusePoint, specular: u32) -> Rgb {
+        // A glossy point reflects each photon by its lobe.
+        let lobe = if dp.glossy {
+            match super::glossy::lobe_at(world, dp) {
+                Some(l) => Some(l),
+                None => return Rgb::ZERO,
+            }
+        } else {
+            None
+        };
+        // (A lobe that transmits takes the photons of the other side too.)
+        let both = matches!(
+            world.material(&dp.hit),
+            crate::scene::Material::RoughDielectric { .. }
+        );
         let mut q = Query {
             x: dp.hit.p,
             n: dp.ng,
+            glossy: dp.glossy,
+            both,
             specular,
             found: [(0.0, 0); NEAREST],
             len: 0,
@@ -230,10 +260,19 @@ impl CausticMap {
         if r2 <= 0.0 {
             return Rgb::ZERO;
         }
+        let disc = 1.0 / (std::f64::consts::PI * r2);
+        if let Some((lobe, frame)) = lobe {
+            let wo = frame.to_local(dp.wo);
+            let sum = q.found[..used].iter().fold(Rgb::ZERO, |s, &(_, i)| {
+                let ph = &self.photons[i as usize];
+                s + crate::transport::glossy::eval(&lobe, wo, frame.to_local(ph.wi)) * ph.power
+            });
+            return sum * disc;
+        }
         let sum = q.found[..used]
             .iter()
             .fold(Rgb::ZERO, |s, &(_, i)| s + self.photons[i as usize].power);
-        sum * (1.0 / (std::f64::consts::PI * std::f64::consts::PI * r2))
+        sum * (disc * std::f64::consts::FRAC_1_PI)
     }
 
     /// The nearest photons of `q` in the node of `[lo, hi)` and below.
@@ -252,7 +291,13 @@ impl CausticMap {
         };
         self.search(near.0, near.1, q);
         let r2 = (ph.p - q.x).norm_squared();
-        if r2 < q.bound && ph.specular <= q.specular && ph.n.dot(&q.n) >= NORMAL_COS {
+        let side = if q.both {
+            ph.n.dot(&q.n).abs()
+        } else {
+            ph.n.dot(&q.n)
+        };
+        if r2 < q.bound && ph.specular <= q.specular && ph.glossy == q.glossy && side >= NORMAL_COS
+        {
             q.insert(r2, mid as u32);
         }
         if d * d < q.bound {
@@ -265,6 +310,10 @@ impl CausticMap {
 struct Query {
     x: Vec3,
     n: Vec3,
+    /// Whether the query is at a glossy point (and takes glossy photons).
+    glossy: bool,
+    /// Whether photons of either side count.
+    both: bool,
     specular: u32,
     /// `(distance^2, photon)`, ascending, the first `len` valid.
     found: [(Float, u32); NEAREST],

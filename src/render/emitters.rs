@@ -40,6 +40,9 @@ pub struct Emitters {
     bvh: Option<Bvh>,
     /// The spheres: centre, radius and radiance.
     spheres: Vec<(Vec3, Float, Rgb)>,
+    /// The index in the scene's lights of each of `triangles`, then of
+    /// each of `spheres`.
+    lights: Vec<usize>,
     /// The environment, seen by the paths that leave the scene.
     pub environment: Option<Environment>,
 }
@@ -52,26 +55,66 @@ impl Emitters {
             radiance: Vec::new(),
             bvh: None,
             spheres: Vec::new(),
+            lights: Vec::new(),
             environment: None,
         };
-        for light in &scene.lights {
+        let mut sphere_lights = Vec::new();
+        for (index, light) in scene.lights.iter().enumerate() {
             if let Light::Environment(env) = light {
                 e.environment = Some(env.clone());
             }
             let Light::Area(a) = light else { continue };
             match a.sphere {
-                Some((c, r)) => e.spheres.push((c, r, a.radiance)),
+                Some((c, r)) => {
+                    e.spheres.push((c, r, a.radiance));
+                    sphere_lights.push(index);
+                }
                 None => {
+                    e.lights
+                        .extend(std::iter::repeat_n(index, a.triangles.len()));
                     e.triangles.extend(a.triangles.iter().copied());
                     e.radiance
                         .extend(std::iter::repeat_n(a.radiance, a.triangles.len()));
                 }
             }
         }
+        e.lights.extend(sphere_lights);
         if !e.triangles.is_empty() {
             e.bvh = Some(Bvh::build(&e.triangles));
         }
         e
+    }
+
+    /// [`Emitters::seen`] with the index in the scene's lights of the
+    /// emitter seen, the point it is seen at and its unit normal there.
+    pub fn seen_at(&self, ray: &Ray, t_max: Float) -> Option<(Rgb, usize, Vec3, Vec3)> {
+        let mut best: Option<(Float, Rgb, usize, Vec3)> = None;
+        if let Some(bvh) = &self.bvh {
+            let r = Ray::segment(ray.origin, ray.dir, ray.t_min, ray.t_max.min(t_max));
+            if let Some(h) = bvh.intersect(&self.triangles, &r)
+                && h.t < t_max
+            {
+                let t = &self.triangles[h.tri as usize];
+                let front = t.geometric_normal().dot(&ray.dir) < 0.0;
+                let l = if front {
+                    self.radiance[h.tri as usize]
+                } else {
+                    Rgb::ZERO
+                };
+                best = Some((h.t, l, self.lights[h.tri as usize], t.geometric_normal()));
+            }
+        }
+        for (k, &(c, r, l)) in self.spheres.iter().enumerate() {
+            let limit = best.map_or(t_max.min(ray.t_max), |b| b.0);
+            if let Some((t, outside)) = sphere_hit(ray, c, r)
+                && t < limit
+            {
+                let l = if outside { l } else { Rgb::ZERO };
+                let n = (ray.at(t) - c) / r;
+                best = Some((t, l, self.lights[self.triangles.len() + k], n));
+            }
+        }
+        best.map(|(t, l, i, n)| (l, i, ray.at(t), n))
     }
 
     /// The radiance `ray` sees on the nearest emitter closer than `t_max`
@@ -146,6 +189,8 @@ pub struct EmitterSample {
     /// The radiance it sends along `-wi` over the sample's density in
     /// solid angle at the receiver (W/(m^2), per sample).
     pub weight: Rgb,
+    /// That density ([`density_towards`]).
+    pub density: Float,
 }
 
 /// The emitter `a` sampled towards the receiver `x` for the uniform
@@ -173,6 +218,7 @@ pub fn sample_towards(a: &AreaLight, x: Vec3, u: [Float; 3]) -> Option<EmitterSa
             point: x + wi * t,
             wi,
             weight: a.radiance * (std::f64::consts::TAU * omega_over),
+            density: 1.0 / (std::f64::consts::TAU * omega_over),
         });
     }
     let (p, n) = a.point_in(u[2], [u[0], u[1]])?;
@@ -190,7 +236,30 @@ pub fn sample_towards(a: &AreaLight, x: Vec3, u: [Float; 3]) -> Option<EmitterSa
         point: p,
         wi,
         weight: a.radiance * (a.area() * cos_l / d2),
+        density: d2 / (a.area() * cos_l),
     })
+}
+
+/// The density in solid angle at `x` with which [`sample_towards`] draws
+/// the direction `wi` towards the point `p` (unit normal `n`) of the
+/// emitter `a`: `d^2 / (A cos(theta_l))` on triangles (zero behind them),
+/// `1 / (2 pi (1 - cos(theta_max)))` inside a sphere's cone.
+pub fn density_towards(a: &AreaLight, x: Vec3, p: Vec3, n: Vec3, wi: Vec3) -> Float {
+    if let Some((c, r)) = a.sphere {
+        let d2 = (c - x).norm_squared();
+        if d2 <= r * r {
+            return 0.0;
+        }
+        let sin2 = r * r / d2;
+        let cos_max = (1.0 - sin2).max(0.0).sqrt();
+        return 1.0 / (std::f64::consts::TAU * sin2 / (1.0 + cos_max));
+    }
+    let cos_l = -n.dot(&wi);
+    let area = a.area();
+    if cos_l <= 0.0 || area <= 0.0 {
+        return 0.0;
+    }
+    (p - x).norm_squared() / (area * cos_l)
 }
 
 /// Seed of the rotations of the direct light's sample sets.

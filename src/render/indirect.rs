@@ -109,7 +109,9 @@ pub fn resolve(world: &World, settings: &Indirect) -> Indirect {
     }
     let cam = &world.scene.camera;
     let pixels = (u64::from(cam.width) * u64::from(cam.height)).max(1) as Float;
-    let diffuse = if settings.photons == 0 || world.scene.lights.is_empty() {
+    // (The light tracer does not scatter at a glossy surface.)
+    let glossy = world.scene.materials.iter().any(|m| m.is_glossy());
+    let diffuse = if settings.photons == 0 || world.scene.lights.is_empty() || glossy {
         DiffuseBy::Paths
     } else {
         let options = super::reference::ReferenceOptions {
@@ -223,6 +225,33 @@ pub(crate) fn integrate_tile(
     Some(())
 }
 
+/// The chance a path meeting the smooth plastic `material` (seen as `fc`)
+/// follows its coating's delta reflection rather than its base: Mitsuba's
+/// `F w_s / (F w_s + (1 - F)(1 - w_s))`, `w_s` the share of the mean
+/// specular reflectance in the mean reflectances; zero for any other
+/// material.
+fn coating_pick(material: &crate::scene::Material, fc: &super::world::Facing) -> Float {
+    let crate::scene::Material::Plastic {
+        diffuse,
+        int_ior,
+        ext_ior,
+        tint,
+        roughness: None,
+        ..
+    } = material
+    else {
+        return 0.0;
+    };
+    if material.absorbs_behind(fc.front) {
+        return 0.0;
+    }
+    let f = crate::contribution::fresnel::dielectric_reflectance(fc.cos_i, int_ior / ext_ior);
+    let (s, d) = (tint.mean(), diffuse.mean().mean());
+    let ws = if s + d > 0.0 { s / (s + d) } else { 0.5 };
+    let (ps, pd) = (f * ws, (1.0 - f) * (1.0 - ws));
+    if ps + pd > 0.0 { ps / (ps + pd) } else { 0.0 }
+}
+
 /// The stream of the point `dp`: a hash (SplitMix64's finalizer over the
 /// bits of the point and of its outgoing direction) with `seed`.
 pub(crate) fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
@@ -251,12 +280,26 @@ pub fn path_traced(
     }
     let (seed, stream) = stream_of(dp, settings.seed);
     let mut rng = Pcg32::new(seed, stream);
-    // Behind the camera's bounces the caustics that land and reflect on
-    // come from the map (the light tracer's reach the points seen directly).
-    let map = map.filter(|_| dp.depth > 0);
+    // The caustics landing on a glossy point come from the map alone (no
+    // chain ends on a glossy lobe), seen directly or not.
     let mut sum = Rgb::ZERO;
+    if let Some(map) = map.filter(|_| dp.glossy) {
+        sum += map.radiance(world, dp, settings.max_vertices - used) * settings.paths as Float;
+    }
+    // Behind the camera's bounces the caustics that land and reflect on
+    // come from the map (the light tracer's reach the points seen directly,
+    // along paths with no glossy vertex).
+    let diffuse_map = dp.depth > 0 || dp.glossy;
     for _ in 0..settings.paths {
-        sum += path(world, dp, used, settings.max_vertices, map, &mut rng);
+        sum += path(
+            world,
+            dp,
+            used,
+            settings.max_vertices,
+            map,
+            diffuse_map,
+            &mut rng,
+        );
     }
     sum / settings.paths as Float
 }
@@ -270,6 +313,7 @@ fn path(
     mut used: u32,
     max: u32,
     map: Option<&CausticMap>,
+    mut diffuse_map: bool,
     rng: &mut Pcg32,
 ) -> Rgb {
     let mut at = *dp;
@@ -283,9 +327,12 @@ fn path(
             }
         }
         let u = [rng.uniform(), rng.uniform()];
-        let Some((dir, w)) =
+        let bounced = if at.glossy {
+            super::glossy::sample(world, &at, [u[0], u[1], rng.uniform()])
+        } else {
             transport::diffuse::bounce(at.ng, at.ns, at.wo, at.albedo, Carried::Radiance, u)
-        else {
+        };
+        let Some((dir, w)) = bounced else {
             break;
         };
         beta *= w;
@@ -312,7 +359,26 @@ fn path(
                     ns: fc.ns,
                     albedo,
                     depth: 0,
+                    glossy: false,
                 });
+            }
+            // A glossy point, or (on a smooth plastic) its coating's delta
+            // reflection, picked with Mitsuba's share.
+            let coating = coating_pick(material, &fc);
+            if material.is_glossy() && rng.uniform() >= coating {
+                beta *= 1.0 / (1.0 - coating);
+                break Some(DiffusePoint {
+                    hit,
+                    wo: -fc.d,
+                    ng: fc.ng,
+                    ns: fc.ns,
+                    albedo: Rgb::ZERO,
+                    depth: 0,
+                    glossy: true,
+                });
+            }
+            if coating > 0.0 {
+                beta *= 1.0 / coating;
             }
             let [reflect, refract] = transport::branches(material, &fc, Carried::Radiance);
             let branch = match (reflect, refract) {
@@ -340,8 +406,11 @@ fn path(
         sum += beta * integrator::direct_light(world, &next);
         // (A caustic photon has a specular vertex: none fits a path
         // without one left.)
-        if let Some(map) = map.filter(|_| used < max) {
-            sum += beta * map.radiance(&next, max - used);
+        // (Past a glossy vertex the light tracer's landings do not reach.)
+        diffuse_map |= at.glossy;
+        let wanted = next.glossy || diffuse_map;
+        if let Some(map) = map.filter(|_| used < max && wanted) {
+            sum += beta * map.radiance(world, &next, max - used);
         }
         if used >= max {
             break;

@@ -48,10 +48,13 @@ pub struct DiffusePoint {
     pub ng: Vec3,
     /// Shading normal on the `wo` side.
     pub ns: Vec3,
-    /// Reflectance.
+    /// Reflectance (black at a glossy point).
     pub albedo: Rgb,
     /// Specular bounces of the camera path before it (0: seen directly).
     pub depth: u32,
+    /// True at a glossy point ([`super::glossy`]): a rough conductor or
+    /// dielectric, or a plastic, whose light the glossy lobe gives.
+    pub glossy: bool,
 }
 
 /// Radiance arriving along `ray`: sum over the specular tree of the camera
@@ -111,13 +114,6 @@ fn trace(
     let fc = hit.facing(ray.dir);
     let (ng, ns) = (fc.ng, fc.ns);
     let wo = -fc.d;
-    let mut follow = |dir: Vec3, weight: Rgb, sum: &mut Rgb| {
-        let t = throughput * weight;
-        if depth < settings.max_depth && t.max_channel() > settings.min_throughput {
-            let next = world.spawn(hit.p, hit.ng, dir);
-            trace(world, &next, t, depth + 1, settings, shade, sum);
-        }
-    };
     let material = world.material(&hit);
     // Seen directly, a texture is filtered over the pixel (`render::albedo`).
     let albedo = if depth == 0 {
@@ -133,10 +129,31 @@ fn trace(
             ns,
             albedo,
             depth,
+            glossy: false,
         };
         *sum += throughput * shade(&dp, throughput);
         return;
     }
+    if material.is_glossy() {
+        let dp = DiffusePoint {
+            hit,
+            wo,
+            ng,
+            ns,
+            albedo: Rgb::ZERO,
+            depth,
+            glossy: true,
+        };
+        *sum += throughput * shade(&dp, throughput);
+        // (A smooth plastic's coating reflects on below.)
+    }
+    let mut follow = |dir: Vec3, weight: Rgb, sum: &mut Rgb| {
+        let t = throughput * weight;
+        if depth < settings.max_depth && t.max_channel() > settings.min_throughput {
+            let next = world.spawn(hit.p, hit.ng, dir);
+            trace(world, &next, t, depth + 1, settings, shade, sum);
+        }
+    };
     for b in transport::branches(material, &fc, Carried::Radiance)
         .into_iter()
         .flatten()
@@ -147,11 +164,14 @@ fn trace(
     }
 }
 
-/// Direct light at a diffuse point from every light, with shadow rays:
-/// `L = albedo / pi * E`, where a point light gives `E = I_l(-w_l)
+/// Direct light at a diffuse point from every light, with shadow rays
+/// (at a glossy point, [`super::glossy::direct`]): `L = albedo / pi * E`, where a point light gives `E = I_l(-w_l)
 /// cos(theta_l) / d_l^2` and an area light its sampled irradiance
 /// ([`super::emitters::irradiance`]).
 pub fn direct_light(world: &World, dp: &DiffusePoint) -> Rgb {
+    if dp.glossy {
+        return super::glossy::direct(world, dp);
+    }
     let mut e = Rgb::ZERO;
     for light in &world.scene.lights {
         match light {

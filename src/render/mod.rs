@@ -15,6 +15,7 @@ pub mod exact;
 pub mod false_color;
 pub mod film;
 pub mod gather;
+pub mod glossy;
 pub mod indirect;
 pub mod integrator;
 pub mod integrators;

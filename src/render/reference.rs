@@ -225,12 +225,16 @@ pub fn light_trace_exact(
             .par_iter()
             .map(|&b| {
                 let mut out = Vec::new();
-                let mut land = |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w| {
-                    // (`None`: a later landing, which `trace_paths` has checked.)
-                    if h.is_none_or(|h| wanted.as_ref().is_none_or(|w| w.contains(h))) {
-                        splat(world, p, ng, ns, wi, w, &mut out);
-                    }
-                };
+                let mut land =
+                    |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w, glossy: bool| {
+                        // (`None`: a later landing, which `trace_paths` has
+                        // checked; a glossy one is the caustic map's alone.)
+                        if !glossy
+                            && h.is_none_or(|h| wanted.as_ref().is_none_or(|w| w.contains(h)))
+                        {
+                            splat(world, p, ng, ns, wi, w, &mut out);
+                        }
+                    };
                 trace_lights(world, options, &aims, batches, b, &mut land);
                 progress(BATCH);
                 out
@@ -449,7 +453,7 @@ fn trace_area_batch(
         Some((Ray::new(p, dir), flux))
     });
     for (p, n) in seen {
-        land(None, &p, n, n, n, flux);
+        land(None, &p, n, n, n, flux, false);
     }
 }
 
@@ -496,7 +500,7 @@ fn trace_stratified(
                 &mut stack,
                 live,
                 SPLITS,
-                &mut |h, p, ng, ns, wi, w| land(Some(h), p, ng, ns, wi, w),
+                &mut |h, p, ng, ns, wi, w| land(Some(h), p, ng, ns, wi, w, false),
             ),
             None => trace_paths(
                 world,
@@ -529,8 +533,8 @@ pub(crate) fn trace_photon(
     history: &mut Vec<Interaction>,
     land: &mut Landing<'_>,
 ) {
-    let land = &mut |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w| {
-        if let Some(h) = h {
+    let land = &mut |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w, glossy: bool| {
+        if let Some(h) = h.filter(|_| !glossy) {
             land(h, p, ng, ns, wi, w);
         }
     };
@@ -547,9 +551,10 @@ pub(crate) fn trace_photon(
 }
 
 /// A landing of [`trace_paths`]: the specular history of a first landing
-/// (`None` for a later one), then as [`Landing`].
+/// (`None` for a later one), then as [`Landing`], and whether it is on a
+/// glossy surface (then the weight is the flux alone, not times an albedo).
 pub(crate) type AnyLanding<'a> =
-    dyn FnMut(Option<&[Interaction]>, &Vec3, Vec3, Vec3, Vec3, Rgb) + 'a;
+    dyn FnMut(Option<&[Interaction]>, &Vec3, Vec3, Vec3, Vec3, Rgb, bool) + 'a;
 
 /// [`trace_photon`], going on past the first diffuse vertex to the later
 /// landings `later` asks for (each handed to `land` with no history).
@@ -582,12 +587,12 @@ fn trace_paths(
                 return;
             }
             if diffuse == 0 {
-                land(Some(history), &hit.p, ng, ns, wi, albedo * flux);
+                land(Some(history), &hit.p, ng, ns, wi, albedo * flux, false);
                 if later == LaterLandings::None {
                     return;
                 }
             } else if later.takes(first_specular) {
-                land(None, &hit.p, ng, ns, wi, albedo * flux);
+                land(None, &hit.p, ng, ns, wi, albedo * flux, false);
             }
             if vertices >= max_depth {
                 return;
@@ -608,6 +613,17 @@ fn trace_paths(
             diffuse += 1;
             ray = world.spawn(hit.p, hit.ng, dir);
             continue;
+        }
+        // A glossy surface: its first landing is handed on as glossy (the
+        // flux alone), and the photon ends there, or goes on through a
+        // smooth plastic's coating.
+        if material.is_glossy() {
+            if diffuse == 0 && !material.absorbs_behind(fc.front) {
+                land(Some(history), &hit.p, ng, ns, wi, flux, true);
+            }
+            if !material.is_specular() {
+                return;
+            }
         }
         if vertices >= max_depth {
             return;

@@ -52,6 +52,105 @@ pub enum Material {
         /// Whether the back reflects too.
         two_sided: bool,
     },
+    /// A rough conductor (Mitsuba 3's `roughconductor`): the microfacet
+    /// BRDF `F(w_o.h) D(h) G / (4 |w_o.n| |w_i.n|)` times the tint
+    /// ([`crate::transport::glossy`]).
+    RoughConductor {
+        /// Real part of the index.
+        eta: Rgb,
+        /// Imaginary part (extinction coefficient).
+        k: Rgb,
+        /// A factor of the reflectance per channel.
+        tint: Rgb,
+        /// Whether the back reflects too.
+        two_sided: bool,
+        /// The microfacet distribution.
+        roughness: Roughness,
+    },
+    /// A rough dielectric interface (Mitsuba 3's `roughdielectric`): Walter
+    /// et al.'s (2007) microfacet BSDF of reflection and refraction.
+    RoughDielectric {
+        /// Index of refraction inside.
+        int_ior: Float,
+        /// Index of refraction outside (the geometric normal's side).
+        ext_ior: Float,
+        /// Factors of the reflected and the refracted flux per channel.
+        tint: [Rgb; 2],
+        /// The microfacet distribution.
+        roughness: Roughness,
+    },
+    /// A diffuse base under a dielectric coating (Mitsuba 3's `plastic`,
+    /// smooth, and `roughplastic`): the coating reflects specularly (a
+    /// delta lobe, smooth) or by its microfacets (rough), and the base
+    /// reflects what the coating lets through twice.
+    Plastic {
+        /// The base's reflectance (`diffuse_reflectance`).
+        diffuse: Texture,
+        /// Index of refraction of the coating.
+        int_ior: Float,
+        /// Index of refraction outside.
+        ext_ior: Float,
+        /// A factor of the coating's reflection (`specular_reflectance`).
+        tint: Rgb,
+        /// Mitsuba's `nonlinear`: the base's colour shifted by the light
+        /// reflected inside the coating.
+        nonlinear: bool,
+        /// Whether the back reflects too (`twosided`).
+        two_sided: bool,
+        /// The coating's roughness; `None` for a smooth coating.
+        roughness: Option<Roughness>,
+        /// The coating's transmittance and internal reflectance.
+        coat: Coat,
+    },
+}
+
+/// A microfacet normal distribution (Mitsuba 3's `distribution`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Distribution {
+    /// Beckmann's, from Gaussian random surfaces (Mitsuba's default).
+    Beckmann,
+    /// GGX (Trowbridge-Reitz), with longer tails.
+    Ggx,
+}
+
+/// The roughness of a microfacet surface (Mitsuba 3's `distribution`,
+/// `alpha` or `alpha_u`/`alpha_v`, `sample_visible`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Roughness {
+    /// The distribution of normals.
+    pub distribution: Distribution,
+    /// Roughness along the surface's first tangent (`dp/du`).
+    pub alpha_u: Float,
+    /// Roughness along the second tangent.
+    pub alpha_v: Float,
+    /// Whether the visible normals are sampled (GGX; the expectation is
+    /// the same either way).
+    pub sample_visible: bool,
+}
+
+impl Roughness {
+    /// An isotropic roughness `alpha` of `distribution`, visible normals
+    /// sampled (Mitsuba's defaults).
+    pub fn isotropic(distribution: Distribution, alpha: Float) -> Self {
+        Roughness {
+            distribution,
+            alpha_u: alpha,
+            alpha_v: alpha,
+            sample_visible: true,
+        }
+    }
+}
+
+/// What a plastic's coating lets through, precomputed from its index and
+/// roughness as Mitsuba 3 precomputes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Coat {
+    /// The coating's transmittance from outside at `cos = i / (n - 1)`
+    /// (empty for a smooth coating, whose is `1 - F(cos)`).
+    pub transmittance: Vec<Float>,
+    /// The coating's reflectance of the light the base sends up, averaged
+    /// over the cosine-weighted hemisphere (`F_dr` of the inside).
+    pub internal: Float,
 }
 
 impl Material {
@@ -63,6 +162,42 @@ impl Material {
     /// A two-sided perfect mirror.
     pub const MIRROR: Material = Material::Mirror { two_sided: true };
 
+    /// True for materials with a non-delta lobe other than the Lambertian
+    /// one (rough conductors and dielectrics, plastics): the camera's
+    /// paths sample and connect them ([`crate::transport::glossy`]); no
+    /// deterministic chain ends or passes through their non-delta lobe.
+    pub fn is_glossy(&self) -> bool {
+        matches!(
+            self,
+            Material::RoughConductor { .. }
+                | Material::RoughDielectric { .. }
+                | Material::Plastic { .. }
+        )
+    }
+
+    /// A plastic (smooth with `roughness` `None`) with Mitsuba's coating
+    /// tables computed.
+    pub fn plastic(
+        diffuse: Texture,
+        (int_ior, ext_ior): (Float, Float),
+        tint: Rgb,
+        nonlinear: bool,
+        two_sided: bool,
+        roughness: Option<Roughness>,
+    ) -> Material {
+        let coat = crate::transport::glossy::coat(int_ior / ext_ior, roughness.as_ref());
+        Material::Plastic {
+            diffuse,
+            int_ior,
+            ext_ior,
+            tint,
+            nonlinear,
+            two_sided,
+            roughness,
+            coat,
+        }
+    }
+
     /// True for a conductor or mirror that reflects on its front alone, at
     /// a path arriving on its back (`front` false): there it absorbs.
     pub fn absorbs_behind(&self, front: bool) -> bool {
@@ -73,6 +208,14 @@ impl Material {
                     two_sided: false,
                     ..
                 } | Material::Mirror { two_sided: false }
+                    | Material::RoughConductor {
+                        two_sided: false,
+                        ..
+                    }
+                    | Material::Plastic {
+                        two_sided: false,
+                        ..
+                    }
             )
     }
 
@@ -115,9 +258,16 @@ impl Material {
         matches!(self, Material::Diffuse { albedo, .. } if albedo.varies())
     }
 
-    /// True for materials that can hold a specular vertex.
+    /// True for materials that can hold a specular (delta) vertex: smooth
+    /// conductors, mirrors, dielectrics, and a smooth plastic's coating.
     pub fn is_specular(&self) -> bool {
-        !self.is_diffuse()
+        match self {
+            Material::Conductor { .. } | Material::Dielectric { .. } | Material::Mirror { .. } => {
+                true
+            }
+            Material::Plastic { roughness, .. } => roughness.is_none(),
+            _ => false,
+        }
     }
 
     /// True when the material can reflect specularly (R).
@@ -155,7 +305,56 @@ impl Material {
                 format!("dielectric int_ior {int_ior} ext_ior {ext_ior}")
             }
             Material::Mirror { .. } => "mirror".to_string(),
+            Material::RoughConductor {
+                eta, k, roughness, ..
+            } => format!(
+                "rough conductor eta ({:.3}, {:.3}, {:.3}) k ({:.3}, {:.3}, {:.3}) {}",
+                eta.0[0],
+                eta.0[1],
+                eta.0[2],
+                k.0[0],
+                k.0[1],
+                k.0[2],
+                describe_roughness(roughness)
+            ),
+            Material::RoughDielectric {
+                int_ior,
+                ext_ior,
+                roughness,
+                ..
+            } => format!(
+                "rough dielectric int_ior {int_ior} ext_ior {ext_ior} {}",
+                describe_roughness(roughness)
+            ),
+            Material::Plastic {
+                diffuse,
+                int_ior,
+                roughness,
+                ..
+            } => {
+                let m = diffuse.mean();
+                let coat = roughness
+                    .as_ref()
+                    .map_or("smooth".to_string(), describe_roughness);
+                format!(
+                    "plastic int_ior {int_ior}, {coat} coating, diffuse mean ({:.3}, {:.3}, {:.3})",
+                    m.0[0], m.0[1], m.0[2]
+                )
+            }
         }
+    }
+}
+
+/// `distribution alpha_u [x alpha_v]`.
+fn describe_roughness(r: &Roughness) -> String {
+    let d = match r.distribution {
+        Distribution::Beckmann => "beckmann",
+        Distribution::Ggx => "ggx",
+    };
+    if r.alpha_u == r.alpha_v {
+        format!("{d} alpha {}", r.alpha_u)
+    } else {
+        format!("{d} alpha {} x {}", r.alpha_u, r.alpha_v)
     }
 }
 

@@ -22,7 +22,7 @@ pub use chain::{ChainType, Interaction};
 pub use environment::Environment;
 pub use light::{AreaLight, Light, PointLight};
 pub use load::{Loaded, load};
-pub use material::{Material, MaterialId};
+pub use material::{Coat, Distribution, Material, MaterialId, Roughness};
 pub use texture::Texture;
 pub use triangle::Triangle;
 

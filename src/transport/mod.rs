@@ -7,6 +7,8 @@
 
 pub mod camera;
 pub mod diffuse;
+pub mod glossy;
+pub mod microfacet;
 pub mod scatter;
 
 pub use camera::{camera_importance, camera_weight};

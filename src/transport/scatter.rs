@@ -81,6 +81,16 @@ pub fn fresnel_weight(material: &Material, kind: Interaction, cos_i: Float, fron
             fresnel::conductor_reflectance(cos_i, *eta, *k) * *tint
         }
         (
+            Material::Plastic {
+                int_ior,
+                ext_ior,
+                tint,
+                roughness: None,
+                ..
+            },
+            Interaction::Reflect,
+        ) => *tint * fresnel::dielectric_reflectance(cos_i, int_ior / ext_ior),
+        (
             Material::Dielectric {
                 int_ior,
                 ext_ior,
@@ -123,6 +133,21 @@ pub fn scatter(
             fresnel::conductor_reflectance(fc.cos_i, *eta, *k) * *tint,
             1.0,
         ),
+        // A smooth plastic's coating, from outside on either side of a
+        // two-sided one (the base is the glossy lobe of `super::glossy`).
+        (
+            Material::Plastic {
+                int_ior,
+                ext_ior,
+                tint,
+                roughness: None,
+                ..
+            },
+            Interaction::Reflect,
+        ) => {
+            let f = fresnel::dielectric_reflectance(fc.cos_i, int_ior / ext_ior);
+            (fc.reflected(), *tint * f, 1.0)
+        }
         (
             Material::Dielectric {
                 int_ior,

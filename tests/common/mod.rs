@@ -90,6 +90,7 @@ pub fn direct_irradiance(
         ns: fc.ns,
         albedo: pathcuts::math::Rgb::ONE,
         depth: 0,
+        glossy: false,
     };
     pathcuts::render::integrator::direct_light(world, &dp).0[0] * std::f64::consts::PI
 }

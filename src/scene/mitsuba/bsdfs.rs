@@ -5,8 +5,8 @@
 //! | `diffuse` | `reflectance` (default 0.5) | `Diffuse` |
 //! | `conductor` | `material` (Au, Ag, Cu, Al; `none`: a mirror) or `eta` + `k`; 0.6: `extEta` divides both; `specular_reflectance` (a mirror's is read as 1, with a warning) | `Conductor` / `Mirror` |
 //! | `dielectric` | `int_ior` (default bk7 1.5046), `ext_ior` (default air 1.000277): numbers or names of [`named_ior`]; `specular_reflectance`, `specular_transmittance` | `Dielectric` |
-//! | `roughconductor`, `roughdielectric` | as the smooth ones; roughness ignored with a warning | as the smooth ones |
-//! | `plastic`, `roughplastic` | `diffuse_reflectance` (default 0.5); the coating ignored with a warning | `Diffuse` |
+//! | `roughconductor`, `roughdielectric` | as the smooth ones, and `distribution` (`beckmann`, the default, or `ggx`), `alpha` (default 0.1) or `alpha_u` + `alpha_v`, `sample_visible` | `RoughConductor`, `RoughDielectric` |
+//! | `plastic`, `roughplastic` | `diffuse_reflectance` (default 0.5), `specular_reflectance`, `int_ior` (default polypropylene 1.49), `ext_ior`, `nonlinear`; rough: `distribution`, `alpha` (isotropic, as in Mitsuba) | `Plastic` |
 //! | `twosided` | its one nested bsdf | that bsdf's, two-sided (a bare `diffuse`, `plastic` or `conductor` is one-sided: black and absorbing from the back, as in Mitsuba; a dielectric has two sides anyway) |
 //!
 //! A conductor's default `material` is Mitsuba 0.6's `Cu` in 0.x files and
@@ -29,9 +29,9 @@ use super::props::{Ctx, Props, color};
 use super::transform::transform_param;
 use crate::error::Error;
 use crate::math::{Float, Rgb, Vec3};
-use crate::scene::Material;
 use crate::scene::material::{CONDUCTOR_NAMES, named_conductor};
 use crate::scene::texture::{Filter, Texture, UvMap, Wrap};
+use crate::scene::{Distribution, Material, Roughness};
 
 /// Mitsuba's default diffuse reflectance.
 pub const DEFAULT_REFLECTANCE: Float = 0.5;
@@ -78,6 +78,50 @@ pub fn named_ior(name: &str) -> Option<Float> {
         .map(|(_, v)| *v)
 }
 
+/// Mitsuba's default index of a plastic's coating: polypropylene.
+pub const PLASTIC_INT_IOR: Float = 1.49;
+/// Mitsuba's default roughness `alpha`.
+pub const DEFAULT_ALPHA: Float = 0.1;
+
+/// The microfacet roughness of a rough plugin: `distribution` (`beckmann`,
+/// Mitsuba's default, or `ggx`), `alpha` (default 0.1) or both `alpha_u`
+/// and `alpha_v`, `sample_visible` (default true). Every alpha must be a
+/// positive number.
+fn roughness(cx: &mut Ctx<'_>, p: &Props<'_>, el: &Element) -> Result<Roughness, Error> {
+    let distribution = match p.string(cx, "distribution")? {
+        None | Some("beckmann") => Distribution::Beckmann,
+        Some("ggx") => Distribution::Ggx,
+        Some(other) => {
+            return Err(el.err(format!(
+                "unsupported microfacet distribution '{other}' (supported: beckmann, ggx)"
+            )));
+        }
+    };
+    let alpha = p.float(cx, "alpha")?;
+    let (u, v) = (p.float(cx, "alpha_u")?, p.float(cx, "alpha_v")?);
+    let (alpha_u, alpha_v) = match (alpha, u, v) {
+        (Some(a), None, None) => (a, a),
+        (None, Some(u), Some(v)) => (u, v),
+        (None, None, None) => (DEFAULT_ALPHA, DEFAULT_ALPHA),
+        _ => {
+            return Err(
+                el.err("give either alpha or both alpha_u and alpha_v (as Mitsuba reads them)")
+            );
+        }
+    };
+    for a in [alpha_u, alpha_v] {
+        if !(a.is_finite() && a > 0.0) {
+            return Err(el.err(format!("roughness alpha {a} must be a positive number")));
+        }
+    }
+    Ok(Roughness {
+        distribution,
+        alpha_u,
+        alpha_v,
+        sample_visible: p.bool(cx, "sample_visible")?.unwrap_or(true),
+    })
+}
+
 /// Elements with an `id`, for `<ref>`.
 pub type Ids<'a> = HashMap<String, &'a Element>;
 
@@ -108,23 +152,40 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
         "plastic" | "roughplastic" => {
             let albedo = texture_param(cx, &p, "diffuse_reflectance", ids)?
                 .unwrap_or(Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE)));
-            cx.warn(
-                el,
-                format!("{kind} is read as diffuse with its diffuse_reflectance (the coating is dropped)"),
-            );
-            let mut known = vec!["specular_reflectance", "int_ior", "ext_ior", "nonlinear"];
-            known.extend_from_slice(ROUGH);
-            p.finish(cx, &known)?;
-            Material::Diffuse {
-                albedo,
-                two_sided: false,
+            let int_ior = ior(cx, &p, "int_ior", PLASTIC_INT_IOR)?;
+            let ext_ior = ior(cx, &p, "ext_ior", DEFAULT_EXT_IOR)?;
+            if int_ior == ext_ior {
+                return Err(el.err("a plastic's int_ior and ext_ior must differ"));
             }
+            let tint = colour_param(cx, &p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
+            let nonlinear = p.bool(cx, "nonlinear")?.unwrap_or(false);
+            let roughness = if kind == "roughplastic" {
+                let r = roughness(cx, &p, el)?;
+                if r.alpha_u != r.alpha_v {
+                    return Err(el.err(
+                        "roughplastic takes an isotropic alpha (as Mitsuba's), not alpha_u and alpha_v",
+                    ));
+                }
+                Some(r)
+            } else {
+                None
+            };
+            let mut known = vec!["specular_reflectance", "int_ior", "ext_ior", "nonlinear"];
+            if roughness.is_some() {
+                known.extend_from_slice(ROUGH);
+            }
+            p.finish(cx, &known)?;
+            Material::plastic(
+                albedo,
+                (int_ior, ext_ior),
+                tint,
+                nonlinear,
+                false,
+                roughness,
+            )
         }
         "conductor" | "roughconductor" => {
             let mut m = conductor(cx, &p, ids)?;
-            if kind == "roughconductor" {
-                cx.warn(el, "roughconductor is read as a smooth conductor");
-            }
             let reflect = colour_param(cx, &p, "specular_reflectance", ids)?;
             match (&mut m, reflect) {
                 (Material::Conductor { tint, .. }, Some(r)) => *tint = r,
@@ -136,22 +197,52 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
                 ),
                 _ => {}
             }
-            p.finish(cx, ROUGH)?;
+            if kind == "roughconductor" {
+                let roughness = roughness(cx, &p, el)?;
+                let (eta, k, tint, two_sided) = match m {
+                    Material::Conductor {
+                        eta,
+                        k,
+                        tint,
+                        two_sided,
+                    } => (eta, k, tint, two_sided),
+                    // A rough perfect mirror: reflectance one.
+                    _ => (Rgb::ZERO, Rgb::ONE, Rgb::ONE, false),
+                };
+                m = Material::RoughConductor {
+                    eta,
+                    k,
+                    tint,
+                    two_sided,
+                    roughness,
+                };
+                p.finish(cx, ROUGH)?;
+            } else {
+                p.finish(cx, &[])?;
+            }
             m
         }
         "dielectric" | "roughdielectric" => {
             let int_ior = ior(cx, &p, "int_ior", DEFAULT_INT_IOR)?;
             let ext_ior = ior(cx, &p, "ext_ior", DEFAULT_EXT_IOR)?;
-            if kind == "roughdielectric" {
-                cx.warn(el, "roughdielectric is read as a smooth dielectric");
-            }
             let reflect = colour_param(cx, &p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
             let transmit = colour_param(cx, &p, "specular_transmittance", ids)?.unwrap_or(Rgb::ONE);
-            p.finish(cx, ROUGH)?;
-            Material::Dielectric {
-                int_ior,
-                ext_ior,
-                tint: [reflect, transmit],
+            if kind == "roughdielectric" {
+                let roughness = roughness(cx, &p, el)?;
+                p.finish(cx, ROUGH)?;
+                Material::RoughDielectric {
+                    int_ior,
+                    ext_ior,
+                    tint: [reflect, transmit],
+                    roughness,
+                }
+            } else {
+                p.finish(cx, &[])?;
+                Material::Dielectric {
+                    int_ior,
+                    ext_ior,
+                    tint: [reflect, transmit],
+                }
             }
         }
         "twosided" => {
@@ -174,6 +265,38 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
                             two_sided: true,
                         },
                         Material::Mirror { .. } => Material::MIRROR,
+                        Material::RoughConductor {
+                            eta,
+                            k,
+                            tint,
+                            roughness,
+                            ..
+                        } => Material::RoughConductor {
+                            eta,
+                            k,
+                            tint,
+                            two_sided: true,
+                            roughness,
+                        },
+                        Material::Plastic {
+                            diffuse,
+                            int_ior,
+                            ext_ior,
+                            tint,
+                            nonlinear,
+                            roughness,
+                            coat,
+                            ..
+                        } => Material::Plastic {
+                            diffuse,
+                            int_ior,
+                            ext_ior,
+                            tint,
+                            nonlinear,
+                            two_sided: true,
+                            roughness,
+                            coat,
+                        },
                         m => m,
                     }));
                 }

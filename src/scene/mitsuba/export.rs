@@ -323,6 +323,17 @@ struct Assets<'a> {
 /// A diffuse reflectance at indent `pad`: `<rgb>`, or a `bitmap` (its file
 /// copied beside the meshes) or `checkerboard` texture with its `to_uv`.
 fn reflectance(w: &mut String, t: &Texture, pad: &str, dest: Assets<'_>) -> Result<(), Error> {
+    reflectance_named(w, "reflectance", t, pad, dest)
+}
+
+/// [`reflectance`] under the parameter `name`.
+fn reflectance_named(
+    w: &mut String,
+    name: &str,
+    t: &Texture,
+    pad: &str,
+    dest: Assets<'_>,
+) -> Result<(), Error> {
     let to_uv = |w: &mut String, m: &UvMap| {
         if *m != UvMap::IDENTITY {
             let [a, b] = m.0;
@@ -335,17 +346,14 @@ fn reflectance(w: &mut String, t: &Texture, pad: &str, dest: Assets<'_>) -> Resu
     };
     match t {
         Texture::Constant(c) => {
-            let _ = writeln!(w, "{pad}<rgb name=\"reflectance\" value=\"{}\"/>", rgb(c));
+            let _ = writeln!(w, "{pad}<rgb name=\"{name}\" value=\"{}\"/>", rgb(c));
         }
         Texture::Checkerboard {
             color0,
             color1,
             to_uv: m,
         } => {
-            let _ = writeln!(
-                w,
-                "{pad}<texture type=\"checkerboard\" name=\"reflectance\">"
-            );
+            let _ = writeln!(w, "{pad}<texture type=\"checkerboard\" name=\"{name}\">");
             let _ = writeln!(
                 w,
                 "{pad}    <rgb name=\"color0\" value=\"{}\"/>",
@@ -393,7 +401,7 @@ fn reflectance(w: &mut String, t: &Texture, pad: &str, dest: Assets<'_>) -> Resu
                 }
                 dest.written.push(target);
             }
-            let _ = writeln!(w, "{pad}<texture type=\"bitmap\" name=\"reflectance\">");
+            let _ = writeln!(w, "{pad}<texture type=\"bitmap\" name=\"{name}\">");
             let _ = writeln!(
                 w,
                 "{pad}    <string name=\"filename\" value=\"{}/{}\"/>",
@@ -510,8 +518,105 @@ fn material(
             }
             let _ = writeln!(w, "    </bsdf>");
         }
+        Material::RoughConductor {
+            eta,
+            k,
+            tint,
+            two_sided,
+            roughness,
+        } => {
+            let pad = open_sided(w, id, *two_sided, "roughconductor");
+            if eta.is_black() {
+                let _ = writeln!(w, "{pad}<string name=\"material\" value=\"none\"/>");
+            } else {
+                let _ = writeln!(w, "{pad}<rgb name=\"eta\" value=\"{}\"/>", rgb(eta));
+                let _ = writeln!(w, "{pad}<rgb name=\"k\" value=\"{}\"/>", rgb(k));
+            }
+            if *tint != Rgb::ONE {
+                let _ = writeln!(
+                    w,
+                    "{pad}<rgb name=\"specular_reflectance\" value=\"{}\"/>",
+                    rgb(tint)
+                );
+            }
+            write_roughness(w, pad, roughness);
+            close_sided(w, *two_sided);
+        }
+        Material::RoughDielectric {
+            int_ior,
+            ext_ior,
+            tint,
+            roughness,
+        } => {
+            let pad = "        ";
+            let _ = writeln!(w, "    <bsdf type=\"roughdielectric\" id=\"{id}\">");
+            let _ = writeln!(w, "{pad}<float name=\"int_ior\" value=\"{int_ior}\"/>");
+            let _ = writeln!(w, "{pad}<float name=\"ext_ior\" value=\"{ext_ior}\"/>");
+            for (name, t) in [
+                ("specular_reflectance", tint[0]),
+                ("specular_transmittance", tint[1]),
+            ] {
+                if t != Rgb::ONE {
+                    let _ = writeln!(w, "{pad}<rgb name=\"{name}\" value=\"{}\"/>", rgb(&t));
+                }
+            }
+            write_roughness(w, pad, roughness);
+            let _ = writeln!(w, "    </bsdf>");
+        }
+        Material::Plastic {
+            diffuse,
+            int_ior,
+            ext_ior,
+            tint,
+            nonlinear,
+            two_sided,
+            roughness,
+            ..
+        } => {
+            let kind = if roughness.is_some() {
+                "roughplastic"
+            } else {
+                "plastic"
+            };
+            let pad = open_sided(w, id, *two_sided, kind);
+            reflectance_named(w, "diffuse_reflectance", diffuse, pad, dest)?;
+            let _ = writeln!(w, "{pad}<float name=\"int_ior\" value=\"{int_ior}\"/>");
+            let _ = writeln!(w, "{pad}<float name=\"ext_ior\" value=\"{ext_ior}\"/>");
+            if *tint != Rgb::ONE {
+                let _ = writeln!(
+                    w,
+                    "{pad}<rgb name=\"specular_reflectance\" value=\"{}\"/>",
+                    rgb(tint)
+                );
+            }
+            if *nonlinear {
+                let _ = writeln!(w, "{pad}<boolean name=\"nonlinear\" value=\"true\"/>");
+            }
+            if let Some(r) = roughness {
+                write_roughness(w, pad, r);
+            }
+            close_sided(w, *two_sided);
+        }
     }
     Ok(())
+}
+
+/// A roughness as Mitsuba 3 reads it (`alpha`, or `alpha_u` and `alpha_v`).
+fn write_roughness(w: &mut String, pad: &str, r: &crate::scene::Roughness) {
+    let d = match r.distribution {
+        crate::scene::Distribution::Beckmann => "beckmann",
+        crate::scene::Distribution::Ggx => "ggx",
+    };
+    let _ = writeln!(w, "{pad}<string name=\"distribution\" value=\"{d}\"/>");
+    if r.alpha_u == r.alpha_v {
+        let _ = writeln!(w, "{pad}<float name=\"alpha\" value=\"{}\"/>", r.alpha_u);
+    } else {
+        let _ = writeln!(w, "{pad}<float name=\"alpha_u\" value=\"{}\"/>", r.alpha_u);
+        let _ = writeln!(w, "{pad}<float name=\"alpha_v\" value=\"{}\"/>", r.alpha_v);
+    }
+    if !r.sample_visible {
+        let _ = writeln!(w, "{pad}<boolean name=\"sample_visible\" value=\"false\"/>");
+    }
 }
 
 /// A PLY of `tris` (with their corners' `uv`, as Mitsuba reads a PLY's
