@@ -122,31 +122,7 @@ impl Emitters {
     /// geometric normal's, a sphere's outside), black behind; `None` when
     /// it meets none first.
     pub fn seen(&self, ray: &Ray, t_max: Float) -> Option<Rgb> {
-        let mut best: Option<(Float, Rgb)> = None;
-        if let Some(bvh) = &self.bvh {
-            let r = Ray::segment(ray.origin, ray.dir, ray.t_min, ray.t_max.min(t_max));
-            if let Some(h) = bvh.intersect(&self.triangles, &r)
-                && h.t < t_max
-            {
-                let t = &self.triangles[h.tri as usize];
-                let front = t.geometric_normal().dot(&ray.dir) < 0.0;
-                let l = if front {
-                    self.radiance[h.tri as usize]
-                } else {
-                    Rgb::ZERO
-                };
-                best = Some((h.t, l));
-            }
-        }
-        for &(c, r, l) in &self.spheres {
-            let limit = best.map_or(t_max.min(ray.t_max), |b| b.0);
-            if let Some((t, outside)) = sphere_hit(ray, c, r)
-                && t < limit
-            {
-                best = Some((t, if outside { l } else { Rgb::ZERO }));
-            }
-        }
-        best.map(|b| b.1)
+        self.seen_at(ray, t_max).map(|(l, ..)| l)
     }
 }
 

@@ -128,6 +128,19 @@ pub struct Roughness {
     pub sample_visible: bool,
 }
 
+impl Distribution {
+    /// Every distribution.
+    pub const ALL: [Distribution; 2] = [Distribution::Beckmann, Distribution::Ggx];
+
+    /// Mitsuba's name of it (`distribution`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Distribution::Beckmann => "beckmann",
+            Distribution::Ggx => "ggx",
+        }
+    }
+}
+
 impl Roughness {
     /// An isotropic roughness `alpha` of `distribution`, visible normals
     /// sampled (Mitsuba's defaults).
@@ -347,10 +360,7 @@ impl Material {
 
 /// `distribution alpha_u [x alpha_v]`.
 fn describe_roughness(r: &Roughness) -> String {
-    let d = match r.distribution {
-        Distribution::Beckmann => "beckmann",
-        Distribution::Ggx => "ggx",
-    };
+    let d = r.distribution.name();
     if r.alpha_u == r.alpha_v {
         format!("{d} alpha {}", r.alpha_u)
     } else {

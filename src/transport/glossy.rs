@@ -308,6 +308,16 @@ fn coating_share(l: &Lobe, wo: Vec3) -> Float {
     if ps + pd > 0.0 { ps / (ps + pd) } else { 0.0 }
 }
 
+/// The density of a reflection `wi` of `wo` off normals drawn by
+/// [`microfacet::sample`]: `pdf(h) / (4 |wi.h|)` (the half vector's
+/// Jacobian, Walter 2007, eq. 14).
+fn reflection_pdf(r: &Roughness, wo: Vec3, wi: Vec3) -> Float {
+    match half(wo, wi, 1.0) {
+        Some(h) => microfacet::pdf(r, wo, h) / (4.0 * wi.dot(&h).abs()),
+        None => 0.0,
+    }
+}
+
 /// The density of [`sample`]'s `wi` given `wo` (per unit solid angle).
 pub fn pdf(l: &Lobe, wo: Vec3, wi: Vec3) -> Float {
     if wo.z <= 0.0 || !lit(l) {
@@ -318,10 +328,7 @@ pub fn pdf(l: &Lobe, wo: Vec3, wi: Vec3) -> Float {
             if wi.z <= 0.0 {
                 return 0.0;
             }
-            match half(wo, wi, 1.0) {
-                Some(h) => microfacet::pdf(r, wo, h) / (4.0 * wi.dot(&h).abs()),
-                None => 0.0,
-            }
+            reflection_pdf(r, wo, wi)
         }
         Material::RoughDielectric {
             int_ior,
@@ -359,10 +366,7 @@ pub fn pdf(l: &Lobe, wo: Vec3, wi: Vec3) -> Float {
                 None => diffuse,
                 Some(r) => {
                     let ps = coating_share(l, wo);
-                    let spec = match half(wo, wi, 1.0) {
-                        Some(h) => microfacet::pdf(r, wo, h) / (4.0 * wi.dot(&h).abs()),
-                        None => 0.0,
-                    };
+                    let spec = reflection_pdf(r, wo, wi);
                     ps * spec + (1.0 - ps) * diffuse
                 }
             }

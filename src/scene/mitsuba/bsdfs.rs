@@ -89,13 +89,15 @@ pub const DEFAULT_ALPHA: Float = 0.1;
 /// positive number.
 fn roughness(cx: &mut Ctx<'_>, p: &Props<'_>, el: &Element) -> Result<Roughness, Error> {
     let distribution = match p.string(cx, "distribution")? {
-        None | Some("beckmann") => Distribution::Beckmann,
-        Some("ggx") => Distribution::Ggx,
-        Some(other) => {
-            return Err(el.err(format!(
-                "unsupported microfacet distribution '{other}' (supported: beckmann, ggx)"
-            )));
-        }
+        None => Distribution::Beckmann,
+        Some(name) => Distribution::ALL
+            .into_iter()
+            .find(|d| d.name() == name)
+            .ok_or_else(|| {
+                el.err(format!(
+                    "unsupported microfacet distribution '{name}' (supported: beckmann, ggx)"
+                ))
+            })?,
     };
     let alpha = p.float(cx, "alpha")?;
     let (u, v) = (p.float(cx, "alpha_u")?, p.float(cx, "alpha_v")?);

@@ -473,15 +473,7 @@ fn material(
             two_sided,
         } => {
             let pad = open_sided(w, id, *two_sided, "conductor");
-            let _ = writeln!(w, "{pad}<rgb name=\"eta\" value=\"{}\"/>", rgb(eta));
-            let _ = writeln!(w, "{pad}<rgb name=\"k\" value=\"{}\"/>", rgb(k));
-            if *tint != Rgb::ONE {
-                let _ = writeln!(
-                    w,
-                    "{pad}<rgb name=\"specular_reflectance\" value=\"{}\"/>",
-                    rgb(tint)
-                );
-            }
+            conductor_params(w, pad, eta, k, tint);
             close_sided(w, *two_sided);
         }
         Material::Mirror { two_sided } => {
@@ -526,19 +518,7 @@ fn material(
             roughness,
         } => {
             let pad = open_sided(w, id, *two_sided, "roughconductor");
-            if eta.is_black() {
-                let _ = writeln!(w, "{pad}<string name=\"material\" value=\"none\"/>");
-            } else {
-                let _ = writeln!(w, "{pad}<rgb name=\"eta\" value=\"{}\"/>", rgb(eta));
-                let _ = writeln!(w, "{pad}<rgb name=\"k\" value=\"{}\"/>", rgb(k));
-            }
-            if *tint != Rgb::ONE {
-                let _ = writeln!(
-                    w,
-                    "{pad}<rgb name=\"specular_reflectance\" value=\"{}\"/>",
-                    rgb(tint)
-                );
-            }
+            conductor_params(w, pad, eta, k, tint);
             write_roughness(w, pad, roughness);
             close_sided(w, *two_sided);
         }
@@ -601,12 +581,27 @@ fn material(
     Ok(())
 }
 
+/// A conductor's `eta` and `k` (`material none` for a perfect reflector,
+/// `eta` zero) and its tint where it has one.
+fn conductor_params(w: &mut String, pad: &str, eta: &Rgb, k: &Rgb, tint: &Rgb) {
+    if eta.is_black() {
+        let _ = writeln!(w, "{pad}<string name=\"material\" value=\"none\"/>");
+    } else {
+        let _ = writeln!(w, "{pad}<rgb name=\"eta\" value=\"{}\"/>", rgb(eta));
+        let _ = writeln!(w, "{pad}<rgb name=\"k\" value=\"{}\"/>", rgb(k));
+    }
+    if *tint != Rgb::ONE {
+        let _ = writeln!(
+            w,
+            "{pad}<rgb name=\"specular_reflectance\" value=\"{}\"/>",
+            rgb(tint)
+        );
+    }
+}
+
 /// A roughness as Mitsuba 3 reads it (`alpha`, or `alpha_u` and `alpha_v`).
 fn write_roughness(w: &mut String, pad: &str, r: &crate::scene::Roughness) {
-    let d = match r.distribution {
-        crate::scene::Distribution::Beckmann => "beckmann",
-        crate::scene::Distribution::Ggx => "ggx",
-    };
+    let d = r.distribution.name();
     let _ = writeln!(w, "{pad}<string name=\"distribution\" value=\"{d}\"/>");
     if r.alpha_u == r.alpha_v {
         let _ = writeln!(w, "{pad}<float name=\"alpha\" value=\"{}\"/>", r.alpha_u);
