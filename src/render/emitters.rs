@@ -169,6 +169,19 @@ pub struct EmitterSample {
     pub density: Float,
 }
 
+/// The cone the sphere `(c, r)` subtends at `x`: the distance to the
+/// centre, `cos(theta_max)` and `1 - cos(theta_max)` (without cancellation
+/// for a small sphere); `None` from inside.
+fn cone(c: Vec3, r: Float, x: Vec3) -> Option<(Float, Float, Float)> {
+    let d2 = (c - x).norm_squared();
+    if d2 <= r * r {
+        return None;
+    }
+    let sin2 = r * r / d2;
+    let cos_max = (1.0 - sin2).max(0.0).sqrt();
+    Some((d2.sqrt(), cos_max, sin2 / (1.0 + cos_max)))
+}
+
 /// The emitter `a` sampled towards the receiver `x` for the uniform
 /// numbers `u`: uniform by area on triangles (`u[2]` picks the triangle,
 /// [`AreaLight::point_in`]), uniform over the subtended cone on a sphere
@@ -176,16 +189,8 @@ pub struct EmitterSample {
 /// nothing towards `x` (behind a one-sided triangle, `x` inside a sphere).
 pub fn sample_towards(a: &AreaLight, x: Vec3, u: [Float; 3]) -> Option<EmitterSample> {
     if let Some((c, r)) = a.sphere {
+        let (d, cos_max, omega_over) = cone(c, r, x)?;
         let dc = c - x;
-        let d2 = dc.norm_squared();
-        if d2 <= r * r {
-            return None;
-        }
-        let d = d2.sqrt();
-        let sin2 = r * r / d2;
-        let cos_max = (1.0 - sin2).max(0.0).sqrt();
-        // 1 - cos(theta_max), without cancellation for a small sphere.
-        let omega_over = sin2 / (1.0 + cos_max);
         let wi = uniform_cone(&Frame::from_normal(dc / d), omega_over, [u[0], u[1]]);
         let ray = Ray::new(x, wi);
         // (At the cone's rim the ray grazes: the tangent point.)
@@ -222,13 +227,7 @@ pub fn sample_towards(a: &AreaLight, x: Vec3, u: [Float; 3]) -> Option<EmitterSa
 /// `1 / (2 pi (1 - cos(theta_max)))` inside a sphere's cone.
 pub fn density_towards(a: &AreaLight, x: Vec3, p: Vec3, n: Vec3, wi: Vec3) -> Float {
     if let Some((c, r)) = a.sphere {
-        let d2 = (c - x).norm_squared();
-        if d2 <= r * r {
-            return 0.0;
-        }
-        let sin2 = r * r / d2;
-        let cos_max = (1.0 - sin2).max(0.0).sqrt();
-        return 1.0 / (std::f64::consts::TAU * sin2 / (1.0 + cos_max));
+        return cone(c, r, x).map_or(0.0, |(_, _, o)| 1.0 / (std::f64::consts::TAU * o));
     }
     let cos_l = -n.dot(&wi);
     let area = a.area();

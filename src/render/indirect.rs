@@ -225,33 +225,6 @@ pub(crate) fn integrate_tile(
     Some(())
 }
 
-/// The chance a path meeting the smooth plastic `material` (seen as `fc`)
-/// follows its coating's delta reflection rather than its base: Mitsuba's
-/// `F w_s / (F w_s + (1 - F)(1 - w_s))`, `w_s` the share of the mean
-/// specular reflectance in the mean reflectances; zero for any other
-/// material.
-fn coating_pick(material: &crate::scene::Material, fc: &super::world::Facing) -> Float {
-    let crate::scene::Material::Plastic {
-        diffuse,
-        int_ior,
-        ext_ior,
-        tint,
-        roughness: None,
-        ..
-    } = material
-    else {
-        return 0.0;
-    };
-    if material.absorbs_behind(fc.front) {
-        return 0.0;
-    }
-    let f = crate::contribution::fresnel::dielectric_reflectance(fc.cos_i, int_ior / ext_ior);
-    let (s, d) = (tint.mean(), diffuse.mean().mean());
-    let ws = if s + d > 0.0 { s / (s + d) } else { 0.5 };
-    let (ps, pd) = (f * ws, (1.0 - f) * (1.0 - ws));
-    if ps + pd > 0.0 { ps / (ps + pd) } else { 0.0 }
-}
-
 /// The stream of the point `dp`: a hash (SplitMix64's finalizer over the
 /// bits of the point and of its outgoing direction) with `seed`.
 pub(crate) fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
@@ -364,7 +337,7 @@ fn path(
             }
             // A glossy point, or (on a smooth plastic) its coating's delta
             // reflection, picked with Mitsuba's share.
-            let coating = coating_pick(material, &fc);
+            let coating = transport::glossy::smooth_coating_share(material, fc.cos_i, fc.front);
             if material.is_glossy() && rng.uniform() >= coating {
                 beta *= 1.0 / (1.0 - coating);
                 break Some(DiffusePoint {

@@ -294,18 +294,48 @@ pub fn eval(l: &Lobe, wo: Vec3, wi: Vec3) -> Rgb {
     }
 }
 
-/// A rough plastic's chance of sampling the coating rather than the base
-/// (Mitsuba 3's: the coating's reflectance `1 - T(wo.z)` times its
-/// sampling weight `s / (s + d)` of mean reflectances, normalized).
+/// Mitsuba 3's chance of sampling a plastic's coating rather than its base,
+/// for a coating that reflects `reflect` of what arrives: `reflect w_s`
+/// against `(1 - reflect)(1 - w_s)`, normalized, with `w_s = s / (s + d)`
+/// the share of the mean specular reflectance `s` in the means (`d` the
+/// base's).
+fn share(tint: &Rgb, d: Float, reflect: Float) -> Float {
+    let s = tint.mean();
+    let ws = if s + d > 0.0 { s / (s + d) } else { 0.5 };
+    let (ps, pd) = (reflect * ws, (1.0 - reflect) * (1.0 - ws));
+    if ps + pd > 0.0 { ps / (ps + pd) } else { 0.0 }
+}
+
+/// A rough plastic's chance of sampling the coating (its reflectance `1 -
+/// T(wo.z)`, [`share`]).
 fn coating_share(l: &Lobe, wo: Vec3) -> Float {
     let Material::Plastic { tint, coat, .. } = l.material else {
         return 0.0;
     };
-    let (s, d) = (tint.mean(), l.diffuse.mean());
-    let ws = if s + d > 0.0 { s / (s + d) } else { 0.5 };
-    let t = transmittance(coat, wo.z);
-    let (ps, pd) = ((1.0 - t) * ws, t * (1.0 - ws));
-    if ps + pd > 0.0 { ps / (ps + pd) } else { 0.0 }
+    share(tint, l.diffuse.mean(), 1.0 - transmittance(coat, wo.z))
+}
+
+/// The chance a path meeting the smooth plastic `material` at incidence
+/// cosine `cos` from the `front` or not follows its coating's delta
+/// reflection rather than its base (its Fresnel reflectance, [`share`]);
+/// zero for any other material and behind a one-sided one.
+pub fn smooth_coating_share(material: &Material, cos: Float, front: bool) -> Float {
+    let Material::Plastic {
+        diffuse,
+        int_ior,
+        ext_ior,
+        tint,
+        roughness: None,
+        ..
+    } = material
+    else {
+        return 0.0;
+    };
+    if material.absorbs_behind(front) {
+        return 0.0;
+    }
+    let f = fresnel::dielectric_reflectance(cos, int_ior / ext_ior);
+    share(tint, diffuse.mean().mean(), f)
 }
 
 /// The density of a reflection `wi` of `wo` off normals drawn by
