@@ -324,6 +324,50 @@ fn an_area_lights_caustic_matches_the_light_tracer() {
     }
     errors.push(sixteen);
     assert!(errors[2] < errors[1] && errors[1] < errors[0], "{errors:?}");
+    // One point under 16 rotations ([`AreaLight::rotate_points`]): each
+    // render is an unbiased estimate of the panel's caustic, so their mean
+    // falls below the fixed 4-point set's error (it is a 16-point random
+    // set), where a fixed point stays at its own error however often it is
+    // rendered.
+    let (s1, _d) = ring_with_area_light_of(1);
+    let rounds = 16;
+    let mut mean = render::film::Film::new(r.width, r.height);
+    let mut moved = 0;
+    let mut biases = Vec::new();
+    for seed in 1..=rounds {
+        let mut s = s1.clone();
+        if let Light::Area(a) = &mut s.lights[0] {
+            a.rotate_points(seed);
+            moved += usize::from(a.points[0] != s1.lights[0].points()[0]);
+        }
+        let (det, _) = render::render(&World::new(&s), &splat, &|_| {});
+        biases.push(compare(&det, &r, 0.01 * max).unwrap().bias);
+        for (m, p) in mean.pixels.iter_mut().zip(&det.pixels) {
+            *m += *p / rounds as Float;
+        }
+    }
+    assert_eq!(moved, rounds as usize);
+    let m = compare(&mean, &r, 0.01 * max).unwrap();
+    // The bias's standard error from the rotations' spread (the pixels
+    // above the threshold are the reference's, the same in every round, so
+    // the mean's bias is the mean of the rounds').
+    let b = biases.iter().sum::<Float>() / rounds as Float;
+    let var = biases.iter().map(|x| (x - b).powi(2)).sum::<Float>() / (rounds - 1) as Float;
+    let se = (var / rounds as Float).sqrt();
+    eprintln!(
+        "mean of {rounds} rotations of 1 point: relmse {:.3e}, bias {:+.3}% (SE {:.3}%)",
+        m.relmse,
+        100.0 * m.bias,
+        100.0 * se
+    );
+    assert!(
+        m.relmse < errors[1],
+        "{} vs fixed 4 points {}",
+        m.relmse,
+        errors[1]
+    );
+    assert!((m.bias - b).abs() < 1e-9, "{} vs {b}", m.bias);
+    assert!(m.bias.abs() < 3.0 * se + 0.002, "bias {} SE {se}", m.bias);
 }
 
 const SPHERE: &str = r#"<shape type="sphere">

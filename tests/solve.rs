@@ -498,7 +498,10 @@ fn acceptance_rejects_bad_paths() {
     );
     let err = solve_from(&p, &c, &opts).unwrap_err();
     assert!(
-        matches!(err, RejectReason::OutsideTriangle | RejectReason::Diverged),
+        matches!(
+            err,
+            RejectReason::OutsideTriangle | RejectReason::Diverged | RejectReason::Stalled
+        ),
         "{err:?}"
     );
     // A wrong-length start.

@@ -208,3 +208,47 @@ fn every_start_is_counted_by_how_it_ended() {
         Restart::ALL.map(|r| (r.name(), stats.rescued[r.index()]))
     );
 }
+
+/// The stall rule ([`SolveOptions::stall_trials`]) loses no root: of the
+/// full-path starts from the centroid that end `Stalled` (every hard
+/// family, k = 5 to 30), run again without the rule, at most 2% reach an
+/// accepted root. `seed` 100 + k is the tuning seed the default was chosen on, 200 + k the
+/// reported one.
+fn stalls_on(seed_base: u64) -> (usize, usize) {
+    let mut ws = Workspace::new();
+    let (mut stalled, mut rescued) = (0, 0);
+    for family in Hard::ALL {
+        for k in [5usize, 10, 15, 30] {
+            for (p, _) in hard_chains(seed_base + k as u64, k, family, 50) {
+                let o = SolveOptions {
+                    method: Method::FullPath,
+                    length_scale: p.extent(),
+                    ..SolveOptions::default()
+                };
+                let init = vec![[1.0 / 3.0, 1.0 / 3.0]; p.len()];
+                if ws.solve_from(&p, &init, &o) != Err(pathcuts::solve::RejectReason::Stalled) {
+                    continue;
+                }
+                stalled += 1;
+                let unstalled = SolveOptions {
+                    stall_trials: 0,
+                    ..o
+                };
+                rescued += usize::from(ws.solve_from(&p, &init, &unstalled).is_ok());
+            }
+        }
+    }
+    (stalled, rescued)
+}
+
+#[test]
+fn a_stalled_start_would_not_have_converged() {
+    for base in [100, 200] {
+        let (stalled, rescued) = stalls_on(base);
+        println!(
+            "seeds {base} + k: {stalled} full-path starts stalled, {rescued} of them converge without the rule"
+        );
+        assert!(stalled >= 5, "the rule never fires: {stalled}");
+        assert!(rescued * 50 <= stalled, "{rescued} of {stalled}");
+    }
+}

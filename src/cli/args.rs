@@ -301,7 +301,9 @@ pub struct RenderArgs {
     pub indirect_seed: Option<u64>,
     /// The seed of every seeded estimator: the census, the splat's and the
     /// gather's photons, the direct light's samples of area lights and the
-    /// environment, the indirect light (unless --indirect-seed). Renders
+    /// environment, the indirect light (unless --indirect-seed), the
+    /// rotation of the points that stand for area lights in the caustics
+    /// (so the mean over seeds converges to the emitter's integral). Renders
     /// with two seeds are independent images; 0 (the default) keeps the
     /// fixed seeds, so that a render is reproducible.
     #[arg(long)]

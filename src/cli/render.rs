@@ -103,7 +103,12 @@ pub fn render(a: RenderArgs) -> Result<()> {
     {
         return Err(Error::Invalid(format!("--seconds {t} must be positive")));
     }
-    let scene = load_scene_sized(&a.scene, a.size)?;
+    let mut scene = load_scene_sized(&a.scene, a.size)?;
+    for light in &mut scene.lights {
+        if let crate::scene::Light::Area(l) = light {
+            l.rotate_points(a.seed.unwrap_or(0));
+        }
+    }
     let a = super::render_flags::with_scene_integrator(a, &scene.render.integrator)?;
     super::render_flags::refuse_with_part(&a)?;
     let chains = match (a.chains.as_deref(), a.max_specular) {
@@ -179,9 +184,8 @@ pub fn render(a: RenderArgs) -> Result<()> {
         need.add("splat camera probes", render::splat::mask_bytes(w, h))
             .add(
                 "splat open sub-triangles",
-                // (The census' major chains: those of at least 1% of the
-                // image, a few where there are many.)
-                render::splat::open_bytes(chains.len().min(8)),
+                // (Bounded in bytes whichever of the chains are major.)
+                render::splat::open_bytes(chains.len()),
             );
     }
     let gathered: &[ChainType] = match (a.splat, camera_depth) {

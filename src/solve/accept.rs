@@ -21,6 +21,9 @@ pub enum RejectReason {
     InvalidStart,
     /// The iteration limit was reached.
     IterationLimit,
+    /// The cost stalled: it did not halve over [`super::newton::STALL_TRIALS`]
+    /// trial steps, far from a root.
+    Stalled,
     /// Some `|u|` or `|v|` left the divergence limit.
     Diverged,
     /// The least-squares system was rank deficient.
@@ -48,9 +51,10 @@ pub enum RejectReason {
 
 impl RejectReason {
     /// Every reason, in counter order.
-    pub const ALL: [RejectReason; 12] = [
+    pub const ALL: [RejectReason; 13] = [
         RejectReason::InvalidStart,
         RejectReason::IterationLimit,
+        RejectReason::Stalled,
         RejectReason::Diverged,
         RejectReason::Singular,
         RejectReason::DegenerateSegment,
@@ -68,6 +72,7 @@ impl RejectReason {
         match self {
             RejectReason::InvalidStart => "invalid-start",
             RejectReason::IterationLimit => "iteration-limit",
+            RejectReason::Stalled => "stalled",
             RejectReason::Diverged => "diverged",
             RejectReason::Singular => "singular",
             RejectReason::DegenerateSegment => "degenerate-segment",

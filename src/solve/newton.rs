@@ -38,6 +38,9 @@ pub struct SolveOptions {
     pub barycentric_tolerance: Float,
     /// Abort when some `|u|` or `|v|` exceeds this.
     pub divergence_limit: Float,
+    /// End a start whose cost has not halved over this many trial steps
+    /// ([`RejectReason::Stalled`]; 0: never): the restarts then take over.
+    pub stall_trials: u32,
     /// Starts per tuple: the `n(n+1)/2` points of a barycentric grid
     /// (1: the centroid `(1/3, 1/3)` only).
     pub seed_grid: u32,
@@ -58,6 +61,7 @@ impl Default for SolveOptions {
             max_residual: 1e-9,
             barycentric_tolerance: 1e-9,
             divergence_limit: 10.0,
+            stall_trials: STALL_TRIALS,
             seed_grid: 1,
             dedup_tolerance: 1e-6,
         }
@@ -183,7 +187,17 @@ impl Workspace {
         let fused = cost == Cost::NormalizationFree;
         let mut have_jacobian = false;
         let mut left_domain = false;
+        let (mut window_start, mut window_f) = (0, f);
         while it < options.max_iterations {
+            // A cost that has not halved over the last window of trials
+            // creeps towards a local minimum that is no root (or is lost in
+            // backtracking): the start ends, and the restarts take over.
+            if options.stall_trials > 0 && it >= window_start + options.stall_trials {
+                if f > STALL_FACTOR * window_f {
+                    return (it, Err(RejectReason::Stalled));
+                }
+                (window_start, window_f) = (it, f);
+            }
             if need_step {
                 if !have_jacobian {
                     residuals_and_jacobian(problem, &self.q, cost, &mut self.jac, &mut self.c);
@@ -295,6 +309,17 @@ impl Workspace {
         (it, Err(reason))
     }
 }
+
+/// Trial steps over which the cost must fall by [`STALL_FACTOR`], or the
+/// start ends as [`RejectReason::Stalled`] (the default of
+/// [`SolveOptions::stall_trials`], chosen on the hard chains of the tuning
+/// seeds: 4 of the 416 full-path starts from the centroid that stall there
+/// would have reached a root later, and with the restarts the default
+/// finds as many traced paths as without the rule; `tests/solve_hard.rs`).
+pub const STALL_TRIALS: u32 = 12;
+
+/// The share of the cost that must be left after [`STALL_TRIALS`] trials.
+const STALL_FACTOR: Float = 0.5;
 
 /// A trial step may not shrink a segment of the path below this share of
 /// its length at the start: where two consecutive vertices meet,

@@ -68,13 +68,28 @@ pub use coverage::coverage;
 pub use mask::bytes as mask_bytes;
 
 /// The most memory the refinement's open sub-triangles take, in bytes,
-/// for `chains` major chains: the queue holds at most [`MAX_OPEN`] (past
-/// that the work goes depth first, whatever `--splat-depth` allows), each
-/// with its chains and a share of three traced corners.
+/// for at most `chains` major chains: the queue holds at most
+/// [`max_open`] of them (past that the work goes depth first, whatever
+/// `--splat-depth` allows), and a round adds at most four per selected one
+/// of a group before it looks again. Bounded by [`MAX_OPEN_BYTES`] and a
+/// group's children, however many of the chains the census finds major.
 pub fn open_bytes(chains: usize) -> u64 {
+    ((max_open(chains) + 4 * GROUP) * open_entry_bytes(chains)) as u64
+}
+
+/// The bytes of one open sub-triangle of `chains` major chains: the
+/// entry, its chains, and a share of three traced corners with a landing
+/// per chain.
+const fn open_entry_bytes(chains: usize) -> usize {
     let corner = std::mem::size_of::<Corner>() + chains * std::mem::size_of::<beam::Landing>();
-    let per = std::mem::size_of::<Open>() + chains * 4 + 2 * corner;
-    ((MAX_OPEN + 4 * GROUP) * per) as u64
+    std::mem::size_of::<Open>() + chains * 4 + 2 * corner
+}
+
+/// The most open sub-triangles held at once for `chains` major chains:
+/// [`MAX_OPEN`], fewer where their landings would take more than
+/// [`MAX_OPEN_BYTES`] (more than 8 major chains).
+fn max_open(chains: usize) -> usize {
+    (MAX_OPEN_BYTES / open_entry_bytes(chains)).min(MAX_OPEN)
 }
 
 use std::sync::Arc;
@@ -199,6 +214,10 @@ const DARK_STAKE: Float = 0.1;
 
 /// The most open sub-triangles held at once (about 1 KiB each).
 const MAX_OPEN: usize = 1 << 20;
+
+/// The most memory the queue of open sub-triangles takes: [`MAX_OPEN`] of
+/// them with 8 major chains each ([`max_open`]).
+const MAX_OPEN_BYTES: usize = MAX_OPEN * open_entry_bytes(8);
 
 /// Roots traced in parallel before their sums are added to the image.
 const ROOTS_PER_CHUNK: usize = 4096;
@@ -726,5 +745,30 @@ impl Ctx<'_, '_> {
             (Some(r), true) => v * r[i as usize],
             _ => v,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_open_queue_is_bounded_in_bytes_whatever_the_major_chains() {
+        // Up to 8 major chains the queue keeps its full length (the images
+        // of those scenes do not change); past that it holds fewer, so the
+        // estimate stays near the 8-chain bound even for 100 chains, where
+        // a queue of MAX_OPEN entries would take about 7x more.
+        for m in 0..=8 {
+            assert_eq!(max_open(m), MAX_OPEN, "{m}");
+        }
+        let eight = open_bytes(8);
+        for m in [9, 16, 100] {
+            assert!(max_open(m) < MAX_OPEN, "{m}");
+            assert!(max_open(m) * open_entry_bytes(m) <= MAX_OPEN_BYTES);
+            let b = open_bytes(m) as f64;
+            assert!(b <= 1.5 * eight as f64, "{m}: {b} vs {eight}");
+        }
+        let unbounded = (MAX_OPEN * open_entry_bytes(100)) as f64;
+        assert!(unbounded > 4.0 * eight as f64, "{unbounded} vs {eight}");
     }
 }

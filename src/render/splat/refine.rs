@@ -16,8 +16,8 @@ use super::super::exact::ExactFilm;
 use super::beam::Corners;
 use super::shared::Shared;
 use super::{
-    BORDER_REACH, COST_PROBES, Ctx, GROUP, MAX_OPEN, Open, Policy, ROOTS_PER_CHUNK, SplatStats,
-    Unit,
+    BORDER_REACH, COST_PROBES, Ctx, GROUP, Open, Policy, ROOTS_PER_CHUNK, SplatStats, Unit,
+    max_open,
 };
 
 impl Ctx<'_, '_> {
@@ -136,7 +136,7 @@ impl Ctx<'_, '_> {
                 selected.sort_unstable_by(order);
             }
             // A full queue: the rest of the work goes depth first.
-            let policy = if open.len() + 4 * selected.len() > MAX_OPEN {
+            let policy = if open.len() + 4 * selected.len() > max_open(self.weights.len()) {
                 Policy::Local(if fixed { floor } else { theta.max(floor) })
             } else {
                 Policy::Queue
