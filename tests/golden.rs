@@ -1,10 +1,23 @@
-//! Every shipped scene renders bit for bit the image recorded in
-//! `tests/golden/hashes.txt`, for each estimator (the photon gather, path
+//! Every shipped scene renders, for each estimator (the photon gather, path
 //! cuts' gather, adaptive refinement, the light-side splat, the light
-//! tracer), at 48x48: a refactor of the transport or the integrators that
-//! changes a single bit of one pixel fails here.
+//! tracer), at 48x48, the image stored in `tests/golden/SCENE-ESTIMATOR.exr`
+//! (f32), to a tolerance this test derives from the storage's precision: a
+//! refactor of the transport or the integrators that changes an image
+//! fails here, a port to another libm or CPU does not.
 //!
-//! A change that is meant to alter images re-records the file with
+//! **The tolerance.** A port moves f64 results by a few of their last bits
+//! (libm's transcendental functions, fused multiply-adds): after rounding
+//! to f32, a channel moves by at most an f32 ulp or two, so a channel may
+//! differ by [`ULPS`] f32 ulps of the larger value, with a floor of as many
+//! ulps of the image's mean. A last-bit change may also flip a discrete
+//! decision (a ray grazing an edge, a Newton start at its limit), which
+//! moves a few pixels by more: at most [`OUTLIERS`] of the pixels, and
+//! together at most [`OUTLIER_FLUX`] of the image's flux. Bit identity is
+//! kept where it is a promise, within one build: any thread count
+//! (`tests/render_scenes.rs`), parts and their merge (`tests/parts.rs`),
+//! `--stop-at` (`tests/interrupt.rs`).
+//!
+//! A change that is meant to alter images re-records them with
 //! `PATHCUTS_BLESS=1 cargo test --release --test golden` and says why in
 //! its commit.
 
@@ -24,18 +37,53 @@ use pathcuts::tuples::PhotonOptions;
 const SCENES: &[&str] = &["slab", "pool", "ring", "sphere", "plates"];
 const SIZE: u32 = 48;
 
-/// FNV-1a over the bits of every channel of every pixel.
-fn hash(film: &Film) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for p in &film.pixels {
-        for c in p.0 {
-            for b in c.to_bits().to_le_bytes() {
-                h ^= b as u64;
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+/// A channel may differ by this many f32 ulps of the larger value.
+const ULPS: f64 = 4.0;
+
+/// The share of the pixels that may differ by more.
+const OUTLIERS: f64 = 0.002;
+
+/// The share of the image's flux those pixels may differ by together.
+const OUTLIER_FLUX: f64 = 1e-3;
+
+/// Whether `got` is `want` (stored as f32) to the derived tolerance; why
+/// not, if not.
+fn agree(got: &Film, want: &Film) -> Result<(), String> {
+    if (got.width, got.height) != (want.width, want.height) {
+        return Err(format!(
+            "{}x{} against {}x{}",
+            got.width, got.height, want.width, want.height
+        ));
+    }
+    let ulp = ULPS * f64::from(f32::EPSILON);
+    let flux: f64 = want.pixels.iter().flat_map(|p| p.0).map(f64::abs).sum();
+    let floor = ulp * flux / (3 * want.pixels.len()).max(1) as f64;
+    let (mut bad, mut bad_flux, mut worst) = (0usize, 0.0, 0.0f64);
+    for (p, q) in got.pixels.iter().zip(&want.pixels) {
+        let mut off = false;
+        for (x, y) in p.0.iter().zip(&q.0) {
+            // The stored image is f32: compare in f32 too.
+            let x = *x as f32 as f64;
+            let d = (x - y).abs();
+            let within = d <= ulp * x.abs().max(y.abs()) + floor;
+            if !within {
+                off = true;
+                bad_flux += if d.is_nan() { f64::INFINITY } else { d };
+                worst = worst.max(d / y.abs().max(floor));
             }
         }
+        bad += usize::from(off);
     }
-    h
+    let pixels = got.pixels.len() as f64;
+    let flux_within = bad_flux <= OUTLIER_FLUX * flux;
+    if bad as f64 > OUTLIERS * pixels || !flux_within {
+        return Err(format!(
+            "{bad} pixels differ beyond {ULPS} ulps (at most {:.0} may), by {:.3e} of the flux (at most {OUTLIER_FLUX:e}); the worst by {worst:.3e} of its value",
+            OUTLIERS * pixels,
+            bad_flux / flux.max(f64::MIN_POSITIVE)
+        ));
+    }
+    Ok(())
 }
 
 fn photons() -> TupleFinder {
@@ -123,32 +171,84 @@ fn images(name: &str, scene: &scene::Scene) -> Vec<(&'static str, Film)> {
 
 #[test]
 fn shipped_scenes_render_the_recorded_images() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/hashes.txt");
-    let mut lines = Vec::new();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let bless = std::env::var_os("PATHCUTS_BLESS").is_some();
+    let mut differ = Vec::new();
     for name in SCENES {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{name}.toml"));
         let mut loaded = scene::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         loaded.scene.camera.set_resolution(SIZE, SIZE).unwrap();
         for (estimator, film) in images(name, &loaded.scene) {
             assert!(film.is_valid(), "{name} {estimator}: invalid pixel");
-            lines.push(format!("{name} {estimator} {:016x}", hash(&film)));
+            let file = dir.join(format!("{name}-{estimator}.exr"));
+            if bless {
+                let info = render::output::ImageInfo {
+                    comment: format!("tests/golden.rs: scenes/{name}.toml, {estimator}"),
+                    ..Default::default()
+                };
+                render::output::write_exr(&file, &film, &info).unwrap();
+                continue;
+            }
+            let want = render::output::read_exr(&file)
+                .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+            if let Err(why) = agree(&film, &want) {
+                differ.push(format!("{name} {estimator}: {why}"));
+            }
         }
     }
-    let got = lines.join("\n") + "\n";
-    if std::env::var_os("PATHCUTS_BLESS").is_some() {
-        std::fs::write(&file, &got).unwrap();
-        return;
-    }
-    let want = std::fs::read_to_string(&file).expect("tests/golden/hashes.txt");
-    let diff: Vec<_> = got
-        .lines()
-        .zip(want.lines())
-        .filter(|(a, b)| a != b)
-        .map(|(a, b)| format!("got {a}, recorded {b}"))
-        .collect();
     assert!(
-        diff.is_empty() && got.lines().count() == want.lines().count(),
+        differ.is_empty(),
         "images differ from the recorded ones:\n{}",
-        diff.join("\n")
+        differ.join("\n")
     );
+}
+
+/// The tolerance catches a real change and lets a port's last bits pass.
+#[test]
+fn the_tolerance_passes_last_bits_and_fails_a_change() {
+    let mut want = Film::new(48, 48);
+    for (i, p) in want.pixels.iter_mut().enumerate() {
+        let v = 0.1 + (i as f64 * 0.37).sin().abs();
+        *p = pathcuts::math::Rgb::new(v, 0.5 * v, 0.0);
+    }
+    // Stored as f32.
+    let stored = |f: &Film| {
+        let mut g = f.clone();
+        for p in &mut g.pixels {
+            for c in &mut p.0 {
+                *c = *c as f32 as f64;
+            }
+        }
+        g
+    };
+    let want32 = stored(&want);
+    assert!(agree(&want, &want32).is_ok());
+    // A few f64 ulps everywhere: passes.
+    let mut ported = want.clone();
+    for p in &mut ported.pixels {
+        for c in &mut p.0 {
+            *c *= 1.0 + 8.0 * f64::EPSILON;
+        }
+    }
+    assert!(agree(&ported, &want32).is_ok());
+    // 0.1% brighter everywhere (a changed Fresnel term): fails.
+    let mut brighter = want.clone();
+    for p in &mut brighter.pixels {
+        *p *= 1.001;
+    }
+    assert!(agree(&brighter, &want32).is_err());
+    // One pixel moved by 1% of itself (a flipped decision): passes; the
+    // same in 2% of the pixels: fails.
+    let mut one = want.clone();
+    one.pixels[17] *= 1.01;
+    assert!(agree(&one, &want32).is_ok());
+    let mut many = want.clone();
+    for i in (0..many.pixels.len()).step_by(40) {
+        many.pixels[i] *= 1.01;
+    }
+    assert!(agree(&many, &want32).is_err());
+    // A NaN fails.
+    let mut nan = want.clone();
+    nan.pixels[3].0[1] = f64::NAN;
+    assert!(agree(&nan, &want32).is_err());
 }

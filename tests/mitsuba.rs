@@ -216,7 +216,16 @@ fn round_trip_every_shipped_scene() {
                 ..Default::default()
             };
             let files = export_mitsuba(&a, &out, &eo).unwrap();
-            assert_eq!(files.len(), 1 + a.meshes.len());
+            // The file, its meshes, and a copy of each bitmap texture.
+            let images = files
+                .iter()
+                .filter(|f| {
+                    Path::new(f)
+                        .extension()
+                        .is_some_and(|e| e == "png" || e == "exr" || e == "jpg")
+                })
+                .count();
+            assert_eq!(files.len() - images, 1 + a.meshes.len(), "{files:?}");
             let b = load_mitsuba(&out, &opts()).unwrap().scene;
             same_scene(&a, &b, &p);
         }
@@ -243,7 +252,23 @@ fn same_scene(a: &Scene, b: &Scene, p: &Path) {
             b.material_names[t.material as usize]
         );
     }
-    assert_eq!(a.materials, b.materials, "{p:?}");
+    // A bitmap is read back from the export's copy: the same texels, filter
+    // and mapping under another path.
+    let without_paths = |s: &Scene| {
+        let text = format!("{:?}", s.materials);
+        let mut out = String::new();
+        let mut rest = text.as_str();
+        while let Some(i) = rest.find("path: \"") {
+            out.push_str(&rest[..i]);
+            let tail = &rest[i + 7..];
+            rest = &tail[tail.find('"').map_or(tail.len(), |j| j + 1)..];
+        }
+        out + rest
+    };
+    assert!(
+        without_paths(a) == without_paths(b),
+        "{p:?}: the materials differ"
+    );
     assert_eq!(a.material_names, b.material_names, "{p:?}");
     let names = |s: &Scene| s.meshes.iter().map(|m| m.name.clone()).collect::<Vec<_>>();
     assert_eq!(names(a), names(b));

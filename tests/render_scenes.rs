@@ -11,7 +11,7 @@ use pathcuts::scene;
 use pathcuts::solve::SolveOptions;
 use pathcuts::tuples::PhotonOptions;
 
-const SCENES: &[&str] = &["slab", "pool", "ring", "sphere", "plates"];
+const SCENES: &[&str] = &["glass", "slab", "pool", "ring", "sphere", "plates"];
 
 fn render_with_threads(scene: &scene::Scene, threads: usize) -> Film {
     let pool = rayon::ThreadPoolBuilder::new()

@@ -16,6 +16,7 @@ mod commands;
 pub mod limits;
 mod render;
 mod render_flags;
+mod render_report;
 mod tuples;
 
 pub use args::{Cli, Command};

@@ -620,14 +620,7 @@ impl Ctx<'_, '_> {
             return;
         }
         if !finish.is_empty() {
-            self.sample(
-                root,
-                key,
-                &p,
-                &finish,
-                (finish_stake + dark_stake) - dark_stake,
-                u,
-            );
+            self.sample(root, key, &p, &finish, finish_stake, u);
         }
         // The corners are traced for every chain anyway: a chain dark at
         // all three corners follows the others down.

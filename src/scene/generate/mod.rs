@@ -9,6 +9,8 @@
 //! | `ring`   | the inside of a gold ring on a floor (cardioid)   | R     |
 //! | `sphere` | glass ball over a floor                           | TT    |
 //! | `plates` | 15 thin tilted glass plates (30 interfaces)       | T^30  |
+//! | `glass`  | glass ball above a tiled floor (512 x 512; README) | TT    |
+//! | `box`    | closed box, coloured walls, tiled floor, 2 balls  | all   |
 //!
 //! Every scene is y-up, in metres, lit by one point light (W/sr).
 //!

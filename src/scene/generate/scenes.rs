@@ -24,7 +24,7 @@ pub struct GeneratedScene {
 }
 
 /// Names accepted by [`generate`].
-pub const SCENE_NAMES: &[&str] = &["slab", "pool", "ring", "sphere", "plates", "box"];
+pub const SCENE_NAMES: &[&str] = &["glass", "slab", "pool", "ring", "sphere", "plates", "box"];
 
 /// Makes scene `name` with tessellation `resolution` (quads per side of a
 /// heightfield, segments around a ring or sphere; `None`: the shipped default).
@@ -41,6 +41,7 @@ pub fn generate(name: &str, resolution: Option<u32>) -> Result<GeneratedScene> {
         "pool" => Ok(pool(resolution.unwrap_or(32))),
         "ring" => Ok(ring(resolution.unwrap_or(128))),
         "sphere" => Ok(ball(resolution.unwrap_or(48))),
+        "glass" => Ok(glass(resolution.unwrap_or(64))),
         "plates" => Ok(plates(resolution.unwrap_or(1))),
         "box" => Ok(closed_box(resolution.unwrap_or(32))),
         _ => Err(Error::Invalid(format!(
@@ -389,6 +390,48 @@ fn ball(n: u32) -> GeneratedScene {
         ],
     }
 }
+
+/// The README's first image: a glass ball above a tiled floor ([`tiles`],
+/// half-metre tiles), lit from behind so that its caustic, the focused
+/// light of the chain `TT`, lies on the tiles in front of it, at 512 x 512.
+fn glass(n: u32) -> GeneratedScene {
+    let n = n.max(4);
+    let mut toml = head(
+        "glass",
+        "a glass ball above a tiled floor, its caustic in front of it",
+        GLASS_CAMERA,
+        Vec3::new(0.0, 0.45, 0.3),
+        38.0,
+        Some("TT"),
+        GLASS_LIGHT,
+        40.0,
+    )
+    .replace("resolution = [256, 256]", "resolution = [512, 512]");
+    toml.push_str(concat!(
+        "[materials.tiles]\ntype = \"diffuse\"\ntexture = \"glass/tiles.png\"\nuv_scale = [8.0, 8.0]\n\n",
+        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n"
+    ));
+    mesh_entry(&mut toml, "glass", "floor.obj", "tiles");
+    mesh_entry(&mut toml, "glass", "ball.obj", "glass");
+    GeneratedScene {
+        name: "glass".into(),
+        resolution: n,
+        toml,
+        images: vec![("tiles.png".into(), tiles())],
+        meshes: vec![
+            (
+                "floor.obj".into(),
+                floor(4.0).with_grid_uv(1, |s, t| [t, s]),
+            ),
+            ("ball.obj".into(), sphere(GLASS_BALL, 0.5, n)),
+        ],
+    }
+}
+
+/// Where [`glass`] puts its camera, light and ball's centre.
+const GLASS_CAMERA: Vec3 = Vec3::new(-1.4, 1.9, 3.4);
+const GLASS_LIGHT: Vec3 = Vec3::new(1.2, 3.4, -2.0);
+const GLASS_BALL: Vec3 = Vec3::new(0.0, 0.62, 0.0);
 
 /// A uniform number in `[-a, a)` from the project's seeded generator.
 pub(super) fn symmetric(rng: &mut Pcg32, a: Float) -> Float {

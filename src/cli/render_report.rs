@@ -1,0 +1,191 @@
+//! What `pathcuts render` reports: the summary lines on stderr and the
+//! `--stats` JSON, both read from the statistics the stages counted where
+//! their work happened ([`render::RenderStats`]).
+
+use std::path::Path;
+
+use crate::error::Result;
+use crate::render::{self, output};
+
+use super::commands::solve_stats_json;
+
+/// Prints the render's summary on stderr: its size, passes and time, then
+/// a line per stage that did work.
+pub(super) fn print(stats: &render::RenderStats, (w, h): (u32, u32), spp: u32) {
+    eprintln!(
+        "rendered {}x{}, {} pass(es) of {} spp in {:.2} s ({:.2} us/pixel; setup {:.2} s)",
+        w,
+        h,
+        stats.passes,
+        spp,
+        stats.seconds,
+        1e6 * stats.seconds / (w as f64 * h as f64),
+        stats.setup_seconds
+    );
+    let ad = &stats.adaptive;
+    if ad.pixels > 0 {
+        eprintln!(
+            "adaptive: {} pixels refined in {} round(s), {} samples ({:.1} per refined pixel), {} cells split",
+            ad.pixels,
+            ad.rounds,
+            ad.samples,
+            ad.samples as f64 / ad.pixels as f64,
+            ad.splits
+        );
+    }
+    let sp = &stats.splat;
+    if sp.roots > 0 {
+        eprintln!(
+            "splat: {} root triangles, {} corners traced ({} rays, {:.2} M/s), {} beams ({} seen in part; {} camera probes), {} rounds, {} open at the end, {} completed by photons ({} traced after roulette) in {:.2} s",
+            sp.roots,
+            sp.corners,
+            sp.segments,
+            1e-6 * sp.segments as f64 / sp.seconds.max(1e-9),
+            sp.beams,
+            sp.partial,
+            sp.probes,
+            sp.rounds,
+            sp.open,
+            sp.unresolved,
+            sp.points,
+            sp.seconds
+        );
+        eprintln!(
+            "splat chains: beams for {} ({} chains); tail {:.2}% of the caustics, {} photons light-traced",
+            sp.major_chains.join(", "),
+            sp.major_chains.len(),
+            100.0 * sp.tail_share,
+            sp.tail_photons
+        );
+    }
+    if stats.edge_pixels > 0 {
+        eprintln!(
+            "direct light: {} pixels on an edge integrated ({} camera rays)",
+            stats.edge_pixels, stats.edge_rays
+        );
+    }
+    if let Some(d) = stats.indirect_diffuse {
+        eprintln!(
+            "indirect light: {} photons per light light-traced ({}); diffuse interreflection seen directly by {}",
+            stats.indirect_photons,
+            if d == render::indirect::DiffuseBy::Photons {
+                "every landing after a diffuse vertex, seen directly"
+            } else {
+                "caustics that reflect on diffusely, seen directly"
+            },
+            if d == render::indirect::DiffuseBy::Photons {
+                "the light tracer"
+            } else {
+                "the camera's paths"
+            }
+        );
+    }
+    if stats.caustic_map_photons > 0 {
+        eprintln!(
+            "indirect light behind camera bounces: a caustic photon map of {} landings (caustics that reflect on diffusely)",
+            stats.caustic_map_photons
+        );
+    }
+    if let Some(u) = &stats.ungathered {
+        eprintln!(
+            "behind camera bounces: {} chains not gathered ({:.2}% of the caustics' landed flux: about that share of the caustics seen through the camera's bounces is missing)",
+            u.chains,
+            100.0 * u.share
+        );
+    }
+    let c = &stats.caustics;
+    let admitted = c.admitted();
+    if admitted > 0 {
+        eprintln!(
+            "caustics: {} tuples admitted, {} solutions, {} accepted, {} occluded",
+            admitted, c.solutions, c.accepted, c.occluded
+        );
+    }
+    let shares = stage_shares(stats);
+    if admitted > 0 || sp.roots > 0 {
+        eprintln!(
+            "time: setup {:.0}%, splat {:.0}%, tuples {:.0}%, solve {:.0}%, contribution {:.0}%, camera paths and direct light {:.0}%",
+            100.0 * shares[0].1,
+            100.0 * shares[1].1,
+            100.0 * shares[2].1,
+            100.0 * shares[3].1,
+            100.0 * shares[4].1,
+            100.0 * shares[5].1
+        );
+    }
+}
+
+/// Writes the `--stats` JSON to `path`: the resolved settings `spec`, the
+/// times and every stage's counts.
+pub(super) fn write_stats(
+    path: &Path,
+    spec: &serde_json::Value,
+    stats: &render::RenderStats,
+) -> Result<()> {
+    let c = &stats.caustics;
+    let admitted = c.admitted();
+    let shares = stage_shares(stats);
+    let json = serde_json::json!({
+        "spec": spec,
+        "seconds": stats.seconds,
+        "setup_seconds": stats.setup_seconds,
+        "passes": stats.passes,
+        "samples": stats.samples,
+        "adaptive": stats.adaptive,
+        "splat": stats.splat,
+        "ungathered": stats.ungathered,
+        "edge_pixels": stats.edge_pixels,
+        "edge_rays": stats.edge_rays,
+        "indirect_photons": stats.indirect_photons,
+        "caustic_map_photons": stats.caustic_map_photons,
+        "indirect_diffuse": stats.indirect_diffuse,
+        "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+        "stage_thread_seconds": {
+            "tiles": stats.tile_ns as f64 * 1e-9,
+            "tuples": c.time.tuples_ns as f64 * 1e-9,
+            "solve": c.time.solve_ns as f64 * 1e-9,
+            "contribution": c.time.contribution_ns as f64 * 1e-9,
+        },
+        "tuples_visited": c.tuples.visited,
+        "tuples_admitted": admitted,
+        "path_cuts": c.path_cuts,
+        "shading_points": c.shading_points,
+        "photons": c.photons,
+        "hybrid": c.hybrid,
+        "solutions": c.solutions,
+        "accepted": c.accepted,
+        "occluded": c.occluded,
+        "wrong_side": c.wrong_side,
+        "trace_failed": c.trace_failed,
+        "solver": solve_stats_json(&c.solve),
+    });
+    output::write_atomically(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, &json).map_err(|e| e.to_string())
+    })?;
+    Ok(())
+}
+
+/// The share of the render's wall time per stage: setup (hierarchies,
+/// photon tracing) and the light-side splat by wall time, and the passes
+/// split by the stages' shares of thread time (tuples, solve, contribution,
+/// and the rest of the tiles: camera paths and direct light).
+fn stage_shares(stats: &render::RenderStats) -> [(&'static str, f64); 6] {
+    let total = stats.seconds.max(1e-12);
+    let setup = stats.setup_seconds / total;
+    let splat = stats.splat.seconds / total;
+    let t = &stats.caustics.time;
+    let tiles = (stats.tile_ns as f64).max(1.0);
+    let part = |ns: u64| (1.0 - setup - splat).max(0.0) * ns as f64 / tiles;
+    let caustic = t.tuples_ns + t.solve_ns + t.contribution_ns;
+    [
+        ("setup", setup),
+        ("splat", splat),
+        ("tuples", part(t.tuples_ns)),
+        ("solve", part(t.solve_ns)),
+        ("contribution", part(t.contribution_ns)),
+        (
+            "camera_and_direct",
+            part(stats.tile_ns.saturating_sub(caustic)),
+        ),
+    ]
+}
