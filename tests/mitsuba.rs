@@ -854,3 +854,120 @@ fn a_sensor_without_a_fov_has_mitsubas_focal_length() {
         assert!(e.contains("s.xml") && e.contains("focal_length"), "{e}");
     }
 }
+
+/// A TOML scene's rough materials are the ones Mitsuba's plugins of the
+/// same parameters make, and its bad roughness keys are errors with their
+/// line.
+#[test]
+fn toml_rough_materials_are_mitsubas() {
+    let xml = r#"
+  <shape type="rectangle"><bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="alpha_u" value="0.05"/><float name="alpha_v" value="0.3"/><boolean name="sample_visible" value="false"/><float name="int_ior" value="1.333"/></bsdf></shape>
+  <shape type="rectangle"><bsdf type="twosided"><bsdf type="roughplastic"><float name="alpha" value="0.3"/><rgb name="diffuse_reflectance" value="0.2, 0.4, 0.6"/><boolean name="nonlinear" value="true"/></bsdf></bsdf></shape>
+  <shape type="rectangle"><bsdf type="twosided"><bsdf type="roughconductor"><string name="material" value="Au"/></bsdf></bsdf></shape>
+  <shape type="rectangle"><bsdf type="twosided"><bsdf type="plastic"><rgb name="diffuse_reflectance" value="0.5, 0.5, 0.5"/></bsdf></bsdf></shape>"#;
+    let (_d, r) = load_str(xml, &opts());
+    let m = r.unwrap().scene;
+    let materials = r#"
+[materials.a]
+type = "dielectric"
+distribution = "ggx"
+alpha_u = 0.05
+alpha_v = 0.3
+sample_visible = false
+int_ior = 1.333
+
+[materials.b]
+type = "plastic"
+alpha = 0.3
+albedo = [0.2, 0.4, 0.6]
+nonlinear = true
+
+[materials.c]
+type = "conductor"
+metal = "Au"
+alpha = 0.1
+
+[materials.d]
+type = "plastic"
+albedo = 0.5
+"#;
+    let toml = |materials: &str| {
+        let mut s = String::from(
+            "version = 1\n[camera]\norigin = [0.0, 2.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 40.0\nresolution = [8, 8]\n",
+        );
+        s.push_str(materials);
+        s.push_str("\n[[light]]\nposition = [0.0, 5.0, 0.0]\nintensity = 1.0\n");
+        for name in ["a", "b", "c", "d"] {
+            s.push_str(&format!(
+                "\n[[mesh]]\nfile = \"tri.obj\"\nmaterial = \"{name}\"\n"
+            ));
+        }
+        s
+    };
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n";
+    let text = toml(materials);
+    let d = dir_with(&[("s.toml", text.as_str()), ("tri.obj", obj)]);
+    let t = pathcuts::scene::load(&d.path().join("s.toml"))
+        .unwrap()
+        .scene;
+    for i in 0..4 {
+        let want = m.material_of(m.meshes[i].first_triangle);
+        let got = t.material_of(t.meshes[i].first_triangle);
+        assert_eq!(got, want, "material {i}");
+    }
+    assert!(matches!(
+        t.material_of(t.meshes[3].first_triangle),
+        Material::Plastic {
+            roughness: None,
+            ..
+        }
+    ));
+    let au = "type = \"conductor\"\nmetal = \"Au\"";
+    for (body, line_of, says) in [
+        (
+            format!("{au}\ndistribution = \"ggx\""),
+            "distribution",
+            "applies only with `alpha`",
+        ),
+        (
+            format!("{au}\nalpha = 0.0"),
+            "alpha = 0.0",
+            "must be finite and > 0",
+        ),
+        (
+            format!("{au}\nalpha_u = 0.1"),
+            "alpha_u",
+            "both `alpha_u` and `alpha_v`",
+        ),
+        (
+            format!("{au}\ndistribution = \"phong\"\nalpha = 0.1"),
+            "phong",
+            "unknown distribution 'phong'",
+        ),
+        (
+            "type = \"plastic\"\nalpha_u = 0.1\nalpha_v = 0.2".to_string(),
+            "alpha_u",
+            "isotropic",
+        ),
+        (
+            "type = \"dielectric\"\nnonlinear = true".to_string(),
+            "nonlinear",
+            "does not apply",
+        ),
+    ] {
+        let body = format!("[materials.a]\n{body}\n");
+        let text = toml(&format!(
+            "{body}[materials.b]\ntype = \"mirror\"\n[materials.c]\ntype = \"mirror\"\n[materials.d]\ntype = \"mirror\"\n"
+        ));
+        let line = 1 + text.lines().position(|l| l.contains(line_of)).unwrap();
+        let d = dir_with(&[("s.toml", text.as_str()), ("tri.obj", obj)]);
+        let e = pathcuts::scene::load(&d.path().join("s.toml"))
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(says) && e.contains(&format!("s.toml:{line}")),
+            "{body}: {e}"
+        );
+    }
+}

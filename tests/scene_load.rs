@@ -509,7 +509,7 @@ fn material_and_light_values_are_checked() {
         ("albedo = 0.8", "albedo = [0.5, 1.5, 0.5]", "albedo"),
         ("albedo = 0.8", "albedo = -0.1", "albedo"),
         ("albedo = 0.8", "albedo = [0.5, 0.5]", "3"),
-        ("type = \"diffuse\"", "type = \"plastic\"", "plastic"),
+        ("type = \"diffuse\"", "type = \"velvet\"", "velvet"),
         ("albedo = 0.8", "int_ior = 1.5", "int_ior"),
         ("intensity = 100", "intensity = -1", "intensity"),
         ("intensity = 100", "intensity = [1, nan, 1]", "intensity"),

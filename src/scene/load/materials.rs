@@ -1,8 +1,11 @@
 //! The `[materials]` tables of a version-1 scene file (see
 //! [`super::toml`] for the whole format).
 //!
-//! Each table has a `type` (diffuse, dielectric, conductor, mirror) and
-//! only the keys of that type; values are range-checked with their line.
+//! Each table has a `type` (diffuse, dielectric, conductor, plastic,
+//! mirror) and only the keys of that type; values are range-checked with
+//! their line. A dielectric, conductor or plastic with `alpha` (or
+//! `alpha_u` and `alpha_v`) is rough, as Mitsuba 3's `roughdielectric`,
+//! `roughconductor` and `roughplastic` define it.
 
 use std::ops::Range;
 
@@ -14,7 +17,7 @@ use super::value::Color;
 use crate::error::Error;
 use crate::math::Rgb;
 use crate::scene::Material;
-use crate::scene::material::{CONDUCTOR_NAMES, named_conductor};
+use crate::scene::material::{CONDUCTOR_NAMES, Distribution, Roughness, named_conductor};
 use crate::scene::texture::{Bitmap, Filter, Texture, UvMap, Wrap};
 
 /// Default interior index of a dielectric: BK7 glass (Mitsuba's default).
@@ -23,6 +26,8 @@ pub const DEFAULT_INT_IOR: f64 = 1.5046;
 pub const DEFAULT_EXT_IOR: f64 = 1.000277;
 /// Default albedo of a diffuse material.
 pub const DEFAULT_ALBEDO: f64 = 0.5;
+/// Default index of a plastic's coating: polypropylene (Mitsuba's).
+pub const DEFAULT_PLASTIC_IOR: f64 = 1.49;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -42,7 +47,34 @@ pub(super) struct MaterialDef {
     metal: Option<Spanned<String>>,
     eta: Option<Spanned<Color>>,
     k: Option<Spanned<Color>>,
+    alpha: Option<Spanned<f64>>,
+    alpha_u: Option<Spanned<f64>>,
+    alpha_v: Option<Spanned<f64>>,
+    distribution: Option<Spanned<String>>,
+    sample_visible: Option<Spanned<bool>>,
+    nonlinear: Option<Spanned<bool>>,
 }
+
+/// The keys of a rough interface.
+const ROUGH: [&str; 5] = [
+    "alpha",
+    "alpha_u",
+    "alpha_v",
+    "distribution",
+    "sample_visible",
+];
+
+/// The keys of a diffuse reflectance.
+const REFLECTANCE: [&str; 8] = [
+    "albedo",
+    "texture",
+    "checkerboard",
+    "raw",
+    "filter",
+    "wrap",
+    "uv_scale",
+    "uv_offset",
+];
 
 /// Checks one material table `m` named `name`.
 pub(super) fn material(
@@ -52,7 +84,7 @@ pub(super) fn material(
 ) -> Result<Material, Error> {
     let d = m.get_ref();
     let kind = d.kind.get_ref().as_str();
-    let present: [(&str, Option<Range<usize>>); 13] = [
+    let present: [(&str, Option<Range<usize>>); 19] = [
         ("albedo", d.albedo.as_ref().map(|v| v.span())),
         ("texture", d.texture.as_ref().map(|v| v.span())),
         ("checkerboard", d.checkerboard.as_ref().map(|v| v.span())),
@@ -66,26 +98,33 @@ pub(super) fn material(
         ("metal", d.metal.as_ref().map(|v| v.span())),
         ("eta", d.eta.as_ref().map(|v| v.span())),
         ("k", d.k.as_ref().map(|v| v.span())),
+        ("alpha", d.alpha.as_ref().map(|v| v.span())),
+        ("alpha_u", d.alpha_u.as_ref().map(|v| v.span())),
+        ("alpha_v", d.alpha_v.as_ref().map(|v| v.span())),
+        ("distribution", d.distribution.as_ref().map(|v| v.span())),
+        (
+            "sample_visible",
+            d.sample_visible.as_ref().map(|v| v.span()),
+        ),
+        ("nonlinear", d.nonlinear.as_ref().map(|v| v.span())),
     ];
-    let allowed: &[&str] = match kind {
-        "diffuse" => &[
-            "albedo",
-            "texture",
-            "checkerboard",
-            "raw",
-            "filter",
-            "wrap",
-            "uv_scale",
-            "uv_offset",
-        ],
-        "dielectric" => &["int_ior", "ext_ior"],
-        "conductor" => &["metal", "eta", "k"],
-        "mirror" => &[],
+    let with = |a: &[&'static str], b: &[&'static str]| -> Vec<&'static str> {
+        a.iter().chain(b).copied().collect()
+    };
+    let allowed: Vec<&str> = match kind {
+        "diffuse" => REFLECTANCE.to_vec(),
+        "dielectric" => with(&["int_ior", "ext_ior"], &ROUGH),
+        "conductor" => with(&["metal", "eta", "k"], &ROUGH),
+        "plastic" => with(
+            &with(&REFLECTANCE, &["int_ior", "ext_ior", "nonlinear"]),
+            &ROUGH,
+        ),
+        "mirror" => Vec::new(),
         other => {
             return Err(cx.err(
                 d.kind.span(),
                 format!(
-                    "material '{name}': unknown type '{other}': expected diffuse, dielectric, conductor or mirror"
+                    "material '{name}': unknown type '{other}': expected diffuse, dielectric, conductor, plastic or mirror"
                 ),
             ));
         }
@@ -122,11 +161,25 @@ pub(super) fn material(
             ),
         )),
     };
-    Ok(match kind {
+    let rough = roughness(cx, name, d, kind != "plastic")?;
+    let smooth = match kind {
         "diffuse" => Material::Diffuse {
             albedo: albedo(cx, name, d, &color)?,
             two_sided: true,
         },
+        "plastic" => {
+            return Ok(Material::plastic(
+                albedo(cx, name, d, &color)?,
+                (
+                    ior(&d.int_ior, "int_ior", DEFAULT_PLASTIC_IOR)?,
+                    ior(&d.ext_ior, "ext_ior", DEFAULT_EXT_IOR)?,
+                ),
+                Rgb::ONE,
+                d.nonlinear.as_ref().is_some_and(|v| *v.get_ref()),
+                true,
+                rough,
+            ));
+        }
         "dielectric" => Material::Dielectric {
             int_ior: ior(&d.int_ior, "int_ior", DEFAULT_INT_IOR)?,
             ext_ior: ior(&d.ext_ior, "ext_ior", DEFAULT_EXT_IOR)?,
@@ -167,7 +220,126 @@ pub(super) fn material(
             }
         }
         _ => Material::MIRROR,
+    };
+    Ok(match (smooth, rough) {
+        (
+            Material::Dielectric {
+                int_ior,
+                ext_ior,
+                tint,
+            },
+            Some(roughness),
+        ) => Material::RoughDielectric {
+            int_ior,
+            ext_ior,
+            tint,
+            roughness,
+        },
+        (
+            Material::Conductor {
+                eta,
+                k,
+                tint,
+                two_sided,
+            },
+            Some(roughness),
+        ) => Material::RoughConductor {
+            eta,
+            k,
+            tint,
+            two_sided,
+            roughness,
+        },
+        (m, _) => m,
     })
+}
+
+/// A rough interface's microfacets: `alpha`, or `alpha_u` along `dp/du`
+/// with `alpha_v` (where `anisotropic`), each finite and > 0; `distribution`
+/// (`beckmann`, the default, or `ggx`) and `sample_visible` (default true)
+/// as Mitsuba 3 names them. `None` (smooth) without an alpha.
+fn roughness(
+    cx: &Ctx<'_>,
+    name: &str,
+    d: &MaterialDef,
+    anisotropic: bool,
+) -> Result<Option<Roughness>, Error> {
+    let positive = |v: &Spanned<f64>, key: &str| {
+        let x = *v.get_ref();
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(cx.err(
+                v.span(),
+                format!("material '{name}': {key} {x} must be finite and > 0"),
+            ))
+        }
+    };
+    let (alpha_u, alpha_v) = match (&d.alpha, &d.alpha_u, &d.alpha_v) {
+        (None, None, None) => {
+            let stray = d
+                .distribution
+                .as_ref()
+                .map(|v| ("distribution", v.span()))
+                .or(d
+                    .sample_visible
+                    .as_ref()
+                    .map(|v| ("sample_visible", v.span())));
+            return match stray {
+                Some((key, span)) => Err(cx.err(
+                    span,
+                    format!(
+                        "material '{name}': `{key}` applies only with `alpha` (a rough surface)"
+                    ),
+                )),
+                None => Ok(None),
+            };
+        }
+        (Some(a), None, None) => {
+            let a = positive(a, "alpha")?;
+            (a, a)
+        }
+        (None, Some(u), Some(v)) if anisotropic => {
+            (positive(u, "alpha_u")?, positive(v, "alpha_v")?)
+        }
+        (None, Some(u), Some(_)) => {
+            return Err(cx.err(
+                u.span(),
+                format!("material '{name}': a plastic's roughness is isotropic: give `alpha`"),
+            ));
+        }
+        (None, Some(x), None)
+        | (None, None, Some(x))
+        | (Some(_), Some(x), _)
+        | (Some(_), None, Some(x)) => {
+            return Err(cx.err(
+                x.span(),
+                format!("material '{name}': give either `alpha` or both `alpha_u` and `alpha_v`"),
+            ));
+        }
+    };
+    let distribution = match &d.distribution {
+        None => Distribution::Beckmann,
+        Some(s) => *Distribution::ALL
+            .iter()
+            .find(|x| x.name() == s.get_ref())
+            .ok_or_else(|| {
+                cx.err(
+                    s.span(),
+                    format!(
+                        "material '{name}': unknown distribution '{}': expected {}",
+                        s.get_ref(),
+                        Distribution::ALL.map(|x| x.name()).join(" or ")
+                    ),
+                )
+            })?,
+    };
+    Ok(Some(Roughness {
+        distribution,
+        alpha_u,
+        alpha_v,
+        sample_visible: d.sample_visible.as_ref().is_none_or(|v| *v.get_ref()),
+    }))
 }
 
 type ColorCheck<'c> =

@@ -47,6 +47,14 @@
 //! [materials.gold]
 //! type = "conductor"
 //! metal = "Au"                     # Au | Ag | Cu | Al; or give both eta = [..] and k = [..]
+//! [materials.frosted]              # a dielectric or conductor with `alpha` is rough
+//! type = "dielectric"              #   (Mitsuba 3's roughdielectric, roughconductor):
+//! alpha = 0.1                      #   alpha, or alpha_u (along dp/du) and alpha_v; each > 0
+//! distribution = "ggx"             #   beckmann (default) | ggx; sample_visible = true
+//! [materials.red_plastic]          # a diffuse base under a dielectric coating (Mitsuba's
+//! type = "plastic"                 #   plastic; with alpha, roughplastic, isotropic only):
+//! albedo = [0.6, 0.1, 0.1]         #   the base as a diffuse's albedo, texture or checkerboard;
+//! int_ior = 1.49                   #   int_ior (default 1.49), ext_ior, nonlinear = false
 //! [materials.silver_mirror]
 //! type = "mirror"                  # reflectance 1; no other keys
 //!
