@@ -378,70 +378,9 @@ pub(super) fn check_exposure(e: f64) -> Result<()> {
 
 /// `pathcuts reference`.
 pub fn reference(a: ReferenceArgs) -> Result<()> {
-    check_exposure(a.exposure)?;
-    check_output(&a.exr, "exr")?;
-    if let Some(p) = &a.output {
-        check_output(p, "png")?;
-    }
-    if let (Some(part), Some(_)) = (a.part, &a.output) {
-        return Err(Error::Invalid(format!(
-            "--part {part}: a part's image is a share of the photons, not a picture: leave out -o and give it to `pathcuts merge -o`"
-        )));
-    }
-    if a.photons == 0 || a.photons > 1 << 40 {
-        return Err(Error::Invalid(format!(
-            "photon count {} is outside 1..=2^40",
-            a.photons
-        )));
-    }
-    if let Some(s) = a.seconds
-        && !(s.is_finite() && s > 0.0)
-    {
-        return Err(Error::Invalid(format!("--seconds {s} must be positive")));
-    }
-    if a.indirect && !a.caustics && a.chains.is_none() {
-        return Err(Error::Invalid(
-            "--indirect does not apply: without --chains or --caustics every landing is splatted; leave it out".into(),
-        ));
-    }
-    if a.direct && !a.caustics && a.chains.is_none() {
-        return Err(Error::Invalid(
-            "--direct does not apply: without --chains or --caustics every photon is splatted, direct light included; leave it out".into(),
-        ));
-    }
+    check_reference_args(&a)?;
     let scene = load_scene_sized(&a.scene, a.size)?;
-    let mut chains = match a.chains.as_deref() {
-        // No first landing: with --indirect, the indirect light alone.
-        Some([one]) if one == "none" => Some(Vec::new()),
-        list => list.map(parse_chains).transpose()?,
-    };
-    if a.caustics {
-        chains = Some(chains_to_depth(&scene, a.max_depth));
-    }
-    if a.direct
-        && let Some(cs) = &mut chains
-    {
-        cs.push(crate::scene::ChainType(Vec::new()));
-    }
-    // The photons follow every interaction the chains need.
-    let longest = chains.iter().flatten().map(|c| c.len()).max().unwrap_or(0) as u32;
-    let max_depth = match a.max_depth {
-        Some(d) if d < longest => {
-            let c = chains
-                .iter()
-                .flatten()
-                .find(|c| c.len() as u32 > d)
-                .unwrap();
-            return Err(Error::Invalid(format!(
-                "chain {c} has {} specular vertices, more than --max-depth {d}: its paths could not be traced",
-                c.len()
-            )));
-        }
-        Some(d) => d,
-        // Every path: to the scene's depth, as the render goes.
-        None if chains.is_none() => scene.render.max_depth,
-        None => longest.max(16),
-    };
+    let (chains, max_depth) = reference_chains(&a, &scene)?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut need = super::limits::Estimate::default();
     need.add("scene", super::limits::scene_bytes(&scene)).add(
@@ -480,23 +419,7 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
     })
     .to_string();
     if let Some(part) = a.part {
-        let (exact, stats) = with_threads(a.threads, || {
-            let world = World::new(&scene);
-            render::reference::light_trace_exact(&world, &options, &|_| {})
-        })?;
-        let info = output::ImageInfo {
-            spec: spec.clone(),
-            comment: command_line(),
-            passes: (stats.photons / render::reference::BATCH) as u32,
-            stop: String::new(),
-        };
-        let fp = render::parts::fingerprint(&scene, &spec);
-        render::parts::write_part(&a.exr, &exact, &info, part, &fp)?;
-        eprintln!(
-            "traced part {part}: {} photons per light in {:.2} s",
-            stats.photons, stats.seconds
-        );
-        return Ok(());
+        return reference_part(&a, &scene, &options, &spec, part);
     }
     let (film, stats) = with_threads(a.threads, || {
         let world = World::new(&scene);
@@ -560,6 +483,108 @@ pub fn reference(a: ReferenceArgs) -> Result<()> {
             })
         );
     }
+    Ok(())
+}
+
+/// The reference's flags checked before any work.
+fn check_reference_args(a: &ReferenceArgs) -> Result<()> {
+    check_exposure(a.exposure)?;
+    check_output(&a.exr, "exr")?;
+    if let Some(p) = &a.output {
+        check_output(p, "png")?;
+    }
+    if let (Some(part), Some(_)) = (a.part, &a.output) {
+        return Err(Error::Invalid(format!(
+            "--part {part}: a part's image is a share of the photons, not a picture: leave out -o and give it to `pathcuts merge -o`"
+        )));
+    }
+    if a.photons == 0 || a.photons > 1 << 40 {
+        return Err(Error::Invalid(format!(
+            "photon count {} is outside 1..=2^40",
+            a.photons
+        )));
+    }
+    if let Some(s) = a.seconds
+        && !(s.is_finite() && s > 0.0)
+    {
+        return Err(Error::Invalid(format!("--seconds {s} must be positive")));
+    }
+    if a.indirect && !a.caustics && a.chains.is_none() {
+        return Err(Error::Invalid(
+            "--indirect does not apply: without --chains or --caustics every landing is splatted; leave it out".into(),
+        ));
+    }
+    if a.direct && !a.caustics && a.chains.is_none() {
+        return Err(Error::Invalid(
+            "--direct does not apply: without --chains or --caustics every photon is splatted, direct light included; leave it out".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The chains the reference traces (`None`: every landing) with `--direct`
+/// and `--caustics`, and the depth its photons are followed to.
+fn reference_chains(a: &ReferenceArgs, scene: &Scene) -> Result<(Option<Vec<ChainType>>, u32)> {
+    let mut chains = match a.chains.as_deref() {
+        // No first landing: with --indirect, the indirect light alone.
+        Some([one]) if one == "none" => Some(Vec::new()),
+        list => list.map(parse_chains).transpose()?,
+    };
+    if a.caustics {
+        chains = Some(chains_to_depth(scene, a.max_depth));
+    }
+    if a.direct
+        && let Some(cs) = &mut chains
+    {
+        cs.push(crate::scene::ChainType(Vec::new()));
+    }
+    // The photons follow every interaction the chains need.
+    let longest = chains.iter().flatten().map(|c| c.len()).max().unwrap_or(0) as u32;
+    let max_depth = match a.max_depth {
+        Some(d) if d < longest => {
+            let c = chains
+                .iter()
+                .flatten()
+                .find(|c| c.len() as u32 > d)
+                .unwrap();
+            return Err(Error::Invalid(format!(
+                "chain {c} has {} specular vertices, more than --max-depth {d}: its paths could not be traced",
+                c.len()
+            )));
+        }
+        Some(d) => d,
+        // Every path: to the scene's depth, as the render goes.
+        None if chains.is_none() => scene.render.max_depth,
+        None => longest.max(16),
+    };
+    Ok((chains, max_depth))
+}
+
+/// A part of the reference (`--part`): its share of the photons, written
+/// with the fingerprint that `pathcuts merge` checks.
+fn reference_part(
+    a: &ReferenceArgs,
+    scene: &Scene,
+    options: &render::reference::ReferenceOptions,
+    spec: &str,
+    part: render::parts::Part,
+) -> Result<()> {
+    let (exact, stats) = with_threads(a.threads, || {
+        let world = World::new(scene);
+        render::reference::light_trace_exact(&world, options, &|_| {})
+    })?;
+    let info = output::ImageInfo {
+        spec: spec.to_string(),
+        comment: command_line(),
+        passes: (stats.photons / render::reference::BATCH) as u32,
+        stop: String::new(),
+    };
+    let fp = render::parts::fingerprint(scene, spec);
+    render::parts::write_part(&a.exr, &exact, &info, part, &fp)?;
+    eprintln!(
+        "traced part {part}: {} photons per light in {:.2} s",
+        stats.photons, stats.seconds
+    );
     Ok(())
 }
 
