@@ -108,125 +108,20 @@ pub fn build_triangles(
     warnings: &mut Vec<String>,
 ) -> Result<Built, Error> {
     let file = spec.file;
-    if let Some(uv) = &raw.texcoords {
-        if uv.len() != raw.indices.len() {
-            return Err(Error::parse(
-                file,
-                None,
-                format!(
-                    "{} texture coordinate triples for {} faces",
-                    uv.len(),
-                    raw.indices.len()
-                ),
-            ));
-        }
-        if let Some(f) = uv
-            .iter()
-            .position(|t| t.iter().flatten().any(|x| !x.is_finite()))
-        {
-            return Err(Error::parse(
-                file,
-                None,
-                format!("face {f} has non-finite texture coordinates {:?}", uv[f]),
-            ));
-        }
-    }
-    let uv_of = |f: usize| raw.texcoords.as_ref().map_or(BARYCENTRIC_UV, |t| t[f]);
+    check_indices(raw, file)?;
     let label = format!("mesh '{}' ({})", spec.name, file.display());
-    let nv = raw.positions.len();
-    if let Some(normals) = &raw.normals
-        && normals.len() != nv
-    {
-        return Err(Error::parse(
-            file,
-            None,
-            format!("{} normals for {nv} vertices", normals.len()),
-        ));
-    }
-    if let Some((f, idx)) = raw
-        .indices
-        .iter()
-        .enumerate()
-        .find(|(_, t)| t.iter().any(|&i| i as usize >= nv))
-    {
-        return Err(Error::parse(
-            file,
-            None,
-            format!("face {f} has vertex indices {idx:?}, but the mesh has {nv} vertices"),
-        ));
-    }
     let xf = spec.transform;
-    let positions: Vec<Vec3> = raw.positions.iter().map(|p| xf.point(p)).collect();
-    if let Some(i) = positions.iter().position(|p| !crate::math::is_finite(p)) {
-        return Err(Error::parse(
-            file,
-            None,
-            format!(
-                "vertex {i} is not finite after the transform: {:?}",
-                raw.positions[i]
-            ),
-        ));
-    }
-    let use_file_normals = raw.normals.is_some() && !spec.options.face_normals;
-    let sign = if spec.options.flip_normals { -1.0 } else { 1.0 };
-    let file_normals: Option<Vec<Vec3>> = match (&raw.normals, use_file_normals) {
-        (Some(ns), true) => {
-            let mut out = Vec::with_capacity(ns.len());
-            for (i, n) in ns.iter().enumerate() {
-                if !crate::math::is_finite(n) {
-                    return Err(Error::parse(
-                        file,
-                        None,
-                        format!("normal of vertex {i} is not finite: {n:?}"),
-                    ));
-                }
-                let m = xf.normal(n);
-                let len = m.norm();
-                out.push(if len > 0.0 && len.is_finite() {
-                    m * (sign / len)
-                } else {
-                    Vec3::zeros()
-                });
-            }
-            Some(out)
-        }
-        _ => None,
-    };
-
+    let positions = world_positions(raw, xf, file)?;
+    let file_normals = world_normals(raw, spec)?;
     // Orientation: one swap for a mirroring transform, one for flip_normals.
     let swap = xf.swaps_handedness() != spec.options.flip_normals;
-    let bbox = Aabb::from_points(&positions);
-    let diag2 = if positions.is_empty() {
-        0.0
-    } else {
-        (bbox.max - bbox.min).norm_squared()
-    };
-    let mut kept: Vec<[u32; 3]> = Vec::with_capacity(raw.indices.len());
-    let mut kept_uv: Vec<[[Float; 2]; 3]> = Vec::with_capacity(raw.indices.len());
-    let mut dropped = 0u32;
-    for (f, &[a, b, c]) in raw.indices.iter().enumerate() {
-        let [ua, ub, uc] = uv_of(f);
-        let (t, uv) = if swap {
-            ([a, c, b], [ua, uc, ub])
-        } else {
-            ([a, b, c], [ua, ub, uc])
-        };
-        let g = cross(&positions, t);
-        let area = 0.5 * g.norm();
-        if area == 0.0 || area <= DEGENERATE_AREA * diag2 || !area.is_finite() {
-            dropped += 1;
-        } else {
-            kept.push(t);
-            kept_uv.push(uv);
-        }
-    }
+    let (kept, mut kept_uv, dropped) = nondegenerate(raw, &positions, swap);
     if dropped > 0 {
         warnings.push(format!(
             "{label}: dropped {dropped} zero-area triangle{}",
             plural(dropped)
         ));
     }
-
     let computed = file_normals.is_none();
     let vertex_normals: Option<Vec<Vec3>> = match file_normals {
         Some(ns) => Some(ns),
@@ -240,61 +135,17 @@ pub fn build_triangles(
             warnings.push(format!(
                 "{label}: no normals in the file: computed area-weighted vertex normals"
             ));
-            let mut acc = vec![Vec3::zeros(); nv];
-            for &t in &kept {
-                let g = cross(&positions, t);
-                for i in t {
-                    acc[i as usize] += g;
-                }
-            }
-            Some(
-                acc.into_iter()
-                    .map(|s| {
-                        let l = s.norm();
-                        if l > 0.0 && l.is_finite() {
-                            s / l
-                        } else {
-                            Vec3::zeros()
-                        }
-                    })
-                    .collect(),
-            )
+            Some(area_weighted_normals(&positions, &kept))
         }
     };
-
-    let mut replaced = 0u32;
-    let mut rewound = 0u32;
-    let mut triangles = Vec::with_capacity(kept.len());
-    for (&t, uv) in kept.iter().zip(kept_uv.iter_mut()) {
-        let mut t = t;
-        if !computed && let Some(ns) = &vertex_normals {
-            let g = cross(&positions, t);
-            if t.iter().all(|&i| ns[i as usize].dot(&g) < 0.0) {
-                t = [t[0], t[2], t[1]];
-                uv.swap(1, 2);
-                rewound += 1;
-            }
-        }
-        let g = cross(&positions, t).normalize();
-        let n = match &vertex_normals {
-            Some(ns) => t.map(|i| {
-                let n = ns[i as usize];
-                if n.norm_squared() > 0.0 {
-                    n
-                } else {
-                    replaced += 1;
-                    g
-                }
-            }),
-            None => [g; 3],
-        };
-        triangles.push(Triangle {
-            p: t.map(|i| positions[i as usize]),
-            n,
-            material: spec.material,
-            mesh: spec.mesh_index,
-        });
-    }
+    let (triangles, replaced, rewound) = assemble(
+        spec,
+        &positions,
+        &kept,
+        &mut kept_uv,
+        vertex_normals.as_deref(),
+        computed,
+    );
     if replaced > 0 {
         warnings.push(format!(
             "{label}: replaced {replaced} zero-length vertex normal{} by the triangle's geometric normal",
@@ -326,6 +177,216 @@ pub fn build_triangles(
         texcoords: kept_uv,
         mesh,
     })
+}
+
+/// The counts and ranges of a raw mesh checked: a finite texture-coordinate
+/// triple per face, a normal per vertex, every index a vertex.
+fn check_indices(raw: &RawMesh, file: &Path) -> Result<(), Error> {
+    if let Some(uv) = &raw.texcoords {
+        if uv.len() != raw.indices.len() {
+            return Err(Error::parse(
+                file,
+                None,
+                format!(
+                    "{} texture coordinate triples for {} faces",
+                    uv.len(),
+                    raw.indices.len()
+                ),
+            ));
+        }
+        if let Some(f) = uv
+            .iter()
+            .position(|t| t.iter().flatten().any(|x| !x.is_finite()))
+        {
+            return Err(Error::parse(
+                file,
+                None,
+                format!("face {f} has non-finite texture coordinates {:?}", uv[f]),
+            ));
+        }
+    }
+    let nv = raw.positions.len();
+    if let Some(normals) = &raw.normals
+        && normals.len() != nv
+    {
+        return Err(Error::parse(
+            file,
+            None,
+            format!("{} normals for {nv} vertices", normals.len()),
+        ));
+    }
+    if let Some((f, idx)) = raw
+        .indices
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&i| i as usize >= nv))
+    {
+        return Err(Error::parse(
+            file,
+            None,
+            format!("face {f} has vertex indices {idx:?}, but the mesh has {nv} vertices"),
+        ));
+    }
+    Ok(())
+}
+
+/// The vertices under the mesh's transform, each finite.
+fn world_positions(raw: &RawMesh, xf: &Transform, file: &Path) -> Result<Vec<Vec3>, Error> {
+    let positions: Vec<Vec3> = raw.positions.iter().map(|p| xf.point(p)).collect();
+    if let Some(i) = positions.iter().position(|p| !crate::math::is_finite(p)) {
+        return Err(Error::parse(
+            file,
+            None,
+            format!(
+                "vertex {i} is not finite after the transform: {:?}",
+                raw.positions[i]
+            ),
+        ));
+    }
+    Ok(positions)
+}
+
+/// The file's vertex normals under the transform (unit, flipped with
+/// `flip_normals`; a zero normal stays zero), or `None` without them or
+/// with `face_normals`.
+fn world_normals(raw: &RawMesh, spec: &MeshSpec<'_>) -> Result<Option<Vec<Vec3>>, Error> {
+    let (file, xf) = (spec.file, spec.transform);
+    let use_file_normals = raw.normals.is_some() && !spec.options.face_normals;
+    let sign = if spec.options.flip_normals { -1.0 } else { 1.0 };
+    let file_normals: Option<Vec<Vec3>> = match (&raw.normals, use_file_normals) {
+        (Some(ns), true) => {
+            let mut out = Vec::with_capacity(ns.len());
+            for (i, n) in ns.iter().enumerate() {
+                if !crate::math::is_finite(n) {
+                    return Err(Error::parse(
+                        file,
+                        None,
+                        format!("normal of vertex {i} is not finite: {n:?}"),
+                    ));
+                }
+                let m = xf.normal(n);
+                let len = m.norm();
+                out.push(if len > 0.0 && len.is_finite() {
+                    m * (sign / len)
+                } else {
+                    Vec3::zeros()
+                });
+            }
+            Some(out)
+        }
+        _ => None,
+    };
+    Ok(file_normals)
+}
+
+/// A face's texture coordinates, per corner.
+type FaceUv = [[Float; 2]; 3];
+
+/// The faces of nonzero area (wound the other way where `swap`), with their
+/// texture coordinates, and how many were dropped.
+fn nondegenerate(
+    raw: &RawMesh,
+    positions: &[Vec3],
+    swap: bool,
+) -> (Vec<[u32; 3]>, Vec<FaceUv>, u32) {
+    let uv_of = |f: usize| raw.texcoords.as_ref().map_or(BARYCENTRIC_UV, |t| t[f]);
+    let bbox = Aabb::from_points(positions);
+    let diag2 = if positions.is_empty() {
+        0.0
+    } else {
+        (bbox.max - bbox.min).norm_squared()
+    };
+    let mut kept: Vec<[u32; 3]> = Vec::with_capacity(raw.indices.len());
+    let mut kept_uv: Vec<[[Float; 2]; 3]> = Vec::with_capacity(raw.indices.len());
+    let mut dropped = 0u32;
+    for (f, &[a, b, c]) in raw.indices.iter().enumerate() {
+        let [ua, ub, uc] = uv_of(f);
+        let (t, uv) = if swap {
+            ([a, c, b], [ua, uc, ub])
+        } else {
+            ([a, b, c], [ua, ub, uc])
+        };
+        let g = cross(positions, t);
+        let area = 0.5 * g.norm();
+        if area == 0.0 || area <= DEGENERATE_AREA * diag2 || !area.is_finite() {
+            dropped += 1;
+        } else {
+            kept.push(t);
+            kept_uv.push(uv);
+        }
+    }
+    (kept, kept_uv, dropped)
+}
+
+/// Area-weighted vertex normals of the faces `kept` (zero where a vertex
+/// has no face of nonzero area).
+fn area_weighted_normals(positions: &[Vec3], kept: &[[u32; 3]]) -> Vec<Vec3> {
+    let nv = positions.len();
+    let mut acc = vec![Vec3::zeros(); nv];
+    for &t in kept {
+        let g = cross(positions, t);
+        for i in t {
+            acc[i as usize] += g;
+        }
+    }
+    acc.into_iter()
+        .map(|s| {
+            let l = s.norm();
+            if l > 0.0 && l.is_finite() {
+                s / l
+            } else {
+                Vec3::zeros()
+            }
+        })
+        .collect()
+}
+
+/// The triangles of the faces `kept`: rewound where all three file normals
+/// face away from the geometric normal (unless the normals were
+/// computed), a zero vertex normal replaced by the geometric one; with the
+/// counts of both.
+fn assemble(
+    spec: &MeshSpec<'_>,
+    positions: &[Vec3],
+    kept: &[[u32; 3]],
+    kept_uv: &mut [FaceUv],
+    vertex_normals: Option<&[Vec3]>,
+    computed: bool,
+) -> (Vec<Triangle>, u32, u32) {
+    let mut replaced = 0u32;
+    let mut rewound = 0u32;
+    let mut triangles = Vec::with_capacity(kept.len());
+    for (&t, uv) in kept.iter().zip(kept_uv.iter_mut()) {
+        let mut t = t;
+        if !computed && let Some(ns) = vertex_normals {
+            let g = cross(positions, t);
+            if t.iter().all(|&i| ns[i as usize].dot(&g) < 0.0) {
+                t = [t[0], t[2], t[1]];
+                uv.swap(1, 2);
+                rewound += 1;
+            }
+        }
+        let g = cross(positions, t).normalize();
+        let n = match vertex_normals {
+            Some(ns) => t.map(|i| {
+                let n = ns[i as usize];
+                if n.norm_squared() > 0.0 {
+                    n
+                } else {
+                    replaced += 1;
+                    g
+                }
+            }),
+            None => [g; 3],
+        };
+        triangles.push(Triangle {
+            p: t.map(|i| positions[i as usize]),
+            n,
+            material: spec.material,
+            mesh: spec.mesh_index,
+        });
+    }
+    (triangles, replaced, rewound)
 }
 
 /// `(p1-p0) x (p2-p0)` of triangle `t`.
