@@ -141,175 +141,13 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
     let p = Props::new(cx, el)?;
     let kind = p.kind();
     let m = match kind {
-        "diffuse" => {
-            let albedo = texture_param(cx, &p, "reflectance", ids)?
-                .unwrap_or(Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE)));
-            p.finish(cx, &[])?;
-            // (One-sided, as Mitsuba's; `twosided` makes it two-sided.)
-            Material::Diffuse {
-                albedo,
-                two_sided: false,
-            }
-        }
-        "plastic" | "roughplastic" => {
-            let albedo = texture_param(cx, &p, "diffuse_reflectance", ids)?
-                .unwrap_or(Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE)));
-            let int_ior = ior(cx, &p, "int_ior", PLASTIC_INT_IOR)?;
-            let ext_ior = ior(cx, &p, "ext_ior", DEFAULT_EXT_IOR)?;
-            if int_ior == ext_ior {
-                return Err(el.err("a plastic's int_ior and ext_ior must differ"));
-            }
-            let tint = colour_param(cx, &p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
-            let nonlinear = p.bool(cx, "nonlinear")?.unwrap_or(false);
-            let roughness = if kind == "roughplastic" {
-                let r = roughness(cx, &p, el)?;
-                if r.alpha_u != r.alpha_v {
-                    return Err(el.err(
-                        "roughplastic takes an isotropic alpha (as Mitsuba's), not alpha_u and alpha_v",
-                    ));
-                }
-                Some(r)
-            } else {
-                None
-            };
-            let mut known = vec!["specular_reflectance", "int_ior", "ext_ior", "nonlinear"];
-            if roughness.is_some() {
-                known.extend_from_slice(ROUGH);
-            }
-            p.finish(cx, &known)?;
-            Material::plastic(
-                albedo,
-                (int_ior, ext_ior),
-                tint,
-                nonlinear,
-                false,
-                roughness,
-            )
-        }
+        "diffuse" => diffuse(cx, &p, ids)?,
+        "plastic" | "roughplastic" => plastic(cx, &p, el, ids, kind == "roughplastic")?,
         "conductor" | "roughconductor" => {
-            let mut m = conductor(cx, &p, ids)?;
-            let reflect = colour_param(cx, &p, "specular_reflectance", ids)?;
-            match (&mut m, reflect) {
-                (Material::Conductor { tint, .. }, Some(r)) => *tint = r,
-                (Material::Mirror { .. }, Some(r)) if r != Rgb::ONE => cx.warn(
-                    el,
-                    format!(
-                        "specular_reflectance {r:?} of a perfect mirror (material none) is read as 1"
-                    ),
-                ),
-                _ => {}
-            }
-            if kind == "roughconductor" {
-                let roughness = roughness(cx, &p, el)?;
-                let (eta, k, tint, two_sided) = match m {
-                    Material::Conductor {
-                        eta,
-                        k,
-                        tint,
-                        two_sided,
-                    } => (eta, k, tint, two_sided),
-                    // A rough perfect mirror: reflectance one.
-                    _ => (Rgb::ZERO, Rgb::ONE, Rgb::ONE, false),
-                };
-                m = Material::RoughConductor {
-                    eta,
-                    k,
-                    tint,
-                    two_sided,
-                    roughness,
-                };
-                p.finish(cx, ROUGH)?;
-            } else {
-                p.finish(cx, &[])?;
-            }
-            m
+            rough_or_smooth_conductor(cx, &p, el, ids, kind == "roughconductor")?
         }
-        "dielectric" | "roughdielectric" => {
-            let int_ior = ior(cx, &p, "int_ior", DEFAULT_INT_IOR)?;
-            let ext_ior = ior(cx, &p, "ext_ior", DEFAULT_EXT_IOR)?;
-            let reflect = colour_param(cx, &p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
-            let transmit = colour_param(cx, &p, "specular_transmittance", ids)?.unwrap_or(Rgb::ONE);
-            if kind == "roughdielectric" {
-                let roughness = roughness(cx, &p, el)?;
-                p.finish(cx, ROUGH)?;
-                Material::RoughDielectric {
-                    int_ior,
-                    ext_ior,
-                    tint: [reflect, transmit],
-                    roughness,
-                }
-            } else {
-                p.finish(cx, &[])?;
-                Material::Dielectric {
-                    int_ior,
-                    ext_ior,
-                    tint: [reflect, transmit],
-                }
-            }
-        }
-        "twosided" => {
-            let mut inner: Vec<&Element> = p.objects("bsdf");
-            for r in p.objects("ref") {
-                inner.push(lookup(cx, r, ids, "bsdf")?);
-            }
-            p.finish(cx, &[])?;
-            match inner.as_slice() {
-                [one] => {
-                    return Ok(material(cx, one, ids)?.map(|m| match m {
-                        Material::Diffuse { albedo, .. } => Material::Diffuse {
-                            albedo,
-                            two_sided: true,
-                        },
-                        Material::Conductor { eta, k, tint, .. } => Material::Conductor {
-                            eta,
-                            k,
-                            tint,
-                            two_sided: true,
-                        },
-                        Material::Mirror { .. } => Material::MIRROR,
-                        Material::RoughConductor {
-                            eta,
-                            k,
-                            tint,
-                            roughness,
-                            ..
-                        } => Material::RoughConductor {
-                            eta,
-                            k,
-                            tint,
-                            two_sided: true,
-                            roughness,
-                        },
-                        Material::Plastic {
-                            diffuse,
-                            int_ior,
-                            ext_ior,
-                            tint,
-                            nonlinear,
-                            roughness,
-                            coat,
-                            ..
-                        } => Material::Plastic {
-                            diffuse,
-                            int_ior,
-                            ext_ior,
-                            tint,
-                            nonlinear,
-                            two_sided: true,
-                            roughness,
-                            coat,
-                        },
-                        m => m,
-                    }));
-                }
-                _ => {
-                    return Err(el.err(format!(
-                        "twosided needs exactly one nested bsdf, found {}",
-                        inner.len()
-                    )));
-                }
-            }
-        }
+        "dielectric" | "roughdielectric" => dielectric(cx, &p, el, ids, kind == "roughdielectric")?,
+        "twosided" => return twosided(cx, &p, el, ids),
         other => {
             cx.unsupported(
                 el,
@@ -321,6 +159,211 @@ pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<
         }
     };
     Ok(Some(m))
+}
+
+/// Mitsuba's `diffuse`: `reflectance` (a colour or texture), one-sided.
+fn diffuse(cx: &mut Ctx<'_>, p: &Props<'_>, ids: &Ids<'_>) -> Result<Material, Error> {
+    let albedo = texture_param(cx, p, "reflectance", ids)?
+        .unwrap_or(Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE)));
+    p.finish(cx, &[])?;
+    // (One-sided, as Mitsuba's; `twosided` makes it two-sided.)
+    Ok(Material::Diffuse {
+        albedo,
+        two_sided: false,
+    })
+}
+
+/// Mitsuba's `plastic` and (`rough`) `roughplastic`: a diffuse base under a
+/// dielectric coating with Mitsuba's precomputed tables.
+fn plastic(
+    cx: &mut Ctx<'_>,
+    p: &Props<'_>,
+    el: &Element,
+    ids: &Ids<'_>,
+    rough: bool,
+) -> Result<Material, Error> {
+    let albedo = texture_param(cx, p, "diffuse_reflectance", ids)?
+        .unwrap_or(Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE)));
+    let int_ior = ior(cx, p, "int_ior", PLASTIC_INT_IOR)?;
+    let ext_ior = ior(cx, p, "ext_ior", DEFAULT_EXT_IOR)?;
+    if int_ior == ext_ior {
+        return Err(el.err("a plastic's int_ior and ext_ior must differ"));
+    }
+    let tint = colour_param(cx, p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
+    let nonlinear = p.bool(cx, "nonlinear")?.unwrap_or(false);
+    let roughness = if rough {
+        let r = roughness(cx, p, el)?;
+        if r.alpha_u != r.alpha_v {
+            return Err(el.err(
+                "roughplastic takes an isotropic alpha (as Mitsuba's), not alpha_u and alpha_v",
+            ));
+        }
+        Some(r)
+    } else {
+        None
+    };
+    let mut known = vec!["specular_reflectance", "int_ior", "ext_ior", "nonlinear"];
+    if roughness.is_some() {
+        known.extend_from_slice(ROUGH);
+    }
+    p.finish(cx, &known)?;
+    Ok(Material::plastic(
+        albedo,
+        (int_ior, ext_ior),
+        tint,
+        nonlinear,
+        false,
+        roughness,
+    ))
+}
+
+/// Mitsuba's `conductor` and (`rough`) `roughconductor`, with its
+/// `specular_reflectance`.
+fn rough_or_smooth_conductor(
+    cx: &mut Ctx<'_>,
+    p: &Props<'_>,
+    el: &Element,
+    ids: &Ids<'_>,
+    rough: bool,
+) -> Result<Material, Error> {
+    let mut m = conductor(cx, p, ids)?;
+    let reflect = colour_param(cx, p, "specular_reflectance", ids)?;
+    match (&mut m, reflect) {
+        (Material::Conductor { tint, .. }, Some(r)) => *tint = r,
+        (Material::Mirror { .. }, Some(r)) if r != Rgb::ONE => cx.warn(
+            el,
+            format!("specular_reflectance {r:?} of a perfect mirror (material none) is read as 1"),
+        ),
+        _ => {}
+    }
+    if rough {
+        let roughness = roughness(cx, p, el)?;
+        let (eta, k, tint, two_sided) = match m {
+            Material::Conductor {
+                eta,
+                k,
+                tint,
+                two_sided,
+            } => (eta, k, tint, two_sided),
+            // A rough perfect mirror: reflectance one.
+            _ => (Rgb::ZERO, Rgb::ONE, Rgb::ONE, false),
+        };
+        m = Material::RoughConductor {
+            eta,
+            k,
+            tint,
+            two_sided,
+            roughness,
+        };
+        p.finish(cx, ROUGH)?;
+    } else {
+        p.finish(cx, &[])?;
+    }
+    Ok(m)
+}
+
+/// Mitsuba's `dielectric` and (`rough`) `roughdielectric`, with its two
+/// tints.
+fn dielectric(
+    cx: &mut Ctx<'_>,
+    p: &Props<'_>,
+    el: &Element,
+    ids: &Ids<'_>,
+    rough: bool,
+) -> Result<Material, Error> {
+    let int_ior = ior(cx, p, "int_ior", DEFAULT_INT_IOR)?;
+    let ext_ior = ior(cx, p, "ext_ior", DEFAULT_EXT_IOR)?;
+    let reflect = colour_param(cx, p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
+    let transmit = colour_param(cx, p, "specular_transmittance", ids)?.unwrap_or(Rgb::ONE);
+    Ok(if rough {
+        let roughness = roughness(cx, p, el)?;
+        p.finish(cx, ROUGH)?;
+        Material::RoughDielectric {
+            int_ior,
+            ext_ior,
+            tint: [reflect, transmit],
+            roughness,
+        }
+    } else {
+        p.finish(cx, &[])?;
+        Material::Dielectric {
+            int_ior,
+            ext_ior,
+            tint: [reflect, transmit],
+        }
+    })
+}
+
+/// Mitsuba's `twosided`: its one nested (or referenced) bsdf, reflecting
+/// on both sides.
+fn twosided(
+    cx: &mut Ctx<'_>,
+    p: &Props<'_>,
+    el: &Element,
+    ids: &Ids<'_>,
+) -> Result<Option<Material>, Error> {
+    let mut inner: Vec<&Element> = p.objects("bsdf");
+    for r in p.objects("ref") {
+        inner.push(lookup(cx, r, ids, "bsdf")?);
+    }
+    p.finish(cx, &[])?;
+    match inner.as_slice() {
+        [one] => Ok(material(cx, one, ids)?.map(two_sided)),
+        _ => Err(el.err(format!(
+            "twosided needs exactly one nested bsdf, found {}",
+            inner.len()
+        ))),
+    }
+}
+
+/// `m` reflecting on both sides (a dielectric already does).
+fn two_sided(m: Material) -> Material {
+    match m {
+        Material::Diffuse { albedo, .. } => Material::Diffuse {
+            albedo,
+            two_sided: true,
+        },
+        Material::Conductor { eta, k, tint, .. } => Material::Conductor {
+            eta,
+            k,
+            tint,
+            two_sided: true,
+        },
+        Material::Mirror { .. } => Material::MIRROR,
+        Material::RoughConductor {
+            eta,
+            k,
+            tint,
+            roughness,
+            ..
+        } => Material::RoughConductor {
+            eta,
+            k,
+            tint,
+            two_sided: true,
+            roughness,
+        },
+        Material::Plastic {
+            diffuse,
+            int_ior,
+            ext_ior,
+            tint,
+            nonlinear,
+            roughness,
+            coat,
+            ..
+        } => Material::Plastic {
+            diffuse,
+            int_ior,
+            ext_ior,
+            tint,
+            nonlinear,
+            two_sided: true,
+            roughness,
+            coat,
+        },
+        m => m,
+    }
 }
 
 fn conductor(cx: &mut Ctx<'_>, p: &Props<'_>, ids: &Ids<'_>) -> Result<Material, Error> {
