@@ -84,61 +84,7 @@ pub(super) fn material(
 ) -> Result<Material, Error> {
     let d = m.get_ref();
     let kind = d.kind.get_ref().as_str();
-    let present: [(&str, Option<Range<usize>>); 19] = [
-        ("albedo", d.albedo.as_ref().map(|v| v.span())),
-        ("texture", d.texture.as_ref().map(|v| v.span())),
-        ("checkerboard", d.checkerboard.as_ref().map(|v| v.span())),
-        ("raw", d.raw.as_ref().map(|v| v.span())),
-        ("filter", d.filter.as_ref().map(|v| v.span())),
-        ("wrap", d.wrap.as_ref().map(|v| v.span())),
-        ("uv_scale", d.uv_scale.as_ref().map(|v| v.span())),
-        ("uv_offset", d.uv_offset.as_ref().map(|v| v.span())),
-        ("int_ior", d.int_ior.as_ref().map(|v| v.span())),
-        ("ext_ior", d.ext_ior.as_ref().map(|v| v.span())),
-        ("metal", d.metal.as_ref().map(|v| v.span())),
-        ("eta", d.eta.as_ref().map(|v| v.span())),
-        ("k", d.k.as_ref().map(|v| v.span())),
-        ("alpha", d.alpha.as_ref().map(|v| v.span())),
-        ("alpha_u", d.alpha_u.as_ref().map(|v| v.span())),
-        ("alpha_v", d.alpha_v.as_ref().map(|v| v.span())),
-        ("distribution", d.distribution.as_ref().map(|v| v.span())),
-        (
-            "sample_visible",
-            d.sample_visible.as_ref().map(|v| v.span()),
-        ),
-        ("nonlinear", d.nonlinear.as_ref().map(|v| v.span())),
-    ];
-    let with = |a: &[&'static str], b: &[&'static str]| -> Vec<&'static str> {
-        a.iter().chain(b).copied().collect()
-    };
-    let allowed: Vec<&str> = match kind {
-        "diffuse" => REFLECTANCE.to_vec(),
-        "dielectric" => with(&["int_ior", "ext_ior"], &ROUGH),
-        "conductor" => with(&["metal", "eta", "k"], &ROUGH),
-        "plastic" => with(
-            &with(&REFLECTANCE, &["int_ior", "ext_ior", "nonlinear"]),
-            &ROUGH,
-        ),
-        "mirror" => Vec::new(),
-        other => {
-            return Err(cx.err(
-                d.kind.span(),
-                format!(
-                    "material '{name}': unknown type '{other}': expected diffuse, dielectric, conductor, plastic or mirror"
-                ),
-            ));
-        }
-    };
-    for (key, span) in &present {
-        if let Some(span) = span
-            && !allowed.contains(key)
-        {
-            return Err(cx.err(
-                span.clone(),
-                format!("material '{name}': key `{key}` does not apply to type {kind}"),
-            ));
-        }
-    }
+    check_keys(cx, name, d)?;
     let color = |c: &Spanned<Color>, what: &str, ok: fn(f64) -> bool, range: &str| {
         let v = c.get_ref().0;
         if v.iter().all(|x| ok(*x)) {
@@ -252,6 +198,68 @@ pub(super) fn material(
         },
         (m, _) => m,
     })
+}
+
+/// The keys of material `name` checked against its type: an unknown type,
+/// or a key of another type, is an error at its line.
+fn check_keys(cx: &Ctx<'_>, name: &str, d: &MaterialDef) -> Result<(), Error> {
+    let kind = d.kind.get_ref().as_str();
+    let present: [(&str, Option<Range<usize>>); 19] = [
+        ("albedo", d.albedo.as_ref().map(|v| v.span())),
+        ("texture", d.texture.as_ref().map(|v| v.span())),
+        ("checkerboard", d.checkerboard.as_ref().map(|v| v.span())),
+        ("raw", d.raw.as_ref().map(|v| v.span())),
+        ("filter", d.filter.as_ref().map(|v| v.span())),
+        ("wrap", d.wrap.as_ref().map(|v| v.span())),
+        ("uv_scale", d.uv_scale.as_ref().map(|v| v.span())),
+        ("uv_offset", d.uv_offset.as_ref().map(|v| v.span())),
+        ("int_ior", d.int_ior.as_ref().map(|v| v.span())),
+        ("ext_ior", d.ext_ior.as_ref().map(|v| v.span())),
+        ("metal", d.metal.as_ref().map(|v| v.span())),
+        ("eta", d.eta.as_ref().map(|v| v.span())),
+        ("k", d.k.as_ref().map(|v| v.span())),
+        ("alpha", d.alpha.as_ref().map(|v| v.span())),
+        ("alpha_u", d.alpha_u.as_ref().map(|v| v.span())),
+        ("alpha_v", d.alpha_v.as_ref().map(|v| v.span())),
+        ("distribution", d.distribution.as_ref().map(|v| v.span())),
+        (
+            "sample_visible",
+            d.sample_visible.as_ref().map(|v| v.span()),
+        ),
+        ("nonlinear", d.nonlinear.as_ref().map(|v| v.span())),
+    ];
+    let with = |a: &[&'static str], b: &[&'static str]| -> Vec<&'static str> {
+        a.iter().chain(b).copied().collect()
+    };
+    let allowed: Vec<&str> = match kind {
+        "diffuse" => REFLECTANCE.to_vec(),
+        "dielectric" => with(&["int_ior", "ext_ior"], &ROUGH),
+        "conductor" => with(&["metal", "eta", "k"], &ROUGH),
+        "plastic" => with(
+            &with(&REFLECTANCE, &["int_ior", "ext_ior", "nonlinear"]),
+            &ROUGH,
+        ),
+        "mirror" => Vec::new(),
+        other => {
+            return Err(cx.err(
+                d.kind.span(),
+                format!(
+                    "material '{name}': unknown type '{other}': expected diffuse, dielectric, conductor, plastic or mirror"
+                ),
+            ));
+        }
+    };
+    for (key, span) in &present {
+        if let Some(span) = span
+            && !allowed.contains(key)
+        {
+            return Err(cx.err(
+                span.clone(),
+                format!("material '{name}': key `{key}` does not apply to type {kind}"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A rough interface's microfacets: `alpha`, or `alpha_u` along `dp/du`
