@@ -249,25 +249,7 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
         let line = e.span().map(|s| line_of(text, s.start));
         Error::parse(path, line, e.message().trim_end().to_string())
     };
-    let probe: VersionProbe = ::toml::from_str(text).map_err(toml_err)?;
-    match probe.version {
-        None => {
-            return Err(Error::parse(
-                path,
-                None,
-                format!("missing `version = {VERSION}` (the scene format version)"),
-            ));
-        }
-        Some(v) => match v.get_ref() {
-            ::toml::Value::Integer(VERSION) => {}
-            other => {
-                return Err(cx.err(
-                    v.span(),
-                    format!("unsupported scene format version {other}: this loader reads version {VERSION}"),
-                ));
-            }
-        },
-    }
+    check_version(&cx, text)?;
     let def: SceneDef = ::toml::from_str(text).map_err(toml_err)?;
     let mut warnings = Vec::new();
 
@@ -291,55 +273,13 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
         material_names.push(name.clone());
     }
 
-    let mut lights = Vec::new();
-    for l in &def.light {
-        let position = cx.finite3(&l.position, "light position")?;
-        let i = l.intensity.get_ref().0;
-        if i.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
-            return Err(cx.err(
-                l.intensity.span(),
-                format!("light intensity {i:?} must be finite and >= 0"),
-            ));
-        }
-        lights.push(Light::Point(PointLight::isotropic(
-            position,
-            Rgb::new(i[0], i[1], i[2]),
-        )));
-    }
+    let mut lights = point_lights(&cx, &def.light)?;
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut triangles = Vec::new();
     let mut texcoords = Vec::new();
     let mut meshes = Vec::new();
     for m in &def.mesh {
-        let material = match (&m.material, &m.emitter) {
-            (Some(_), Some(e)) => {
-                return Err(cx.err(
-                    e.span(),
-                    "an emitting mesh is a light, not geometry: give it a material or an emitter, not both",
-                ));
-            }
-            (None, None) => {
-                return Err(cx.err(m.file.span(), "mesh needs a material (or an emitter)"));
-            }
-            (None, Some(_)) => 0,
-            (Some(name), None) => {
-                let Some(material) = material_names.iter().position(|n| n == name.get_ref()) else {
-                    return Err(cx.err(
-                        name.span(),
-                        format!(
-                            "mesh material '{}' is not defined in [materials] (defined: {})",
-                            name.get_ref(),
-                            if material_names.is_empty() {
-                                "none".to_string()
-                            } else {
-                                material_names.join(", ")
-                            }
-                        ),
-                    ));
-                };
-                material
-            }
-        };
+        let material = mesh_material(&cx, m, &material_names)?;
         let transform = transform(&cx, m.transform.as_deref().unwrap_or(&[]))?;
         let file = dir.join(m.file.get_ref());
         let bytes = std::fs::read(&file).map_err(|e| {
@@ -412,6 +352,87 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
         render,
     };
     Ok(Loaded { scene, warnings })
+}
+
+/// The scene file's `version`, which must be [`VERSION`].
+fn check_version(cx: &Ctx<'_>, text: &str) -> Result<(), Error> {
+    let path = cx.path;
+    let toml_err = |e: ::toml::de::Error| {
+        let line = e.span().map(|s| line_of(text, s.start));
+        Error::parse(path, line, e.message().trim_end().to_string())
+    };
+    let probe: VersionProbe = ::toml::from_str(text).map_err(toml_err)?;
+    match probe.version {
+        None => Err(Error::parse(
+            path,
+            None,
+            format!("missing `version = {VERSION}` (the scene format version)"),
+        )),
+        Some(v) => match v.get_ref() {
+            ::toml::Value::Integer(VERSION) => Ok(()),
+            other => Err(cx.err(
+                v.span(),
+                format!(
+                    "unsupported scene format version {other}: this loader reads version {VERSION}"
+                ),
+            )),
+        },
+    }
+}
+
+/// The `[[light]]` point lights, each position finite and each
+/// intensity finite and >= 0.
+fn point_lights(cx: &Ctx<'_>, defs: &[LightDef]) -> Result<Vec<Light>, Error> {
+    let mut lights = Vec::new();
+    for l in defs {
+        let position = cx.finite3(&l.position, "light position")?;
+        let i = l.intensity.get_ref().0;
+        if i.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(cx.err(
+                l.intensity.span(),
+                format!("light intensity {i:?} must be finite and >= 0"),
+            ));
+        }
+        lights.push(Light::Point(PointLight::isotropic(
+            position,
+            Rgb::new(i[0], i[1], i[2]),
+        )));
+    }
+    Ok(lights)
+}
+
+/// The index of a `[[mesh]]`'s material: exactly one of `material` (a key
+/// of `[materials]`) and `emitter` (whose index is unused, 0).
+fn mesh_material(cx: &Ctx<'_>, m: &MeshDef, material_names: &[String]) -> Result<usize, Error> {
+    Ok(match (&m.material, &m.emitter) {
+        (Some(_), Some(e)) => {
+            return Err(cx.err(
+                e.span(),
+                "an emitting mesh is a light, not geometry: give it a material or an emitter, not both",
+            ));
+        }
+        (None, None) => {
+            return Err(cx.err(m.file.span(), "mesh needs a material (or an emitter)"));
+        }
+        (None, Some(_)) => 0,
+        (Some(name), None) => {
+            let Some(material) = material_names.iter().position(|n| n == name.get_ref()) else {
+                return Err(cx.err(
+                    name.span(),
+                    format!(
+                        "mesh material '{}' is not defined in [materials] (defined: {})",
+                        name.get_ref(),
+                        if material_names.is_empty() {
+                            "none".to_string()
+                        } else {
+                            material_names.join(", ")
+                        }
+                    ),
+                ));
+            };
+            material
+        }
+    })
 }
 
 fn camera(cx: &Ctx<'_>, c: &CameraDef) -> Result<Camera, Error> {
