@@ -29,7 +29,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::error::Error;
-use crate::math::{Rgb, Vec3};
+use crate::math::{Float, Rgb, Vec3};
 use crate::scene::environment::Sky;
 use crate::scene::texture::{Filter, Texture, UvMap, Wrap};
 use crate::scene::{FovAxis, Light, Material, Scene};
@@ -487,27 +487,7 @@ fn material(
             tint,
         } => {
             let _ = writeln!(w, "    <bsdf type=\"dielectric\" id=\"{id}\">");
-            let _ = writeln!(w, "        <float name=\"int_ior\" value=\"{int_ior}\"/>");
-            let _ = writeln!(w, "        <float name=\"ext_ior\" value=\"{ext_ior}\"/>");
-            if options.transmission_only {
-                let _ = writeln!(
-                    w,
-                    "        <spectrum name=\"specular_reflectance\" value=\"0\"/>"
-                );
-            } else if tint[0] != Rgb::ONE {
-                let _ = writeln!(
-                    w,
-                    "        <rgb name=\"specular_reflectance\" value=\"{}\"/>",
-                    rgb(&tint[0])
-                );
-            }
-            if tint[1] != Rgb::ONE {
-                let _ = writeln!(
-                    w,
-                    "        <rgb name=\"specular_transmittance\" value=\"{}\"/>",
-                    rgb(&tint[1])
-                );
-            }
+            dielectric_params(w, (*int_ior, *ext_ior), tint, options.transmission_only);
             let _ = writeln!(w, "    </bsdf>");
         }
         Material::RoughConductor {
@@ -528,19 +508,9 @@ fn material(
             tint,
             roughness,
         } => {
-            let pad = "        ";
             let _ = writeln!(w, "    <bsdf type=\"roughdielectric\" id=\"{id}\">");
-            let _ = writeln!(w, "{pad}<float name=\"int_ior\" value=\"{int_ior}\"/>");
-            let _ = writeln!(w, "{pad}<float name=\"ext_ior\" value=\"{ext_ior}\"/>");
-            for (name, t) in [
-                ("specular_reflectance", tint[0]),
-                ("specular_transmittance", tint[1]),
-            ] {
-                if t != Rgb::ONE {
-                    let _ = writeln!(w, "{pad}<rgb name=\"{name}\" value=\"{}\"/>", rgb(&t));
-                }
-            }
-            write_roughness(w, pad, roughness);
+            dielectric_params(w, (*int_ior, *ext_ior), tint, options.transmission_only);
+            write_roughness(w, "        ", roughness);
             let _ = writeln!(w, "    </bsdf>");
         }
         Material::Plastic {
@@ -579,6 +549,39 @@ fn material(
         }
     }
     Ok(())
+}
+
+/// A smooth or rough dielectric's indices and tints: no reflection at all
+/// with `transmission_only` (`--transmission-only`), a tint only where it is
+/// not one.
+fn dielectric_params(
+    w: &mut String,
+    (int_ior, ext_ior): (Float, Float),
+    tint: &[Rgb; 2],
+    transmission_only: bool,
+) {
+    let pad = "        ";
+    let _ = writeln!(w, "{pad}<float name=\"int_ior\" value=\"{int_ior}\"/>");
+    let _ = writeln!(w, "{pad}<float name=\"ext_ior\" value=\"{ext_ior}\"/>");
+    if transmission_only {
+        let _ = writeln!(
+            w,
+            "{pad}<spectrum name=\"specular_reflectance\" value=\"0\"/>"
+        );
+    } else if tint[0] != Rgb::ONE {
+        let _ = writeln!(
+            w,
+            "{pad}<rgb name=\"specular_reflectance\" value=\"{}\"/>",
+            rgb(&tint[0])
+        );
+    }
+    if tint[1] != Rgb::ONE {
+        let _ = writeln!(
+            w,
+            "{pad}<rgb name=\"specular_transmittance\" value=\"{}\"/>",
+            rgb(&tint[1])
+        );
+    }
 }
 
 /// A conductor's `eta` and `k` (`material none` for a perfect reflector,
