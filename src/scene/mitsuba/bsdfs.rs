@@ -317,53 +317,16 @@ fn twosided(
 }
 
 /// `m` reflecting on both sides (a dielectric already does).
-fn two_sided(m: Material) -> Material {
-    match m {
-        Material::Diffuse { albedo, .. } => Material::Diffuse {
-            albedo,
-            two_sided: true,
-        },
-        Material::Conductor { eta, k, tint, .. } => Material::Conductor {
-            eta,
-            k,
-            tint,
-            two_sided: true,
-        },
-        Material::Mirror { .. } => Material::MIRROR,
-        Material::RoughConductor {
-            eta,
-            k,
-            tint,
-            roughness,
-            ..
-        } => Material::RoughConductor {
-            eta,
-            k,
-            tint,
-            two_sided: true,
-            roughness,
-        },
-        Material::Plastic {
-            diffuse,
-            int_ior,
-            ext_ior,
-            tint,
-            nonlinear,
-            roughness,
-            coat,
-            ..
-        } => Material::Plastic {
-            diffuse,
-            int_ior,
-            ext_ior,
-            tint,
-            nonlinear,
-            two_sided: true,
-            roughness,
-            coat,
-        },
-        m => m,
+fn two_sided(mut m: Material) -> Material {
+    match &mut m {
+        Material::Diffuse { two_sided, .. }
+        | Material::Conductor { two_sided, .. }
+        | Material::Mirror { two_sided }
+        | Material::RoughConductor { two_sided, .. }
+        | Material::Plastic { two_sided, .. } => *two_sided = true,
+        Material::Dielectric { .. } | Material::RoughDielectric { .. } => {}
     }
+    m
 }
 
 fn conductor(cx: &mut Ctx<'_>, p: &Props<'_>, ids: &Ids<'_>) -> Result<Material, Error> {
