@@ -56,6 +56,7 @@ fn path_traced_halves(scene: &Scene, paths: u32, spp: u32, max_vertices: u32) ->
                 max_vertices,
                 seed,
                 diffuse: indirect::DiffuseBy::Paths,
+                noise: None,
             },
             spp,
         )
@@ -246,6 +247,8 @@ fn indirect_light_is_thread_independent() {
         max_vertices: 5,
         seed: 3,
         diffuse: indirect::DiffuseBy::Auto,
+        // (The pilot that chooses the photons is the same on any threads.)
+        noise: Some(Indirect::NOISE),
     }));
     let run = |threads, o: &RenderOptions| {
         common::in_pool(threads, || {
@@ -283,6 +286,7 @@ fn the_pilot_picks_photons_in_a_closed_box_and_paths_in_the_open() {
         max_vertices: 7,
         seed: Indirect::SEED,
         diffuse: indirect::DiffuseBy::Auto,
+        noise: None,
     };
     for (name, res, want) in [
         ("box", 12, indirect::DiffuseBy::Photons),

@@ -25,8 +25,8 @@ use pathcuts::render::output::read_exr;
 
 /// The scene `name` rendered with `args` (the default's flags that keep it
 /// to what Mitsuba's integrator renders, or to a test's time) against its
-/// reference.
-fn check_with(name: &str, args: &[&str]) {
+/// reference; returns the default's own noise.
+fn check_with(name: &str, args: &[&str]) -> f64 {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/mitsuba_refs")
         .join(name);
@@ -64,16 +64,23 @@ fn check_with(name: &str, args: &[&str]) {
     let bound = 2.0 * (mitsuba_noise + own_noise);
     assert!(m.relmse < bound, "{name}: relMSE {} > {bound}", m.relmse);
     assert!(m.bias.abs() < 0.01, "{name}: bias {}", m.bias);
+    own_noise
 }
 
 /// [`check_with`] the camera's own bounces off, what `ptracer` renders.
-fn check(name: &str) {
-    check_with(name, &["--camera-specular-depth", "0"]);
+fn check(name: &str) -> f64 {
+    check_with(name, &["--camera-specular-depth", "0"])
 }
 
+/// The box is a closed room: the light tracer takes its diffuse
+/// interreflection, with as many photons as its pilot predicts for a relMSE
+/// of `Indirect::NOISE` (1e-3; at most 1,024 per pixel). With the default
+/// 64 photons per pixel its noise was 1.4e-2.
 #[test]
 fn closed_box_renders_as_mitsuba_renders_it() {
-    check("box");
+    let noise = check("box");
+    let target = pathcuts::render::indirect::Indirect::NOISE;
+    assert!(noise < 1.5 * target, "own noise {noise}");
 }
 
 #[test]

@@ -290,8 +290,11 @@ pub struct RenderArgs {
     /// Photons per light light-traced, aimed at the specular objects, for
     /// the indirect light whose vertex next to the light is specular (a
     /// caustic that reflects on diffusely), at the diffuse points the
-    /// camera sees directly (default 64 per pixel, 2^22 at 256x256; under
-    /// --seconds the trace runs for 15% of the budget instead; 0: none).
+    /// camera sees directly (default 64 per pixel, 2^22 at 256x256; in a
+    /// closed room, where the light tracer takes the diffuse
+    /// interreflection too, as many as a pilot predicts for an image noise
+    /// of relMSE 1e-3, at most 1,024 per pixel; under --seconds the trace
+    /// runs for 15% of the budget instead; 0: none).
     #[arg(long, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 36)))]
     pub indirect_photons: Option<u64>,
     /// The seed of the indirect light's paths and photons (default fixed):

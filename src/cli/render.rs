@@ -370,6 +370,11 @@ fn indirect_settings(
             seed,
         )),
         diffuse: render::indirect::DiffuseBy::Auto,
+        // (A count given is traced as given.)
+        noise: a
+            .indirect_photons
+            .is_none()
+            .then_some(render::indirect::Indirect::NOISE),
     })
 }
 

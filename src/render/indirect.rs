@@ -76,6 +76,12 @@ pub struct Indirect {
     /// Which estimator takes the indirect light whose vertex next to the
     /// light is diffuse at the points the camera sees directly.
     pub diffuse: DiffuseBy,
+    /// Where the light tracer takes that class (a closed room, whose noise
+    /// is then the image's), the relMSE its image aims for: [`resolve`]
+    /// raises [`Indirect::photons`] to the count a pilot predicts for it
+    /// (at most [`Indirect::MAX_PHOTONS_PER_PIXEL`] per pixel). `None`:
+    /// `photons` exactly.
+    pub noise: Option<Float>,
 }
 
 /// The estimator of the indirect light whose vertex next to the light is
@@ -131,8 +137,17 @@ pub fn resolve(world: &World, settings: &Indirect) -> Indirect {
             DiffuseBy::Paths
         }
     };
+    let photons = match settings.noise {
+        Some(target) if diffuse == DiffuseBy::Photons => {
+            let cap = Indirect::MAX_PHOTONS_PER_PIXEL * pixels as u64;
+            let wanted = super::noise_pilot::photons_for(world, settings, target);
+            wanted.clamp(settings.photons, cap.max(settings.photons))
+        }
+        _ => settings.photons,
+    };
     Indirect {
         diffuse,
+        photons,
         ..*settings
     }
 }
@@ -155,6 +170,12 @@ impl Indirect {
     /// that the light trace's noise per pixel does not grow with the
     /// resolution (chosen for time, not tuned for error).
     pub const PHOTONS_PER_PIXEL: u64 = 64;
+    /// The relMSE a closed room's light trace aims for by default
+    /// ([`Indirect::noise`]).
+    pub const NOISE: Float = 1e-3;
+    /// The most photons per light and pixel [`Indirect::noise`] may ask
+    /// for: 2^26 at 256 x 256.
+    pub const MAX_PHOTONS_PER_PIXEL: u64 = 1024;
 
     /// The default photons per light for an image of `pixels` pixels
     /// ([`Indirect::PHOTONS_PER_PIXEL`] each, at least 2^16).

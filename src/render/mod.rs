@@ -19,6 +19,7 @@ pub mod glossy;
 pub mod indirect;
 pub mod integrator;
 pub mod integrators;
+pub mod noise_pilot;
 pub mod output;
 pub mod parts;
 pub mod reference;

@@ -1,0 +1,145 @@
+//! How many photons a light trace needs for a given noise: a pilot of two
+//! independent halves, its variance measured over blocks of pixels.
+//!
+//! A light trace of `N` photons per light is a mean of `N` independent
+//! photons, so each pixel's variance is `sigma^2 / N` and the image's
+//! relMSE against its expectation, `mean_px var / (mu^2 + 0.01)` (the
+//! measure of [`super::compare`]), falls as `1 / N`. A pilot of `P`
+//! photons per half measures it. Per pixel, a pilot this small lands a
+//! photon or none, so the variance is measured per block of `n` pixels
+//! instead: the block means `A_b`, `B_b` of the two halves give
+//! `E[(A_b - B_b)^2] = 2 var_b(P)`, and a pixel of the block has `n` times
+//! the block mean's variance (photons that land in different pixels are
+//! independent; a photon's several landings in one block make the estimate
+//! err high). The `N`-photon image then has relMSE
+//!
+//! `r(N) = P / (2 N) * mean_b,c [ n_b (A_bc - B_bc)^2 / (mu_bc^2 + 0.01) ]`
+//!
+//! (weighted by the blocks' pixels), where `mu` is the block mean of the
+//! whole light-traced image (direct light and caustics included, as the
+//! rendered image holds them): `N = P r(P) / target`.
+
+use crate::math::Float;
+
+use super::film::Film;
+use super::indirect::Indirect;
+use super::reference::{self, LaterLandings, ReferenceOptions};
+use super::world::World;
+
+/// Photons per light of each pilot image (16 batches).
+const PILOT: u64 = 16 * reference::BATCH;
+
+/// Blocks along each side of the image.
+const BLOCKS: u32 = 8;
+
+/// The photons per light for which the light trace of `settings` (every
+/// landing after a diffuse vertex, as the closed room's trace splats
+/// them) has an estimated relMSE of `target` against its expectation,
+/// relative to the whole image. The pilots use fixed seeds derived from
+/// `settings.seed`, every batch of them: the same count for any thread
+/// count and part.
+pub fn photons_for(world: &World, settings: &Indirect, target: Float) -> u64 {
+    let pilot = |seed: u64, chains: Option<Vec<crate::scene::ChainType>>| {
+        let options = ReferenceOptions {
+            photons: PILOT,
+            seed,
+            chains,
+            later: LaterLandings::All,
+            max_depth: settings.max_vertices.saturating_sub(1),
+            ..Default::default()
+        };
+        reference::light_trace(world, &options, &|_| {}).0
+    };
+    let seed = settings.seed ^ 0x6e01_5e00;
+    let a = pilot(seed, Some(Vec::new()));
+    let b = pilot(seed ^ 0x9e37_79b9_7f4a_7c15, Some(Vec::new()));
+    let whole = pilot(seed ^ 0x2545_f491_4f6c_dd1d, None);
+    let r = relmse_per_photon(&a, &b, &whole) * PILOT as Float;
+    if !(r.is_finite() && target > 0.0) {
+        return 0;
+    }
+    (r / target).ceil().min(u64::MAX as Float) as u64
+}
+
+/// `r(P)` of the module's equation: the estimated relMSE of an image of
+/// `P` photons from its halves `a` and `b` of `P` photons each (block
+/// means of `whole` in the denominator).
+fn relmse_per_photon(a: &Film, b: &Film, whole: &Film) -> Float {
+    let (w, h) = (a.width, a.height);
+    let pixels = Float::from(w) * Float::from(h);
+    if pixels == 0.0 {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for by in 0..BLOCKS.min(h) {
+        for bx in 0..BLOCKS.min(w) {
+            // Block `(bx, by)`: pixels [x0, x1) x [y0, y1).
+            let span = |i: u32, n: u32, len: u32| (i * len / n, (i + 1) * len / n);
+            let (x0, x1) = span(bx, BLOCKS.min(w), w);
+            let (y0, y1) = span(by, BLOCKS.min(h), h);
+            let n = Float::from((x1 - x0) * (y1 - y0));
+            let mean = |f: &Film| {
+                let mut m = [0.0; 3];
+                for y in y0..y1 {
+                    for x in x0..x1 {
+                        let p = f.get(x, y);
+                        for (c, m) in m.iter_mut().enumerate() {
+                            *m += p.0[c];
+                        }
+                    }
+                }
+                m.map(|v| v / n)
+            };
+            let (ma, mb, mu) = (mean(a), mean(b), mean(whole));
+            for c in 0..3 {
+                let d = ma[c] - mb[c];
+                // (Weighted by the block's share n / pixels of the image.)
+                sum += n / pixels * n * d * d / (mu[c] * mu[c] + 0.01);
+            }
+        }
+    }
+    // (The 1 / 2 of the equation at N = P.)
+    sum / 3.0 / 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Rgb;
+
+    /// Pixels of independent noise of variance `v` around 1 (two-point
+    /// draws, +-sqrt(v)): the block estimate gives `v / 1.01` per photon
+    /// when each half is one photon, within its sampling error.
+    #[test]
+    fn the_block_estimate_recovers_an_independent_pixel_variance() {
+        let mut rng = crate::math::Pcg32::new(7, 1);
+        let (w, h) = (64, 64);
+        let v: Float = 0.04;
+        let draw = |rng: &mut crate::math::Pcg32| {
+            let mut f = Film::new(w, h);
+            for p in &mut f.pixels {
+                let s = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+                *p = Rgb::splat(1.0 + s * v.sqrt());
+            }
+            f
+        };
+        let mut whole = Film::new(w, h);
+        for p in &mut whole.pixels {
+            *p = Rgb::splat(1.0);
+        }
+        // Over 50 pilots the estimate's mean is v / 1.01 within 4 standard
+        // errors of the mean.
+        let runs: Vec<Float> = (0..50)
+            .map(|_| {
+                let (a, b) = (draw(&mut rng), draw(&mut rng));
+                relmse_per_photon(&a, &b, &whole)
+            })
+            .collect();
+        let mean = runs.iter().sum::<Float>() / 50.0;
+        let var = runs.iter().map(|r| (r - mean).powi(2)).sum::<Float>() / 49.0;
+        let se = (var / 50.0).sqrt();
+        let want = v / 1.01;
+        assert!((mean - want).abs() < 4.0 * se, "{mean} vs {want} (se {se})");
+        assert!(se < 0.1 * want, "se {se}");
+    }
+}
