@@ -150,7 +150,7 @@ impl CausticMap {
             ..Default::default()
         };
         let batches = photons.div_ceil(reference::BATCH).max(1);
-        let aims = reference::Aims::of(world, true);
+        let aims = super::light_paths::Aims::of(world, true);
         let mut per_batch: Vec<Vec<Photon>> = Vec::with_capacity(batches as usize);
         for first in (0..batches).step_by(ROUND) {
             if stop() {
@@ -189,7 +189,7 @@ impl CausticMap {
                             glossy,
                         });
                     };
-                    reference::trace_lights(world, &options, &aims, batches, b, &mut land);
+                    super::light_paths::trace_lights(world, &options, &aims, batches, b, &mut land);
                     out
                 })
                 .collect();

@@ -5,6 +5,18 @@ use crate::math::{Float, Rgb};
 
 use super::film::Film;
 
+/// The offset of relMSE's denominator, `b^2 + RELMSE_OFFSET`, which keeps
+/// dark pixels from dominating: the measure `pathcuts compare`, the tests
+/// and the bench scripts (`bench/field`, `bench/mitsuba/references.py`)
+/// report.
+pub const RELMSE_OFFSET: Float = 0.01;
+
+/// One term of relMSE: `(a - b)^2 / (m^2 + RELMSE_OFFSET)`, with `m` the
+/// value the error is relative to (the reference `b`, or a mean).
+pub fn relmse_term(a: Float, b: Float, m: Float) -> Float {
+    (a - b) * (a - b) / (m * m + RELMSE_OFFSET)
+}
+
 /// Differences between an image `a` and a reference `b`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Metrics {
@@ -35,7 +47,7 @@ pub fn compare(a: &Film, b: &Film, threshold: Float) -> Result<Metrics, String> 
         for c in 0..3 {
             let d = pa.0[c] - pb.0[c];
             se += d * d;
-            rel += d * d / (pb.0[c] * pb.0[c] + 0.01);
+            rel += relmse_term(pa.0[c], pb.0[c], pb.0[c]);
         }
         let lb = pb.luminance();
         if lb > threshold {

@@ -174,10 +174,7 @@ pub fn pass_error(a: &[Rgb], b: &[Rgb]) -> Float {
         .iter()
         .zip(b)
         .flat_map(|(p, q)| (0..3).map(move |c| (p.0[c], q.0[c])))
-        .map(|(x, y)| {
-            let m = 0.5 * (x + y);
-            0.5 * (x - y) * (x - y) / (m * m + 0.01)
-        })
+        .map(|(x, y)| 0.5 * super::compare::relmse_term(x, y, 0.5 * (x + y)))
         .sum();
     sum / n as Float
 }
@@ -199,57 +196,13 @@ impl Integrator for Gather<'_, '_> {
     ) {
         let (world, options) = (self.world, self.options);
         let cam = &world.scene.camera;
-        let (w, h) = (cam.width, cam.height);
-        let ts = options.tile.max(1);
         let tiles = self.owned_tiles();
-        let spp = options.spp.max(1);
-        let caustics = self.caustics.as_ref();
-        let mut sum = Film::new(w, h);
-        let mut counts = vec![0.0; w as usize * h as usize];
-        let mut cstats = caustics::CausticStats::default();
-        let mut passes = 0;
-        let mut tile_ns = 0;
-        let mut first_invalid = None;
-        let mut astats = adaptive::AdaptiveStats::default();
-        // Per pixel, the passes whose tile was done (a stop mid-pass leaves
-        // the pass's later tiles out).
-        let mut done_passes = vec![0u32; w as usize * h as usize];
-        let mut tiles_done = 0u64;
-        let (mut edge_pixels, mut edge_rays) = (0, 0);
+        let mut acc = Passes::new(cam.width, cam.height);
         let limit = schedule.until.map(|u| u.tiles);
         let mut stopped = false;
-        while passes < schedule.passes && !stopped {
-            let offset = sampling::pass_offset(passes);
-            let first = tiles_done;
-            let first_pass = passes == 0;
-            let results: Vec<Option<(TileResult, u64)>> = tiles
-                .par_iter()
-                .enumerate()
-                .map(|(k, &(x0, y0))| {
-                    // Stop now: a tile not begun or not finished is left out.
-                    if limit.is_some_and(|l| first + k as u64 >= l) {
-                        return None;
-                    }
-                    // Ctrl-C stops at once; a spent budget only after the
-                    // first pass, so that every pixel has its direct light.
-                    let stop = || {
-                        limit.is_none()
-                            && (schedule.interrupted() || (!first_pass && schedule.should_stop()))
-                    };
-                    if stop() {
-                        return None;
-                    }
-                    let t = std::time::Instant::now();
-                    let r = render_tile(world, options, caustics, (x0, y0), spp, offset, &stop)?;
-                    let ns = t.elapsed().as_nanos() as u64;
-                    progress(&TileDone {
-                        pixels: r.1.len() as u64,
-                        tuples: r.3.admitted(),
-                        solutions: r.3.accepted,
-                    });
-                    Some((r, ns))
-                })
-                .collect();
+        while acc.passes < schedule.passes && !stopped {
+            let offset = sampling::pass_offset(acc.passes);
+            let results = self.pass_tiles(schedule, &tiles, acc.tiles_done, acc.passes, progress);
             // The pass's tiles up to the first left out (those done after
             // it are dropped too: the stop point is a count in a fixed order).
             let kept = results
@@ -257,86 +210,202 @@ impl Integrator for Gather<'_, '_> {
                 .position(Option::is_none)
                 .unwrap_or(results.len());
             stopped = kept < results.len();
-            tiles_done += kept as u64;
-            // Tiles are added in a fixed order: the sum does not depend on threads.
-            let mut pass = Film::new(w, h);
-            let mut covered = vec![false; w as usize * h as usize];
-            for (((x0, y0), px, cn, cs, (ep, er)), ns) in results.into_iter().take(kept).flatten() {
-                cstats.merge(&cs);
-                edge_pixels += ep;
-                edge_rays += er;
-                tile_ns += ns;
-                let x1 = (x0 + ts).min(w);
-                let mut i = 0;
-                for y in y0..(y0 + ts).min(h) {
-                    for x in x0..x1 {
-                        *pass.get_mut(x, y) = px[i];
-                        counts[(y * w + x) as usize] += cn[i];
-                        covered[(y * w + x) as usize] = true;
-                        i += 1;
-                    }
-                }
-            }
+            acc.tiles_done += kept as u64;
+            let (mut pass, covered) =
+                acc.place(results.into_iter().take(kept).flatten(), options.tile);
             if stopped && kept == 0 {
                 break;
             }
             if let Some(a) = options.adaptive.as_ref().filter(|_| !stopped) {
+                let caustics = self.caustics.as_ref();
                 let (cs, st, ns) =
                     adaptive::refine_pass(world, options, caustics, a, &mut pass, offset, progress);
-                cstats.merge(&cs);
-                astats.merge(&st);
-                tile_ns += ns;
+                acc.cstats.merge(&cs);
+                acc.astats.merge(&st);
+                acc.tile_ns += ns;
             }
-            for y in 0..h {
-                for x in 0..w {
-                    let i = (y * w + x) as usize;
-                    if !covered[i] {
-                        continue;
-                    }
-                    let v = pass.get(x, y);
-                    if first_invalid.is_none() && !valid_pixel(v) {
-                        first_invalid = Some(format!("pixel ({x}, {y}) of pass {passes} is {v:?}"));
-                    }
-                    *sum.get_mut(x, y) += v;
-                    done_passes[i] += 1;
-                }
-            }
-            passes += u32::from(!stopped);
-            if schedule.should_stop() || limit.is_some_and(|l| tiles_done >= l) {
+            acc.add_pass(&pass, &covered);
+            acc.passes += u32::from(!stopped);
+            if schedule.should_stop() || limit.is_some_and(|l| acc.tiles_done >= l) {
                 break;
             }
         }
-        if let Some(c) = caustics {
+        if let Some(c) = &self.caustics {
             // The one-off photon tracing counts (the gathers are counted per point).
-            cstats.photons.merge(c.photon_stats());
+            acc.cstats.photons.merge(c.photon_stats());
         }
-        // Each pixel the mean of the passes it got.
-        let inv = |i: usize| 1.0 / done_passes[i].max(1) as Float;
-        for (i, p) in sum.pixels.iter().enumerate() {
+        acc.finish(film, stats, options);
+    }
+}
+
+impl Gather<'_, '_> {
+    /// The tiles of pass `pass` (the first of them the `first`-th tile of
+    /// the render), each `None` where a stop left it out.
+    fn pass_tiles(
+        &self,
+        schedule: &Schedule,
+        tiles: &[(u32, u32)],
+        first: u64,
+        pass: u32,
+        progress: &(dyn Fn(&TileDone) + Sync),
+    ) -> Vec<Option<(TileResult, u64)>> {
+        let (world, options) = (self.world, self.options);
+        let offset = sampling::pass_offset(pass);
+        let spp = options.spp.max(1);
+        let limit = schedule.until.map(|u| u.tiles);
+        tiles
+            .par_iter()
+            .enumerate()
+            .map(|(k, &(x0, y0))| {
+                // Stop now: a tile not begun or not finished is left out.
+                if limit.is_some_and(|l| first + k as u64 >= l) {
+                    return None;
+                }
+                // Ctrl-C stops at once; a spent budget only after the
+                // first pass, so that every pixel has its direct light.
+                let stop = || {
+                    limit.is_none()
+                        && (schedule.interrupted() || (pass > 0 && schedule.should_stop()))
+                };
+                if stop() {
+                    return None;
+                }
+                let t = std::time::Instant::now();
+                let caustics = self.caustics.as_ref();
+                let r = render_tile(world, options, caustics, (x0, y0), spp, offset, &stop)?;
+                let ns = t.elapsed().as_nanos() as u64;
+                progress(&TileDone {
+                    pixels: r.1.len() as u64,
+                    tuples: r.3.admitted(),
+                    solutions: r.3.accepted,
+                });
+                Some((r, ns))
+            })
+            .collect()
+    }
+}
+
+/// The gather's passes, summed: each pixel's sum over the passes whose
+/// tile was done (a stop mid-pass leaves the pass's later tiles out), and
+/// the work's counts.
+struct Passes {
+    width: u32,
+    height: u32,
+    sum: Film,
+    counts: Vec<Float>,
+    done_passes: Vec<u32>,
+    cstats: caustics::CausticStats,
+    astats: adaptive::AdaptiveStats,
+    tile_ns: u64,
+    edge: (u64, u64),
+    first_invalid: Option<String>,
+    tiles_done: u64,
+    passes: u32,
+}
+
+impl Passes {
+    fn new(width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
+        Passes {
+            width,
+            height,
+            sum: Film::new(width, height),
+            counts: vec![0.0; n],
+            done_passes: vec![0; n],
+            cstats: caustics::CausticStats::default(),
+            astats: adaptive::AdaptiveStats::default(),
+            tile_ns: 0,
+            edge: (0, 0),
+            first_invalid: None,
+            tiles_done: 0,
+            passes: 0,
+        }
+    }
+
+    /// A pass's tiles (of side `tile`) placed on a film, in a fixed order
+    /// (the sum does not depend on threads), with the pixels they cover.
+    fn place(
+        &mut self,
+        results: impl Iterator<Item = (TileResult, u64)>,
+        tile: u32,
+    ) -> (Film, Vec<bool>) {
+        let (w, h, ts) = (self.width, self.height, tile.max(1));
+        let mut pass = Film::new(w, h);
+        let mut covered = vec![false; w as usize * h as usize];
+        for (((x0, y0), px, cn, cs, (ep, er)), ns) in results {
+            self.cstats.merge(&cs);
+            self.edge.0 += ep;
+            self.edge.1 += er;
+            self.tile_ns += ns;
+            let x1 = (x0 + ts).min(w);
+            let mut i = 0;
+            for y in y0..(y0 + ts).min(h) {
+                for x in x0..x1 {
+                    *pass.get_mut(x, y) = px[i];
+                    self.counts[(y * w + x) as usize] += cn[i];
+                    covered[(y * w + x) as usize] = true;
+                    i += 1;
+                }
+            }
+        }
+        (pass, covered)
+    }
+
+    /// The covered pixels of a pass added to the sum.
+    fn add_pass(&mut self, pass: &Film, covered: &[bool]) {
+        let w = self.width;
+        for y in 0..self.height {
+            for x in 0..w {
+                let i = (y * w + x) as usize;
+                if !covered[i] {
+                    continue;
+                }
+                let v = pass.get(x, y);
+                if self.first_invalid.is_none() && !valid_pixel(v) {
+                    let p = self.passes;
+                    self.first_invalid = Some(format!("pixel ({x}, {y}) of pass {p} is {v:?}"));
+                }
+                *self.sum.get_mut(x, y) += v;
+                self.done_passes[i] += 1;
+            }
+        }
+    }
+
+    /// Each pixel the mean of the passes it got, added to `film`, and the
+    /// counts into `stats`.
+    fn finish(self, film: &mut ExactFilm, stats: &mut RenderStats, options: &RenderOptions) {
+        let done = &self.done_passes;
+        let inv = |i: usize| 1.0 / done[i].max(1) as Float;
+        for (i, p) in self.sum.pixels.iter().enumerate() {
             if !p.is_black() {
                 film.add(i, *p * inv(i));
             }
         }
         // (Pixels of tiles other parts own have none.)
-        let pixel_passes: u64 = done_passes.iter().map(|&p| u64::from(p)).sum();
-        stats.samples += pixel_passes * spp as u64 + astats.samples;
-        stats.tiles = tiles_done;
-        stats.edge_pixels += edge_pixels;
-        stats.edge_rays += edge_rays;
-        stats.passes = passes;
+        let pixel_passes: u64 = done.iter().map(|&p| u64::from(p)).sum();
+        stats.samples += pixel_passes * options.spp.max(1) as u64 + self.astats.samples;
+        stats.tiles = self.tiles_done;
+        stats.edge_pixels += self.edge.0;
+        stats.edge_rays += self.edge.1;
+        stats.passes = self.passes;
         stats.counts = options.count.map(|_| CountImage {
-            width: w,
-            height: h,
-            counts: counts.iter().enumerate().map(|(i, c)| c * inv(i)).collect(),
+            width: self.width,
+            height: self.height,
+            counts: self
+                .counts
+                .iter()
+                .enumerate()
+                .map(|(i, c)| c * inv(i))
+                .collect(),
         });
-        stats.tile_ns += tile_ns;
+        stats.tile_ns += self.tile_ns;
         stats.first_invalid = stats
             .first_invalid
             .take()
-            .or(cstats.first_invalid.clone())
-            .or(first_invalid);
-        stats.caustics.merge(&cstats);
-        stats.adaptive.merge(&astats);
+            .or(self.cstats.first_invalid.clone())
+            .or(self.first_invalid);
+        stats.caustics.merge(&self.cstats);
+        stats.adaptive.merge(&self.astats);
     }
 }
 

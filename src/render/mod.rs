@@ -6,6 +6,7 @@
 
 pub mod adaptive;
 pub mod albedo;
+pub mod branching;
 pub mod caustic_map;
 pub mod caustics;
 pub mod compare;
@@ -19,6 +20,7 @@ pub mod glossy;
 pub mod indirect;
 pub mod integrator;
 pub mod integrators;
+pub mod light_paths;
 pub mod noise_pilot;
 pub mod output;
 pub mod parts;
@@ -249,39 +251,7 @@ pub fn render_scheduled(
     progress: &(dyn Fn(&TileDone) + Sync),
 ) -> (ExactFilm, RenderStats) {
     use integrators::Integrator;
-    // Which estimator takes the diffuse class of the indirect light, once.
-    let resolved;
-    let options = match options.indirect {
-        Some(i) if i.diffuse == indirect::DiffuseBy::Auto => {
-            resolved = RenderOptions {
-                indirect: Some(indirect::resolve(world, &i)),
-                ..options.clone()
-            };
-            &resolved
-        }
-        _ => options,
-    };
-    let mapped;
-    // (A replay of a render stopped in its setup draws nothing.)
-    let replays_setup = schedule.until.is_some_and(|u| u.setup);
-    let options = match caustic_map::wanted(world, options).filter(|_| !replays_setup) {
-        Some((photons, seed, max_vertices)) => {
-            let stop = || schedule.interrupted();
-            mapped = RenderOptions {
-                caustic_map: caustic_map::CausticMap::build_until(
-                    world,
-                    photons,
-                    seed,
-                    max_vertices,
-                    &stop,
-                )
-                .map(Arc::new),
-                ..options.clone()
-            };
-            &mapped
-        }
-        None => options,
-    };
+    let options = &*prepare(world, options, schedule);
     let mut film = exact_film(world);
     let mut stats = RenderStats {
         caustic_map_photons: options.caustic_map.as_ref().map_or(0, |m| m.len() as u64),
@@ -321,28 +291,7 @@ pub fn render_scheduled(
         stats.seconds = schedule.elapsed();
         return (film, stats);
     }
-    // Under a budget the light-traced indirect light's share is kept from
-    // the splat, with the camera's passes' ([`indirect::Indirect::SHARE`]).
-    let specular = world
-        .scene
-        .triangles
-        .iter()
-        .any(|t| world.scene.materials[t.material as usize].is_specular());
-    let chains = options
-        .caustics
-        .as_ref()
-        .is_some_and(|c| !c.chains.is_empty());
-    let traced = options.indirect.filter(|i| {
-        let diffuse = i.diffuse == indirect::DiffuseBy::Photons;
-        i.photons > 0 && (diffuse || (specular && chains))
-    });
-    let traced_share = traced.map_or(0.0, |i| {
-        if i.diffuse == indirect::DiffuseBy::Photons {
-            indirect::Indirect::SHARE_DIFFUSE
-        } else {
-            indirect::Indirect::SHARE
-        }
-    });
+    let (traced, traced_share) = traced_indirect(world, options);
     let camera = gather.camera_share(schedule);
     let splat = match (&options.splat, &split) {
         (Some(o), Some(split)) => Some(integrators::Splat {
@@ -389,6 +338,69 @@ pub fn render_scheduled(
         stats.splat = splat_stats.splat;
     }
     stats.indirect_diffuse = options.indirect.map(|i| i.diffuse);
+    finish(&film, &mut stats, schedule);
+    (film, stats)
+}
+
+/// `options` with what the setup decides once: which estimator takes the
+/// diffuse class of the indirect light (and its photons), and the caustic
+/// photon map where the scene wants one (none in a replay of a render
+/// stopped in its setup, which draws nothing).
+fn prepare<'o>(
+    world: &World,
+    options: &'o RenderOptions,
+    schedule: &schedule::Schedule,
+) -> std::borrow::Cow<'o, RenderOptions> {
+    let mut options = std::borrow::Cow::Borrowed(options);
+    if let Some(i) = options
+        .indirect
+        .filter(|i| i.diffuse == indirect::DiffuseBy::Auto)
+    {
+        options.to_mut().indirect = Some(indirect::resolve(world, &i));
+    }
+    let replays_setup = schedule.until.is_some_and(|u| u.setup);
+    if let Some((photons, seed, max_vertices)) =
+        caustic_map::wanted(world, &options).filter(|_| !replays_setup)
+    {
+        let stop = || schedule.interrupted();
+        let map = caustic_map::CausticMap::build_until(world, photons, seed, max_vertices, &stop);
+        options.to_mut().caustic_map = map.map(Arc::new);
+    }
+    options
+}
+
+/// The light-traced indirect light's settings, where it has work (every
+/// later landing, where it takes the diffuse class; else the caustics that
+/// reflect on, where the scene has specular surfaces and chains), and its
+/// share of a time budget, kept from the splat with the camera's passes'
+/// ([`indirect::Indirect::SHARE`]).
+fn traced_indirect(world: &World, options: &RenderOptions) -> (Option<indirect::Indirect>, Float) {
+    let specular = world
+        .scene
+        .triangles
+        .iter()
+        .any(|t| world.scene.materials[t.material as usize].is_specular());
+    let chains = options
+        .caustics
+        .as_ref()
+        .is_some_and(|c| !c.chains.is_empty());
+    let traced = options.indirect.filter(|i| {
+        let diffuse = i.diffuse == indirect::DiffuseBy::Photons;
+        i.photons > 0 && (diffuse || (specular && chains))
+    });
+    let share = traced.map_or(0.0, |i| {
+        if i.diffuse == indirect::DiffuseBy::Photons {
+            indirect::Indirect::SHARE_DIFFUSE
+        } else {
+            indirect::Indirect::SHARE
+        }
+    });
+    (traced, share)
+}
+
+/// The statistics' last word: an overflow of the exact sums, where the
+/// render stopped, and its time.
+fn finish(film: &ExactFilm, stats: &mut RenderStats, schedule: &schedule::Schedule) {
     if let (None, Some(i)) = (&stats.first_invalid, film.overflow) {
         let w = film.width as usize;
         stats.first_invalid = Some(format!(
@@ -405,7 +417,6 @@ pub fn render_scheduled(
         });
     }
     stats.seconds = schedule.elapsed();
-    (film, stats)
 }
 
 /// A black exact film of the camera's size, its unit set by the scene's

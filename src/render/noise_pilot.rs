@@ -92,9 +92,8 @@ fn relmse_per_photon(a: &Film, b: &Film, whole: &Film) -> Float {
             };
             let (ma, mb, mu) = (mean(a), mean(b), mean(whole));
             for c in 0..3 {
-                let d = ma[c] - mb[c];
                 // (Weighted by the block's share n / pixels of the image.)
-                sum += n / pixels * n * d * d / (mu[c] * mu[c] + 0.01);
+                sum += n / pixels * n * super::compare::relmse_term(ma[c], mb[c], mu[c]);
             }
         }
     }

@@ -75,9 +75,7 @@ impl Schedule {
     /// True once the stop flag is raised (Ctrl-C): every stage stops at
     /// its next unit of work.
     pub fn interrupted(&self) -> bool {
-        self.stop
-            .as_deref()
-            .is_some_and(|f| f.load(Ordering::SeqCst))
+        raised(self.stop.as_deref())
     }
 
     /// True once the time budget is spent or the stop flag raised.
@@ -95,8 +93,13 @@ impl Schedule {
 /// end of a progressive render (checked between passes) or of a light
 /// trace (between rounds of batches).
 pub fn should_stop(start: Instant, seconds: Option<Float>, stop: Option<&AtomicBool>) -> bool {
-    seconds.is_some_and(|s| start.elapsed().as_secs_f64() >= s)
-        || stop.is_some_and(|f| f.load(Ordering::SeqCst))
+    seconds.is_some_and(|s| start.elapsed().as_secs_f64() >= s) || raised(stop)
+}
+
+/// True once the stop flag `stop` (Ctrl-C) is raised: the one check of it
+/// that every stage makes at its next unit of work.
+pub fn raised(stop: Option<&AtomicBool>) -> bool {
+    stop.is_some_and(|f| f.load(Ordering::SeqCst))
 }
 
 /// The top-left pixels of the `ts x ts` tiles of a `w x h` image, row by row.

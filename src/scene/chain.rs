@@ -127,6 +127,73 @@ impl FromStr for ChainType {
     }
 }
 
+/// Chain types as a trie of their prefixes, light side first: node 0 is
+/// the empty prefix, and each node has a child after a reflection and
+/// after a refraction where a chain goes on so. The splat's beams follow
+/// every chain of a trie at once; the tail's photons follow only its
+/// prefixes.
+#[derive(Clone, Debug)]
+pub struct ChainTrie {
+    /// Per node, the node after a reflection and after a refraction.
+    next: Vec<[Option<u32>; 2]>,
+    /// Per node, the index of the chain its prefix is, if one.
+    chain: Vec<Option<u32>>,
+}
+
+impl ChainTrie {
+    /// The trie of `chains`' prefixes (a chain given twice is its last
+    /// index).
+    pub fn new(chains: &[ChainType]) -> Self {
+        let mut t = ChainTrie {
+            next: vec![[None; 2]],
+            chain: vec![None],
+        };
+        for (ci, c) in chains.iter().enumerate() {
+            let mut node = 0usize;
+            for &i in &c.0 {
+                let k = i as usize;
+                node = match t.next[node][k] {
+                    Some(n) => n as usize,
+                    None => {
+                        t.next.push([None; 2]);
+                        t.chain.push(None);
+                        let n = t.next.len() - 1;
+                        t.next[node][k] = Some(n as u32);
+                        n
+                    }
+                };
+            }
+            t.chain[node] = Some(ci as u32);
+        }
+        t
+    }
+
+    /// The node after `k` from `node`, if a chain goes on so.
+    pub fn step(&self, node: u32, k: Interaction) -> Option<u32> {
+        self.next[node as usize][k as usize]
+    }
+
+    /// The children of `node`: after a reflection, after a refraction.
+    pub fn children(&self, node: u32) -> [Option<u32>; 2] {
+        self.next[node as usize]
+    }
+
+    /// The index of the chain that `node`'s prefix is, if one.
+    pub fn chain(&self, node: u32) -> Option<u32> {
+        self.chain[node as usize]
+    }
+
+    /// The number of nodes, the root included.
+    pub fn len(&self) -> usize {
+        self.next.len()
+    }
+
+    /// Whether the trie is the root alone (no chain but the empty one).
+    pub fn is_empty(&self) -> bool {
+        self.next.len() == 1
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -157,5 +224,28 @@ mod tests {
         let all = all_chains(4, true, true);
         let set: std::collections::HashSet<_> = all.iter().collect();
         assert_eq!(set.len(), all.len());
+    }
+
+    #[test]
+    fn the_trie_shares_prefixes() {
+        let chains: Vec<ChainType> = ["T", "TT", "TRT", "R"]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        let t = ChainTrie::new(&chains);
+        // root, T, TT, TR, TRT, R
+        assert_eq!(t.len(), 6);
+        let tn = t.step(0, Interaction::Refract).unwrap();
+        assert_eq!(t.chain(tn), Some(0));
+        assert_eq!(t.chain(t.step(tn, Interaction::Refract).unwrap()), Some(1));
+        let tr = t.step(tn, Interaction::Reflect).unwrap();
+        assert_eq!(t.chain(tr), None);
+        assert_eq!(t.chain(t.step(tr, Interaction::Refract).unwrap()), Some(2));
+        assert_eq!(t.chain(t.step(0, Interaction::Reflect).unwrap()), Some(3));
+        assert_eq!(
+            t.step(tn, Interaction::Refract)
+                .and_then(|n| t.children(n)[0]),
+            None
+        );
     }
 }

@@ -11,6 +11,7 @@ pub mod chain;
 pub mod environment;
 pub mod generate;
 pub mod light;
+pub mod light_points;
 pub mod load;
 pub mod material;
 pub mod mitsuba;
@@ -18,7 +19,7 @@ pub mod texture;
 mod triangle;
 
 pub use camera::{Camera, FovAxis};
-pub use chain::{ChainType, Interaction};
+pub use chain::{ChainTrie, ChainType, Interaction};
 pub use environment::Environment;
 pub use light::{AreaLight, Light, PointLight};
 pub use load::{Loaded, load};

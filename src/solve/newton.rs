@@ -149,34 +149,12 @@ impl Workspace {
         init: &[[Float; 2]],
         options: &SolveOptions,
     ) -> (u32, Result<(), RejectReason>) {
-        let k = problem.len();
-        self.q.clear();
-        self.q.extend_from_slice(init);
-        if init.len() != k || init.iter().flatten().any(|c| !c.is_finite()) {
-            return (0, Err(RejectReason::InvalidStart));
-        }
-        if k == 0 {
-            return (0, Ok(()));
-        }
-        self.c.resize(3 * k, 0.0);
-        self.c_trial.resize(3 * k, 0.0);
-        self.dq.resize(2 * k, 0.0);
+        let mut f = match self.begin(problem, init, options) {
+            Ok(f) => f,
+            Err(ended) => return ended,
+        };
         let cost = options.cost;
         let step_tol = options.tolerance * options.length_scale;
-        let mut f = residuals(problem, &self.q, cost, &mut self.points, &mut self.c);
-        if !f.is_finite() {
-            return (0, Err(RejectReason::DegenerateSegment));
-        }
-        // The guard against the normalization-free cost's degenerate roots:
-        // no segment may shrink below COLLAPSE of its length at the start.
-        // (Squared lengths: no square root per segment and trial.)
-        self.floor.clear();
-        self.floor.extend(
-            (0..=k).map(|j| COLLAPSE * COLLAPSE * segment_squared(problem, &self.points, j)),
-        );
-        if f == 0.0 {
-            return (0, Ok(()));
-        }
         let mut beta: Float = 1.0;
         let mut it = 0;
         let mut need_step = true;
@@ -199,32 +177,13 @@ impl Workspace {
                 (window_start, window_f) = (it, f);
             }
             if need_step {
-                if !have_jacobian {
-                    residuals_and_jacobian(problem, &self.q, cost, &mut self.jac, &mut self.c);
-                }
-                // A rank-deficient step falls back to SVD's minimum-norm step.
-                let ok = |s: LeastSquares, ws: &mut Self| {
-                    s.solve(&ws.jac, &ws.c, &mut ws.dq, &mut ws.lstsq).is_ok()
-                        && ws.dq.iter().all(|d| d.is_finite())
-                };
-                if !ok(options.solver, self)
-                    && (options.solver.resolve(k) == LeastSquares::Svd
-                        || !ok(LeastSquares::Svd, self))
-                {
+                if !self.step(problem, options, have_jacobian) {
                     return (it, Err(RejectReason::Singular));
                 }
                 need_step = false;
             }
             it += 1;
-            self.trial.clear();
-            let mut moved2: Float = 0.0;
-            for (i, (q, vx)) in self.q.iter().zip(&problem.vertices).enumerate() {
-                let (du, dv) = (-beta * self.dq[2 * i], -beta * self.dq[2 * i + 1]);
-                self.trial.push([q[0] + du, q[1] + dv]);
-                let dx = (vx.p[1] - vx.p[0]) * du + (vx.p[2] - vx.p[0]) * dv;
-                moved2 = moved2.max(dx.norm_squared());
-            }
-            let moved = moved2.sqrt();
+            let moved = self.take_trial(problem, beta);
             // A trial leaving the domain fails like one that does not descend;
             // the step is cut back to inside the domain at once.
             let outside = self
@@ -248,29 +207,7 @@ impl Workspace {
             // angular residual below says that it is not.
             let near = moved <= 1e-4 * options.length_scale;
             let with_jacobian = fused && !near;
-            let mut f_new = if with_jacobian {
-                residuals_and_jacobian(
-                    problem,
-                    &self.trial,
-                    cost,
-                    &mut self.jac_trial,
-                    &mut self.c_trial,
-                );
-                problem.points_into(&self.trial, &mut self.points);
-                let f: Float = self.c_trial.iter().map(|r| r * r).sum();
-                if f.is_finite() { f } else { Float::NAN }
-            } else {
-                residuals(
-                    problem,
-                    &self.trial,
-                    cost,
-                    &mut self.points,
-                    &mut self.c_trial,
-                )
-            };
-            if (0..=k).any(|j| segment_squared(problem, &self.points, j) < self.floor[j]) {
-                f_new = Float::INFINITY;
-            }
+            let f_new = self.trial_cost(problem, cost, with_jacobian);
             if moved <= step_tol && f_new.is_finite() {
                 // Converged: the step no longer moves any vertex.
                 if f_new <= f {
@@ -307,6 +244,113 @@ impl Workspace {
             RejectReason::IterationLimit
         };
         (it, Err(reason))
+    }
+
+    /// The start: `self.q` set to `init`, the buffers sized, the cost at
+    /// the start and the segments' collapse floor. `Err` with how the
+    /// start ends at once (an invalid start, a degenerate segment, no
+    /// vertices or a root already).
+    fn begin(
+        &mut self,
+        problem: &Problem,
+        init: &[[Float; 2]],
+        options: &SolveOptions,
+    ) -> Result<Float, (u32, Result<(), RejectReason>)> {
+        let k = problem.len();
+        self.q.clear();
+        self.q.extend_from_slice(init);
+        if init.len() != k || init.iter().flatten().any(|c| !c.is_finite()) {
+            return Err((0, Err(RejectReason::InvalidStart)));
+        }
+        if k == 0 {
+            return Err((0, Ok(())));
+        }
+        self.c.resize(3 * k, 0.0);
+        self.c_trial.resize(3 * k, 0.0);
+        self.dq.resize(2 * k, 0.0);
+        let f = residuals(
+            problem,
+            &self.q,
+            options.cost,
+            &mut self.points,
+            &mut self.c,
+        );
+        if !f.is_finite() {
+            return Err((0, Err(RejectReason::DegenerateSegment)));
+        }
+        // The guard against the normalization-free cost's degenerate roots:
+        // no segment may shrink below COLLAPSE of its length at the start.
+        // (Squared lengths: no square root per segment and trial.)
+        self.floor.clear();
+        self.floor.extend(
+            (0..=k).map(|j| COLLAPSE * COLLAPSE * segment_squared(problem, &self.points, j)),
+        );
+        if f == 0.0 {
+            return Err((0, Ok(())));
+        }
+        Ok(f)
+    }
+
+    /// The Gauss-Newton step `dq` at `self.q` (its Jacobian evaluated
+    /// unless `have_jacobian`): `false` if even SVD's minimum-norm step,
+    /// the fallback of a rank-deficient one, fails.
+    #[inline]
+    fn step(&mut self, problem: &Problem, options: &SolveOptions, have_jacobian: bool) -> bool {
+        if !have_jacobian {
+            residuals_and_jacobian(problem, &self.q, options.cost, &mut self.jac, &mut self.c);
+        }
+        let ok = |s: LeastSquares, ws: &mut Self| {
+            s.solve(&ws.jac, &ws.c, &mut ws.dq, &mut ws.lstsq).is_ok()
+                && ws.dq.iter().all(|d| d.is_finite())
+        };
+        ok(options.solver, self)
+            || (options.solver.resolve(problem.len()) != LeastSquares::Svd
+                && ok(LeastSquares::Svd, self))
+    }
+
+    /// The trial point `q - beta dq` into `self.trial`; the farthest any
+    /// vertex moves (scene units).
+    #[inline]
+    fn take_trial(&mut self, problem: &Problem, beta: Float) -> Float {
+        self.trial.clear();
+        let mut moved2: Float = 0.0;
+        for (i, (q, vx)) in self.q.iter().zip(&problem.vertices).enumerate() {
+            let (du, dv) = (-beta * self.dq[2 * i], -beta * self.dq[2 * i + 1]);
+            self.trial.push([q[0] + du, q[1] + dv]);
+            let dx = (vx.p[1] - vx.p[0]) * du + (vx.p[2] - vx.p[0]) * dv;
+            moved2 = moved2.max(dx.norm_squared());
+        }
+        moved2.sqrt()
+    }
+
+    /// The cost at the trial point (its Jacobian too, into
+    /// `self.jac_trial`, if `with_jacobian`): NaN where not finite,
+    /// infinite where a segment collapsed below its floor.
+    #[inline]
+    fn trial_cost(&mut self, problem: &Problem, cost: Cost, with_jacobian: bool) -> Float {
+        let f = if with_jacobian {
+            residuals_and_jacobian(
+                problem,
+                &self.trial,
+                cost,
+                &mut self.jac_trial,
+                &mut self.c_trial,
+            );
+            problem.points_into(&self.trial, &mut self.points);
+            let f: Float = self.c_trial.iter().map(|r| r * r).sum();
+            if f.is_finite() { f } else { Float::NAN }
+        } else {
+            residuals(
+                problem,
+                &self.trial,
+                cost,
+                &mut self.points,
+                &mut self.c_trial,
+            )
+        };
+        let collapsed =
+            (0..=problem.len()).any(|j| segment_squared(problem, &self.points, j) < self.floor[j]);
+        if collapsed { Float::INFINITY } else { f }
     }
 }
 

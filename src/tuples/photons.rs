@@ -345,7 +345,7 @@ impl PhotonTuples {
         let mut groups = Vec::new();
         let mut emitted = 0;
         for (li, light) in world.lights.iter().enumerate() {
-            let cone = crate::render::reference::emission_cone(light.position, Some(specular));
+            let cone = crate::render::light_paths::emission_cone(light.position, Some(specular));
             let mut by_chain: Vec<Option<PhotonGroup>> = vec![None; chains.len()];
             for family in families(chains) {
                 // The family's sequence is that of its first chain, so a
@@ -357,7 +357,7 @@ impl PhotonTuples {
                 let parts: Vec<Vec<PhotonGroup>> = (0..batches)
                     .into_par_iter()
                     .map(|b| {
-                        if stop.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+                        if crate::render::schedule::raised(stop) {
                             return vec![PhotonGroup::default(); members.len()];
                         }
                         trace_batch(world, &members, light.position, cone, shift, b)
@@ -563,10 +563,7 @@ fn trace_batch(
         // Groups past 2^32 photons wrap around the sequence (the memory
         // limit refuses such counts long before).
         let (u1, u2) = sobol_02((b * BATCH + i) as u32, shift);
-        let cos_t = 1.0 - u1 * (1.0 - cos_max);
-        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-        let phi = 2.0 * std::f64::consts::PI * u2;
-        let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
+        let dir = crate::render::sampling::uniform_cone(&frame, 1.0 - cos_max, [u1, u2]);
         ids.clear();
         uvs.clear();
         let ray = Ray::new(light, dir);

@@ -2,46 +2,12 @@
 //! and what three corners say about one chain.
 
 use crate::math::{Float, Ray, Rgb, Vec3};
-use crate::scene::{ChainType, Interaction, PointLight, Triangle};
+use crate::scene::{ChainTrie, Interaction, PointLight, Triangle};
 use crate::transport::{self, Carried};
 use crate::tuples::walk::Adjacency;
 
 use super::super::world::{SurfaceHit, World};
 use super::mask::Receiver;
-
-/// The chain types as a trie over interactions, light side first: node 0
-/// is the root; `next[0]` follows a reflection, `next[1]` a refraction.
-pub(super) struct Trie {
-    next: Vec<[Option<u32>; 2]>,
-    chain: Vec<Option<u32>>,
-}
-
-impl Trie {
-    pub(super) fn new(chains: &[ChainType]) -> Self {
-        let mut t = Trie {
-            next: vec![[None; 2]],
-            chain: vec![None],
-        };
-        for (ci, c) in chains.iter().enumerate() {
-            let mut node = 0usize;
-            for &i in &c.0 {
-                let k = usize::from(i == Interaction::Refract);
-                node = match t.next[node][k] {
-                    Some(n) => n as usize,
-                    None => {
-                        t.next.push([None; 2]);
-                        t.chain.push(None);
-                        let n = t.next.len() - 1;
-                        t.next[node][k] = Some(n as u32);
-                        n
-                    }
-                };
-            }
-            t.chain[node] = Some(ci as u32);
-        }
-        t
-    }
-}
 
 /// Where one corner's chain landed.
 #[derive(Clone, Copy, Debug)]
@@ -139,7 +105,7 @@ pub(super) fn smooth_patches(tris: &[Triangle], adjacency: &Adjacency) -> Vec<u3
 /// adjacency for the border test.
 pub(super) struct Tracer<'a, 'w> {
     pub world: &'a World<'w>,
-    pub trie: &'a Trie,
+    pub trie: &'a ChainTrie,
     pub adjacency: &'a Adjacency,
     /// Each triangle's smooth patch ([`smooth_patches`]).
     pub patches: &'a [u32],
@@ -235,7 +201,7 @@ impl Tracer<'_, '_> {
         // A texture's mean stands for it here: the splat multiplies each
         // pixel by the texture's own ratio there (`crate::render::albedo`).
         if let Some(albedo) = material.mean_albedo(fc.front) {
-            let Some(chain) = self.trie.chain[node] else {
+            let Some(chain) = self.trie.chain(node as u32) else {
                 return;
             };
             let cam = &world.scene.camera;
@@ -261,8 +227,8 @@ impl Tracer<'_, '_> {
             });
             return;
         }
-        for (k, next) in self.trie.next[node].iter().enumerate() {
-            let Some(next) = *next else { continue };
+        for (k, next) in self.trie.children(node as u32).into_iter().enumerate() {
+            let Some(next) = next else { continue };
             let kind = [Interaction::Reflect, Interaction::Refract][k];
             // Under total internal reflection the reflection carries all of it.
             let Some(b) = transport::scatter(material, &fc, kind, Carried::Flux) else {
@@ -392,20 +358,5 @@ mod tests {
         );
         let s = solid_angle(o, &[a, b, c]) + solid_angle(o, &[a, c, d]);
         assert!((s - 4.0 * std::f64::consts::PI / 6.0).abs() < 1e-12, "{s}");
-    }
-
-    #[test]
-    fn trie_shares_prefixes() {
-        let chains: Vec<ChainType> = ["T", "TT", "TRT", "R"]
-            .iter()
-            .map(|s| s.parse().unwrap())
-            .collect();
-        let t = Trie::new(&chains);
-        // root, T, TT, TR, TRT, R
-        assert_eq!(t.next.len(), 6);
-        let tn = t.next[0][1].unwrap() as usize;
-        assert_eq!(t.chain[tn], Some(0));
-        assert_eq!(t.chain[t.next[tn][1].unwrap() as usize], Some(1));
-        assert_eq!(t.chain[t.next[0][0].unwrap() as usize], Some(3));
     }
 }

@@ -17,10 +17,10 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::math::{Aabb, Float, Frame, Pcg32, Ray, Vec3};
+use crate::math::{Aabb, Float, Frame, Pcg32, Ray};
 use crate::scene::{ChainType, Interaction};
 
-use super::super::reference::{emission_cone, splat, trace_photon};
+use super::super::light_paths::{emission_cone, splat, trace_photon};
 use super::super::world::World;
 
 /// The least share of the caustics' image a chain brings to be integrated
@@ -185,10 +185,8 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
             let mut t = Tally::default();
             let (mut history, mut seen) = (Vec::new(), Vec::new());
             for _ in k * CHUNK..per_light.min((k + 1) * CHUNK) {
-                let cos_t = 1.0 - rng.uniform() * (1.0 - cos_max);
-                let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-                let phi = 2.0 * std::f64::consts::PI * rng.uniform();
-                let dir = frame.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t));
+                let u = [rng.uniform(), rng.uniform()];
+                let dir = crate::render::sampling::uniform_cone(&frame, 1.0 - cos_max, u);
                 let f0 = light.intensity_towards(dir) * share;
                 if f0.is_black() {
                     continue;

@@ -98,7 +98,7 @@ use crate::math::{Float, Rgb, Vec3};
 use crate::scene::{ChainType, PointLight};
 use crate::tuples::walk::Adjacency;
 
-use beam::{Beam, Corner, Corners, Tracer, Trie, beam};
+use beam::{Beam, Corner, Corners, Tracer, beam};
 use mask::Mask;
 
 use super::exact::ExactFilm;
@@ -237,7 +237,7 @@ const COMPLETION_MARGIN: Float = 1.25;
 
 /// Tail photons per light for a tail of 1% of the image (without a budget).
 /// Each follows both branches at its first dielectric vertices
-/// ([`reference::trace_branching`]): on the field tuning slab (256 x 256,
+/// ([`super::branching::trace_branching`]): on the field tuning slab (256 x 256,
 /// no budget, a tail of 0.21%) the 885k photons of four times this count
 /// took 0.5 s more than as many picking one branch each (4.5 s against
 /// 4.0 s, relMSE 4.7e-5 against 7.5e-5); this count took 4.1 s for
@@ -399,7 +399,7 @@ pub fn splat_scheduled(
     if !split.majors.is_empty() {
         // The mean caustic pixel: the scale of every stake.
         let scale = split.mass / (cam.width as Float * cam.height as Float);
-        let trie = Trie::new(&split.majors);
+        let trie = crate::scene::ChainTrie::new(&split.majors);
         let adjacency = Adjacency::build(&scene.triangles);
         let patches = beam::smooth_patches(&scene.triangles, &adjacency);
         // (In this order: the images are recorded bit for bit.)
@@ -510,17 +510,13 @@ impl Ctx<'_, '_> {
             && self
                 .complete_by
                 .is_some_and(|d| now + reserve.mul_f64(COMPLETION_MARGIN) >= d))
-            || self
-                .stop
-                .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+            || super::schedule::raised(self.stop)
     }
 
     /// True once Ctrl-C was raised, or the stop point's count `reached`
     /// says the work to render to is done.
     fn halted(&self, reached: impl Fn(&StopPoint) -> bool) -> bool {
-        self.stop
-            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
-            || self.until.as_ref().is_some_and(reached)
+        super::schedule::raised(self.stop) || self.until.as_ref().is_some_and(reached)
     }
 
     fn trace(&self, root: u32, x: Vec3, stats: &mut SplatStats) -> Corner {

@@ -20,6 +20,17 @@ use super::{
     max_open,
 };
 
+/// How a round of splits ended.
+enum RoundEnd {
+    /// Every selected sub-triangle split: the next round.
+    Next,
+    /// A budget or a replayed stop point ended the rounds; what is open is
+    /// completed.
+    Stop,
+    /// A stop that drops the work in flight.
+    Halt,
+}
+
 impl Ctx<'_, '_> {
     /// The roots, then rounds of splits by falling thresholds, then the
     /// completion of what is still open.
@@ -29,45 +40,14 @@ impl Ctx<'_, '_> {
         let ids: Vec<u32> = (0..self.roots.len() as u32)
             .filter(|&r| self.part.owns(u64::from(r)))
             .collect();
+        let shared = self.share_corners(&ids, stats);
         // Stopped (Ctrl-C or the stop point): what is open is dropped, not
         // completed, and no work in flight is kept half done.
-        let mut halted = false;
-        let shared = self.share_corners(&ids, stats);
-        for chunk in ids.chunks(ROOTS_PER_CHUNK) {
-            let n = stats.reached.root_chunks;
-            if self.halted(|u| n >= u.root_chunks) {
-                halted = true;
-                break;
-            }
-            for u in self.root_units(&shared, chunk) {
-                absorb(film, stats, &mut open, u);
-            }
-            stats.reached.root_chunks += 1;
-        }
-        // A census that saw nothing: the roots' own stakes set the scale,
-        // summed per root and then over all the roots in their order (a
-        // part traces the others' roots for it, so that every part has the
-        // same).
+        let mut halted = self.refine_roots(&shared, &ids, film, stats, &mut open);
         let scale = if scale > 0.0 || halted {
             scale
         } else {
-            let cam = &self.world.scene.camera;
-            let mut per_root = vec![0.0; self.roots.len()];
-            let mut add = |open: &[Open]| {
-                for o in open.iter().filter(|o| o.error.is_finite()) {
-                    per_root[o.root as usize] += o.error;
-                }
-            };
-            add(&open);
-            let others: Vec<u32> = (0..self.roots.len() as u32)
-                .filter(|&r| !self.part.owns(u64::from(r)))
-                .collect();
-            for chunk in others.chunks(ROOTS_PER_CHUNK) {
-                for u in self.root_units(&shared, chunk) {
-                    add(&u.open);
-                }
-            }
-            per_root.iter().sum::<Float>() / (cam.width as Float * cam.height as Float)
+            self.roots_scale(&shared, &open)
         };
         drop(shared);
         let floor = if fixed {
@@ -75,15 +55,83 @@ impl Ctx<'_, '_> {
         } else {
             1e-12 * scale
         };
-        let mut theta = open.iter().map(|o| o.error).fold(0.0, Float::max);
-        // A replay of a stop in the completion: the budget ended the rounds
-        // after this many groups (at a round's start, or part way).
-        let ended = |n: u64| {
-            self.until
-                .is_some_and(|u| u.completion_samples > 0 && n >= u.groups)
+        stats.threshold = self.rounds(film, stats, &mut open, scale, floor, &mut halted);
+        stats.open = open.len() as u64;
+        if halted {
+            return;
+        }
+        self.complete_all(open, film, stats);
+    }
+
+    /// The roots of this part (`ids`), chunk by chunk, into `open`;
+    /// `true` if a stop came first.
+    fn refine_roots(
+        &self,
+        shared: &Shared,
+        ids: &[u32],
+        film: &mut ExactFilm,
+        stats: &mut SplatStats,
+        open: &mut Vec<Open>,
+    ) -> bool {
+        for chunk in ids.chunks(ROOTS_PER_CHUNK) {
+            let n = stats.reached.root_chunks;
+            if self.halted(|u| n >= u.root_chunks) {
+                return true;
+            }
+            for u in self.root_units(shared, chunk) {
+                absorb(film, stats, open, u);
+            }
+            stats.reached.root_chunks += 1;
+        }
+        false
+    }
+
+    /// The scale of the stakes when the census saw nothing: the roots' own
+    /// stakes per pixel, summed per root and then over all the roots in
+    /// their order (a part traces the others' roots for it, so that every
+    /// part has the same).
+    fn roots_scale(&self, shared: &Shared, open: &[Open]) -> Float {
+        let cam = &self.world.scene.camera;
+        let mut per_root = vec![0.0; self.roots.len()];
+        let mut add = |open: &[Open]| {
+            for o in open.iter().filter(|o| o.error.is_finite()) {
+                per_root[o.root as usize] += o.error;
+            }
         };
-        'rounds: while !halted && !open.is_empty() && scale > 0.0 && !self.stopped() {
-            if ended(stats.reached.groups) {
+        add(open);
+        let others: Vec<u32> = (0..self.roots.len() as u32)
+            .filter(|&r| !self.part.owns(u64::from(r)))
+            .collect();
+        for chunk in others.chunks(ROOTS_PER_CHUNK) {
+            for u in self.root_units(shared, chunk) {
+                add(&u.open);
+            }
+        }
+        per_root.iter().sum::<Float>() / (cam.width as Float * cam.height as Float)
+    }
+
+    /// A replay of a stop in the completion: the budget ended the rounds
+    /// after this many groups (at a round's start, or part way).
+    fn replay_ended(&self, groups: u64) -> bool {
+        self.until
+            .is_some_and(|u| u.completion_samples > 0 && groups >= u.groups)
+    }
+
+    /// Rounds of splits of the open sub-triangles whose stake is at least a
+    /// threshold that halves from the largest stake down to `floor`; the
+    /// last threshold. Sets `halted` on a stop that drops the work.
+    fn rounds(
+        &self,
+        film: &mut ExactFilm,
+        stats: &mut SplatStats,
+        open: &mut Vec<Open>,
+        scale: Float,
+        floor: Float,
+        halted: &mut bool,
+    ) -> Float {
+        let mut theta = open.iter().map(|o| o.error).fold(0.0, Float::max);
+        while !*halted && !open.is_empty() && scale > 0.0 && !self.stopped() {
+            if self.replay_ended(stats.reached.groups) {
                 break;
             }
             let take = |o: &Open| o.error >= theta && theta >= floor;
@@ -94,130 +142,13 @@ impl Ctx<'_, '_> {
                 theta *= 0.5;
                 continue;
             }
-            // (In place: the open list may hold a million sub-triangles.)
-            let mut selected = Vec::with_capacity(open.iter().filter(|o| take(o)).count());
-            selected.extend(open.extract_if(.., |o| take(o)));
-            // Under a budget the round may end part way: the largest
-            // stakes first (in a total order, so that a stop point replays
-            // it). Without one every selected sub-triangle splits, and the
-            // exact sums do not depend on the order.
-            //
-            // The forced round's stakes are all infinite: its roots go by
-            // the flux their completion would leave to photons, so that a
-            // budget ending in it leaves unsplit those whose beams are
-            // spread as well whole (ranked only there: the other rounds
-            // sort in place).
-            let order = |a: &Open, b: &Open| {
-                b.error
-                    .total_cmp(&a.error)
-                    .then(a.root.cmp(&b.root))
-                    .then(a.key.cmp(&b.key))
-            };
-            if !fixed && selected.iter().any(|o| o.error.is_infinite()) {
-                let mut keyed: Vec<(Float, Open)> = selected
-                    .into_par_iter()
-                    .map(|o| {
-                        let rank = if o.error.is_infinite() {
-                            self.completion_stake(&o)
-                        } else {
-                            0.0
-                        };
-                        (rank, o)
-                    })
-                    .collect();
-                keyed.par_sort_unstable_by(|(ra, a), (rb, b)| {
-                    b.error
-                        .total_cmp(&a.error)
-                        .then(rb.total_cmp(ra))
-                        .then(order(a, b))
-                });
-                selected = keyed.into_iter().map(|(_, o)| o).collect();
-            } else if !fixed {
-                selected.sort_unstable_by(order);
-            }
-            // A full queue: the rest of the work goes depth first.
-            let policy = if open.len() + 4 * selected.len() > max_open(self.weights.len()) {
-                Policy::Local(if fixed { floor } else { theta.max(floor) })
-            } else {
-                Policy::Queue
-            };
-            // The completion's cost per open sub-triangle, and per selected
-            // one should the round end part way: the same, but in the
-            // forced round, where nothing else is open: the roots are
-            // timed on a few of themselves, and what they leave open after
-            // the first group.
-            let forced = open.is_empty();
-            let mut per_open = self.completion_cost(&open, COST_PROBES);
-            let mut per_left = if forced {
-                self.completion_cost(&selected, COST_PROBES / 8)
-            } else {
-                per_open
-            };
-            let mut untimed = forced;
-
-            stats.rounds += 1;
-            let mut selected = selected.into_iter();
-            loop {
-                let group: Vec<Open> = selected.by_ref().take(GROUP).collect();
-                if group.is_empty() {
+            let selected = self.select(open, &take);
+            match self.split_round(film, stats, open, selected, theta.max(floor), floor) {
+                RoundEnd::Next => {}
+                RoundEnd::Stop => break,
+                RoundEnd::Halt => {
+                    *halted = true;
                     break;
-                }
-                let n = stats.reached.groups;
-                if ended(n) {
-                    open.extend(group);
-                    open.extend(selected);
-                    break 'rounds;
-                }
-                if self.halted(|u| n >= u.groups) {
-                    halted = true;
-                    break 'rounds;
-                }
-                let units: Vec<Unit> = group
-                    .into_par_iter()
-                    .map(|o| {
-                        let mut u = Unit::default();
-                        self.split(o, policy, &mut u);
-                        u
-                    })
-                    .collect();
-                // Interrupted while the group was split: it is dropped (its
-                // depth-first splits may have stopped part way).
-                if self.halted(|_| false) {
-                    halted = true;
-                    break 'rounds;
-                }
-                for u in units {
-                    absorb(film, stats, &mut open, u);
-                }
-                stats.reached.groups += 1;
-                // (Timed just now: not again before a stop.)
-                let mut timed = false;
-                if untimed && !fixed && !open.is_empty() {
-                    per_open = self.completion_cost(&open, COST_PROBES / 4);
-                    (untimed, timed) = (false, true);
-                }
-                let reserve = |per_open: Float, per_left: Float, left: usize| {
-                    self.reserve.store(
-                        (per_open * open.len() as Float + per_left * left as Float) as u64,
-                        std::sync::atomic::Ordering::Relaxed,
-                    )
-                };
-                reserve(per_open, per_left, selected.len());
-                // Before stopping for the completion's time, its cost is
-                // timed again on what is open now: the children of the
-                // round's splits cost less to complete than the open list
-                // it was timed on (outside the forced round, the ones left
-                // in it too).
-                if self.stopped() && !fixed && !timed {
-                    per_open = self.completion_cost(&open, COST_PROBES);
-                    if !forced {
-                        per_left = per_open;
-                    }
-                    reserve(per_open, per_left, selected.len());
-                }
-                if self.stopped() {
-                    open.extend(selected);
-                    break 'rounds;
                 }
             }
             // (Never below the floor: the last round splits at the floor
@@ -225,12 +156,149 @@ impl Ctx<'_, '_> {
             let top = open.iter().map(|o| o.error).fold(0.0, Float::max);
             theta = (0.5 * theta).min(top).max(floor);
         }
-        stats.threshold = theta;
-        stats.open = open.len() as u64;
-        if halted {
-            return;
+        theta
+    }
+
+    /// The open sub-triangles `take` selects, taken out of `open`, in the
+    /// order a round splits them. Under a budget the round may end part
+    /// way: the largest stakes first (in a total order, so that a stop
+    /// point replays it). Without one every selected sub-triangle splits,
+    /// and the exact sums do not depend on the order.
+    ///
+    /// The forced round's stakes are all infinite: its roots go by the flux
+    /// their completion would leave to photons, so that a budget ending in
+    /// it leaves unsplit those whose beams are spread as well whole (ranked
+    /// only there: the other rounds sort in place).
+    fn select(&self, open: &mut Vec<Open>, take: &dyn Fn(&Open) -> bool) -> Vec<Open> {
+        let fixed = self.complete_by.is_none();
+        // (In place: the open list may hold a million sub-triangles.)
+        let mut selected = Vec::with_capacity(open.iter().filter(|o| take(o)).count());
+        selected.extend(open.extract_if(.., |o| take(o)));
+        let order = |a: &Open, b: &Open| {
+            b.error
+                .total_cmp(&a.error)
+                .then(a.root.cmp(&b.root))
+                .then(a.key.cmp(&b.key))
+        };
+        if !fixed && selected.iter().any(|o| o.error.is_infinite()) {
+            let mut keyed: Vec<(Float, Open)> = selected
+                .into_par_iter()
+                .map(|o| {
+                    let rank = if o.error.is_infinite() {
+                        self.completion_stake(&o)
+                    } else {
+                        0.0
+                    };
+                    (rank, o)
+                })
+                .collect();
+            keyed.par_sort_unstable_by(|(ra, a), (rb, b)| {
+                b.error
+                    .total_cmp(&a.error)
+                    .then(rb.total_cmp(ra))
+                    .then(order(a, b))
+            });
+            selected = keyed.into_iter().map(|(_, o)| o).collect();
+        } else if !fixed {
+            selected.sort_unstable_by(order);
         }
-        self.complete_all(open, film, stats);
+        selected
+    }
+
+    /// One round: `selected` split in groups of [`GROUP`] (a full queue
+    /// sends the rest depth first, down to `local`), their children into
+    /// `open`, with the completion's time reserved after each group.
+    fn split_round(
+        &self,
+        film: &mut ExactFilm,
+        stats: &mut SplatStats,
+        open: &mut Vec<Open>,
+        selected: Vec<Open>,
+        local: Float,
+        floor: Float,
+    ) -> RoundEnd {
+        let fixed = self.complete_by.is_none();
+        // A full queue: the rest of the work goes depth first.
+        let policy = if open.len() + 4 * selected.len() > max_open(self.weights.len()) {
+            Policy::Local(if fixed { floor } else { local })
+        } else {
+            Policy::Queue
+        };
+        // The completion's cost per open sub-triangle, and per selected
+        // one should the round end part way: the same, but in the forced
+        // round, where nothing else is open: the roots are timed on a few
+        // of themselves, and what they leave open after the first group.
+        let forced = open.is_empty();
+        let mut per_open = self.completion_cost(open, COST_PROBES);
+        let mut per_left = if forced {
+            self.completion_cost(&selected, COST_PROBES / 8)
+        } else {
+            per_open
+        };
+        let mut untimed = forced;
+
+        stats.rounds += 1;
+        let mut selected = selected.into_iter();
+        loop {
+            let group: Vec<Open> = selected.by_ref().take(GROUP).collect();
+            if group.is_empty() {
+                return RoundEnd::Next;
+            }
+            let n = stats.reached.groups;
+            if self.replay_ended(n) {
+                open.extend(group);
+                open.extend(selected);
+                return RoundEnd::Stop;
+            }
+            if self.halted(|u| n >= u.groups) {
+                return RoundEnd::Halt;
+            }
+            let units: Vec<Unit> = group
+                .into_par_iter()
+                .map(|o| {
+                    let mut u = Unit::default();
+                    self.split(o, policy, &mut u);
+                    u
+                })
+                .collect();
+            // Interrupted while the group was split: it is dropped (its
+            // depth-first splits may have stopped part way).
+            if self.halted(|_| false) {
+                return RoundEnd::Halt;
+            }
+            for u in units {
+                absorb(film, stats, open, u);
+            }
+            stats.reached.groups += 1;
+            // (Timed just now: not again before a stop.)
+            let mut timed = false;
+            if untimed && !fixed && !open.is_empty() {
+                per_open = self.completion_cost(open, COST_PROBES / 4);
+                (untimed, timed) = (false, true);
+            }
+            let reserve = |open: &[Open], per_open: Float, per_left: Float, left: usize| {
+                self.reserve.store(
+                    (per_open * open.len() as Float + per_left * left as Float) as u64,
+                    std::sync::atomic::Ordering::Relaxed,
+                )
+            };
+            reserve(open, per_open, per_left, selected.len());
+            // Before stopping for the completion's time, its cost is timed
+            // again on what is open now: the children of the round's splits
+            // cost less to complete than the open list it was timed on
+            // (outside the forced round, the ones left in it too).
+            if self.stopped() && !fixed && !timed {
+                per_open = self.completion_cost(open, COST_PROBES);
+                if !forced {
+                    per_left = per_open;
+                }
+                reserve(open, per_open, per_left, selected.len());
+            }
+            if self.stopped() {
+                open.extend(selected);
+                return RoundEnd::Stop;
+            }
+        }
     }
 
     /// The roots `chunk` (indices into `roots`), each traced at its

@@ -131,43 +131,60 @@ pub(super) fn material(
             ext_ior: ior(&d.ext_ior, "ext_ior", DEFAULT_EXT_IOR)?,
             tint: [Rgb::ONE; 2],
         },
-        "conductor" => {
-            match (&d.metal, &d.eta, &d.k) {
-                (Some(metal), None, None) => {
-                    let (eta, k) = named_conductor(metal.get_ref()).ok_or_else(|| {
-                        cx.err(
-                            metal.span(),
-                            format!(
-                                "material '{name}': unknown metal '{}': expected one of {}",
-                                metal.get_ref(),
-                                CONDUCTOR_NAMES.join(", ")
-                            ),
-                        )
-                    })?;
-                    Material::Conductor {
-                        eta,
-                        k,
-                        tint: Rgb::ONE,
-                        two_sided: true,
-                    }
-                }
-                (None, Some(eta), Some(k)) => Material::Conductor {
-                    eta: color(eta, "eta", |x| x.is_finite() && x > 0.0, "finite and > 0")?,
-                    k: color(k, "k", |x| x.is_finite() && x >= 0.0, "finite and >= 0")?,
-                    tint: Rgb::ONE,
-                    two_sided: true,
-                },
-                _ => {
-                    return Err(cx.err(
-                    m.span(),
-                    format!("material '{name}': a conductor needs either `metal` or both `eta` and `k`"),
-                ));
-                }
-            }
-        }
+        "conductor" => conductor(cx, name, m, &color)?,
         _ => Material::MIRROR,
     };
-    Ok(match (smooth, rough) {
+    Ok(roughened(smooth, rough))
+}
+
+/// A smooth conductor: a named metal, or `eta` and `k` given.
+fn conductor(
+    cx: &Ctx<'_>,
+    name: &str,
+    m: &Spanned<MaterialDef>,
+    color: &ColorCheck<'_>,
+) -> Result<Material, Error> {
+    let d = m.get_ref();
+    Ok(match (&d.metal, &d.eta, &d.k) {
+        (Some(metal), None, None) => {
+            let (eta, k) = named_conductor(metal.get_ref()).ok_or_else(|| {
+                cx.err(
+                    metal.span(),
+                    format!(
+                        "material '{name}': unknown metal '{}': expected one of {}",
+                        metal.get_ref(),
+                        CONDUCTOR_NAMES.join(", ")
+                    ),
+                )
+            })?;
+            Material::Conductor {
+                eta,
+                k,
+                tint: Rgb::ONE,
+                two_sided: true,
+            }
+        }
+        (None, Some(eta), Some(k)) => Material::Conductor {
+            eta: color(eta, "eta", |x| x.is_finite() && x > 0.0, "finite and > 0")?,
+            k: color(k, "k", |x| x.is_finite() && x >= 0.0, "finite and >= 0")?,
+            tint: Rgb::ONE,
+            two_sided: true,
+        },
+        _ => {
+            return Err(cx.err(
+                m.span(),
+                format!(
+                    "material '{name}': a conductor needs either `metal` or both `eta` and `k`"
+                ),
+            ));
+        }
+    })
+}
+
+/// A smooth dielectric or conductor made rough where the table gives a
+/// roughness (other materials as they are).
+fn roughened(smooth: Material, rough: Option<Roughness>) -> Material {
+    match (smooth, rough) {
         (
             Material::Dielectric {
                 int_ior,
@@ -197,7 +214,7 @@ pub(super) fn material(
             roughness,
         },
         (m, _) => m,
-    })
+    }
 }
 
 /// The keys of material `name` checked against its type: an unknown type,

@@ -13,7 +13,7 @@
 use std::path::Path;
 
 use ply_rs_bw::parser::Parser;
-use ply_rs_bw::ply::{DefaultElement, Property};
+use ply_rs_bw::ply::{DefaultElement, KeyMap, Property, PropertyDef};
 
 use crate::error::Error;
 use crate::math::Vec3;
@@ -39,12 +39,30 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
 
     let empty = Vec::new();
     let vertices = ply.payload.get("vertex").unwrap_or(&empty);
-    if !ply.header.elements.contains_key("vertex") {
+    let Some(vertex) = ply.header.elements.get("vertex") else {
         return Err(err("malformed PLY: no 'vertex' element".into()));
-    }
+    };
+    let props = &vertex.properties;
+    let mut raw = positions_and_normals(vertices, props, &err)?;
+    let uvs = texture_coordinates(vertices, props, &err)?;
+    let faces = ply.payload.get("face").unwrap_or(&empty);
+    triangulate(faces, &uvs, &mut raw, &err)?;
+    Ok(raw)
+}
+
+/// A closure that makes an error of the file from a message.
+type ErrorOf<'a> = dyn Fn(String) -> Error + 'a;
+
+/// The vertices' positions, and their normals where the file has all of
+/// `nx`, `ny`, `nz` (every one finite).
+fn positions_and_normals(
+    vertices: &[DefaultElement],
+    props: &KeyMap<PropertyDef>,
+    err: &ErrorOf,
+) -> Result<RawMesh, Error> {
     let has_normals = ["nx", "ny", "nz"]
         .iter()
-        .filter(|k| ply.header.elements["vertex"].properties.contains_key(**k))
+        .filter(|k| props.contains_key(**k))
         .count();
     if has_normals != 0 && has_normals != 3 {
         return Err(err(
@@ -86,8 +104,16 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
     if has_normals == 3 {
         raw.normals = Some(normals);
     }
-    // Texture coordinates under any of the names Mitsuba reads (not flipped).
-    let props = &ply.header.elements["vertex"].properties;
+    Ok(raw)
+}
+
+/// The vertices' texture coordinates under any of the names Mitsuba reads
+/// (not flipped); none where the file has none.
+fn texture_coordinates(
+    vertices: &[DefaultElement],
+    props: &KeyMap<PropertyDef>,
+    err: &ErrorOf,
+) -> Result<Vec<[f64; 2]>, Error> {
     let uv_names = [
         ("u", "v"),
         ("s", "t"),
@@ -110,10 +136,20 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
             }
         }
     }
-    let mut texcoords = Vec::new();
+    Ok(uvs)
+}
 
+/// The faces as fans of triangles into `raw`, with their corners' texture
+/// coordinates where `uvs` has them.
+fn triangulate(
+    faces: &[DefaultElement],
+    uvs: &[[f64; 2]],
+    raw: &mut RawMesh,
+    err: &ErrorOf,
+) -> Result<(), Error> {
+    let mut texcoords = Vec::new();
     let nv = raw.positions.len();
-    for (f, face) in ply.payload.get("face").unwrap_or(&empty).iter().enumerate() {
+    for (f, face) in faces.iter().enumerate() {
         let list = face
             .get("vertex_indices")
             .or_else(|| face.get("vertex_index"))
@@ -148,7 +184,7 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
     if !uvs.is_empty() {
         raw.texcoords = Some(texcoords);
     }
-    Ok(raw)
+    Ok(())
 }
 
 /// The number of header lines (through `end_header`), or all lines when

@@ -79,17 +79,7 @@ pub fn export_mitsuba(
     let _ = writeln!(w, "<?xml version=\"1.0\" encoding=\"utf-8\"?>");
     let _ = writeln!(w, "<!-- Written by pathcuts export. -->");
     let _ = writeln!(w, "<scene version=\"3.0.0\">");
-    let _ = writeln!(w, "    <integrator type=\"ptracer\">");
-    if let Some(d) = options.max_depth {
-        let _ = writeln!(w, "        <integer name=\"max_depth\" value=\"{d}\"/>");
-    }
-    if scene.render.hide_emitters {
-        let _ = writeln!(
-            w,
-            "        <boolean name=\"hide_emitters\" value=\"true\"/>"
-        );
-    }
-    let _ = writeln!(w, "    </integrator>");
+    integrator(w, scene, options);
     sensor(w, scene, options);
     let mut textures = Vec::new();
     for (m, name) in scene.materials.iter().zip(&scene.material_names) {
@@ -101,72 +91,119 @@ pub fn export_mitsuba(
         material(w, m, &xml_escape(name), options, dest)?;
     }
     for l in &scene.lights {
-        if let Light::Area(a) = l
-            && let Some((c, r)) = a.sphere
-        {
-            let _ = writeln!(w, "    <shape type=\"sphere\">");
-            let _ = writeln!(w, "        <point name=\"center\" value=\"{}\"/>", v3(&c));
-            let _ = writeln!(w, "        <float name=\"radius\" value=\"{r:?}\"/>");
-            let _ = writeln!(
-                w,
-                "        <emitter type=\"area\">\n            <rgb name=\"radiance\" value=\"{}\"/>\n        </emitter>",
-                rgb(&a.radiance)
-            );
-            let _ = writeln!(w, "    </shape>");
-        }
-        if let Light::Environment(e) = l {
-            environment(w, e, &mesh_dir, &mesh_dir_name, &mut textures)?;
-            continue;
-        }
-        let Light::Point(l) = l else { continue };
-        if let Some(spot) = &l.spot {
-            let a = spot.axis;
-            let up = if a.x.abs() < 0.9 {
-                Vec3::x()
-            } else {
-                Vec3::y()
-            };
-            let _ = writeln!(w, "    <emitter type=\"spot\">");
-            let _ = writeln!(
-                w,
-                "        <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>",
-                v3(&l.position),
-                v3(&(l.position + a)),
-                v3(&up)
-            );
-            let _ = writeln!(
-                w,
-                "        <rgb name=\"intensity\" value=\"{}\"/>",
-                rgb(&l.intensity)
-            );
-            let _ = writeln!(
-                w,
-                "        <float name=\"cutoff_angle\" value=\"{:?}\"/>",
-                spot.cutoff.to_degrees()
-            );
-            let _ = writeln!(
-                w,
-                "        <float name=\"beam_width\" value=\"{:?}\"/>",
-                spot.beam.to_degrees()
-            );
-            let _ = writeln!(w, "    </emitter>");
-            continue;
-        }
-        let _ = writeln!(w, "    <emitter type=\"point\">");
+        emitter(w, l, &mesh_dir, &mesh_dir_name, &mut textures)?;
+    }
+    let mut written = vec![out.to_path_buf()];
+    written.extend(textures);
+    written.extend(shapes(w, scene, &mesh_dir, &mesh_dir_name, options)?);
+    let _ = writeln!(w, "</scene>");
+    let mut f = std::fs::File::create(out).map_err(|e| Error::io(out, e))?;
+    f.write_all(x.as_bytes()).map_err(|e| Error::io(out, e))?;
+    Ok(written)
+}
+
+/// The `ptracer` integrator, with the depth asked and the scene's
+/// `hide_emitters`.
+fn integrator(w: &mut String, scene: &Scene, options: &ExportOptions) {
+    let _ = writeln!(w, "    <integrator type=\"ptracer\">");
+    if let Some(d) = options.max_depth {
+        let _ = writeln!(w, "        <integer name=\"max_depth\" value=\"{d}\"/>");
+    }
+    if scene.render.hide_emitters {
         let _ = writeln!(
             w,
-            "        <point name=\"position\" value=\"{}\"/>",
-            v3(&l.position)
+            "        <boolean name=\"hide_emitters\" value=\"true\"/>"
+        );
+    }
+    let _ = writeln!(w, "    </integrator>");
+}
+
+/// A light: a sphere emitter as an emitting sphere, the environment, a
+/// spot or a point light (a flat area emitter is a shape of [`shapes`]).
+fn emitter(
+    w: &mut String,
+    l: &Light,
+    mesh_dir: &Path,
+    mesh_dir_name: &str,
+    textures: &mut Vec<PathBuf>,
+) -> Result<(), Error> {
+    if let Light::Area(a) = l
+        && let Some((c, r)) = a.sphere
+    {
+        let _ = writeln!(w, "    <shape type=\"sphere\">");
+        let _ = writeln!(w, "        <point name=\"center\" value=\"{}\"/>", v3(&c));
+        let _ = writeln!(w, "        <float name=\"radius\" value=\"{r:?}\"/>");
+        let _ = writeln!(
+            w,
+            "        <emitter type=\"area\">\n            <rgb name=\"radiance\" value=\"{}\"/>\n        </emitter>",
+            rgb(&a.radiance)
+        );
+        let _ = writeln!(w, "    </shape>");
+    }
+    if let Light::Environment(e) = l {
+        return environment(w, e, mesh_dir, mesh_dir_name, textures);
+    }
+    let Light::Point(l) = l else {
+        return Ok(());
+    };
+    if let Some(spot) = &l.spot {
+        let a = spot.axis;
+        let up = if a.x.abs() < 0.9 {
+            Vec3::x()
+        } else {
+            Vec3::y()
+        };
+        let _ = writeln!(w, "    <emitter type=\"spot\">");
+        let _ = writeln!(
+            w,
+            "        <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>",
+            v3(&l.position),
+            v3(&(l.position + a)),
+            v3(&up)
         );
         let _ = writeln!(
             w,
             "        <rgb name=\"intensity\" value=\"{}\"/>",
             rgb(&l.intensity)
         );
+        let _ = writeln!(
+            w,
+            "        <float name=\"cutoff_angle\" value=\"{:?}\"/>",
+            spot.cutoff.to_degrees()
+        );
+        let _ = writeln!(
+            w,
+            "        <float name=\"beam_width\" value=\"{:?}\"/>",
+            spot.beam.to_degrees()
+        );
         let _ = writeln!(w, "    </emitter>");
+        return Ok(());
     }
-    let mut written = vec![out.to_path_buf()];
-    written.extend(textures);
+    let _ = writeln!(w, "    <emitter type=\"point\">");
+    let _ = writeln!(
+        w,
+        "        <point name=\"position\" value=\"{}\"/>",
+        v3(&l.position)
+    );
+    let _ = writeln!(
+        w,
+        "        <rgb name=\"intensity\" value=\"{}\"/>",
+        rgb(&l.intensity)
+    );
+    let _ = writeln!(w, "    </emitter>");
+    Ok(())
+}
+
+/// The meshes with their material, then the flat area emitters as emitting
+/// shapes, each a PLY file in `mesh_dir` (named once each); the files.
+fn shapes(
+    w: &mut String,
+    scene: &Scene,
+    mesh_dir: &Path,
+    mesh_dir_name: &str,
+    options: &ExportOptions,
+) -> Result<Vec<PathBuf>, Error> {
+    let mut written = Vec::new();
     let mut used: Vec<String> = Vec::new();
     // Meshes with their material, then area emitters as emitting shapes.
     let meshes = scene.meshes.iter().map(|mesh| {
@@ -208,15 +245,12 @@ pub fn export_mitsuba(
         let _ = writeln!(
             w,
             "        <string name=\"filename\" value=\"{}/{}.ply\"/>",
-            xml_escape(&mesh_dir_name),
+            xml_escape(mesh_dir_name),
             name
         );
         let _ = writeln!(w, "{inner}");
         let _ = writeln!(w, "    </shape>");
     }
-    let _ = writeln!(w, "</scene>");
-    let mut f = std::fs::File::create(out).map_err(|e| Error::io(out, e))?;
-    f.write_all(x.as_bytes()).map_err(|e| Error::io(out, e))?;
     Ok(written)
 }
 

@@ -156,51 +156,14 @@ fn load_document(
             }
             "texture" => {}
             "shape" => b.shape(&mut cx, el, &ids)?,
-            "emitter" => {
-                if let Some(t) = emitters::top_level(&mut cx, el)? {
-                    let l = match t {
-                        emitters::TopLevel::Light(l) => *l,
-                        emitters::TopLevel::Directional {
-                            direction,
-                            irradiance,
-                        } => {
-                            b.directional
-                                .push((b.scene_lights.len(), direction, irradiance));
-                            crate::scene::Light::Point(crate::scene::PointLight::isotropic(
-                                crate::math::Vec3::zeros(),
-                                irradiance,
-                            ))
-                        }
-                    };
-                    if matches!(l, crate::scene::Light::Environment(_))
-                        && b.scene_lights
-                            .iter()
-                            .any(|l| matches!(l, crate::scene::Light::Environment(_)))
-                    {
-                        return Err(el.err("a second environment emitter"));
-                    }
-                    b.scene_lights.push(l);
-                }
-            }
+            "emitter" => b.emitter(&mut cx, el)?,
             "integrator" => integrator = Some(el),
             "medium" | "phase" => cx.ignored(el, &format!("<{}>", el.tag)),
             other => cx.unsupported(el, format!("unknown element <{other}> in <scene>"))?,
         }
     }
-    if !cx.missing.is_empty() && !options.lenient {
-        let (first, _) = &cx.missing[0];
-        let list: Vec<String> = cx
-            .missing
-            .iter()
-            .map(|(el, msg)| format!("{}: {msg}", el.at()))
-            .collect();
-        return Err(first.err(format!(
-            "{} file(s) named by the scene cannot be found:\n  {}",
-            list.len(),
-            list.join("\n  ")
-        )));
-    }
-    let Some(camera) = b.camera else {
+    missing_files(&cx, options)?;
+    let Some(camera) = b.camera.take() else {
         return Err(Error::parse(
             path,
             None,
@@ -220,26 +183,7 @@ fn load_document(
     if !b.meshes.iter().any(|m| m.texcoords) {
         b.texcoords = Vec::new();
     }
-    // The environment's flux is bounded over the sphere holding the scene.
-    let bounds = b
-        .triangles
-        .iter()
-        .fold(crate::math::Aabb::EMPTY, |a, t| a.union(&t.bounds()));
-    let (center, radius) = if bounds.is_empty() {
-        (crate::math::Vec3::zeros(), 1.0)
-    } else {
-        (bounds.center(), (0.5 * bounds.diagonal()).max(1e-9))
-    };
-    for l in &mut b.scene_lights {
-        if let crate::scene::Light::Environment(e) = l {
-            e.radius = radius;
-        }
-    }
-    for &(i, direction, irradiance) in &b.directional {
-        b.scene_lights[i] = crate::scene::Light::Point(emitters::directional_light(
-            direction, irradiance, center, radius,
-        ));
-    }
+    b.bound_lights();
     let scene = Scene {
         triangles: b.triangles,
         texcoords: b.texcoords,
@@ -254,6 +198,25 @@ fn load_document(
         scene,
         warnings: cx.warnings,
     })
+}
+
+/// Files the scene names that cannot be found: an error listing them all,
+/// unless `--lenient` (then each was a warning).
+fn missing_files(cx: &Ctx<'_>, options: &MitsubaOptions) -> Result<(), Error> {
+    if !cx.missing.is_empty() && !options.lenient {
+        let (first, _) = &cx.missing[0];
+        let list: Vec<String> = cx
+            .missing
+            .iter()
+            .map(|(el, msg)| format!("{}: {msg}", el.at()))
+            .collect();
+        return Err(first.err(format!(
+            "{} file(s) named by the scene cannot be found:\n  {}",
+            list.len(),
+            list.join("\n  ")
+        )));
+    }
+    Ok(())
 }
 
 /// Mitsuba's `<integrator>`: its `max_depth` `D` (the most path segments,
@@ -386,6 +349,63 @@ struct Builder {
 }
 
 impl Builder {
+    /// A top-level `<emitter>`: a light (one environment at most), a
+    /// directional light placed once the scene's bounds are known.
+    fn emitter(&mut self, cx: &mut Ctx<'_>, el: &Element) -> Result<(), Error> {
+        if let Some(t) = emitters::top_level(cx, el)? {
+            let l = match t {
+                emitters::TopLevel::Light(l) => *l,
+                emitters::TopLevel::Directional {
+                    direction,
+                    irradiance,
+                } => {
+                    self.directional
+                        .push((self.scene_lights.len(), direction, irradiance));
+                    crate::scene::Light::Point(crate::scene::PointLight::isotropic(
+                        crate::math::Vec3::zeros(),
+                        irradiance,
+                    ))
+                }
+            };
+            if matches!(l, crate::scene::Light::Environment(_))
+                && self
+                    .scene_lights
+                    .iter()
+                    .any(|l| matches!(l, crate::scene::Light::Environment(_)))
+            {
+                return Err(el.err("a second environment emitter"));
+            }
+            self.scene_lights.push(l);
+        }
+        Ok(())
+    }
+
+    /// The lights that depend on the scene's bounds: the environment's
+    /// flux is bounded over the sphere holding the scene, and a directional
+    /// light is a far point light sized to it.
+    fn bound_lights(&mut self) {
+        // The environment's flux is bounded over the sphere holding the scene.
+        let bounds = self
+            .triangles
+            .iter()
+            .fold(crate::math::Aabb::EMPTY, |a, t| a.union(&t.bounds()));
+        let (center, radius) = if bounds.is_empty() {
+            (crate::math::Vec3::zeros(), 1.0)
+        } else {
+            (bounds.center(), (0.5 * bounds.diagonal()).max(1e-9))
+        };
+        for l in &mut self.scene_lights {
+            if let crate::scene::Light::Environment(e) = l {
+                e.radius = radius;
+            }
+        }
+        for &(i, direction, irradiance) in &self.directional {
+            self.scene_lights[i] = crate::scene::Light::Point(emitters::directional_light(
+                direction, irradiance, center, radius,
+            ));
+        }
+    }
+
     /// The material of bsdf `el` (converted once); `None` when skipped.
     fn bsdf(
         &mut self,
