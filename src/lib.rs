@@ -26,6 +26,7 @@ pub mod interval;
 pub mod math;
 pub mod render;
 pub mod scene;
+pub mod settings;
 pub mod solve;
 pub mod transport;
 pub mod tuples;

@@ -123,7 +123,7 @@ fn bad_inputs_exit_2_without_output() {
     assert_rejected(&[&good, "--threads", "0"], d, "threads");
     assert_rejected(&[&good, "--exposure", "nan"], d, "exposure");
     assert_rejected(&[&good, "--radius=-1"], d, "radius");
-    assert_rejected(&[&good, "--photons", "0"], d, "photon count");
+    assert_rejected(&[&good, "--photons", "0"], d, "--photons");
     assert_rejected(&[&good, "--chains", "TQ"], d, "chain");
     assert_rejected(&[&good, "--seconds", "0"], d, "seconds");
     assert_rejected(&[&good, "--seconds", "nan"], d, "seconds");
@@ -593,6 +593,17 @@ fn the_scene_files_integrator_table_sets_the_flags() {
         &["--splat", "--splat-depth", "3", "--tuples", "brute"],
     );
     assert_eq!(over, flags3);
+    // Every setting is a key: the splat's tolerance and the solve method,
+    // read as their flags are, reach the spec.
+    let (d3, keys) =
+        ring_with("\n[integrator]\nsplat_tolerance = 0.01\nsolve_method = \"full-path\"\n");
+    let p = d3.path().join("k.exr").display().to_string();
+    let o = pathcuts(&["render", &keys, "--size", "16x16", "--exr", &p]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let spec = pathcuts::render::output::read_exr_spec(Path::new(&p))
+        .unwrap()
+        .unwrap();
+    assert_eq!(spec["splat"]["tolerance"], 0.01);
     // A key that does not apply, with the flags' reason.
     let (d2, moot) = ring_with("\n[integrator]\ntuples = \"pathcuts\"\nphotons = 4096\n");
     assert_rejected(&[&moot], d2.path(), "--photons does not apply");

@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
+pub use crate::settings::{CostArg, MethodArg, SolverArg, StartArg, TupleMethod, VariantArg};
+
 /// pathcuts: deterministic specular caustics.
 #[derive(Debug, Parser)]
 #[command(name = "pathcuts", version, about, long_about = None)]
@@ -232,49 +234,6 @@ pub struct RenderArgs {
     /// direct light only); default: the scene file's `chains`.
     #[arg(long, value_delimiter = ',')]
     pub chains: Option<Vec<String>>,
-    /// How triangle tuples are found (default photons).
-    #[arg(long, value_enum)]
-    pub tuples: Option<TupleMethod>,
-    /// The bounding arithmetic of path cuts for `--tuples
-    /// pathcuts|hybrid|seeded` (default specialized: the specialised
-    /// operations and the critical and medium checks; plain: the talk's).
-    #[arg(long, value_enum)]
-    pub variant: Option<VariantArg>,
-    /// Photons per light and chain for `--tuples photons|hybrid|seeded`
-    /// (default 2^21: at 512x512, 4 spp, 2^20 is 1.2x slower on the sphere,
-    /// whose larger gather radius hands out more tuples, for no more energy).
-    #[arg(long)]
-    pub photons: Option<u64>,
-    /// Gather radius for `--tuples photons|hybrid|seeded` (scene units;
-    /// default: about 64 photons per gather).
-    #[arg(long)]
-    pub radius: Option<f64>,
-    /// At most the k nearest photons within the radius per gather (default
-    /// 128; 0: no cap).
-    #[arg(long)]
-    pub k: Option<usize>,
-    /// Steps of the photon walk for `--tuples photons` (default 4): where Newton,
-    /// started at a photon, converges with a vertex just outside its
-    /// triangle, move it to the triangle across that edge and solve again
-    /// (0: off).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
-    pub photon_walk: Option<u32>,
-    /// The cost function Newton drives to zero (default normalization-free).
-    #[arg(long, value_enum)]
-    pub cost: Option<CostArg>,
-    /// The least-squares solver of each Newton step (default auto).
-    #[arg(long, value_enum)]
-    pub solver: Option<SolverArg>,
-    /// How each start is solved: full-path Newton restarted by the walk
-    /// from the first vertex where it ends rejected (auto), either alone
-    /// (default auto).
-    #[arg(long, value_enum)]
-    pub solve_method: Option<MethodArg>,
-    /// Where Newton starts on a photon-found tuple: at the photon's
-    /// barycentrics, or at the solver's seed grid (the centroid (1/3, 1/3)),
-    /// the talk's start for comparing the costs (default photon).
-    #[arg(long, value_enum)]
-    pub newton_start: Option<StartArg>,
     /// Write per-stage counts and times as JSON here.
     #[arg(long)]
     pub stats: Option<PathBuf>,
@@ -311,17 +270,6 @@ pub struct RenderArgs {
     /// fixed seeds, so that a render is reproducible.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Adaptive refinement: after each pass, re-integrate the pixels off
-    /// the line through their neighbours (a second difference) over a
-    /// quadtree of cells down to 2^-L of a pixel side, splitting where a
-    /// cell is off the line through its neighbours (default 0: off).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=8))]
-    pub adaptive: Option<u32>,
-    /// The threshold of `--adaptive`: a value is off the line when a
-    /// channel's distance from it exceeds this times the largest value
-    /// plus a tenth of the image's mean (default 0.05).
-    #[arg(long, value_parser = parse_threshold)]
-    pub adaptive_threshold: Option<f64>,
     /// Integrate the caustics that the camera sees directly over each
     /// pixel from the light side (beams of light directions split until
     /// their image is at most `--splat-edge` pixels across) instead of at
@@ -336,45 +284,9 @@ pub struct RenderArgs {
     /// directly seen ones from the light side.
     #[arg(long)]
     pub gather: bool,
-    /// The widest image of a splatted beam, in pixels (default 0.5).
-    #[arg(long, value_parser = parse_edge)]
-    pub splat_edge: Option<f64>,
-    /// The splat's stopping rule without `--seconds`: sub-triangles whose
-    /// flux at stake is below this share of the image's mean caustic pixel
-    /// are completed by seeded photons instead of split (default 0.005).
-    #[arg(long, value_parser = parse_threshold)]
-    pub splat_tolerance: Option<f64>,
-    /// The most times a splatted root triangle is split (default 16: an
-    /// upper limit; the flux at stake decides).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=16))]
-    pub splat_depth: Option<u32>,
-}
-
-/// A beam width in pixels, in [1e-3, 1e3].
-fn parse_edge(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(t) if (1e-3..=1e3).contains(&t) => Ok(t),
-        _ => Err(format!(
-            "`{s}` is not a width in pixels between 0.001 and 1000"
-        )),
-    }
-}
-
-/// A positive, finite threshold.
-fn parse_threshold(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(t) if t.is_finite() && t > 0.0 => Ok(t),
-        _ => Err(format!("`{s}` is not a positive finite number")),
-    }
-}
-
-/// Newton's start on photon-found tuples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum StartArg {
-    /// The photon's barycentrics (hybrid finders fall back to the grid).
-    Photon,
-    /// The solver's seed grid (the centroid).
-    Grid,
+    /// The integrator's settings (also a TOML scene's `[integrator]` keys).
+    #[command(flatten)]
+    pub integrator: crate::settings::IntegratorSettings,
 }
 
 /// What `render --false-color` shows.
@@ -384,86 +296,6 @@ pub enum FalseColorArg {
     Iterations,
     /// Accepted solutions per camera sample.
     Solutions,
-}
-
-/// Tuple finders.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum TupleMethod {
-    /// Every tuple of candidate triangles that passes exact plane-side tests.
-    Brute,
-    /// Path cuts: a hierarchy traversal pruned by interval bounds.
-    Pathcuts,
-    /// Photon-traced tuples, solved from each photon's barycentrics.
-    Photons,
-    /// The union of photon tuples and path cuts (photon tuples solved from
-    /// their photon's barycentrics, the others from the seed grid).
-    Hybrid,
-    /// Path cuts, with the tuples photons also reached solved first and from
-    /// the photon's barycentrics.
-    Seeded,
-}
-
-/// Bounding arithmetic of path cuts (see `interval::Variant`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum VariantArg {
-    /// Plain intervals, as in the talk.
-    Plain,
-    /// Specialised interval operations.
-    Specialized,
-    /// Affine arithmetic.
-    Affine,
-    /// Cut when any of the three cuts.
-    Combined,
-    /// Specialised intervals plus barycentric subdivision of leaf tuples.
-    Refined,
-}
-
-impl VariantArg {
-    /// The library's variant.
-    pub fn variant(self) -> crate::interval::Variant {
-        match self {
-            VariantArg::Plain => crate::interval::Variant::Plain,
-            VariantArg::Specialized => crate::interval::Variant::Specialized,
-            VariantArg::Affine => crate::interval::Variant::Affine,
-            VariantArg::Combined => crate::interval::Variant::Combined,
-            VariantArg::Refined => crate::interval::Variant::Refined,
-        }
-    }
-}
-
-/// Cost functions (see `solve::Cost`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum CostArg {
-    /// The talk's normalization-free cost `w_t x (v_{i+1} - v_i)`.
-    NormalizationFree,
-    /// The Path Cuts cost `n_hat - h / |h|`.
-    PathCuts,
-}
-
-/// Solve methods (see `solve::Method`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum MethodArg {
-    /// Full-path Newton, restarted by the walk where it ends rejected.
-    Auto,
-    /// Full-path Newton only (the talk's solver).
-    FullPath,
-    /// The walk from the first vertex only (variable reduction).
-    Reduced,
-}
-
-/// Least-squares solvers (see `solve::LeastSquares`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum SolverArg {
-    /// QR up to three vertices, banded above.
-    Auto,
-    /// Householder QR.
-    Qr,
-    /// Normal equations with Cholesky.
-    NormalEquations,
-    /// SVD.
-    Svd,
-    /// Banded block-tridiagonal QR.
-    Banded,
 }
 
 /// `pathcuts info`.

@@ -110,7 +110,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
             l.rotate_points(seed);
         }
     }
-    let a = super::render_flags::with_scene_integrator(a, &scene.render.integrator)?;
+    let a = super::render_flags::with_scene_integrator(a, &scene.render);
     super::render_flags::refuse_with_part(&a)?;
     let chains = match (a.chains.as_deref(), a.max_specular) {
         (_, Some(k)) => crate::scene::chain::chains_up_to(k as usize, &scene.materials),
@@ -200,18 +200,22 @@ pub fn render(a: RenderArgs) -> Result<()> {
 /// The solver's settings from `--cost`, `--solver` and `--solve-method`.
 fn solve_options(a: &RenderArgs) -> crate::solve::SolveOptions {
     crate::solve::SolveOptions {
-        cost: match a.cost.unwrap_or(CostArg::NormalizationFree) {
+        cost: match a.integrator.cost.unwrap_or(CostArg::NormalizationFree) {
             CostArg::NormalizationFree => crate::solve::Cost::NormalizationFree,
             CostArg::PathCuts => crate::solve::Cost::PathCuts,
         },
-        solver: match a.solver.unwrap_or(SolverArg::Auto) {
+        solver: match a.integrator.solver.unwrap_or(SolverArg::Auto) {
             SolverArg::Auto => crate::solve::LeastSquares::Auto,
             SolverArg::Qr => crate::solve::LeastSquares::Qr,
             SolverArg::NormalEquations => crate::solve::LeastSquares::NormalEquations,
             SolverArg::Svd => crate::solve::LeastSquares::Svd,
             SolverArg::Banded => crate::solve::LeastSquares::Banded,
         },
-        method: match a.solve_method.unwrap_or(super::args::MethodArg::Auto) {
+        method: match a
+            .integrator
+            .solve_method
+            .unwrap_or(super::args::MethodArg::Auto)
+        {
             super::args::MethodArg::Auto => crate::solve::Method::Auto,
             super::args::MethodArg::FullPath => crate::solve::Method::FullPath,
             super::args::MethodArg::Reduced => crate::solve::Method::Reduced,
@@ -223,17 +227,29 @@ fn solve_options(a: &RenderArgs) -> crate::solve::SolveOptions {
 /// The tuple finder of `--tuples` and its flags, its photons drawn from
 /// `seed`'s stream ([`render::sampling::derive_seed`]).
 fn seeded_tuples(a: &RenderArgs, seed: u64) -> Result<render::caustics::TupleFinder> {
-    let start = match a.newton_start.unwrap_or(super::args::StartArg::Photon) {
+    let start = match a
+        .integrator
+        .newton_start
+        .unwrap_or(super::args::StartArg::Photon)
+    {
         super::args::StartArg::Photon => crate::tuples::NewtonStart::Photon,
         super::args::StartArg::Grid => crate::tuples::NewtonStart::Grid,
     };
+    let defaults = crate::tuples::PhotonOptions::default();
     let mut tuples = tuple_finder(
-        a.tuples.unwrap_or(TupleMethod::Photons),
-        a.variant.unwrap_or(super::args::VariantArg::Specialized),
-        a.photons.unwrap_or(1 << 21),
-        a.radius,
+        a.integrator.tuples.unwrap_or(TupleMethod::Photons),
+        a.integrator
+            .variant
+            .unwrap_or(super::args::VariantArg::Specialized),
+        a.integrator
+            .photons
+            .unwrap_or(crate::tuples::RENDER_PHOTONS),
+        a.integrator.radius,
         start,
-        (a.photon_walk.unwrap_or(4), a.k.unwrap_or(128)),
+        (
+            a.integrator.photon_walk.unwrap_or(defaults.walk),
+            a.integrator.k.map_or(defaults.k, |k| k as usize),
+        ),
     )?;
     match &mut tuples {
         render::caustics::TupleFinder::Photons(o) => {
@@ -321,18 +337,24 @@ fn render_options(
         // it has an edge (a fixed number of progressive passes and the
         // adaptive refinement integrate it themselves).
         direct_edges: ((a.seconds.is_some() || a.passes == 1)
-            && a.adaptive.unwrap_or(0) == 0
+            && a.integrator.adaptive.unwrap_or(0) == 0
             && !a.no_direct_light)
             .then(render::direct_edges::DirectEdges::default),
-        adaptive: (a.adaptive.unwrap_or(0) > 0).then_some(render::adaptive::Adaptive {
-            levels: a.adaptive.unwrap_or(0),
-            threshold: a.adaptive_threshold.unwrap_or(0.05),
+        adaptive: a.integrator.adaptive.filter(|&l| l > 0).map(|levels| {
+            let d = render::adaptive::Adaptive::default();
+            render::adaptive::Adaptive {
+                levels,
+                threshold: a.integrator.adaptive_threshold.unwrap_or(d.threshold),
+            }
         }),
-        splat: a.splat.then_some(render::splat::SplatOptions {
-            max_edge: a.splat_edge.unwrap_or(0.5),
-            max_depth: a.splat_depth.unwrap_or(16),
-            tolerance: a.splat_tolerance.unwrap_or(render::splat::TOLERANCE),
-            ..render::splat::SplatOptions::default()
+        splat: a.splat.then(|| {
+            let d = render::splat::SplatOptions::default();
+            render::splat::SplatOptions {
+                max_edge: a.integrator.splat_edge.unwrap_or(d.max_edge),
+                max_depth: a.integrator.splat_depth.unwrap_or(d.max_depth),
+                tolerance: a.integrator.splat_tolerance.unwrap_or(d.tolerance),
+                ..d
+            }
         }),
         part: a.part.unwrap_or_default(),
         ..RenderOptions::default()

@@ -6,45 +6,24 @@
 use super::args::{RenderArgs, TupleMethod};
 use crate::error::Error;
 use crate::scene::ChainType;
+use crate::settings::Applies;
 
 type Result<T> = std::result::Result<T, Error>;
 
 /// The render flags with those the command line leaves out taken from the
 /// scene file's `[integrator]` table (the command line wins).
-pub(crate) fn with_scene_integrator(
-    a: RenderArgs,
-    s: &crate::scene::IntegratorSettings,
-) -> Result<RenderArgs> {
-    fn pick<T: clap::ValueEnum + Clone>(
-        flag: Option<T>,
-        key: &Option<String>,
-    ) -> Result<Option<T>> {
-        match (flag, key) {
-            (Some(f), _) => Ok(Some(f)),
-            (None, Some(k)) => T::from_str(k, false)
-                .map(Some)
-                .map_err(|e| Error::Invalid(format!("[integrator]: {e}"))),
-            (None, None) => Ok(None),
-        }
-    }
-    Ok(RenderArgs {
+pub(crate) fn with_scene_integrator(a: RenderArgs, s: &crate::scene::RenderSettings) -> RenderArgs {
+    RenderArgs {
         splat: a.splat || (!a.gather && s.splat == Some(true)),
         gather: a.gather || (!a.splat && s.splat == Some(false)),
-        splat_edge: a.splat_edge.or(s.splat_edge),
-        splat_depth: a.splat_depth.or(s.splat_depth),
-        adaptive: a.adaptive.or(s.adaptive),
-        adaptive_threshold: a.adaptive_threshold.or(s.adaptive_threshold),
-        tuples: pick(a.tuples, &s.tuples)?,
-        variant: pick(a.variant, &s.variant)?,
-        photons: a.photons.or(s.photons),
-        radius: a.radius.or(s.radius),
-        k: a.k.or(s.k),
-        photon_walk: a.photon_walk.or(s.photon_walk),
-        cost: pick(a.cost, &s.cost)?,
-        solver: pick(a.solver, &s.solver)?,
-        newton_start: pick(a.newton_start, &s.newton_start)?,
+        integrator: a.integrator.or(&s.integrator),
         ..a
-    })
+    }
+}
+
+/// The flag of the setting `key`.
+fn flag(key: &str) -> String {
+    format!("--{}", key.replace('_', "-"))
 }
 
 /// Whether the render splats the directly seen caustics from the light
@@ -68,7 +47,7 @@ pub(crate) fn refuse_moot_flags(
             "{flag} does not apply: {why}; leave it out (of the command line or the scene's [integrator] table)"
         )))
     };
-    let finder = a.tuples.unwrap_or(TupleMethod::Photons);
+    let finder = a.integrator.tuples.unwrap_or(TupleMethod::Photons);
     let photons = matches!(
         finder,
         TupleMethod::Photons | TupleMethod::Hybrid | TupleMethod::Seeded
@@ -77,23 +56,16 @@ pub(crate) fn refuse_moot_flags(
         finder,
         TupleMethod::Pathcuts | TupleMethod::Hybrid | TupleMethod::Seeded
     );
-    // Flags of the gather (tuples, solver), by name and whether given.
-    let gather_flags = [
-        ("--tuples", a.tuples.is_some()),
-        ("--variant", a.variant.is_some()),
-        ("--photons", a.photons.is_some()),
-        ("--radius", a.radius.is_some()),
-        ("--k", a.k.is_some()),
-        ("--photon-walk", a.photon_walk.is_some()),
-        ("--newton-start", a.newton_start.is_some()),
-        ("--cost", a.cost.is_some()),
-        ("--solver", a.solver.is_some()),
-        ("--solve-method", a.solve_method.is_some()),
-    ];
-    let given = |list: &[(&'static str, bool)]| list.iter().find(|(_, g)| *g).map(|(f, _)| *f);
+    let adaptive = a.integrator.adaptive.unwrap_or(0) > 0;
+    // Each setting given, by what its declaration says it needs.
+    let needs = a.integrator.given_with_needs();
+    let gather_flag = needs
+        .iter()
+        .find(|(_, n)| n.contains(&Applies::Gather))
+        .map(|(k, _)| *k);
     if chains.is_empty() {
-        if let Some(f) = given(&gather_flags) {
-            return refuse(f, "the render has no caustic chains".into());
+        if let Some(k) = gather_flag {
+            return refuse(&flag(k), "the render has no caustic chains".into());
         }
         if a.splat {
             return refuse("--splat", "the render has no caustic chains".into());
@@ -109,56 +81,33 @@ pub(crate) fn refuse_moot_flags(
     }
     if splat
         && camera_depth == 0
-        && let Some(f) = given(&gather_flags)
+        && let Some(k) = gather_flag
     {
         return refuse(
-            f,
+            &flag(k),
             "with the light-side splat and no camera bounces (--camera-specular-depth 0) no camera sample gathers caustics"
                 .into(),
         );
     }
-    if !photons {
-        for (f, g) in [
-            ("--photons", a.photons.is_some()),
-            ("--radius", a.radius.is_some()),
-            ("--k", a.k.is_some()),
-            ("--photon-walk", a.photon_walk.is_some()),
-            ("--newton-start", a.newton_start.is_some()),
-        ] {
-            if g {
-                return refuse(
-                    f,
-                    format!("photon tuples are not used by --tuples {finder:?}").to_lowercase(),
-                );
+    for (key, needs) in &needs {
+        let why = needs.iter().find_map(|n| match n {
+            Applies::PhotonTuples if !photons => {
+                Some(format!("photon tuples are not used by --tuples {finder:?}").to_lowercase())
             }
-        }
-    }
-    if !bounds && a.variant.is_some() {
-        return refuse(
-            "--variant",
-            format!("path cuts are not used by --tuples {finder:?}").to_lowercase(),
-        );
-    }
-    if !splat {
-        for (f, g) in [
-            ("--splat-edge", a.splat_edge.is_some()),
-            ("--splat-depth", a.splat_depth.is_some()),
-            ("--splat-tolerance", a.splat_tolerance.is_some()),
-        ] {
-            if g {
-                return refuse(
-                    f,
-                    "it sets the light-side splat, which --gather (or --false-color) turns off"
-                        .into(),
-                );
+            Applies::PathCuts if !bounds => {
+                Some(format!("path cuts are not used by --tuples {finder:?}").to_lowercase())
             }
+            Applies::Splat if !splat => Some(
+                "it sets the light-side splat, which --gather (or --false-color) turns off".into(),
+            ),
+            Applies::Adaptive if !adaptive => {
+                Some("it sets adaptive refinement, which needs --adaptive L with L >= 1".into())
+            }
+            _ => None,
+        });
+        if let Some(why) = why {
+            return refuse(&flag(key), why);
         }
-    }
-    if a.adaptive.unwrap_or(0) == 0 && a.adaptive_threshold.is_some() {
-        return refuse(
-            "--adaptive-threshold",
-            "it sets adaptive refinement, which needs --adaptive L with L >= 1".into(),
-        );
     }
     if a.output.is_none() && a.exposure.is_some() {
         return refuse(
@@ -186,7 +135,7 @@ pub(crate) fn refuse_with_part(a: &RenderArgs) -> Result<()> {
             "a part's image is a share of the work, not a picture: leave out -o and give it to `pathcuts merge -o`",
         );
     }
-    if a.adaptive.unwrap_or(0) > 0 {
+    if a.integrator.adaptive.unwrap_or(0) > 0 {
         return refuse(
             "adaptive refinement compares pixels with neighbours that other parts render: leave out --adaptive",
         );

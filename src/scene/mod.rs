@@ -62,47 +62,13 @@ pub struct RenderSettings {
     /// Depth limit of the camera's own specular bounces.
     pub max_depth: u32,
     /// The integrator's settings the scene file gives (`[integrator]`).
-    pub integrator: IntegratorSettings,
+    pub integrator: crate::settings::IntegratorSettings,
+    /// `[integrator] splat`: the directly seen caustics splatted (`true`,
+    /// `render --splat`) or gathered (`false`, `--gather`).
+    pub splat: Option<bool>,
     /// Hide the emitters the camera sees directly (Mitsuba's integrators'
     /// `hide_emitters`); their reflections stay.
     pub hide_emitters: bool,
-}
-
-/// The integrator's settings a scene file may carry (TOML `[integrator]`),
-/// each named as the `render` flag it stands for; a flag on the command
-/// line overrides it, and one left out takes the flag's default. Names of
-/// choices (`tuples`, `variant`, `cost`, `solver`, `newton_start`) are the
-/// flags' values, checked when the file is read.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct IntegratorSettings {
-    /// `--splat`.
-    pub splat: Option<bool>,
-    /// `--splat-edge`.
-    pub splat_edge: Option<f64>,
-    /// `--splat-depth`.
-    pub splat_depth: Option<u32>,
-    /// `--adaptive`.
-    pub adaptive: Option<u32>,
-    /// `--adaptive-threshold`.
-    pub adaptive_threshold: Option<f64>,
-    /// `--tuples`.
-    pub tuples: Option<String>,
-    /// `--variant`.
-    pub variant: Option<String>,
-    /// `--photons`.
-    pub photons: Option<u64>,
-    /// `--radius`.
-    pub radius: Option<f64>,
-    /// `--k`.
-    pub k: Option<usize>,
-    /// `--photon-walk`.
-    pub photon_walk: Option<u32>,
-    /// `--cost`.
-    pub cost: Option<String>,
-    /// `--solver`.
-    pub solver: Option<String>,
-    /// `--newton-start`.
-    pub newton_start: Option<String>,
 }
 
 impl Default for RenderSettings {
@@ -112,7 +78,8 @@ impl Default for RenderSettings {
             chains_named: false,
             spp: 1,
             max_depth: 8,
-            integrator: IntegratorSettings::default(),
+            integrator: crate::settings::IntegratorSettings::default(),
+            splat: None,
             hide_emitters: false,
         }
     }

@@ -27,7 +27,7 @@ pub use brute::BruteForce;
 pub use hierarchy::SpecularHierarchy;
 pub use hybrid::{HybridCounters, HybridMode, HybridStats, HybridTuples};
 pub use path_cuts::{PathCutStats, PathCuts};
-pub use photons::{NewtonStart, PhotonOptions, PhotonStats, PhotonTuples};
+pub use photons::{NewtonStart, PhotonOptions, PhotonStats, PhotonTuples, RENDER_PHOTONS};
 pub use tile::TileTuples;
 pub use walk::Adjacency;
 

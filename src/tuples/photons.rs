@@ -275,6 +275,12 @@ pub struct PhotonOptions {
     pub walk: u32,
 }
 
+/// Photons per light and chain of a render's photon tuples (`render
+/// --photons`): at 512x512, 4 spp, 2^20 is 1.2x slower on the shipped
+/// sphere, whose larger gather radius hands out more tuples, for no more
+/// energy.
+pub const RENDER_PHOTONS: u64 = 1 << 21;
+
 impl Default for PhotonOptions {
     fn default() -> Self {
         PhotonOptions {

@@ -24,12 +24,13 @@
 //! max_depth = 8                    # camera specular depth, 0..=64; default 8
 //!
 //! [integrator]                     # optional; each key is the `render` flag of its name,
-//! splat = true                     # which overrides it; a key that does not apply to the
-//! adaptive = 4                     # render the others ask for is refused as the flag is
-//! tuples = "photons"               # brute | pathcuts | photons | hybrid | seeded
-//! photons = 2097152                # also: splat_edge, splat_depth, adaptive_threshold,
-//!                                  # variant, radius, k, photon_walk, cost, solver,
-//!                                  # newton_start
+//! splat = true                     # parsed as the flag is, which overrides it; a key that
+//! adaptive = 4                     # does not apply to the render the others ask for is
+//! tuples = "photons"               # refused as the flag is (`crate::settings`); splat =
+//! photons = 2097152                # true | false is --splat | --gather; also: variant,
+//!                                  # radius, k, photon_walk, cost, solver, solve_method,
+//!                                  # newton_start, adaptive_threshold, splat_edge,
+//!                                  # splat_tolerance, splat_depth
 //!
 //! [materials.floor]                # any number of named materials
 //! type = "diffuse"
@@ -103,9 +104,9 @@ use crate::error::Error;
 use crate::math::{Rgb, Vec3};
 use crate::scene::camera::CameraError;
 use crate::scene::{
-    AreaLight, Camera, ChainType, FovAxis, IntegratorSettings, Light, PointLight, RenderSettings,
-    Scene,
+    AreaLight, Camera, ChainType, FovAxis, Light, PointLight, RenderSettings, Scene,
 };
+use crate::settings::IntegratorSettings;
 
 /// The only version this loader reads.
 pub const VERSION: i64 = 1;
@@ -126,7 +127,7 @@ struct SceneDef {
     _version: serde::de::IgnoredAny,
     camera: Option<CameraDef>,
     render: Option<RenderDef>,
-    integrator: Option<IntegratorDef>,
+    integrator: Option<BTreeMap<Spanned<String>, Spanned<::toml::Value>>>,
     #[serde(default)]
     materials: BTreeMap<String, Spanned<MaterialDef>>,
     #[serde(default)]
@@ -152,25 +153,6 @@ struct RenderDef {
     chains: Option<Vec<Spanned<String>>>,
     spp: Option<Spanned<i64>>,
     max_depth: Option<Spanned<i64>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct IntegratorDef {
-    splat: Option<bool>,
-    splat_edge: Option<Spanned<f64>>,
-    splat_depth: Option<Spanned<i64>>,
-    adaptive: Option<Spanned<i64>>,
-    adaptive_threshold: Option<Spanned<f64>>,
-    tuples: Option<Spanned<String>>,
-    variant: Option<Spanned<String>>,
-    photons: Option<Spanned<i64>>,
-    radius: Option<Spanned<f64>>,
-    k: Option<Spanned<i64>>,
-    photon_walk: Option<Spanned<i64>>,
-    cost: Option<Spanned<String>>,
-    solver: Option<Spanned<String>>,
-    newton_start: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -263,7 +245,7 @@ pub fn parse_scene_str(text: &str, path: &Path) -> Result<Loaded, Error> {
         None => RenderSettings::default(),
     };
     if let Some(i) = &def.integrator {
-        render.integrator = integrator(&cx, i)?;
+        (render.integrator, render.splat) = integrator(&cx, i)?;
     }
 
     let mut materials = Vec::new();
@@ -508,77 +490,44 @@ fn render(cx: &Ctx<'_>, r: &RenderDef) -> Result<RenderSettings, Error> {
     Ok(out)
 }
 
-/// The `[integrator]` table: each key is checked as its `render` flag is.
-fn integrator(cx: &Ctx<'_>, d: &IntegratorDef) -> Result<IntegratorSettings, Error> {
-    let int =
-        |v: &Option<Spanned<i64>>, key: &str, lo: i64, hi: i64| -> Result<Option<i64>, Error> {
-            match v {
-                Some(s) if !(lo..=hi).contains(s.get_ref()) => Err(cx.err(
-                    s.span(),
-                    format!("[integrator] {key} {} is outside {lo}..={hi}", s.get_ref()),
-                )),
-                Some(s) => Ok(Some(*s.get_ref())),
-                None => Ok(None),
+/// The `[integrator]` table: each key is parsed by its `render` flag's
+/// parser ([`crate::settings`]), `splat` a boolean; an unknown key or a bad
+/// value is an error at its line.
+fn integrator(
+    cx: &Ctx<'_>,
+    table: &BTreeMap<Spanned<String>, Spanned<::toml::Value>>,
+) -> Result<(IntegratorSettings, Option<bool>), Error> {
+    let mut settings = IntegratorSettings::default();
+    let mut splat = None;
+    for (key, value) in table {
+        let at = |msg: String| cx.err(value.span(), format!("[integrator] {msg}"));
+        let text = match value.get_ref() {
+            ::toml::Value::String(s) => s.clone(),
+            ::toml::Value::Integer(i) => i.to_string(),
+            ::toml::Value::Float(f) => f.to_string(),
+            ::toml::Value::Boolean(b) if key.get_ref() == "splat" => {
+                splat = Some(*b);
+                continue;
+            }
+            v => {
+                return Err(at(format!(
+                    "{} = {v} is not a number or a name",
+                    key.get_ref()
+                )));
             }
         };
-    let real =
-        |v: &Option<Spanned<f64>>, key: &str, lo: f64, hi: f64| -> Result<Option<f64>, Error> {
-            match v {
-                Some(s)
-                    if !(s.get_ref().is_finite() && *s.get_ref() > lo && *s.get_ref() <= hi) =>
-                {
-                    Err(cx.err(
-                        s.span(),
-                        format!("[integrator] {key} {} must be in ({lo}, {hi}]", s.get_ref()),
-                    ))
-                }
-                Some(s) => Ok(Some(*s.get_ref())),
-                None => Ok(None),
-            }
-        };
-    let choice =
-        |v: &Option<Spanned<String>>, key: &str, names: &[&str]| -> Result<Option<String>, Error> {
-            match v {
-                Some(s) if !names.contains(&s.get_ref().as_str()) => Err(cx.err(
-                    s.span(),
-                    format!(
-                        "[integrator] {key} '{}' is not one of {}",
-                        s.get_ref(),
-                        names.join(", ")
-                    ),
-                )),
-                Some(s) => Ok(Some(s.get_ref().clone())),
-                None => Ok(None),
-            }
-        };
-    Ok(IntegratorSettings {
-        splat: d.splat,
-        splat_edge: real(&d.splat_edge, "splat_edge", 0.0, 1e3)?,
-        splat_depth: int(&d.splat_depth, "splat_depth", 0, 16)?.map(|v| v as u32),
-        adaptive: int(&d.adaptive, "adaptive", 0, 8)?.map(|v| v as u32),
-        adaptive_threshold: real(&d.adaptive_threshold, "adaptive_threshold", 0.0, f64::MAX)?,
-        tuples: choice(
-            &d.tuples,
-            "tuples",
-            &["brute", "pathcuts", "photons", "hybrid", "seeded"],
-        )?,
-        variant: choice(
-            &d.variant,
-            "variant",
-            &["plain", "specialized", "affine", "combined", "refined"],
-        )?,
-        photons: int(&d.photons, "photons", 1, 1 << 32)?.map(|v| v as u64),
-        radius: real(&d.radius, "radius", 0.0, f64::MAX)?,
-        k: int(&d.k, "k", 0, 1 << 20)?.map(|v| v as usize),
-        photon_walk: int(&d.photon_walk, "photon_walk", 0, 64)?.map(|v| v as u32),
-        cost: choice(&d.cost, "cost", &["normalization-free", "path-cuts"])?,
-        solver: choice(
-            &d.solver,
-            "solver",
-            &["auto", "qr", "normal-equations", "svd", "banded"],
-        )?,
-        newton_start: choice(&d.newton_start, "newton_start", &["photon", "grid"])?,
-    })
+        if key.get_ref() == "splat" {
+            return Err(at(format!("splat = {text} must be true or false")));
+        }
+        let one = IntegratorSettings::parse_key(key.get_ref(), &text).map_err(|e| {
+            cx.err(
+                key.span().start..value.span().end,
+                format!("[integrator] {e}"),
+            )
+        })?;
+        settings = one.or(&settings);
+    }
+    Ok((settings, splat))
 }
 
 fn transform(cx: &Ctx<'_>, ops: &[Spanned<TransformOp>]) -> Result<Transform, Error> {
