@@ -164,12 +164,7 @@ mod tests {
                 let c = Vec3::new(rnd(), rnd(), rnd());
                 let e = |r: &mut dyn FnMut() -> f64| Vec3::new(r(), r(), r()) * 0.05;
                 let (a, b) = (e(&mut rnd), e(&mut rnd));
-                Triangle {
-                    p: [c, c + a, c + b],
-                    n: [Vec3::z(); 3],
-                    material: 0,
-                    mesh: 0,
-                }
+                Triangle::facing_z([c, c + a, c + b])
             })
             .collect()
     }

@@ -451,15 +451,6 @@ pub fn projected_solid_angle(o: Vec3, n: Vec3, p: &[Vec3; 3]) -> Float {
 mod tests {
     use super::*;
 
-    fn tri(p: [Vec3; 3]) -> Triangle {
-        Triangle {
-            p,
-            n: [Vec3::z(); 3],
-            material: 0,
-            mesh: 0,
-        }
-    }
-
     #[test]
     fn projected_solid_angle_against_brute_force() {
         // A triangle in front of, across and behind the lobe's plane:
@@ -618,7 +609,7 @@ mod tests {
         );
         let l = AreaLight::new(
             "r".into(),
-            vec![tri([a, b, c]), tri([a, c, d])],
+            vec![Triangle::facing_z([a, b, c]), Triangle::facing_z([a, c, d])],
             Rgb::splat(3.0),
             16,
         );

@@ -146,15 +146,6 @@ mod tests {
     use super::*;
     use crate::scene::AreaLight;
 
-    fn tri(p: [Vec3; 3]) -> Triangle {
-        Triangle {
-            p,
-            n: [Vec3::z(); 3],
-            material: 0,
-            mesh: 0,
-        }
-    }
-
     #[test]
     fn ball_points_project_uniformly_onto_every_disc() {
         // Projected along any axis, a uniform disc: the share within radius
@@ -206,7 +197,7 @@ mod tests {
             Vec3::new(1.0, 1.0, 0.0),
             Vec3::new(0.0, 1.0, 0.0),
         );
-        let tris = [tri([a, b, c]), tri([a, c, d])];
+        let tris = [Triangle::facing_z([a, b, c]), Triangle::facing_z([a, c, d])];
         let pts = stratified_points(&tris, 64, [0.0; 2]);
         assert_eq!(pts.len(), 64);
         // Each triangle gets half; every point inside the square.
@@ -233,7 +224,7 @@ mod tests {
             Vec3::new(2.0, 1.0, 0.0),
             Vec3::new(0.0, 1.0, 0.0),
         );
-        let tris = [tri([a, b, c]), tri([a, c, d])];
+        let tris = [Triangle::facing_z([a, b, c]), Triangle::facing_z([a, c, d])];
         let n = 4000;
         let mut mean = [Vec3::zeros(); 4];
         let mut left = [0usize; 4];

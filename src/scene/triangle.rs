@@ -23,6 +23,18 @@ pub struct Triangle {
 }
 
 impl Triangle {
+    /// A triangle at `p` of material 0 in mesh 0 whose vertex normals are
+    /// `+z` (for tests).
+    #[cfg(test)]
+    pub(crate) fn facing_z(p: [Vec3; 3]) -> Self {
+        Triangle {
+            p,
+            n: [Vec3::z(); 3],
+            material: 0,
+            mesh: 0,
+        }
+    }
+
     /// The box of the three vertices.
     pub fn bounds(&self) -> Aabb {
         Aabb::from_points(&self.p)
