@@ -253,7 +253,7 @@ pub struct RenderArgs {
     /// closed room, where the light tracer takes the diffuse
     /// interreflection too, as many as a pilot predicts for an image noise
     /// of relMSE 1e-3, at most 1,024 per pixel; under --seconds the trace
-    /// runs for 15% of the budget instead; 0: none).
+    /// runs for 30% of the budget instead; 0: none).
     #[arg(long, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 36)))]
     pub indirect_photons: Option<u64>,
     /// The seed of the indirect light's paths and photons (default fixed):

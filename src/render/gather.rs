@@ -52,7 +52,8 @@ impl<'w, 's> Gather<'w, 's> {
     }
 
     /// The share of `schedule`'s budget to leave to the passes after the
-    /// splat: [`splat::CAMERA_SHARE`] where they gather caustics or refine
+    /// splat: [`splat::PATHS_SHARE`] where they trace the indirect light's
+    /// paths, [`splat::CAMERA_SHARE`] where they gather caustics or refine
     /// pixels (their error falls with each pass), else the time of the
     /// passes of direct light that [`Gather::direct_reserve`] asks for, at
     /// most `CAMERA_SHARE`. `CAMERA_SHARE` without a budget.
@@ -60,6 +61,9 @@ impl<'w, 's> Gather<'w, 's> {
         let Some(t) = schedule.seconds.filter(|&t| t > 0.0) else {
             return splat::CAMERA_SHARE;
         };
+        if self.passes_trace_paths() {
+            return splat::PATHS_SHARE;
+        }
         if self.passes_gather() {
             return splat::CAMERA_SHARE;
         }
@@ -115,6 +119,12 @@ impl<'w, 's> Gather<'w, 's> {
             pass_error,
             passes: needed.max(splat::DIRECT_PASSES),
         })
+    }
+
+    /// True when the camera's passes trace paths for the indirect light
+    /// (their error, most often the image's, falls with each pass).
+    fn passes_trace_paths(&self) -> bool {
+        self.options.indirect.is_some_and(|i| i.paths > 0)
     }
 
     /// True when the camera's passes gather caustics or refine pixels

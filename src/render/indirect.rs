@@ -185,8 +185,10 @@ impl Indirect {
     /// The share of a time budget the splat leaves to the light trace of
     /// the caustics that reflect on, with the camera's passes' share; the
     /// trace runs for what the budget has left after the splat less the
-    /// passes' share (chosen, not tuned).
-    pub const SHARE: Float = 0.15;
+    /// passes' share (chosen with [`crate::render::splat::PATHS_SHARE`] on
+    /// the field tuning set: with 0.3 of it the water's relMSE at 4 s fell
+    /// 2.9x from 0.15's).
+    pub const SHARE: Float = 0.3;
     /// The same share when the light trace takes the diffuse class too
     /// (chosen, not tuned).
     pub const SHARE_DIFFUSE: Float = 0.5;

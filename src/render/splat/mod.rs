@@ -268,6 +268,20 @@ pub const TAIL_SHARE: Float = 0.2;
 /// pass), and the most left to passes of direct light alone, which keep
 /// the time of the passes [`DIRECT_ERROR`] asks for.
 pub const CAMERA_SHARE: Float = 0.15;
+/// The share of a budget left to the camera's passes where they trace
+/// paths for the indirect light (their noise is most often the image's).
+/// Chosen with [`crate::render::indirect::Indirect::SHARE`] on the field
+/// tuning set (`bench/field --set tuning --budgets 4,16 --no-mitsuba`;
+/// slab 5k, ball 2k, water 8k, ring 1k), net relMSE at 4 s and 16 s:
+/// (paths, light trace) = (0.15, 0.15), the shares before: slab
+/// 1.21e-3 / 3.29e-4, ball 2.33e-4 / 3.98e-5, water 5.85e-2 / 1.33e-2,
+/// ring 3.1e-5 / < 2.6e-5; (0.3, 0.3): 6.39e-4 / 1.50e-4, 8.5e-5 / <
+/// 1.5e-5, 2.01e-2 / 5.04e-3, 1.05e-3 / < 2.6e-5 (kept: the worst ratio to
+/// Mitsuba, the water's, up 2.6x to 2.9x, at the ring's cost at 4 s);
+/// (0.4, 0.3), (0.3, 0.45), (0.5, 0.15), (0.4, 0.15), (0.3, 0.15) did
+/// worse on the water or the ring; at (0.7, 0.15) the splat, left 15%,
+/// broke down (the ring's relMSE 15).
+pub const PATHS_SHARE: Float = 0.3;
 /// The fewest passes of direct light alone that a budget keeps time for
 /// after the splat (see [`DIRECT_ERROR`] for more): the second is slack
 /// for the completion's estimated time. With the edge pixels integrated
