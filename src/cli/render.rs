@@ -392,10 +392,9 @@ fn indirect_settings(
             seed,
         )),
         diffuse: render::indirect::DiffuseBy::Auto,
-        // (A count given is traced as given.)
-        noise: a
-            .indirect_photons
-            .is_none()
+        // (A count given is traced as given; under a budget the trace
+        // runs for its share of the time, so no pilot counts photons.)
+        noise: (a.indirect_photons.is_none() && a.seconds.is_none())
             .then_some(render::indirect::Indirect::NOISE),
     })
 }

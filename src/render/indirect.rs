@@ -80,7 +80,8 @@ pub struct Indirect {
     /// is then the image's), the relMSE its image aims for: [`resolve`]
     /// raises [`Indirect::photons`] to the count a pilot predicts for it
     /// (at most [`Indirect::MAX_PHOTONS_PER_PIXEL`] per pixel). `None`:
-    /// `photons` exactly.
+    /// `photons` exactly (the command line's choice under a time budget,
+    /// where the trace runs for its share of the time instead).
     pub noise: Option<Float>,
 }
 
