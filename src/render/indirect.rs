@@ -35,8 +35,10 @@
 //! The path tracer: `L_indirect(x_1) = int albedo/pi L(x_2 -> x_1) cos dw`,
 //! with `x_2` reached through any specular vertices, and at each later
 //! diffuse point `x_k` the direct light `L_direct(x_k)` plus the same
-//! integral again. Each path leaves `x_k` in a cosine-distributed direction
-//! ([`crate::transport::diffuse::bounce`]: the factor is the albedo),
+//! integral again. Each path leaves `x_k` in a direction drawn from the
+//! cosine lobe mixed with the cones of the specular objects
+//! ([`super::guide`]: the factor is at most twice the albedo; the cosine
+//! lobe alone, factor the albedo, in a scene without specular objects),
 //! picks each specular branch by its Fresnel weight (the factor is then
 //! `(n_i/n_t)^2` on refraction, one on reflection, the conductor's
 //! reflectance), adds its throughput times `L_direct` at every diffuse
@@ -326,8 +328,11 @@ fn path(
         let u = [rng.uniform(), rng.uniform()];
         let bounced = if at.glossy {
             super::glossy::sample(world, &at, [u[0], u[1], rng.uniform()])
-        } else {
+        } else if world.guide.is_empty() {
             transport::diffuse::bounce(at.ng, at.ns, at.wo, at.albedo, Carried::Radiance, u)
+        } else {
+            let u = [u[0], u[1], rng.uniform()];
+            world.guide.bounce(at.hit.p, at.ng, at.ns, at.albedo, u)
         };
         let Some((dir, w)) = bounced else {
             break;

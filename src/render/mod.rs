@@ -17,6 +17,7 @@ pub mod false_color;
 pub mod film;
 pub mod gather;
 pub mod glossy;
+pub mod guide;
 pub mod indirect;
 pub mod integrator;
 pub mod integrators;

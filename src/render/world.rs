@@ -109,6 +109,9 @@ pub struct World<'a> {
     pub albedo_ratios: Option<Vec<Rgb>>,
     /// The area emitters, for camera paths to see ([`super::emitters`]).
     pub emitters: super::emitters::Emitters,
+    /// The specular objects' clusters the camera paths' diffuse bounces
+    /// are guided towards ([`super::guide`]).
+    pub guide: super::guide::Guide,
     /// The render's seed (`--seed`; 0, the default, keeps every seeded
     /// estimator's fixed seed): the census, the splat's photons and the
     /// direct light's samples derive theirs from it
@@ -128,6 +131,7 @@ impl<'a> World<'a> {
             lights: scene.point_lights().copied().collect(),
             albedo_ratios: None,
             emitters: super::emitters::Emitters::new(scene),
+            guide: super::guide::Guide::new(scene),
             seed: 0,
         };
         world.albedo_ratios = super::albedo::ratios(&world);

@@ -283,6 +283,13 @@ impl Material {
         }
     }
 
+    /// True for a surface whose light is all specular or glossy, with no
+    /// diffuse base: smooth and rough conductors and dielectrics, mirrors
+    /// (what [`crate::render::guide`] aims diffuse bounces at).
+    pub fn is_specular_surface(&self) -> bool {
+        !matches!(self, Material::Diffuse { .. } | Material::Plastic { .. })
+    }
+
     /// True when the material can reflect specularly (R).
     pub fn can_reflect(&self) -> bool {
         self.is_specular()
