@@ -56,6 +56,7 @@ fn path_traced_halves(scene: &Scene, paths: u32, spp: u32, max_vertices: u32) ->
                 max_vertices,
                 seed,
                 diffuse: indirect::DiffuseBy::Paths,
+                reflected: indirect::ReflectedBy::Photons,
                 noise: None,
             },
             spp,
@@ -247,7 +248,9 @@ fn indirect_light_is_thread_independent() {
         max_vertices: 5,
         seed: 3,
         diffuse: indirect::DiffuseBy::Auto,
-        // (The pilot that chooses the photons is the same on any threads.)
+        reflected: indirect::ReflectedBy::Auto,
+        // (The pilots that choose the photons and the estimators are the
+        // same on any threads.)
         noise: Some(Indirect::NOISE),
     }));
     let run = |threads, o: &RenderOptions| {
@@ -286,6 +289,7 @@ fn the_pilot_picks_photons_in_a_closed_box_and_paths_in_the_open() {
         max_vertices: 7,
         seed: Indirect::SEED,
         diffuse: indirect::DiffuseBy::Auto,
+        reflected: indirect::ReflectedBy::Auto,
         noise: None,
     };
     for (name, res, want) in [
@@ -297,4 +301,72 @@ fn the_pilot_picks_photons_in_a_closed_box_and_paths_in_the_open() {
         let got = indirect::resolve(&world, &settings(64 * 64)).diffuse;
         assert_eq!(got, want, "{name}");
     }
+}
+
+/// Under water seen from below, the floor's light is all caustic and much
+/// of it lands again after a reflection off the water's underside: the
+/// pilot gives that class, seen directly, to the camera's paths through
+/// the caustic map, and the default render still agrees with the light
+/// tracer of every path (each class once) within the two noises, to 1%.
+#[test]
+fn under_water_the_caustics_that_reflect_on_come_from_the_map_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = pathcuts::scene::generate::field("water", Some(800), 5).unwrap();
+    pathcuts::scene::generate::write(&g, dir.path()).unwrap();
+    let scene = dir.path().join(format!("{}.toml", g.name));
+    let run = common::pathcuts_ok;
+    let path = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
+    let s = scene.to_str().unwrap();
+    let render = |seed: &str, out: &str| {
+        run(&[
+            "render",
+            s,
+            "--size",
+            "32x32",
+            "--camera-specular-depth",
+            "0",
+            "--indirect-paths",
+            "256",
+            "--indirect-seed",
+            seed,
+            "--exr",
+            &path(out),
+            "--stats",
+            &path(&format!("{out}.json")),
+        ]);
+        let stats: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path(&format!("{out}.json"))).unwrap())
+                .unwrap();
+        assert_eq!(stats["indirect_reflected"], "map", "{stats}");
+        assert_eq!(stats["indirect_photons"], 0);
+    };
+    render("1", "a.exr");
+    render("2", "b.exr");
+    let r = run(&[
+        "reference",
+        s,
+        "--size",
+        "32x32",
+        "--photons",
+        "4000000",
+        "--halves",
+        "--json",
+        "--exr",
+        &path("reference.exr"),
+    ]);
+    let stats: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let noise = stats["noise"].as_f64().unwrap();
+    let load =
+        |f: &str| pathcuts::render::output::read_exr(std::path::Path::new(&path(f))).unwrap();
+    let (a, b, reference) = (load("a.exr"), load("b.exr"), load("reference.exr"));
+    let own = compare(&a, &b, 0.0).unwrap().relmse / 2.0;
+    let m = compare(&a, &reference, 0.0).unwrap();
+    eprintln!(
+        "water 32x32: relMSE {:.3e} against noises {noise:.3e} (reference) + {own:.3e} (render), bias {:+.3}%",
+        m.relmse,
+        100.0 * m.bias
+    );
+    let bound = 1.5 * (noise + own);
+    assert!(m.relmse < bound, "relMSE {} bound {bound}", m.relmse);
+    assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
 }

@@ -392,6 +392,7 @@ fn indirect_settings(
             seed,
         )),
         diffuse: render::indirect::DiffuseBy::Auto,
+        reflected: render::indirect::ReflectedBy::Auto,
         // (A count given is traced as given; under a budget the trace
         // runs for its share of the time, so no pilot counts photons.)
         noise: (a.indirect_photons.is_none() && a.seconds.is_none())

@@ -65,25 +65,42 @@ pub(super) fn print(stats: &render::RenderStats, (w, h): (u32, u32), spp: u32) {
         );
     }
     if let Some(d) = stats.indirect_diffuse {
-        eprintln!(
-            "indirect light: {} photons per light light-traced ({}); diffuse interreflection seen directly by {}",
-            stats.indirect_photons,
-            if d == render::indirect::DiffuseBy::Photons {
-                "every landing after a diffuse vertex, seen directly"
-            } else {
-                "caustics that reflect on diffusely, seen directly"
-            },
-            if d == render::indirect::DiffuseBy::Photons {
+        use render::indirect::{DiffuseBy, ReflectedBy};
+        let mapped = stats.indirect_reflected == Some(ReflectedBy::Map);
+        let traced = if d == DiffuseBy::Photons {
+            "every landing after a diffuse vertex, seen directly"
+        } else if mapped {
+            "none"
+        } else {
+            "caustics that reflect on diffusely, seen directly"
+        };
+        let by = |photons: bool| {
+            if photons {
                 "the light tracer"
             } else {
                 "the camera's paths"
+            }
+        };
+        eprintln!(
+            "indirect light: {} photons per light light-traced ({traced}); seen directly, diffuse interreflection by {}, caustics that reflect on by {}",
+            stats.indirect_photons,
+            by(d == DiffuseBy::Photons),
+            if mapped {
+                "the camera's paths through the caustic map"
+            } else {
+                by(true)
             }
         );
     }
     if stats.caustic_map_photons > 0 {
         eprintln!(
-            "indirect light behind camera bounces: a caustic photon map of {} landings (caustics that reflect on diffusely)",
-            stats.caustic_map_photons
+            "caustic photon map: {} landings (caustics that reflect on diffusely, {})",
+            stats.caustic_map_photons,
+            if stats.indirect_reflected == Some(render::indirect::ReflectedBy::Map) {
+                "seen directly and behind camera bounces"
+            } else {
+                "behind camera bounces"
+            }
         );
     }
     if let Some(u) = &stats.ungathered {
@@ -139,6 +156,7 @@ pub(super) fn write_stats(
         "indirect_photons": stats.indirect_photons,
         "caustic_map_photons": stats.caustic_map_photons,
         "indirect_diffuse": stats.indirect_diffuse,
+        "indirect_reflected": stats.indirect_reflected,
         "stage_share": shares.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
         "stage_thread_seconds": {
             "tiles": stats.tile_ns as f64 * 1e-9,

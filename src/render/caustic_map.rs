@@ -2,12 +2,14 @@
 //! specular vertices first lands on a diffuse surface, for the indirect
 //! light of the points the camera sees only behind its own specular
 //! bounces (`L S+ D (S|D)* D S+ E`: a caustic that lands, reflects on
-//! diffusely, and is seen through glass or water).
+//! diffusely, and is seen through glass or water), and of the points seen
+//! directly where a pilot finds it less noisy than the light tracer's
+//! landings ([`super::indirect::ReflectedBy::Map`]).
 //!
-//! No other estimator of the render carries that class: the light tracer
-//! connects its later landings to the camera only where the camera sees
-//! them directly, and the camera's paths meet a point light, and a small
-//! emitter behind water, never or hardly ever. Here each camera path from
+//! No other estimator of the render carries the first class: the light
+//! tracer connects its later landings to the camera only where the camera
+//! sees them directly, and the camera's paths meet a point light, and a
+//! small emitter behind water, never or hardly ever. Here each camera path from
 //! such a point adds, at each later diffuse vertex `x_k` it reaches, the
 //! radiance reflected there from the map (Jensen 1996, "Global
 //! illumination using photon maps", eq. 6, with the `k` nearest photons):
@@ -75,7 +77,9 @@ pub(crate) fn wanted(world: &World, options: &super::RenderOptions) -> Option<(u
         .as_ref()
         .is_some_and(|c| !c.chains.is_empty());
     let needed = options.caustic_map.is_none()
-        && options.path.max_depth > 0
+        && (options.path.max_depth > 0
+            || (i.diffuse != super::indirect::DiffuseBy::Photons
+                && i.reflected != super::indirect::ReflectedBy::Photons))
         && i.paths > 0
         && i.photons > 0
         && i.max_vertices >= 3

@@ -29,8 +29,11 @@
 //!   specular objects and splatted at each landing after their first
 //!   diffuse vertex ([`super::reference::LaterLandings::LightSpecular`],
 //!   [`Indirect::photons`] per light), for the points the camera sees
-//!   directly; those seen only behind the camera's own bounces are not
-//!   rendered.
+//!   directly, or, where two pilots predict it less noisy
+//!   ([`resolve_reflected`]: under water seen from below), the camera's
+//!   paths adding the caustic photon map's radiance at each diffuse
+//!   vertex after the first ([`ReflectedBy`]); behind the camera's own
+//!   bounces the map always takes them.
 //!
 //! The path tracer: `L_indirect(x_1) = int albedo/pi L(x_2 -> x_1) cos dw`,
 //! with `x_2` reached through any specular vertices, and at each later
@@ -78,6 +81,10 @@ pub struct Indirect {
     /// Which estimator takes the indirect light whose vertex next to the
     /// light is diffuse at the points the camera sees directly.
     pub diffuse: DiffuseBy,
+    /// Which estimator takes the caustics that land and reflect on at
+    /// the points the camera sees directly, where the camera's paths take
+    /// the diffuse class.
+    pub reflected: ReflectedBy,
     /// Where the light tracer takes that class (a closed room, whose noise
     /// is then the image's), the relMSE its image aims for: [`resolve`]
     /// raises [`Indirect::photons`] to the count a pilot predicts for it
@@ -99,6 +106,23 @@ pub enum DiffuseBy {
     Paths,
     /// The light tracer (with the caustics that reflect on).
     Photons,
+}
+
+/// The estimator of the caustics that land and reflect on (a vertex next
+/// to the light specular, two or more diffuse ones) at the diffuse points
+/// the camera sees directly, where the camera's paths take the diffuse
+/// class (behind the camera's own bounces the caustic map always takes
+/// them).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReflectedBy {
+    /// Decided per scene by a pilot of each ([`resolve_reflected`]).
+    Auto,
+    /// The light tracer's later landings, connected to the camera.
+    Photons,
+    /// The camera's paths, adding the caustic map's radiance at each
+    /// diffuse vertex after the first ([`super::caustic_map`]).
+    Map,
 }
 
 /// Photons per light of [`resolve`]'s pilot (16 batches).
@@ -154,6 +178,83 @@ pub fn resolve(world: &World, settings: &Indirect) -> Indirect {
         ..*settings
     }
 }
+
+/// The light tracer's side of [`resolve_reflected`]'s comparison.
+pub struct ReflectedPilot {
+    /// The light trace's predicted relMSE at the default photons
+    /// ([`Indirect::default_photons`]).
+    pub traced: Float,
+    /// The pilot of the whole light-traced image (the denominators).
+    pub whole: super::film::Film,
+}
+
+/// The light tracer's pilot of the caustics that land and reflect on
+/// ([`super::noise_pilot::light_trace_relmse`], fixed seeds), where
+/// [`ReflectedBy::Auto`] is to be decided and the camera's paths take the
+/// diffuse class.
+pub fn reflected_pilot(world: &World, settings: &Indirect) -> Option<ReflectedPilot> {
+    let wanted = settings.reflected == ReflectedBy::Auto
+        && settings.diffuse == DiffuseBy::Paths
+        && settings.paths > 0
+        && settings.photons > 0;
+    wanted.then(|| {
+        let later = super::reference::LaterLandings::LightSpecular;
+        let (r, whole) = super::noise_pilot::light_trace_relmse(world, settings, later);
+        let cam = &world.scene.camera;
+        let photons = Indirect::default_photons(u64::from(cam.width) * u64::from(cam.height));
+        ReflectedPilot {
+            traced: r / photons as Float,
+            whole,
+        }
+    })
+}
+
+/// Below this predicted relMSE of the light tracer's caustics that land
+/// and reflect on ([`ReflectedPilot::traced`]), a tenth of
+/// [`Indirect::NOISE`], the light tracer keeps them without a look at
+/// the map's (whose photons are then not traced).
+pub const REFLECTED_FLOOR: Float = 1e-4;
+
+/// `settings` with [`ReflectedBy::Auto`] decided, given the light tracer's
+/// `pilot`: the caustic map of `options` where its estimate at the
+/// default [`Indirect::PATHS`] paths per pixel, its cost weighed by
+/// [`MAP_COST`], has the lower predicted relMSE
+/// ([`super::noise_pilot::map_paths_relmse`], fixed seeds); else (no map)
+/// the light tracer. The counts are the converged default's, so that a
+/// time budget renders with the estimator it does.
+pub fn resolve_reflected(
+    world: &World,
+    options: &super::RenderOptions,
+    settings: &Indirect,
+    pilot: &ReflectedPilot,
+) -> Indirect {
+    if settings.reflected != ReflectedBy::Auto {
+        return *settings;
+    }
+    let reflected = match options.caustic_map.as_deref() {
+        Some(map) => {
+            let mapped =
+                super::noise_pilot::map_paths_relmse(world, options, settings, map, &pilot.whole);
+            if mapped * MAP_COST / Float::from(Indirect::PATHS) < pilot.traced {
+                ReflectedBy::Map
+            } else {
+                ReflectedBy::Photons
+            }
+        }
+        None => ReflectedBy::Photons,
+    };
+    Indirect {
+        reflected,
+        ..*settings
+    }
+}
+
+/// How much more a relMSE point of the caustic map's estimate costs than
+/// one of the light tracer's, at the default counts ([`resolve_reflected`]):
+/// on the tuning slab, 64 paths per pixel with the map's lookups took 7.6
+/// s more than the light trace of 64 photons per pixel (0.7 s), on the
+/// water 3.6 s more.
+pub const MAP_COST: Float = 8.0;
 
 /// Landings per pixel per path from which the light tracer takes the
 /// diffuse class. On the committed box (64 x 64) 52 landings per pixel (262k
@@ -287,34 +388,47 @@ pub fn path_traced(
     }
     // Behind the camera's bounces the caustics that land and reflect on
     // come from the map (the light tracer's reach the points seen directly,
-    // along paths with no glossy vertex).
-    let diffuse_map = dp.depth > 0 || dp.glossy;
+    // along paths with no glossy vertex, unless the map takes them there
+    // too).
+    let adds = Adds {
+        map,
+        diffuse_map: dp.depth > 0 || dp.glossy || settings.reflected == ReflectedBy::Map,
+        direct: true,
+    };
     for _ in 0..settings.paths {
-        sum += path(
-            world,
-            dp,
-            used,
-            settings.max_vertices,
-            map,
-            diffuse_map,
-            &mut rng,
-        );
+        sum += path(world, dp, used, settings.max_vertices, adds, &mut rng);
     }
     sum / settings.paths as Float
 }
 
+/// What a path adds at the diffuse points it reaches.
+#[derive(Clone, Copy)]
+pub(crate) struct Adds<'m> {
+    /// The caustic map, for the caustics that land and reflect on.
+    pub map: Option<&'m CausticMap>,
+    /// Whether the map's radiance is added at diffuse points too (else at
+    /// glossy ones alone, and at any past a glossy vertex).
+    pub diffuse_map: bool,
+    /// Whether the direct light is added (off: the map's radiance alone).
+    pub direct: bool,
+}
+
 /// One path from `dp` (its `used` vertices so far): the sum of its
 /// throughput times the direct light at each diffuse point it reaches,
-/// and the caustic radiance of `map` there.
-fn path(
+/// and the caustic radiance of the map there, as `adds` says.
+pub(crate) fn path(
     world: &World,
     dp: &DiffusePoint,
     mut used: u32,
     max: u32,
-    map: Option<&CausticMap>,
-    mut diffuse_map: bool,
+    adds: Adds<'_>,
     rng: &mut Pcg32,
 ) -> Rgb {
+    let Adds {
+        map,
+        mut diffuse_map,
+        direct,
+    } = adds;
     let mut at = *dp;
     let mut beta = Rgb::ONE;
     let mut sum = Rgb::ZERO;
@@ -405,7 +519,9 @@ fn path(
         let Some(next) = next else {
             break;
         };
-        sum += beta * integrator::direct_light(world, &next);
+        if direct {
+            sum += beta * integrator::direct_light(world, &next);
+        }
         // (A caustic photon has a specular vertex: none fits a path
         // without one left.)
         // (Past a glossy vertex the light tracer's landings do not reach.)

@@ -189,6 +189,9 @@ pub struct RenderStats {
     /// The estimator that took the indirect light whose vertex next to the
     /// light is diffuse, at the points seen directly ([`indirect::resolve`]).
     pub indirect_diffuse: Option<indirect::DiffuseBy>,
+    /// Which estimator took the caustics that land and reflect on, seen
+    /// directly.
+    pub indirect_reflected: Option<indirect::ReflectedBy>,
 }
 
 /// The chains the gather behind the camera's specular bounces does not
@@ -339,6 +342,7 @@ pub fn render_scheduled(
         stats.splat = splat_stats.splat;
     }
     stats.indirect_diffuse = options.indirect.map(|i| i.diffuse);
+    stats.indirect_reflected = options.indirect.map(|i| i.reflected);
     finish(&film, &mut stats, schedule);
     (film, stats)
 }
@@ -360,12 +364,46 @@ fn prepare<'o>(
         options.to_mut().indirect = Some(indirect::resolve(world, &i));
     }
     let replays_setup = schedule.until.is_some_and(|u| u.setup);
+    // The caustics that land and reflect on: the light tracer keeps them
+    // where its pilot finds them faint (or there is none), else the map is
+    // built for a pilot of its own.
+    let pilot = options
+        .indirect
+        .and_then(|i| indirect::reflected_pilot(world, &i));
+    if let Some(i) = options
+        .indirect
+        .filter(|i| i.reflected == indirect::ReflectedBy::Auto)
+        .filter(|_| {
+            pilot
+                .as_ref()
+                .is_none_or(|p| p.traced <= indirect::REFLECTED_FLOOR)
+        })
+    {
+        options.to_mut().indirect = Some(indirect::Indirect {
+            reflected: indirect::ReflectedBy::Photons,
+            ..i
+        });
+    }
     if let Some((photons, seed, max_vertices)) =
         caustic_map::wanted(world, &options).filter(|_| !replays_setup)
     {
         let stop = || schedule.interrupted();
         let map = caustic_map::CausticMap::build_until(world, photons, seed, max_vertices, &stop);
         options.to_mut().caustic_map = map.map(Arc::new);
+    }
+    if let (Some(i), Some(pilot)) = (
+        options
+            .indirect
+            .filter(|i| i.reflected == indirect::ReflectedBy::Auto),
+        &pilot,
+    ) {
+        let i = indirect::resolve_reflected(world, &options, &i, pilot);
+        let options = options.to_mut();
+        options.indirect = Some(i);
+        // (Built for the pilot alone: no path looks the map up.)
+        if i.reflected == indirect::ReflectedBy::Photons && options.path.max_depth == 0 {
+            options.caustic_map = None;
+        }
     }
     options
 }
@@ -387,7 +425,8 @@ fn traced_indirect(world: &World, options: &RenderOptions) -> (Option<indirect::
         .is_some_and(|c| !c.chains.is_empty());
     let traced = options.indirect.filter(|i| {
         let diffuse = i.diffuse == indirect::DiffuseBy::Photons;
-        i.photons > 0 && (diffuse || (specular && chains))
+        let reflected = i.reflected != indirect::ReflectedBy::Map;
+        i.photons > 0 && (diffuse || (specular && chains && reflected))
     });
     let share = traced.map_or(0.0, |i| {
         if i.diffuse == indirect::DiffuseBy::Photons {

@@ -39,26 +39,155 @@ const BLOCKS: u32 = 8;
 /// `settings.seed`, every batch of them: the same count for any thread
 /// count and part.
 pub fn photons_for(world: &World, settings: &Indirect, target: Float) -> u64 {
-    let pilot = |seed: u64, chains: Option<Vec<crate::scene::ChainType>>| {
+    let (r, _) = light_trace_relmse(world, settings, LaterLandings::All);
+    if !(r.is_finite() && target > 0.0) {
+        return 0;
+    }
+    (r / target).ceil().min(u64::MAX as Float) as u64
+}
+
+/// The estimated relMSE of a light trace of one photon per light that
+/// splats the `later` landings (no first landing after a specular
+/// vertex: the caustics' estimators take those), relative to the whole
+/// image; `N` photons have `1 / N` of it. With it, the pilot of the whole
+/// light-traced image the denominators are taken from.
+pub fn light_trace_relmse(
+    world: &World,
+    settings: &Indirect,
+    later: LaterLandings,
+) -> (Float, Film) {
+    let pilot = |seed: u64, chains: Option<Vec<crate::scene::ChainType>>, later| {
         let options = ReferenceOptions {
             photons: PILOT,
             seed,
             chains,
-            later: LaterLandings::All,
+            later,
             max_depth: settings.max_vertices.saturating_sub(1),
             ..Default::default()
         };
         reference::light_trace(world, &options, &|_| {}).0
     };
     let seed = settings.seed ^ 0x6e01_5e00;
-    let a = pilot(seed, Some(Vec::new()));
-    let b = pilot(seed ^ 0x9e37_79b9_7f4a_7c15, Some(Vec::new()));
-    let whole = pilot(seed ^ 0x2545_f491_4f6c_dd1d, None);
+    let a = pilot(seed, Some(Vec::new()), later);
+    let b = pilot(seed ^ 0x9e37_79b9_7f4a_7c15, Some(Vec::new()), later);
+    let whole = pilot(seed ^ 0x2545_f491_4f6c_dd1d, None, LaterLandings::All);
     let r = relmse_per_photon(&a, &b, &whole) * PILOT as Float;
-    if !(r.is_finite() && target > 0.0) {
-        return 0;
+    (r, whole)
+}
+
+/// Pixels along each side of the grid of [`map_paths_relmse`]'s pilot.
+const GRID: u32 = 32;
+
+/// Camera samples per pilot pixel of [`map_paths_relmse`].
+const SAMPLES: u32 = 16;
+
+/// The estimated relMSE of the caustic map's estimate of the caustics
+/// that land and reflect on at the points the camera sees directly, for
+/// one camera path per pixel (`n` paths have `1 / n` of it), relative to
+/// the whole image `whole` (block means, as [`light_trace_relmse`]'s): per
+/// pixel of a [`GRID`]-square grid, the variance of [`SAMPLES`] camera
+/// samples each with one path that adds the map's radiance alone
+/// ([`super::indirect::path`]), over the block mean squared plus the
+/// offset of relMSE. The paths' streams are seeded from the points, so the
+/// estimate is the same for any thread count.
+pub fn map_paths_relmse(
+    world: &World,
+    options: &super::RenderOptions,
+    settings: &Indirect,
+    map: &super::caustic_map::CausticMap,
+    whole: &Film,
+) -> Float {
+    use rayon::prelude::*;
+    let cam = &world.scene.camera;
+    let (w, h) = (cam.width, cam.height);
+    let (gx, gy) = (GRID.min(w), GRID.min(h));
+    if gx == 0 || gy == 0 {
+        return 0.0;
     }
-    (r / target).ceil().min(u64::MAX as Float) as u64
+    let means = block_means(whole);
+    let path = super::integrator::PathSettings {
+        emitters: false,
+        ..options.path
+    };
+    let adds = super::indirect::Adds {
+        map: Some(map),
+        diffuse_map: true,
+        direct: false,
+    };
+    let sample = |x: Float, y: Float| {
+        let ray = cam.ray(x, y);
+        super::integrator::radiance(world, &ray, &path, &mut |dp| {
+            let used = dp.depth + 1;
+            if dp.depth > 0 || dp.glossy || used >= settings.max_vertices {
+                return crate::math::Rgb::ZERO;
+            }
+            let (seed, stream) = super::indirect::stream_of(dp, settings.seed ^ 0x3a9f_11c0);
+            let mut rng = crate::math::Pcg32::new(seed, stream);
+            super::indirect::path(world, dp, used, settings.max_vertices, adds, &mut rng)
+        })
+    };
+    let terms: Vec<Float> = (0..gx * gy)
+        .into_par_iter()
+        .map(|i| {
+            let x = (i % gx) * w / gx + w / gx / 2;
+            let y = (i / gx) * h / gy + h / gy / 2;
+            let values: Vec<[Float; 3]> = (0..SAMPLES)
+                .map(|k| {
+                    let (dx, dy) = super::sampling::pixel_sample(k, SAMPLES);
+                    sample(Float::from(x) + dx, Float::from(y) + dy).0
+                })
+                .collect();
+            let mu = means[block_index(x, y, w, h)];
+            (0..3)
+                .map(|c| {
+                    let n = Float::from(SAMPLES);
+                    let m = values.iter().map(|v| v[c]).sum::<Float>() / n;
+                    let var = values.iter().map(|v| (v[c] - m).powi(2)).sum::<Float>() / (n - 1.0);
+                    var / (mu[c] * mu[c] + super::compare::RELMSE_OFFSET)
+                })
+                .sum::<Float>()
+                / 3.0
+        })
+        .collect();
+    terms.iter().sum::<Float>() / terms.len() as Float
+}
+
+/// The span `[lo, hi)` of block `i` of `n` over `len` pixels.
+fn span(i: u32, n: u32, len: u32) -> (u32, u32) {
+    (i * len / n, (i + 1) * len / n)
+}
+
+/// The block of pixel `(x, y)` in [`block_means`]' order.
+fn block_index(x: u32, y: u32, w: u32, h: u32) -> usize {
+    let (nx, ny) = (BLOCKS.min(w), BLOCKS.min(h));
+    let bx = (0..nx).find(|&b| x < span(b, nx, w).1).unwrap_or(nx - 1);
+    let by = (0..ny).find(|&b| y < span(b, ny, h).1).unwrap_or(ny - 1);
+    (by * nx + bx) as usize
+}
+
+/// The mean of each block of `f` (row by row of blocks).
+fn block_means(f: &Film) -> Vec<[Float; 3]> {
+    let (w, h) = (f.width, f.height);
+    let (nx, ny) = (BLOCKS.min(w), BLOCKS.min(h));
+    let mut out = Vec::new();
+    for by in 0..ny {
+        for bx in 0..nx {
+            let (x0, x1) = span(bx, nx, w);
+            let (y0, y1) = span(by, ny, h);
+            let n = Float::from((x1 - x0) * (y1 - y0));
+            let mut m = [0.0; 3];
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    let p = f.get(x, y);
+                    for (c, m) in m.iter_mut().enumerate() {
+                        *m += p.0[c];
+                    }
+                }
+            }
+            out.push(m.map(|v| v / n));
+        }
+    }
+    out
 }
 
 /// `r(P)` of the module's equation: the estimated relMSE of an image of
@@ -70,30 +199,18 @@ fn relmse_per_photon(a: &Film, b: &Film, whole: &Film) -> Float {
     if pixels == 0.0 {
         return 0.0;
     }
+    let (nx, ny) = (BLOCKS.min(w), BLOCKS.min(h));
+    let (ma, mb, mu) = (block_means(a), block_means(b), block_means(whole));
     let mut sum = 0.0;
-    for by in 0..BLOCKS.min(h) {
-        for bx in 0..BLOCKS.min(w) {
-            // Block `(bx, by)`: pixels [x0, x1) x [y0, y1).
-            let span = |i: u32, n: u32, len: u32| (i * len / n, (i + 1) * len / n);
-            let (x0, x1) = span(bx, BLOCKS.min(w), w);
-            let (y0, y1) = span(by, BLOCKS.min(h), h);
+    for by in 0..ny {
+        for bx in 0..nx {
+            let (x0, x1) = span(bx, nx, w);
+            let (y0, y1) = span(by, ny, h);
             let n = Float::from((x1 - x0) * (y1 - y0));
-            let mean = |f: &Film| {
-                let mut m = [0.0; 3];
-                for y in y0..y1 {
-                    for x in x0..x1 {
-                        let p = f.get(x, y);
-                        for (c, m) in m.iter_mut().enumerate() {
-                            *m += p.0[c];
-                        }
-                    }
-                }
-                m.map(|v| v / n)
-            };
-            let (ma, mb, mu) = (mean(a), mean(b), mean(whole));
+            let i = (by * nx + bx) as usize;
             for c in 0..3 {
                 // (Weighted by the block's share n / pixels of the image.)
-                sum += n / pixels * n * super::compare::relmse_term(ma[c], mb[c], mu[c]);
+                sum += n / pixels * n * super::compare::relmse_term(ma[i][c], mb[i][c], mu[i][c]);
             }
         }
     }
