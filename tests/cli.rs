@@ -595,8 +595,9 @@ fn the_scene_files_integrator_table_sets_the_flags() {
     assert_eq!(over, flags3);
     // Every setting is a key: the splat's tolerance and the solve method,
     // read as their flags are, reach the spec.
-    let (d3, keys) =
-        ring_with("\n[integrator]\nsplat_tolerance = 0.01\nsolve_method = \"full-path\"\n");
+    let (d3, keys) = ring_with(
+        "\n[integrator]\nsplat_tolerance = 0.01\nsolve_method = \"full-path\"\nindirect_paths = 3\nindirect_seed = 9\n",
+    );
     let p = d3.path().join("k.exr").display().to_string();
     let o = pathcuts(&["render", &keys, "--size", "16x16", "--exr", &p]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -604,6 +605,8 @@ fn the_scene_files_integrator_table_sets_the_flags() {
         .unwrap()
         .unwrap();
     assert_eq!(spec["splat"]["tolerance"], 0.01);
+    assert_eq!(spec["indirect"]["paths"], 3);
+    assert_eq!(spec["indirect"]["seed"], 9);
     // A key that does not apply, with the flags' reason.
     let (d2, moot) = ring_with("\n[integrator]\ntuples = \"pathcuts\"\nphotons = 4096\n");
     assert_rejected(&[&moot], d2.path(), "--photons does not apply");
@@ -613,6 +616,7 @@ fn the_scene_files_integrator_table_sets_the_flags() {
         ("\n[integrator]\ntuples = \"fast\"\n", "ring.toml:40"),
         ("\n[integrator]\nsplat_depth = 17\n", "ring.toml:40"),
         ("\n[integrator]\nphotons = 0\n", "ring.toml:40"),
+        ("\n[integrator]\nindirect_paths = -1\n", "ring.toml:40"),
     ] {
         let (d, p) = ring_with(extra);
         assert_rejected(&[&p], d.path(), want);

@@ -240,27 +240,6 @@ pub struct RenderArgs {
     /// Leave out direct light (caustics only, as `reference --chains` renders).
     #[arg(long)]
     pub no_direct_light: bool,
-    /// Paths traced from each diffuse point the camera reaches for its
-    /// indirect light whose vertex next to the light is diffuse (diffuse
-    /// interreflection; next-event estimation at each diffuse vertex;
-    /// default 64; 0: none).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=65536))]
-    pub indirect_paths: Option<u32>,
-    /// Photons per light light-traced, aimed at the specular objects, for
-    /// the indirect light whose vertex next to the light is specular (a
-    /// caustic that reflects on diffusely), at the diffuse points the
-    /// camera sees directly (default 64 per pixel, 2^22 at 256x256; in a
-    /// closed room, where the light tracer takes the diffuse
-    /// interreflection too, as many as a pilot predicts for an image noise
-    /// of relMSE 1e-3, at most 1,024 per pixel; under --seconds the trace
-    /// runs for 30% of the budget instead; 0: none).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 36)))]
-    pub indirect_photons: Option<u64>,
-    /// The seed of the indirect light's paths and photons (default fixed):
-    /// renders with two seeds are independent estimates of it, for its
-    /// noise.
-    #[arg(long)]
-    pub indirect_seed: Option<u64>,
     /// The seed of every seeded estimator: the census, the splat's and the
     /// gather's photons, the direct light's samples of area lights and the
     /// environment, the indirect light (unless --indirect-seed), the

@@ -369,33 +369,43 @@ fn indirect_settings(
     seed: u64,
 ) -> Option<render::indirect::Indirect> {
     let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
-    (a.indirect_paths.map_or(!a.no_direct_light, |n| n > 0)
-        || a.indirect_photons.map_or(!a.no_direct_light, |n| n > 0))
+    (a.integrator
+        .indirect_paths
+        .map_or(!a.no_direct_light, |n| n > 0)
+        || a.integrator
+            .indirect_photons
+            .map_or(!a.no_direct_light, |n| n > 0))
     .then(|| render::indirect::Indirect {
-        paths: a.indirect_paths.unwrap_or(if a.no_direct_light {
+        paths: a.integrator.indirect_paths.unwrap_or(if a.no_direct_light {
             0
         } else if a.seconds.is_some() || a.passes > 1 {
             render::indirect::Indirect::PATHS_PER_PASS
         } else {
             render::indirect::Indirect::PATHS
         }),
-        photons: a.indirect_photons.unwrap_or(if a.no_direct_light {
-            0
-        } else {
-            render::indirect::Indirect::default_photons(pixels)
-        }),
+        photons: a
+            .integrator
+            .indirect_photons
+            .unwrap_or(if a.no_direct_light {
+                0
+            } else {
+                render::indirect::Indirect::default_photons(pixels)
+            }),
         // Mitsuba's max_depth - 1: the specular vertices of the
         // longest chain plus its diffuse one.
         max_vertices: a.max_depth.unwrap_or(scene.render.max_depth) + 1,
-        seed: a.indirect_seed.unwrap_or(render::sampling::derive_seed(
-            render::indirect::Indirect::SEED,
-            seed,
-        )),
+        seed: a
+            .integrator
+            .indirect_seed
+            .unwrap_or(render::sampling::derive_seed(
+                render::indirect::Indirect::SEED,
+                seed,
+            )),
         diffuse: render::indirect::DiffuseBy::Auto,
         reflected: render::indirect::ReflectedBy::Auto,
         // (A count given is traced as given; under a budget the trace
         // runs for its share of the time, so no pilot counts photons.)
-        noise: (a.indirect_photons.is_none() && a.seconds.is_none())
+        noise: (a.integrator.indirect_photons.is_none() && a.seconds.is_none())
             .then_some(render::indirect::Indirect::NOISE),
     })
 }

@@ -71,9 +71,10 @@ pub(crate) fn refuse_moot_flags(
             return refuse("--splat", "the render has no caustic chains".into());
         }
     }
-    let no_photons = a.indirect_photons == Some(0);
-    let no_paths = a.indirect_paths == Some(0) || (a.no_direct_light && a.indirect_paths.is_none());
-    if a.indirect_seed.is_some() && no_photons && no_paths {
+    let no_photons = a.integrator.indirect_photons == Some(0);
+    let no_paths = a.integrator.indirect_paths == Some(0)
+        || (a.no_direct_light && a.integrator.indirect_paths.is_none());
+    if a.integrator.indirect_seed.is_some() && no_photons && no_paths {
         return refuse(
             "--indirect-seed",
             "the render has no indirect light (no paths and no photons)".into(),
