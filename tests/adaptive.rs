@@ -34,7 +34,7 @@ fn options(scene: &Scene, spp: u32, adaptive: Option<Adaptive>) -> RenderOptions
                 ..Default::default()
             }),
         }),
-        path: render::integrator::PathSettings {
+        path: render::camera_paths::PathSettings {
             max_depth: 0,
             ..Default::default()
         },

@@ -258,7 +258,7 @@ fn an_area_lights_caustic_matches_the_light_tracer() {
     let splat = RenderOptions {
         spp: 1,
         splat: Some(SplatOptions::default()),
-        path: render::integrator::PathSettings {
+        path: render::camera_paths::PathSettings {
             max_depth: 0,
             ..Default::default()
         },

@@ -8,8 +8,8 @@
 
 use pathcuts::math::{Float, Ray, Rgb, Vec3};
 use pathcuts::render::World;
+use pathcuts::render::camera_paths::DiffusePoint;
 use pathcuts::render::caustic_map::CausticMap;
-use pathcuts::render::integrator::DiffusePoint;
 use pathcuts::scene::Scene;
 
 mod common;

@@ -21,8 +21,8 @@
 
 use pathcuts::contribution::{fresnel, geometric, implicit};
 use pathcuts::math::{Float, Pcg32, Rgb, Vec3};
+use pathcuts::render::camera_paths::DiffusePoint;
 use pathcuts::render::caustics::{CausticSettings, CausticStats, Caustics, TupleFinder};
-use pathcuts::render::integrator::DiffusePoint;
 use pathcuts::render::world::{SurfaceHit, World};
 use pathcuts::scene::{
     Camera, ChainType, FovAxis, Light, Material, Mesh, PointLight, RenderSettings, Scene, Triangle,

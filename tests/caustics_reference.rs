@@ -157,7 +157,7 @@ fn direct_light_matches_the_light_tracer() {
         spp: 64,
         caustics: None,
         direct_light: true,
-        path: render::integrator::PathSettings {
+        path: render::camera_paths::PathSettings {
             max_depth: 0,
             ..Default::default()
         },

@@ -7,7 +7,7 @@
 mod common;
 
 use pathcuts::math::{Float, Ray, Rgb, Vec3};
-use pathcuts::render::integrator::{DiffusePoint, direct_light};
+use pathcuts::render::camera_paths::{DiffusePoint, direct_light};
 use pathcuts::render::{World, glossy};
 use pathcuts::transport::glossy as lobe;
 

@@ -12,9 +12,9 @@
 mod common;
 
 use pathcuts::math::Float;
+use pathcuts::render::camera_paths::{self, PathSettings};
 use pathcuts::render::compare::compare;
 use pathcuts::render::indirect::{self, Indirect};
-use pathcuts::render::integrator::{self, PathSettings};
 use pathcuts::render::reference::{LaterLandings, ReferenceOptions, light_trace_halves};
 use pathcuts::render::{Film, World, sampling};
 use pathcuts::scene::Scene;
@@ -35,7 +35,7 @@ fn path_traced(scene: &Scene, settings: &Indirect, spp: u32) -> Film {
             for s in 0..spp {
                 let (dx, dy) = sampling::pixel_sample(s, spp);
                 let ray = cam.ray(x as Float + dx, y as Float + dy);
-                sum += integrator::radiance(&world, &ray, &path, &mut |dp| {
+                sum += camera_paths::radiance(&world, &ray, &path, &mut |dp| {
                     indirect::path_traced(&world, dp, settings, None)
                 });
             }

@@ -26,7 +26,7 @@ fn options(chains: &[ChainType], splat: Option<SplatOptions>, max_depth: u32) ->
         }),
         direct_light: false,
         splat,
-        path: render::integrator::PathSettings {
+        path: render::camera_paths::PathSettings {
             max_depth,
             ..Default::default()
         },

@@ -5,7 +5,7 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
 use crate::render::caustics::{CausticSettings, CausticStats, Caustics};
-use crate::render::{World, integrator};
+use crate::render::{World, camera_paths};
 use crate::scene::ChainType;
 use crate::solve::{Problem, SolveOptions, SolveStats};
 
@@ -35,11 +35,11 @@ fn numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>> {
 fn diffuse_point(world: &World, i: u32, j: u32) -> Option<Vec3> {
     let ray = world.scene.camera.ray(i as f64 + 0.5, j as f64 + 0.5);
     let mut seen = None;
-    let settings = integrator::PathSettings {
+    let settings = camera_paths::PathSettings {
         max_depth: 0,
         ..Default::default()
     };
-    integrator::radiance(world, &ray, &settings, &mut |dp| {
+    camera_paths::radiance(world, &ray, &settings, &mut |dp| {
         seen = Some(dp.hit.p);
         crate::math::Rgb::ZERO
     });

@@ -38,7 +38,7 @@ use rayon::prelude::*;
 use crate::math::{Float, Rgb, Vec3};
 use crate::scene::Interaction;
 
-use super::integrator::DiffusePoint;
+use super::camera_paths::DiffusePoint;
 use super::reference::{self, ReferenceOptions};
 use super::world::World;
 

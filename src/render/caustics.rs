@@ -15,7 +15,7 @@ use crate::tuples::{
     SpecularHierarchy, TileTuples,
 };
 
-use super::integrator::DiffusePoint;
+use super::camera_paths::DiffusePoint;
 use super::world::World;
 
 /// A candidate tuple (global triangle ids, light side first) and, when

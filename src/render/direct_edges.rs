@@ -21,7 +21,7 @@
 
 use crate::math::{Float, Rgb};
 
-use super::{RenderOptions, World, gather, integrator};
+use super::{RenderOptions, World, camera_paths, gather};
 
 /// Settings of the edge integration.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,7 +51,7 @@ impl Default for DirectEdges {
 /// `(x, y)` (pixel units), after the camera's own specular bounces.
 fn direct_at(world: &World, options: &RenderOptions, (x, y): (Float, Float)) -> Rgb {
     let ray = world.scene.camera.ray(x, y);
-    integrator::radiance(world, &ray, &options.seen_path(), &mut |dp| {
+    camera_paths::radiance(world, &ray, &options.seen_path(), &mut |dp| {
         gather::direct(world, options, dp)
     })
 }

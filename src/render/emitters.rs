@@ -26,7 +26,7 @@ use crate::bvh::Bvh;
 use crate::math::{Float, Frame, Pcg32, Ray, Rgb, Vec3};
 use crate::scene::{AreaLight, Environment, Light, Scene, Triangle};
 
-use super::integrator::DiffusePoint;
+use super::camera_paths::DiffusePoint;
 use super::sampling::{sobol_02, uniform_cone};
 use super::world::World;
 

@@ -32,7 +32,7 @@ use crate::math::{Float, Frame, Pcg32, Rgb, Vec3};
 use crate::scene::{Light, Material};
 use crate::transport::glossy::{self, Lobe};
 
-use super::integrator::DiffusePoint;
+use super::camera_paths::DiffusePoint;
 use super::sampling::sobol_02;
 use super::world::World;
 

@@ -7,6 +7,7 @@
 pub mod adaptive;
 pub mod albedo;
 pub mod branching;
+pub mod camera_paths;
 pub mod caustic_map;
 pub mod caustics;
 pub mod compare;
@@ -15,22 +16,19 @@ pub mod emitters;
 pub mod exact;
 pub mod false_color;
 pub mod film;
-pub mod gather;
 pub mod glossy;
 pub mod guide;
-pub mod indirect;
-pub mod integrator;
 pub mod integrators;
 pub mod light_paths;
 pub mod noise_pilot;
 pub mod output;
 pub mod parts;
-pub mod reference;
 pub mod sampling;
 pub mod schedule;
 pub mod spec;
-pub mod splat;
 pub mod world;
+
+pub use integrators::{gather, indirect, reference, splat};
 
 pub use exact::ExactFilm;
 pub use film::Film;
@@ -41,8 +39,8 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use crate::math::{Float, Rgb};
+use camera_paths::PathSettings;
 pub use false_color::{CountImage, FalseColor};
-use integrator::PathSettings;
 
 /// Options of one render.
 #[derive(Clone, Debug)]
@@ -99,7 +97,7 @@ pub struct RenderOptions {
 impl RenderOptions {
     /// True when the camera samples gather caustics at `dp`: everywhere
     /// without [`RenderOptions::splat`], else only behind specular bounces.
-    pub(crate) fn gathers_at(&self, dp: &integrator::DiffusePoint) -> bool {
+    pub(crate) fn gathers_at(&self, dp: &camera_paths::DiffusePoint) -> bool {
         self.splat.is_none() || dp.depth > 0
     }
 

@@ -105,7 +105,7 @@ pub fn map_paths_relmse(
         return 0.0;
     }
     let means = block_means(whole);
-    let path = super::integrator::PathSettings {
+    let path = super::camera_paths::PathSettings {
         emitters: false,
         ..options.path
     };
@@ -116,7 +116,7 @@ pub fn map_paths_relmse(
     };
     let sample = |x: Float, y: Float| {
         let ray = cam.ray(x, y);
-        super::integrator::radiance(world, &ray, &path, &mut |dp| {
+        super::camera_paths::radiance(world, &ray, &path, &mut |dp| {
             let used = dp.depth + 1;
             if dp.depth > 0 || dp.glossy || used >= settings.max_vertices {
                 return crate::math::Rgb::ZERO;

@@ -40,7 +40,7 @@ pub fn caustics_only(scene: &Scene, photons: u64) -> pathcuts::render::RenderOpt
             }),
         }),
         direct_light: false,
-        path: render::integrator::PathSettings {
+        path: render::camera_paths::PathSettings {
             max_depth: 0,
             ..Default::default()
         },
@@ -83,7 +83,7 @@ pub fn direct_irradiance(
     let hit = world.intersect(&ray).unwrap();
     assert!((hit.p - x).norm() < 1e-9, "{:?} vs {x:?}", hit.p);
     let fc = hit.facing(ray.dir);
-    let dp = pathcuts::render::integrator::DiffusePoint {
+    let dp = pathcuts::render::camera_paths::DiffusePoint {
         hit,
         wo: -fc.d,
         ng: fc.ng,
@@ -92,7 +92,7 @@ pub fn direct_irradiance(
         depth: 0,
         glossy: false,
     };
-    pathcuts::render::integrator::direct_light(world, &dp).0[0] * std::f64::consts::PI
+    pathcuts::render::camera_paths::direct_light(world, &dp).0[0] * std::f64::consts::PI
 }
 
 /// The scene of the Mitsuba XML `xml`, written as `s.xml` into a folder

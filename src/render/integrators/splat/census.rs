@@ -20,8 +20,8 @@ use rayon::prelude::*;
 use crate::math::{Aabb, Float, Frame, Pcg32, Ray};
 use crate::scene::{ChainType, Interaction};
 
-use super::super::light_paths::{emission_cone, splat, trace_photon};
-use super::super::world::World;
+use crate::render::light_paths::{emission_cone, splat, trace_photon};
+use crate::render::world::World;
 
 /// The least share of the caustics' image a chain brings to be integrated
 /// by beams. Tuned on the tuning scenes of BENCHMARKS.md ("The default

@@ -21,8 +21,8 @@ use rayon::prelude::*;
 use crate::math::{Float, Vec3};
 use crate::scene::Camera;
 
-use super::super::world::World;
 use super::coverage::{area, cells};
+use crate::render::world::World;
 
 /// Probes per side of a mixed pixel.
 pub(super) const SUB: u32 = 4;

@@ -2,6 +2,13 @@
 //! tracing of caustics (Watt 1990), deterministic, error-driven and
 //! anytime, with an unbiased tail.
 //!
+//! | parameter (flag, `[integrator]` key) | default | meaning |
+//! |---|---|---|
+//! | `splat_edge` | 0.5 | widest image of a splatted beam, pixels ([`SplatOptions::max_edge`]) |
+//! | `splat_tolerance` | 0.005 | without a budget, the stake below which an open beam is completed by photons ([`TOLERANCE`]) |
+//! | `splat_depth` | 16 | most splits of a root triangle ([`SplatOptions::max_depth`]) |
+//! | `--seconds` | none | the budget: rounds stop when the splat's share ([`CAMERA_SHARE`], [`PATHS_SHARE`]) is spent |
+//!
 //! A pixel's value is the integral of the radiance over its footprint. On a
 //! caustic fold the irradiance grows as `1/sqrt(d)` towards the fold, and a
 //! point-sampled pixel integral converges no faster than Monte Carlo there.
@@ -45,12 +52,12 @@
 //! variance for the photons the clock allows).
 //!
 //! **The tail.** The minor chains are light-traced
-//! ([`super::reference::light_trace`], restricted to their chain types),
+//! ([`crate::render::reference::light_trace`], restricted to their chain types),
 //! with a photon count that grows with their share, or for their share of
 //! a time budget.
 //!
 //! The weight of flux landing at `x` is the light tracer's camera weight
-//! ([`super::reference`]), so the image has the same measure as the
+//! ([`crate::render::reference`]), so the image has the same measure as the
 //! camera-side renderer's box-filtered pixel. Work units (roots, then the
 //! open sub-triangles of each round in their fixed order) are added in
 //! order: the image does not depend on threads.
@@ -101,12 +108,12 @@ use crate::tuples::walk::Adjacency;
 use beam::{Beam, Corner, Corners, Tracer, beam};
 use mask::Mask;
 
-use super::exact::ExactFilm;
-use super::film::Film;
-use super::parts::Part;
-use super::reference::{self, ReferenceOptions};
-use super::schedule::{Schedule, StopPoint};
-use super::world::World;
+use crate::render::exact::ExactFilm;
+use crate::render::film::Film;
+use crate::render::parts::Part;
+use crate::render::reference::{self, ReferenceOptions};
+use crate::render::schedule::{Schedule, StopPoint};
+use crate::render::world::World;
 
 /// Options of the splatting pass.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -237,7 +244,7 @@ const COMPLETION_MARGIN: Float = 1.25;
 
 /// Tail photons per light for a tail of 1% of the image (without a budget).
 /// Each follows both branches at its first dielectric vertices
-/// ([`super::branching::trace_branching`]): on the field tuning slab (256 x 256,
+/// ([`crate::render::branching::trace_branching`]): on the field tuning slab (256 x 256,
 /// no budget, a tail of 0.21%) the 885k photons of four times this count
 /// took 0.5 s more than as many picking one branch each (4.5 s against
 /// 4.0 s, relMSE 4.7e-5 against 7.5e-5); this count took 4.1 s for
@@ -372,7 +379,7 @@ pub fn splat_scheduled(
     let start = std::time::Instant::now();
     let scene = world.scene;
     let cam = &scene.camera;
-    let mut film = super::exact_film(world);
+    let mut film = crate::render::exact_film(world);
     let mut stats = SplatStats {
         major_chains: split.majors.iter().map(|c| c.to_string()).collect(),
         tail_share: split.tail_share,
@@ -393,7 +400,7 @@ pub fn splat_scheduled(
             world,
             &ReferenceOptions {
                 photons,
-                seed: super::sampling::derive_seed(SEED, world.seed),
+                seed: crate::render::sampling::derive_seed(SEED, world.seed),
                 chains: Some(split.minors.clone()),
                 max_depth: split.depth,
                 // (In a replay the stop point says where the tail ended.)
@@ -402,7 +409,7 @@ pub fn splat_scheduled(
                 part,
                 until_batches: schedule.until.map(|u| u.tail_batches),
                 branching: true,
-                later: super::reference::LaterLandings::None,
+                later: crate::render::reference::LaterLandings::None,
             },
             &|_| {},
         );
@@ -524,13 +531,13 @@ impl Ctx<'_, '_> {
             && self
                 .complete_by
                 .is_some_and(|d| now + reserve.mul_f64(COMPLETION_MARGIN) >= d))
-            || super::schedule::raised(self.stop)
+            || crate::render::schedule::raised(self.stop)
     }
 
     /// True once Ctrl-C was raised, or the stop point's count `reached`
     /// says the work to render to is done.
     fn halted(&self, reached: impl Fn(&StopPoint) -> bool) -> bool {
-        super::schedule::raised(self.stop) || self.until.as_ref().is_some_and(reached)
+        crate::render::schedule::raised(self.stop) || self.until.as_ref().is_some_and(reached)
     }
 
     fn trace(&self, root: u32, x: Vec3, stats: &mut SplatStats) -> Corner {

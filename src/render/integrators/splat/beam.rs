@@ -6,8 +6,8 @@ use crate::scene::{ChainTrie, Interaction, PointLight, Triangle};
 use crate::transport::{self, Carried};
 use crate::tuples::walk::Adjacency;
 
-use super::super::world::{SurfaceHit, World};
 use super::mask::Receiver;
+use crate::render::world::{SurfaceHit, World};
 
 /// Where one corner's chain landed.
 #[derive(Clone, Copy, Debug)]

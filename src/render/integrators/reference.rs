@@ -1,6 +1,14 @@
 //! The unbiased reference: a light tracer (particle tracing with next-event
 //! estimation to the pinhole camera).
 //!
+//! | parameter (`pathcuts reference` flag) | default | meaning |
+//! |---|---|---|
+//! | `--photons` | 2^22 | photons per light ([`ReferenceOptions::photons`]) |
+//! | `--seed` | 1 | the batches' seed ([`ReferenceOptions::seed`]) |
+//! | `--chains` | every path | only the photons whose specular history is one of these ([`ReferenceOptions::chains`]) |
+//! | `--seconds` | none | trace for this long instead ([`ReferenceOptions::seconds`]) |
+//! | `--direct`, `--indirect` | off | with `--chains`: also the direct light, the later landings ([`ReferenceOptions::later`]) |
+//!
 //! Photons leave each point light, stratified over the directions that can
 //! matter, follow specular interactions with Fresnel-weighted random
 //! choices, and at the first diffuse hit are connected to the camera and
@@ -21,7 +29,7 @@
 //! renderer's box-filtered pixel.
 //!
 //! Determinism: photons are traced in fixed batches, each with its own
-//! random stream, and their splats are summed exactly ([`super::exact`]),
+//! random stream, and their splats are summed exactly ([`crate::render::exact`]),
 //! so the image depends on the seed and photon count only, never on
 //! threads; the batches of a [`Part`] add up with the other parts' to the
 //! whole's image bit for bit.
@@ -34,11 +42,11 @@ use rayon::prelude::*;
 use crate::math::{Float, Rgb, Vec3};
 use crate::scene::{ChainType, Interaction};
 
-use super::exact::ExactFilm;
-use super::film::Film;
-use super::light_paths::{Aims, splat, trace_lights};
-use super::parts::Part;
-use super::world::World;
+use crate::render::exact::ExactFilm;
+use crate::render::film::Film;
+use crate::render::light_paths::{Aims, splat, trace_lights};
+use crate::render::parts::Part;
+use crate::render::world::World;
 
 /// Photons per batch: a 64 x 64 stratified grid of emission directions.
 pub const BATCH: u64 = 4096;
@@ -97,7 +105,7 @@ pub enum LaterLandings {
     /// Every later landing.
     All,
     /// Those of photons whose first vertex is diffuse: the light the
-    /// camera's indirect paths render ([`super::indirect`]).
+    /// camera's indirect paths render ([`crate::render::indirect`]).
     LightDiffuse,
     /// Those of photons whose first vertex is specular: a caustic that
     /// lands and reflects on.
@@ -175,7 +183,7 @@ pub fn light_trace_exact(
     progress: &(dyn Fn(u64) + Sync),
 ) -> (ExactFilm, ReferenceStats) {
     let start = std::time::Instant::now();
-    let mut film = super::exact_film(world);
+    let mut film = crate::render::exact_film(world);
     let batches = options.photons.div_ceil(BATCH).max(1);
     // Photons that can only count after a specular interaction are aimed at
     // the specular objects; direct light (the empty chain) needs the
@@ -230,7 +238,7 @@ pub fn light_trace_exact(
             }
         }
         done += chunk.len() as u64;
-        if super::schedule::should_stop(start, options.seconds, options.stop.as_deref()) {
+        if crate::render::schedule::should_stop(start, options.seconds, options.stop.as_deref()) {
             break;
         }
     }
@@ -276,7 +284,9 @@ pub fn light_trace_halves(
         .pixels
         .iter()
         .zip(&b.pixels)
-        .flat_map(|(p, q)| (0..3).map(move |c| super::compare::relmse_term(p.0[c], q.0[c], q.0[c])))
+        .flat_map(|(p, q)| {
+            (0..3).map(move |c| crate::render::compare::relmse_term(p.0[c], q.0[c], q.0[c]))
+        })
         .collect();
     let n = terms.len() as Float;
     let mean = terms.iter().sum::<Float>() / n.max(1.0);

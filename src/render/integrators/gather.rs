@@ -2,18 +2,28 @@
 //! progressive passes over tiles; at each diffuse point direct light and
 //! the caustics of every chain (tuples, Newton, contribution), optionally
 //! re-integrated where the image is off the line through its neighbours
-//! ([`super::adaptive`]). Each pixel depends only on its own samples and
+//! ([`crate::render::adaptive`]). Each pixel depends only on its own samples and
 //! the passes done, so the image does not depend on threads.
+//!
+//! | parameter (flag, `[integrator]` key) | default | meaning |
+//! |---|---|---|
+//! | `--spp` | 1 | camera samples per pixel and pass (a fixed stratified pattern) |
+//! | `--passes` | 1 (unlimited with `--seconds`) | progressive passes, the pattern shifted per pass |
+//! | `tuples` | `photons` | how the triangle tuples of each chain are found |
+//! | `photons`, `radius`, `k`, `photon_walk`, `newton_start` | 2^21, about 64 per gather, 128, 4, `photon` | the photon tuples |
+//! | `variant` | `specialized` | path cuts' bounding arithmetic |
+//! | `cost`, `solver`, `solve_method` | normalization-free, `auto`, `auto` | Newton's solve of each tuple |
+//! | `adaptive`, `adaptive_threshold` | 0 (off), 0.05 | adaptive refinement of the pixels off the line through their neighbours |
 
 use rayon::prelude::*;
 
 use crate::math::{Float, Rgb};
 
-use super::integrators::Integrator;
-use super::schedule::{Schedule, tile_origins};
-use super::{
+use crate::render::integrators::Integrator;
+use crate::render::schedule::{Schedule, tile_origins};
+use crate::render::{
     CountImage, ExactFilm, FalseColor, Film, RenderOptions, RenderStats, TileDone, World, adaptive,
-    caustics, direct_edges, integrator, sampling, splat, valid_pixel,
+    camera_paths, caustics, direct_edges, sampling, splat, valid_pixel,
 };
 
 /// One tile's result: its origin, pixel values, counts, caustic work, and
@@ -174,7 +184,7 @@ pub struct DirectReserve {
 /// The relMSE of one pass estimated from two passes `a` and `b` of the
 /// same pixels with different patterns: `mean (a - b)^2 / 2 / (m^2 +
 /// 0.01)` over pixels and channels, `m` their mean (the denominator of
-/// [`super::compare::compare`]'s relMSE). 0 for no pixels.
+/// [`crate::render::compare::compare`]'s relMSE). 0 for no pixels.
 pub fn pass_error(a: &[Rgb], b: &[Rgb]) -> Float {
     let n = 3 * a.len().min(b.len());
     if n == 0 {
@@ -184,7 +194,7 @@ pub fn pass_error(a: &[Rgb], b: &[Rgb]) -> Float {
         .iter()
         .zip(b)
         .flat_map(|(p, q)| (0..3).map(move |c| (p.0[c], q.0[c])))
-        .map(|(x, y)| 0.5 * super::compare::relmse_term(x, y, 0.5 * (x + y)))
+        .map(|(x, y)| 0.5 * crate::render::compare::relmse_term(x, y, 0.5 * (x + y)))
         .sum();
     sum / n as Float
 }
@@ -420,9 +430,13 @@ impl Passes {
 }
 
 /// Direct light at `dp`, or black when the options leave it out.
-pub(crate) fn direct(world: &World, options: &RenderOptions, dp: &integrator::DiffusePoint) -> Rgb {
+pub(crate) fn direct(
+    world: &World,
+    options: &RenderOptions,
+    dp: &camera_paths::DiffusePoint,
+) -> Rgb {
     if options.direct_light {
-        integrator::direct_light(world, dp)
+        camera_paths::direct_light(world, dp)
     } else {
         Rgb::ZERO
     }
@@ -431,11 +445,11 @@ pub(crate) fn direct(world: &World, options: &RenderOptions, dp: &integrator::Di
 /// The light at `dp` that the camera samples estimate whatever the
 /// caustics: direct light and, with adaptive refinement (whose cells
 /// replace a pixel's value), the path-traced indirect light
-/// ([`super::indirect`]; without it each pixel's is integrated apart).
+/// ([`crate::render::indirect`]; without it each pixel's is integrated apart).
 pub(crate) fn diffuse(
     world: &World,
     options: &RenderOptions,
-    dp: &integrator::DiffusePoint,
+    dp: &camera_paths::DiffusePoint,
 ) -> Rgb {
     let mut l = direct(world, options, dp);
     if let Some(i) = options
@@ -443,7 +457,7 @@ pub(crate) fn diffuse(
         .as_ref()
         .filter(|_| options.adaptive.is_some())
     {
-        l += super::indirect::path_traced(world, dp, i, options.caustic_map.as_deref());
+        l += crate::render::indirect::path_traced(world, dp, i, options.caustic_map.as_deref());
     }
     l
 }
@@ -507,7 +521,7 @@ fn render_tile(
         .as_ref()
         .filter(|_| options.adaptive.is_none())
     {
-        super::indirect::integrate_tile(
+        crate::render::indirect::integrate_tile(
             world,
             options,
             i,
@@ -559,34 +573,34 @@ pub(crate) fn estimate(
             let before = count(cstats);
             let mut sum = Rgb::ZERO;
             for &(x, y) in slot {
-                let mut shade = |dp: &integrator::DiffusePoint| {
+                let mut shade = |dp: &camera_paths::DiffusePoint| {
                     let mut l = diffuse(world, options, dp);
                     if let Some(c) = caustics.filter(|_| options.gathers_at(dp)) {
                         l += c.radiance(dp, cstats);
                     }
                     l
                 };
-                sum += integrator::radiance(world, &cam.ray(x, y), &path, &mut shade);
+                sum += camera_paths::radiance(world, &cam.ray(x, y), &path, &mut shade);
             }
             out.push(sum / n);
             counts.push((count(cstats) - before) as Float / n);
         }
         return Some((out, counts));
     };
-    let mut points: Vec<(usize, Rgb, integrator::DiffusePoint)> = Vec::new();
+    let mut points: Vec<(usize, Rgb, camera_paths::DiffusePoint)> = Vec::new();
     for (i, slot) in slots.enumerate() {
         if stop() {
             return None;
         }
         let mut sum = Rgb::ZERO;
         for &(x, y) in slot {
-            let mut shade = |dp: &integrator::DiffusePoint, t: Rgb| {
+            let mut shade = |dp: &camera_paths::DiffusePoint, t: Rgb| {
                 if options.gathers_at(dp) {
                     points.push((i, t, *dp));
                 }
                 diffuse(world, options, dp)
             };
-            sum += integrator::radiance_with_throughput(world, &cam.ray(x, y), &path, &mut shade);
+            sum += camera_paths::radiance_with_throughput(world, &cam.ray(x, y), &path, &mut shade);
         }
         out.push(sum / n);
     }

@@ -12,13 +12,13 @@ use rayon::prelude::*;
 use crate::math::{Float, Vec3};
 use crate::scene::PointLight;
 
-use super::super::exact::ExactFilm;
 use super::beam::Corners;
 use super::shared::Shared;
 use super::{
     BORDER_REACH, COST_PROBES, Ctx, GROUP, Open, Policy, ROOTS_PER_CHUNK, SplatStats, Unit,
     max_open,
 };
+use crate::render::exact::ExactFilm;
 
 /// How a round of splits ended.
 enum RoundEnd {
@@ -347,7 +347,7 @@ impl Ctx<'_, '_> {
         };
         // The serial part: adding the splats to the image (a scratch one,
         // its pages touched by the warming run's).
-        let mut scratch = super::super::exact_film(self.world);
+        let mut scratch = crate::render::exact_film(self.world);
         let mut add = |units: Vec<Unit>| {
             let start = std::time::Instant::now();
             for u in units {

@@ -1,13 +1,20 @@
 //! Indirect light: the light that reaches a diffuse point the camera sees
 //! after one or more further diffuse vertices.
 //!
+//! | parameter (flag, `[integrator]` key) | default | meaning |
+//! |---|---|---|
+//! | `indirect_paths` | 64 (4 per pass under `--seconds` or `--passes`) | paths per pixel from each diffuse point the camera reaches ([`Indirect::paths`]) |
+//! | `indirect_photons` | 64 per pixel (a closed room: as [`Indirect::NOISE`] asks) | photons per light of the light-traced classes ([`Indirect::photons`]) |
+//! | `indirect_seed` | fixed | the paths' and photons' seed ([`Indirect::seed`]) |
+//! | `--max-depth` | the scene's | the most vertices of a path, [`Indirect::max_vertices`] less one |
+//!
 //! At a diffuse point `x_1` the camera reaches (directly or behind its own
 //! specular bounces), the radiance towards the camera is
 //!
 //! `L(x_1) = L_direct + L_caustic + L_indirect`,
 //!
 //! the first two carried by light with no other diffuse vertex (direct
-//! light, [`super::integrator::direct_light`], and the caustics of the
+//! light, [`crate::render::camera_paths::direct_light`], and the caustics of the
 //! gather and the splat). `L_indirect` holds every path with at least one
 //! more diffuse vertex. Two estimators share it, by the vertex next to the
 //! light:
@@ -27,7 +34,7 @@
 //! - **Specular** (a caustic that lands and reflects on): a point light
 //!   cannot be hit, so the light tracer takes them, photons aimed at the
 //!   specular objects and splatted at each landing after their first
-//!   diffuse vertex ([`super::reference::LaterLandings::LightSpecular`],
+//!   diffuse vertex ([`crate::render::reference::LaterLandings::LightSpecular`],
 //!   [`Indirect::photons`] per light), for the points the camera sees
 //!   directly, or, where two pilots predict it less noisy
 //!   ([`resolve_reflected`]: under water seen from below), the camera's
@@ -40,7 +47,7 @@
 //! diffuse point `x_k` the direct light `L_direct(x_k)` plus the same
 //! integral again. Each path leaves `x_k` in a direction drawn from the
 //! cosine lobe mixed with the cones of the specular objects
-//! ([`super::guide`]: the factor is at most twice the albedo; the cosine
+//! ([`crate::render::guide`]: the factor is at most twice the albedo; the cosine
 //! lobe alone, factor the albedo, in a scene without specular objects),
 //! picks each specular branch by its Fresnel weight (the factor is then
 //! `(n_i/n_t)^2` on refraction, one on reflection, the conductor's
@@ -60,9 +67,9 @@
 use crate::math::{Float, Pcg32, Rgb};
 use crate::transport::{self, Carried};
 
-use super::caustic_map::CausticMap;
-use super::integrator::{self, DiffusePoint};
-use super::world::World;
+use crate::render::camera_paths::{self, DiffusePoint};
+use crate::render::caustic_map::CausticMap;
+use crate::render::world::World;
 
 /// Settings of the indirect light.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -121,12 +128,12 @@ pub enum ReflectedBy {
     /// The light tracer's later landings, connected to the camera.
     Photons,
     /// The camera's paths, adding the caustic map's radiance at each
-    /// diffuse vertex after the first ([`super::caustic_map`]).
+    /// diffuse vertex after the first ([`crate::render::caustic_map`]).
     Map,
 }
 
 /// Photons per light of [`resolve`]'s pilot (16 batches).
-const PILOT: u64 = 16 * super::reference::BATCH;
+const PILOT: u64 = 16 * crate::render::reference::BATCH;
 
 /// `settings` with [`DiffuseBy::Auto`] decided: the light tracer where its
 /// photons would land at least [`LANDINGS_PER_PATH`] times per pixel for
@@ -147,15 +154,15 @@ pub fn resolve(world: &World, settings: &Indirect) -> Indirect {
     let diffuse = if settings.photons == 0 || world.scene.lights.is_empty() || glossy {
         DiffuseBy::Paths
     } else {
-        let options = super::reference::ReferenceOptions {
+        let options = crate::render::reference::ReferenceOptions {
             photons: PILOT,
             seed: settings.seed ^ 0x0070_11e7,
             chains: Some(Vec::new()),
-            later: super::reference::LaterLandings::LightDiffuse,
+            later: crate::render::reference::LaterLandings::LightDiffuse,
             max_depth: settings.max_vertices.saturating_sub(1),
             ..Default::default()
         };
-        let (_, s) = super::reference::light_trace_exact(world, &options, &|_| {});
+        let (_, s) = crate::render::reference::light_trace_exact(world, &options, &|_| {});
         let per_photon = s.splats as Float / s.photons.max(1) as Float;
         let per_pixel = per_photon * settings.photons as Float / pixels;
         if per_pixel >= LANDINGS_PER_PATH * Float::from(settings.paths.max(1)) {
@@ -167,7 +174,7 @@ pub fn resolve(world: &World, settings: &Indirect) -> Indirect {
     let photons = match settings.noise {
         Some(target) if diffuse == DiffuseBy::Photons => {
             let cap = Indirect::MAX_PHOTONS_PER_PIXEL * pixels as u64;
-            let wanted = super::noise_pilot::photons_for(world, settings, target);
+            let wanted = crate::render::noise_pilot::photons_for(world, settings, target);
             wanted.clamp(settings.photons, cap.max(settings.photons))
         }
         _ => settings.photons,
@@ -185,11 +192,11 @@ pub struct ReflectedPilot {
     /// ([`Indirect::default_photons`]).
     pub traced: Float,
     /// The pilot of the whole light-traced image (the denominators).
-    pub whole: super::film::Film,
+    pub whole: crate::render::film::Film,
 }
 
 /// The light tracer's pilot of the caustics that land and reflect on
-/// ([`super::noise_pilot::light_trace_relmse`], fixed seeds), where
+/// ([`crate::render::noise_pilot::light_trace_relmse`], fixed seeds), where
 /// [`ReflectedBy::Auto`] is to be decided and the camera's paths take the
 /// diffuse class.
 pub fn reflected_pilot(world: &World, settings: &Indirect) -> Option<ReflectedPilot> {
@@ -198,8 +205,8 @@ pub fn reflected_pilot(world: &World, settings: &Indirect) -> Option<ReflectedPi
         && settings.paths > 0
         && settings.photons > 0;
     wanted.then(|| {
-        let later = super::reference::LaterLandings::LightSpecular;
-        let (r, whole) = super::noise_pilot::light_trace_relmse(world, settings, later);
+        let later = crate::render::reference::LaterLandings::LightSpecular;
+        let (r, whole) = crate::render::noise_pilot::light_trace_relmse(world, settings, later);
         let cam = &world.scene.camera;
         let photons = Indirect::default_photons(u64::from(cam.width) * u64::from(cam.height));
         ReflectedPilot {
@@ -219,12 +226,12 @@ pub const REFLECTED_FLOOR: Float = 1e-4;
 /// `pilot`: the caustic map of `options` where its estimate at the
 /// default [`Indirect::PATHS`] paths per pixel, its cost weighed by
 /// [`MAP_COST`], has the lower predicted relMSE
-/// ([`super::noise_pilot::map_paths_relmse`], fixed seeds); else (no map)
+/// ([`crate::render::noise_pilot::map_paths_relmse`], fixed seeds); else (no map)
 /// the light tracer. The counts are the converged default's, so that a
 /// time budget renders with the estimator it does.
 pub fn resolve_reflected(
     world: &World,
-    options: &super::RenderOptions,
+    options: &crate::render::RenderOptions,
     settings: &Indirect,
     pilot: &ReflectedPilot,
 ) -> Indirect {
@@ -233,8 +240,13 @@ pub fn resolve_reflected(
     }
     let reflected = match options.caustic_map.as_deref() {
         Some(map) => {
-            let mapped =
-                super::noise_pilot::map_paths_relmse(world, options, settings, map, &pilot.whole);
+            let mapped = crate::render::noise_pilot::map_paths_relmse(
+                world,
+                options,
+                settings,
+                map,
+                &pilot.whole,
+            );
             if mapped * MAP_COST / Float::from(Indirect::PATHS) < pilot.traced {
                 ReflectedBy::Map
             } else {
@@ -309,7 +321,7 @@ impl Indirect {
 /// between pixels).
 pub(crate) fn integrate_tile(
     world: &World,
-    options: &super::RenderOptions,
+    options: &crate::render::RenderOptions,
     settings: &Indirect,
     (x0, y0, x1, y1): (u32, u32, u32, u32),
     offset: (Float, Float),
@@ -326,7 +338,7 @@ pub(crate) fn integrate_tile(
         ..*settings
     };
     // (The emitters these camera paths meet are the main pass's.)
-    let path = super::integrator::PathSettings {
+    let path = crate::render::camera_paths::PathSettings {
         emitters: false,
         ..options.path
     };
@@ -338,10 +350,10 @@ pub(crate) fn integrate_tile(
             }
             let mut sum = Rgb::ZERO;
             for k in 0..n {
-                let (dx, dy) = super::sampling::pixel_sample(k, n);
+                let (dx, dy) = crate::render::sampling::pixel_sample(k, n);
                 let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
                 let ray = cam.ray(x as Float + dx, y as Float + dy);
-                sum += integrator::radiance(world, &ray, &path, &mut |dp| {
+                sum += camera_paths::radiance(world, &ray, &path, &mut |dp| {
                     path_traced(world, dp, &one, options.caustic_map.as_deref())
                 });
             }
@@ -355,7 +367,7 @@ pub(crate) fn integrate_tile(
 /// The stream of the point `dp`: a hash (SplitMix64's finalizer over the
 /// bits of the point and of its outgoing direction) with `seed`.
 pub(crate) fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
-    let mix = super::sampling::mix64;
+    let mix = crate::render::sampling::mix64;
     let mut h = mix(seed ^ 0x9e37_79b9_7f4a_7c15);
     for c in dp.hit.p.iter().chain(dp.wo.iter()) {
         h = mix(h ^ c.to_bits());
@@ -441,7 +453,7 @@ pub(crate) fn path(
         }
         let u = [rng.uniform(), rng.uniform()];
         let bounced = if at.glossy {
-            super::glossy::sample(world, &at, [u[0], u[1], rng.uniform()])
+            crate::render::glossy::sample(world, &at, [u[0], u[1], rng.uniform()])
         } else if world.guide.is_empty() {
             transport::diffuse::bounce(at.ng, at.ns, at.wo, at.albedo, Carried::Radiance, u)
         } else {
@@ -520,7 +532,7 @@ pub(crate) fn path(
             break;
         };
         if direct {
-            sum += beta * integrator::direct_light(world, &next);
+            sum += beta * camera_paths::direct_light(world, &next);
         }
         // (A caustic photon has a specular vertex: none fits a path
         // without one left.)

@@ -1,19 +1,24 @@
 //! The seam every image estimator sits behind: an [`Integrator`] adds its
 //! estimate of the camera image into a film, under a [`Schedule`]. The
-//! render ([`super::render`]) is the sum of the integrators the options
+//! render ([`crate::render::render`]) is the sum of the integrators the options
 //! ask for: the light-side splat of the directly seen caustics
-//! ([`Splat`]), and the gather of the camera samples ([`super::gather::Gather`],
+//! ([`Splat`]), and the gather of the camera samples ([`crate::render::gather::Gather`],
 //! with adaptive refinement inside its passes), and the light-traced
 //! indirect light of the diffuse points the camera sees directly
 //! ([`IndirectLight`]); the unbiased light tracer ([`LightTracer`]) is one
 //! too.
 
+pub mod gather;
+pub mod indirect;
+pub mod reference;
+pub mod splat;
+
 use crate::math::Float;
 
-use super::reference::{self, ReferenceOptions, ReferenceStats};
-use super::schedule::Schedule;
-use super::splat::{self, SplatOptions};
-use super::{ExactFilm, Part, RenderStats, TileDone, World, valid_pixel};
+use crate::render::schedule::Schedule;
+use crate::render::{ExactFilm, Part, RenderStats, TileDone, World, valid_pixel};
+use reference::{ReferenceOptions, ReferenceStats};
+use splat::SplatOptions;
 
 /// An estimator of the camera image.
 pub trait Integrator {
@@ -118,9 +123,9 @@ impl Integrator for LightTracer<'_, '_> {
 }
 
 /// The light-traced indirect light at the diffuse points the camera sees
-/// directly ([`super::indirect`]): photons from every light, splatted at
+/// directly ([`crate::render::indirect`]): photons from every light, splatted at
 /// each landing after their first diffuse vertex. Where the camera's paths
-/// take the diffuse class ([`super::indirect::DiffuseBy::Paths`]), only
+/// take the diffuse class ([`crate::render::indirect::DiffuseBy::Paths`]), only
 /// the landings of photons whose first vertex was specular, aimed at the
 /// specular objects; else every landing, over the whole sphere. (The first
 /// landings are the splat's caustics and the direct light.)
@@ -128,7 +133,7 @@ pub struct IndirectLight<'w, 's> {
     /// The scene.
     pub world: &'w World<'s>,
     /// Photons, depth and seed.
-    pub settings: super::indirect::Indirect,
+    pub settings: crate::render::indirect::Indirect,
     /// The share of the photon batches to trace.
     pub part: Part,
     /// Under a budget, the seconds it may trace for (at least one round of
@@ -144,7 +149,7 @@ impl Integrator for IndirectLight<'_, '_> {
         stats: &mut RenderStats,
         _progress: &(dyn Fn(&TileDone) + Sync),
     ) {
-        let diffuse = self.settings.diffuse == super::indirect::DiffuseBy::Photons;
+        let diffuse = self.settings.diffuse == crate::render::indirect::DiffuseBy::Photons;
         let budget = self.seconds;
         let options = ReferenceOptions {
             photons: if budget.is_some() {
