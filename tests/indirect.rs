@@ -124,36 +124,55 @@ fn the_default_render_has_every_path_once() {
     let dir = tempfile::tempdir().unwrap();
     let g = pathcuts::scene::generate::generate("box", Some(12)).unwrap();
     pathcuts::scene::generate::write(&g, dir.path()).unwrap();
-    let scene = dir.path().join("box.toml");
+    // More paths than the default's for a bias test that can tell 1%.
+    agrees_with_the_light_tracer(dir.path(), "box", 24, 1024, &|_| {});
+}
+
+/// The default render of `dir/NAME.toml` at `size`^2 with the camera's own
+/// bounces off and `paths` indirect paths per pixel, against the light
+/// tracer of every path (two halves of 2M photons): two seeds of the
+/// indirect light give the render's own noise (relMSE(A, B) / 2 for
+/// either), and the relMSE is within 1.5x the two noises, the bias under
+/// 1%. `check` sees each render's `--stats`.
+fn agrees_with_the_light_tracer(
+    dir: &std::path::Path,
+    name: &str,
+    size: u32,
+    paths: u32,
+    check: &dyn Fn(&serde_json::Value),
+) {
     let run = common::pathcuts_ok;
-    let path = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
-    let s = scene.to_str().unwrap();
-    // The default estimators, with more paths than the default's for a
-    // bias test that can tell 1%; two seeds of the indirect light for the
-    // render's own noise (relMSE(A, B) / 2 for either).
+    let path = |f: &str| dir.join(f).to_str().unwrap().to_string();
+    let s = path(&format!("{name}.toml"));
+    let size = format!("{size}x{size}");
     let render = |seed: &str, out: &str| {
+        let json = path(&format!("{out}.json"));
+        let paths = paths.to_string();
         run(&[
             "render",
-            s,
+            &s,
             "--size",
-            "24x24",
+            &size,
             "--camera-specular-depth",
             "0",
             "--indirect-paths",
-            "1024",
+            &paths,
             "--indirect-seed",
             seed,
             "--exr",
             &path(out),
+            "--stats",
+            &json,
         ]);
+        check(&serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap());
     };
     render("1", "a.exr");
     render("2", "b.exr");
     let r = run(&[
         "reference",
-        s,
+        &s,
         "--size",
-        "24x24",
+        &size,
         "--photons",
         "4000000",
         "--halves",
@@ -169,7 +188,7 @@ fn the_default_render_has_every_path_once() {
     let own = compare(&a, &b, 0.0).unwrap().relmse / 2.0;
     let m = compare(&a, &reference, 0.0).unwrap();
     eprintln!(
-        "box 24x24: relMSE {:.3e} against noises {noise:.3e} (reference) + {own:.3e} (render), bias {:+.3}%",
+        "{name} {size}: relMSE {:.3e} against noises {noise:.3e} (reference) + {own:.3e} (render), bias {:+.3}%",
         m.relmse,
         100.0 * m.bias
     );
@@ -313,60 +332,8 @@ fn under_water_the_caustics_that_reflect_on_come_from_the_map_once() {
     let dir = tempfile::tempdir().unwrap();
     let g = pathcuts::scene::generate::field("water", Some(800), 5).unwrap();
     pathcuts::scene::generate::write(&g, dir.path()).unwrap();
-    let scene = dir.path().join(format!("{}.toml", g.name));
-    let run = common::pathcuts_ok;
-    let path = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
-    let s = scene.to_str().unwrap();
-    let render = |seed: &str, out: &str| {
-        run(&[
-            "render",
-            s,
-            "--size",
-            "32x32",
-            "--camera-specular-depth",
-            "0",
-            "--indirect-paths",
-            "256",
-            "--indirect-seed",
-            seed,
-            "--exr",
-            &path(out),
-            "--stats",
-            &path(&format!("{out}.json")),
-        ]);
-        let stats: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(path(&format!("{out}.json"))).unwrap())
-                .unwrap();
+    agrees_with_the_light_tracer(dir.path(), &g.name, 32, 256, &|stats| {
         assert_eq!(stats["indirect_reflected"], "map", "{stats}");
         assert_eq!(stats["indirect_photons"], 0);
-    };
-    render("1", "a.exr");
-    render("2", "b.exr");
-    let r = run(&[
-        "reference",
-        s,
-        "--size",
-        "32x32",
-        "--photons",
-        "4000000",
-        "--halves",
-        "--json",
-        "--exr",
-        &path("reference.exr"),
-    ]);
-    let stats: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
-    let noise = stats["noise"].as_f64().unwrap();
-    let load =
-        |f: &str| pathcuts::render::output::read_exr(std::path::Path::new(&path(f))).unwrap();
-    let (a, b, reference) = (load("a.exr"), load("b.exr"), load("reference.exr"));
-    let own = compare(&a, &b, 0.0).unwrap().relmse / 2.0;
-    let m = compare(&a, &reference, 0.0).unwrap();
-    eprintln!(
-        "water 32x32: relMSE {:.3e} against noises {noise:.3e} (reference) + {own:.3e} (render), bias {:+.3}%",
-        m.relmse,
-        100.0 * m.bias
-    );
-    let bound = 1.5 * (noise + own);
-    assert!(m.relmse < bound, "relMSE {} bound {bound}", m.relmse);
-    assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
+    });
 }
