@@ -200,7 +200,14 @@ pub struct ReflectedPilot {
 /// [`ReflectedBy::Auto`] is to be decided and the camera's paths take the
 /// diffuse class.
 pub fn reflected_pilot(world: &World, settings: &Indirect) -> Option<ReflectedPilot> {
+    // (Without a specular surface the class is empty: no pilot.)
+    let scene = world.scene;
+    let specular = scene
+        .triangles
+        .iter()
+        .any(|t| scene.materials[t.material as usize].is_specular());
     let wanted = settings.reflected == ReflectedBy::Auto
+        && specular
         && settings.diffuse == DiffuseBy::Paths
         && settings.paths > 0
         && settings.photons > 0;
