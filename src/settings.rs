@@ -167,14 +167,17 @@ integrator_settings! {
         /// Paths traced from each diffuse point the camera reaches for its
         /// indirect light whose vertex next to the light is diffuse (diffuse
         /// interreflection; next-event estimation at each diffuse vertex;
-        /// default 64; 0: none).
+        /// default: as many as a pilot predicts for an image noise of relMSE
+        /// 1e-4, from 4 to 64, and 4 per pass under --seconds or --passes;
+        /// 0: none).
         #[arg(long, value_parser = clap::value_parser!(u32).range(0..=65536))]
         []
         pub indirect_paths: Option<u32>,
         /// Photons per light light-traced, aimed at the specular objects, for
         /// the indirect light whose vertex next to the light is specular (a
         /// caustic that reflects on diffusely), at the diffuse points the
-        /// camera sees directly (default 64 per pixel, 2^22 at 256x256; in a
+        /// camera sees directly (default 64 per pixel, 2^22 at 256x256, fewer
+        /// where a pilot predicts their noise under relMSE 2.5e-5; in a
         /// closed room, where the light tracer takes the diffuse
         /// interreflection too, as many as a pilot predicts for an image noise
         /// of relMSE 1e-3, at most 1,024 per pixel; under --seconds the trace

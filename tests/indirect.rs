@@ -58,6 +58,7 @@ fn path_traced_halves(scene: &Scene, paths: u32, spp: u32, max_vertices: u32) ->
                 diffuse: indirect::DiffuseBy::Paths,
                 reflected: indirect::ReflectedBy::Photons,
                 noise: None,
+                paths_noise: None,
             },
             spp,
         )
@@ -271,6 +272,7 @@ fn indirect_light_is_thread_independent() {
         // (The pilots that choose the photons and the estimators are the
         // same on any threads.)
         noise: Some(Indirect::NOISE),
+        paths_noise: Some(Indirect::PATHS_NOISE),
     }));
     let run = |threads, o: &RenderOptions| {
         common::in_pool(threads, || {
@@ -310,6 +312,7 @@ fn the_pilot_picks_photons_in_a_closed_box_and_paths_in_the_open() {
         diffuse: indirect::DiffuseBy::Auto,
         reflected: indirect::ReflectedBy::Auto,
         noise: None,
+        paths_noise: None,
     };
     for (name, res, want) in [
         ("box", 12, indirect::DiffuseBy::Photons),
@@ -336,4 +339,133 @@ fn under_water_the_caustics_that_reflect_on_come_from_the_map_once() {
         assert_eq!(stats["indirect_reflected"], "map", "{stats}");
         assert_eq!(stats["indirect_photons"], 0);
     });
+}
+
+/// The paths' pilot predicts their noise: on the glass ball over its floor
+/// (32 x 32, the camera's bounces off) its relMSE for one path per pixel,
+/// against the pixel's direct and indirect light, is within 0.7x to 3x the
+/// noise two seeds of 16 paths per pixel measure, times 16 (it errs high by
+/// design: its denominators leave the caustics out). The count it gives
+/// for [`Indirect::PATHS_NOISE`] is below the default's there, where the
+/// indirect light is faint beside the direct, and the default's over the
+/// slab, whose floor is lit through the glass.
+#[test]
+fn the_paths_pilot_predicts_their_noise_and_counts_for_it() {
+    use pathcuts::render::{RenderOptions, compare::RELMSE_OFFSET, noise_pilot};
+    let options = RenderOptions {
+        path: PathSettings {
+            max_depth: 0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let settings = |paths, seed| Indirect {
+        photons: 0,
+        paths,
+        max_vertices: 9,
+        seed,
+        diffuse: indirect::DiffuseBy::Paths,
+        reflected: indirect::ReflectedBy::Photons,
+        noise: None,
+        paths_noise: Some(Indirect::PATHS_NOISE),
+    };
+    let (scene, _d) = common::coarse("glass", 24, 32);
+    let world = World::new(&scene);
+    let predicted = noise_pilot::paths_relmse(&world, &options, &settings(1, 3));
+    let (paths, spp) = (4, 4);
+    let a = path_traced(&scene, &settings(paths, 1), spp);
+    let b = path_traced(&scene, &settings(paths, 2), spp);
+    let cam = &scene.camera;
+    let mut measured = 0.0;
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let mut direct = pathcuts::math::Rgb::ZERO;
+            for s in 0..spp {
+                let (dx, dy) = sampling::pixel_sample(s, spp);
+                let ray = cam.ray(x as Float + dx, y as Float + dy);
+                direct += camera_paths::radiance(&world, &ray, &options.path, &mut |dp| {
+                    camera_paths::direct_light(&world, dp)
+                });
+            }
+            let (pa, pb) = (a.get(x, y), b.get(x, y));
+            let whole = direct / spp as Float + (pa + pb) * 0.5;
+            for c in 0..3 {
+                let d = pa.0[c] - pb.0[c];
+                measured += d * d / (whole.0[c] * whole.0[c] + RELMSE_OFFSET);
+            }
+        }
+    }
+    let pixels = Float::from(cam.width * cam.height);
+    // (Each seed's noise is half the difference's, for paths x spp paths.)
+    let measured = measured / (3.0 * pixels) / 2.0 * Float::from(paths * spp);
+    eprintln!("glass: predicted {predicted:.3e}, measured {measured:.3e} per path");
+    assert!(measured > 0.0);
+    assert!(
+        predicted > 0.7 * measured && predicted < 3.0 * measured,
+        "predicted {predicted:.3e}, measured {measured:.3e}"
+    );
+    let counted = |scene: &Scene| {
+        let world = World::new(scene);
+        indirect::resolve_paths(&world, &options, &settings(Indirect::PATHS, Indirect::SEED)).paths
+    };
+    let glass = counted(&scene);
+    assert!(
+        (Indirect::PATHS_PER_PASS..Indirect::PATHS).contains(&glass),
+        "glass: {glass}"
+    );
+    let (slab, _s) = common::coarse("slab", 4, 32);
+    assert_eq!(counted(&slab), Indirect::PATHS, "slab");
+}
+
+/// A faint camera branch's paths are played by Russian roulette without
+/// bias: over the points a 96 x 96 camera sees in the box, each taken as
+/// reached with throughput 0.1 (traced with probability 0.2, weight 5),
+/// the roulette's mean differs from the paths' own by less than four
+/// standard errors of the difference, which is itself a few per cent.
+#[test]
+fn a_faint_branch_plays_its_paths_by_roulette_without_bias() {
+    let (scene, _d) = common::coarse("box", 12, 96);
+    let world = World::new(&scene);
+    let settings = Indirect {
+        photons: 0,
+        paths: 1,
+        max_vertices: 6,
+        seed: 11,
+        diffuse: indirect::DiffuseBy::Paths,
+        reflected: indirect::ReflectedBy::Photons,
+        noise: None,
+        paths_noise: None,
+    };
+    let path = PathSettings {
+        max_depth: 0,
+        ..Default::default()
+    };
+    let t = pathcuts::math::Rgb::splat(0.1);
+    let cam = &scene.camera;
+    let (mut full, mut diffs) = (Vec::new(), Vec::new());
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            for s in 0..4 {
+                let (dx, dy) = sampling::pixel_sample(s, 4);
+                let ray = cam.ray(x as Float + dx, y as Float + dy);
+                camera_paths::radiance(&world, &ray, &path, &mut |dp| {
+                    let a = indirect::path_traced(&world, dp, &settings, None).luminance();
+                    let b =
+                        indirect::path_traced_branch(&world, dp, t, &settings, None).luminance();
+                    full.push(a);
+                    diffs.push(b - a);
+                    pathcuts::math::Rgb::ZERO
+                });
+            }
+        }
+    }
+    let n = diffs.len() as Float;
+    let mean = |v: &[Float]| v.iter().sum::<Float>() / v.len() as Float;
+    let (m, d) = (mean(&full), mean(&diffs));
+    let var = diffs.iter().map(|x| (x - d).powi(2)).sum::<Float>() / (n - 1.0);
+    let se = (var / n).sqrt();
+    eprintln!("roulette: mean {m:.4e}, difference {d:.3e} (se {se:.3e}) over {n} points");
+    assert!(m > 0.0 && se > 0.0);
+    assert!(d.abs() < 4.0 * se, "difference {d:.3e}, se {se:.3e}");
+    assert!(se < 0.06 * m, "se {se:.3e} against the mean {m:.3e}");
 }

@@ -407,6 +407,10 @@ fn indirect_settings(
         // runs for its share of the time, so no pilot counts photons.)
         noise: (a.integrator.indirect_photons.is_none() && a.seconds.is_none())
             .then_some(render::indirect::Indirect::NOISE),
+        paths_noise: (a.integrator.indirect_paths.is_none()
+            && a.seconds.is_none()
+            && a.passes <= 1)
+            .then_some(render::indirect::Indirect::PATHS_NOISE),
     })
 }
 

@@ -82,7 +82,8 @@ pub(super) fn print(stats: &render::RenderStats, (w, h): (u32, u32), spp: u32) {
             }
         };
         eprintln!(
-            "indirect light: {} photons per light light-traced ({traced}); seen directly, diffuse interreflection by {}, caustics that reflect on by {}",
+            "indirect light: {} paths per pixel, {} photons per light light-traced ({traced}); seen directly, diffuse interreflection by {}, caustics that reflect on by {}",
+            stats.indirect_paths,
             stats.indirect_photons,
             by(d == DiffuseBy::Photons),
             if mapped {
@@ -154,6 +155,7 @@ pub(super) fn write_stats(
         "edge_pixels": stats.edge_pixels,
         "edge_rays": stats.edge_rays,
         "indirect_photons": stats.indirect_photons,
+        "indirect_paths": stats.indirect_paths,
         "caustic_map_photons": stats.caustic_map_photons,
         "indirect_diffuse": stats.indirect_diffuse,
         "indirect_reflected": stats.indirect_reflected,

@@ -154,11 +154,7 @@ mod tests {
         let wanted: std::collections::HashSet<&[Interaction]> =
             chains.iter().map(|c| c.0.as_slice()).collect();
         let live = ChainTrie::new(&chains);
-        let specular: Vec<&crate::scene::Triangle> = scene
-            .triangles
-            .iter()
-            .filter(|t| scene.materials[t.material as usize].is_specular())
-            .collect();
+        let specular: Vec<&crate::scene::Triangle> = scene.specular_triangles().collect();
         let o = world.lights[0].position;
         let mut aim = Pcg32::new(5, 0);
         let (rays, repeats) = (400, 64);

@@ -68,10 +68,7 @@ pub const PHOTONS: u64 = 1 << 20;
 pub(crate) fn wanted(world: &World, options: &super::RenderOptions) -> Option<(u64, u64, u32)> {
     let i = options.indirect.as_ref()?;
     let scene = world.scene;
-    let specular = scene
-        .triangles
-        .iter()
-        .any(|t| scene.materials[t.material as usize].is_specular());
+    let specular = scene.has_specular();
     let caustics = options
         .caustics
         .as_ref()

@@ -43,13 +43,7 @@ impl Aims {
     /// The aims of `world`'s photons, at its specular objects if `aimed`.
     pub(crate) fn of(world: &World, aimed: bool) -> Self {
         let scene = world.scene;
-        let specular_box = aimed.then(|| {
-            scene
-                .triangles
-                .iter()
-                .filter(|t| scene.materials[t.material as usize].is_specular())
-                .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
-        });
+        let specular_box = aimed.then(|| scene.specular_bounds());
         Aims {
             specular_box,
             bounds: scene.bounds(),

@@ -190,6 +190,8 @@ pub struct RenderStats {
     /// Which estimator took the caustics that land and reflect on, seen
     /// directly.
     pub indirect_reflected: Option<indirect::ReflectedBy>,
+    /// The camera's indirect paths per pixel ([`indirect::resolve_paths`]).
+    pub indirect_paths: u32,
 }
 
 /// The chains the gather behind the camera's specular bounces does not
@@ -341,6 +343,7 @@ pub fn render_scheduled(
     }
     stats.indirect_diffuse = options.indirect.map(|i| i.diffuse);
     stats.indirect_reflected = options.indirect.map(|i| i.reflected);
+    stats.indirect_paths = options.indirect.map_or(0, |i| i.paths);
     finish(&film, &mut stats, schedule);
     (film, stats)
 }
@@ -403,6 +406,15 @@ fn prepare<'o>(
             options.caustic_map = None;
         }
     }
+    // The counts for their noise, once the estimators are known.
+    if let (Some(i), Some(pilot)) = (options.indirect, &pilot) {
+        let i = indirect::resolve_reflected_photons(&i, pilot);
+        options.to_mut().indirect = Some(i);
+    }
+    if let Some(i) = options.indirect.filter(|i| i.paths_noise.is_some()) {
+        let i = indirect::resolve_paths(world, &options, &i);
+        options.to_mut().indirect = Some(i);
+    }
     options
 }
 
@@ -412,11 +424,7 @@ fn prepare<'o>(
 /// share of a time budget, kept from the splat with the camera's passes'
 /// ([`indirect::Indirect::SHARE`]).
 fn traced_indirect(world: &World, options: &RenderOptions) -> (Option<indirect::Indirect>, Float) {
-    let specular = world
-        .scene
-        .triangles
-        .iter()
-        .any(|t| world.scene.materials[t.material as usize].is_specular());
+    let specular = world.scene.has_specular();
     let chains = options
         .caustics
         .as_ref()

@@ -84,18 +84,66 @@ const SAMPLES: u32 = 16;
 /// The estimated relMSE of the caustic map's estimate of the caustics
 /// that land and reflect on at the points the camera sees directly, for
 /// one camera path per pixel (`n` paths have `1 / n` of it), relative to
-/// the whole image `whole` (block means, as [`light_trace_relmse`]'s): per
-/// pixel of a [`GRID`]-square grid, the variance of [`SAMPLES`] camera
-/// samples each with one path that adds the map's radiance alone
-/// ([`super::indirect::path`]), over the block mean squared plus the
-/// offset of relMSE. The paths' streams are seeded from the points, so the
-/// estimate is the same for any thread count.
+/// the whole image `whole` (block means, as [`light_trace_relmse`]'s):
+/// [`grid_relmse`] of paths that add the map's radiance alone
+/// ([`super::indirect::path`]).
 pub fn map_paths_relmse(
     world: &World,
     options: &super::RenderOptions,
     settings: &Indirect,
     map: &super::caustic_map::CausticMap,
     whole: &Film,
+) -> Float {
+    let adds = super::indirect::Adds {
+        map: Some(map),
+        diffuse_map: true,
+        direct: false,
+    };
+    let shade = |dp: &super::camera_paths::DiffusePoint, _: crate::math::Rgb| {
+        let used = dp.depth + 1;
+        if dp.depth > 0 || dp.glossy || used >= settings.max_vertices {
+            return crate::math::Rgb::ZERO;
+        }
+        let (seed, stream) = super::indirect::stream_of(dp, settings.seed ^ 0x3a9f_11c0);
+        let mut rng = crate::math::Pcg32::new(seed, stream);
+        super::indirect::path(world, dp, used, settings.max_vertices, adds, &mut rng)
+    };
+    grid_relmse(world, options, &shade, Some(&block_means(whole)))
+}
+
+/// The estimated relMSE of the camera's paths' indirect light, as the
+/// render traces it ([`super::indirect::path_traced_branch`] with the estimators
+/// `options` has decided), for one path per pixel: [`grid_relmse`] with
+/// each pilot pixel's own mean (its direct light and indirect light; the
+/// caustics left out, so that the estimate errs high) in the denominator.
+pub fn paths_relmse(world: &World, options: &super::RenderOptions, settings: &Indirect) -> Float {
+    let one = Indirect {
+        paths: 1,
+        seed: settings.seed ^ 0x5a7e_0fa1,
+        ..*settings
+    };
+    let map = options.caustic_map.as_deref();
+    let shade = |dp: &super::camera_paths::DiffusePoint, t: crate::math::Rgb| {
+        super::indirect::path_traced_branch(world, dp, t, &one, map)
+    };
+    grid_relmse(world, options, &shade, None)
+}
+
+/// The relMSE of one camera sample's `shade` (of a diffuse point and the
+/// camera path's throughput there) per pixel, over a
+/// [`GRID`]-square grid of pixels with [`SAMPLES`] camera samples each:
+/// per pixel, the samples' variance over the mean squared plus the offset
+/// of relMSE, the mean that of `means`' block (a film's block means) or,
+/// without them, of the pixel's samples with their direct light added.
+/// The streams are seeded from the points, so the estimate is the same
+/// for any thread count.
+fn grid_relmse(
+    world: &World,
+    options: &super::RenderOptions,
+    shade: &(
+         dyn Fn(&super::camera_paths::DiffusePoint, crate::math::Rgb) -> crate::math::Rgb + Sync
+     ),
+    means: Option<&[[Float; 3]]>,
 ) -> Float {
     use rayon::prelude::*;
     let cam = &world.scene.camera;
@@ -104,46 +152,44 @@ pub fn map_paths_relmse(
     if gx == 0 || gy == 0 {
         return 0.0;
     }
-    let means = block_means(whole);
     let path = super::camera_paths::PathSettings {
         emitters: false,
         ..options.path
     };
-    let adds = super::indirect::Adds {
-        map: Some(map),
-        diffuse_map: true,
-        direct: false,
-    };
+    // (The sample's shade, and its direct light.)
     let sample = |x: Float, y: Float| {
         let ray = cam.ray(x, y);
-        super::camera_paths::radiance(world, &ray, &path, &mut |dp| {
-            let used = dp.depth + 1;
-            if dp.depth > 0 || dp.glossy || used >= settings.max_vertices {
-                return crate::math::Rgb::ZERO;
+        let mut direct = crate::math::Rgb::ZERO;
+        let s = super::camera_paths::radiance_with_throughput(world, &ray, &path, &mut |dp, t| {
+            if means.is_none() {
+                direct += t * super::camera_paths::direct_light(world, dp);
             }
-            let (seed, stream) = super::indirect::stream_of(dp, settings.seed ^ 0x3a9f_11c0);
-            let mut rng = crate::math::Pcg32::new(seed, stream);
-            super::indirect::path(world, dp, used, settings.max_vertices, adds, &mut rng)
-        })
+            shade(dp, t)
+        });
+        (s.0, direct.0)
     };
     let terms: Vec<Float> = (0..gx * gy)
         .into_par_iter()
         .map(|i| {
             let x = (i % gx) * w / gx + w / gx / 2;
             let y = (i / gx) * h / gy + h / gy / 2;
-            let values: Vec<[Float; 3]> = (0..SAMPLES)
+            let values: Vec<([Float; 3], [Float; 3])> = (0..SAMPLES)
                 .map(|k| {
                     let (dx, dy) = super::sampling::pixel_sample(k, SAMPLES);
-                    sample(Float::from(x) + dx, Float::from(y) + dy).0
+                    sample(Float::from(x) + dx, Float::from(y) + dy)
                 })
                 .collect();
-            let mu = means[block_index(x, y, w, h)];
+            let n = Float::from(SAMPLES);
             (0..3)
                 .map(|c| {
-                    let n = Float::from(SAMPLES);
-                    let m = values.iter().map(|v| v[c]).sum::<Float>() / n;
-                    let var = values.iter().map(|v| (v[c] - m).powi(2)).sum::<Float>() / (n - 1.0);
-                    var / (mu[c] * mu[c] + super::compare::RELMSE_OFFSET)
+                    let m = values.iter().map(|v| v.0[c]).sum::<Float>() / n;
+                    let var =
+                        values.iter().map(|v| (v.0[c] - m).powi(2)).sum::<Float>() / (n - 1.0);
+                    let mu = match means {
+                        Some(means) => means[block_index(x, y, w, h)][c],
+                        None => m + values.iter().map(|v| v.1[c]).sum::<Float>() / n,
+                    };
+                    var / (mu * mu + super::compare::RELMSE_OFFSET)
                 })
                 .sum::<Float>()
                 / 3.0

@@ -116,6 +116,26 @@ impl Scene {
             .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
     }
 
+    /// The triangles of a specular material (smooth conductors and
+    /// dielectrics, mirrors, smooth plastic): the vertices of the chains.
+    pub fn specular_triangles(&self) -> impl Iterator<Item = &Triangle> {
+        self.triangles
+            .iter()
+            .filter(|t| self.materials[t.material as usize].is_specular())
+    }
+
+    /// The box of the specular triangles (empty without any).
+    pub fn specular_bounds(&self) -> Aabb {
+        self.specular_triangles()
+            .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()))
+    }
+
+    /// True when the scene has a specular triangle (else no chain, no
+    /// caustic, and no class of light that starts with one).
+    pub fn has_specular(&self) -> bool {
+        self.specular_triangles().next().is_some()
+    }
+
     /// The points standing for every light, in light order
     /// ([`Light::points`]).
     pub fn point_lights(&self) -> impl Iterator<Item = &PointLight> {

@@ -342,11 +342,7 @@ impl PhotonTuples {
     ) -> Self {
         let clock = std::time::Instant::now();
         let scene = world.scene;
-        let specular = scene
-            .triangles
-            .iter()
-            .filter(|t| scene.materials[t.material as usize].is_specular())
-            .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()));
+        let specular = scene.specular_bounds();
         let batches = options.photons.div_ceil(BATCH).max(1);
         let mut groups = Vec::new();
         let mut emitted = 0;

@@ -3,8 +3,8 @@
 //!
 //! | parameter (flag, `[integrator]` key) | default | meaning |
 //! |---|---|---|
-//! | `indirect_paths` | 64 (4 per pass under `--seconds` or `--passes`) | paths per pixel from each diffuse point the camera reaches ([`Indirect::paths`]) |
-//! | `indirect_photons` | 64 per pixel (a closed room: as [`Indirect::NOISE`] asks) | photons per light of the light-traced classes ([`Indirect::photons`]) |
+//! | `indirect_paths` | as [`Indirect::PATHS_NOISE`] asks, 4 to 64 ([`resolve_paths`]; 4 per pass under `--seconds` or `--passes`) | paths per pixel from each diffuse point the camera reaches ([`Indirect::paths`]) |
+//! | `indirect_photons` | 64 per pixel, fewer as [`Indirect::REFLECTED_NOISE`] asks (a closed room: as [`Indirect::NOISE`] asks) | photons per light of the light-traced classes ([`Indirect::photons`]) |
 //! | `indirect_seed` | fixed | the paths' and photons' seed ([`Indirect::seed`]) |
 //! | `--max-depth` | the scene's | the most vertices of a path, [`Indirect::max_vertices`] less one |
 //!
@@ -99,6 +99,11 @@ pub struct Indirect {
     /// `photons` exactly (the command line's choice under a time budget,
     /// where the trace runs for its share of the time instead).
     pub noise: Option<Float>,
+    /// The relMSE the camera's paths aim for, where their count is the
+    /// default's: [`resolve_paths`] lowers [`Indirect::paths`] to the count
+    /// a pilot predicts for it (at least [`Indirect::PATHS_PER_PASS`]).
+    /// `None`: `paths` exactly (a count given, or a budget's passes).
+    pub paths_noise: Option<Float>,
 }
 
 /// The estimator of the indirect light whose vertex next to the light is
@@ -201,11 +206,7 @@ pub struct ReflectedPilot {
 /// diffuse class.
 pub fn reflected_pilot(world: &World, settings: &Indirect) -> Option<ReflectedPilot> {
     // (Without a specular surface the class is empty: no pilot.)
-    let scene = world.scene;
-    let specular = scene
-        .triangles
-        .iter()
-        .any(|t| scene.materials[t.material as usize].is_specular());
+    let specular = world.scene.has_specular();
     let wanted = settings.reflected == ReflectedBy::Auto
         && specular
         && settings.diffuse == DiffuseBy::Paths
@@ -268,6 +269,59 @@ pub fn resolve_reflected(
     }
 }
 
+/// `settings` with the camera's paths counted for [`Indirect::paths_noise`]:
+/// `ceil(v / target)` paths per pixel, where `v` is the relMSE a pilot
+/// predicts for one path per pixel
+/// ([`crate::render::noise_pilot::paths_relmse`], with the estimators
+/// `options` has decided), between [`Indirect::PATHS_PER_PASS`] and the
+/// count asked. A scene whose indirect light is faint beside its direct
+/// light takes few paths; a bright one keeps the default's.
+pub fn resolve_paths(
+    world: &World,
+    options: &crate::render::RenderOptions,
+    settings: &Indirect,
+) -> Indirect {
+    let Some(target) = settings.paths_noise.filter(|t| *t > 0.0) else {
+        return *settings;
+    };
+    if settings.paths <= Indirect::PATHS_PER_PASS {
+        return *settings;
+    }
+    let v = crate::render::noise_pilot::paths_relmse(world, options, settings);
+    let wanted = if v.is_finite() {
+        (v / target).ceil().clamp(0.0, Float::from(settings.paths)) as u32
+    } else {
+        settings.paths
+    };
+    Indirect {
+        paths: wanted.clamp(Indirect::PATHS_PER_PASS, settings.paths),
+        ..*settings
+    }
+}
+
+/// `settings` with the light-traced photons of the caustics that land and
+/// reflect on counted for [`Indirect::REFLECTED_NOISE`], where the light
+/// tracer keeps them and the count is the default's
+/// ([`Indirect::noise`] set): the default's photons times the pilot's
+/// predicted relMSE at that count over the target, at most the default's
+/// and at least the pilot's own photons.
+pub fn resolve_reflected_photons(settings: &Indirect, pilot: &ReflectedPilot) -> Indirect {
+    let counted = settings.noise.is_some()
+        && settings.diffuse == DiffuseBy::Paths
+        && settings.reflected == ReflectedBy::Photons
+        && pilot.traced.is_finite();
+    if !counted {
+        return *settings;
+    }
+    let wanted = settings.photons as Float * pilot.traced / Indirect::REFLECTED_NOISE;
+    let photons =
+        (wanted.ceil().min(u64::MAX as Float) as u64).clamp(PILOT, settings.photons.max(PILOT));
+    Indirect {
+        photons,
+        ..*settings
+    }
+}
+
 /// How much more a relMSE point of the caustic map's estimate costs than
 /// one of the light tracer's, at the default counts ([`resolve_reflected`]):
 /// on the tuning slab, 64 paths per pixel with the map's lookups took 7.6
@@ -296,6 +350,15 @@ impl Indirect {
     /// The relMSE a closed room's light trace aims for by default
     /// ([`Indirect::noise`]).
     pub const NOISE: Float = 1e-3;
+    /// The relMSE the camera's paths aim for by default
+    /// ([`Indirect::paths_noise`]; chosen on the tuning set: see
+    /// [`resolve_paths`]).
+    pub const PATHS_NOISE: Float = 1e-4;
+    /// The relMSE the light trace of the caustics that land and reflect
+    /// on aims for by default, where the camera's paths take the diffuse
+    /// class ([`resolve_reflected_photons`]): a quarter of
+    /// [`Indirect::PATHS_NOISE`] (chosen, not tuned).
+    pub const REFLECTED_NOISE: Float = 0.25 * Self::PATHS_NOISE;
     /// The most photons per light and pixel [`Indirect::noise`] may ask
     /// for: 2^26 at 256 x 256.
     pub const MAX_PHOTONS_PER_PIXEL: u64 = 1024;
@@ -360,8 +423,8 @@ pub(crate) fn integrate_tile(
                 let (dx, dy) = crate::render::sampling::pixel_sample(k, n);
                 let (dx, dy) = ((dx + offset.0).fract(), (dy + offset.1).fract());
                 let ray = cam.ray(x as Float + dx, y as Float + dy);
-                sum += camera_paths::radiance(world, &ray, &path, &mut |dp| {
-                    path_traced(world, dp, &one, options.caustic_map.as_deref())
+                sum += camera_paths::radiance_with_throughput(world, &ray, &path, &mut |dp, t| {
+                    path_traced_branch(world, dp, t, &one, options.caustic_map.as_deref())
                 });
             }
             out[i] += sum / n as Float;
@@ -380,6 +443,36 @@ pub(crate) fn stream_of(dp: &DiffusePoint, seed: u64) -> (u64, u64) {
         h = mix(h ^ c.to_bits());
     }
     (h, mix(h ^ 0x2545_f491_4f6c_dd1d))
+}
+
+/// The camera throughput below which a branch's paths are played by
+/// Russian roulette ([`path_traced_branch`]; chosen, not tuned).
+pub const BRANCH_THROUGHPUT: Float = 0.5;
+
+/// [`path_traced`] at a point the camera reaches with throughput `t`
+/// (behind its own specular bounces, where each bounce splits the camera
+/// path into its reflected and refracted branches): traced with
+/// probability `p = min(1, max_c t_c / BRANCH_THROUGHPUT)` and weighted
+/// `1 / p`, so that a faint branch (a Fresnel reflection off glass, a few
+/// per cent) costs its share of the light, not a path. Unbiased; the
+/// branch's weight `t / p` is at most [`BRANCH_THROUGHPUT`]. The roulette
+/// draws from its own stream of the point.
+pub fn path_traced_branch(
+    world: &World,
+    dp: &DiffusePoint,
+    t: Rgb,
+    settings: &Indirect,
+    map: Option<&CausticMap>,
+) -> Rgb {
+    let p = (t.max_channel() / BRANCH_THROUGHPUT).min(1.0);
+    if p >= 1.0 {
+        return path_traced(world, dp, settings, map);
+    }
+    let (seed, stream) = stream_of(dp, settings.seed ^ 0xb4a9_c4e1);
+    if Pcg32::new(seed, stream).uniform() >= p {
+        return Rgb::ZERO;
+    }
+    path_traced(world, dp, settings, map) / p
 }
 
 /// The mean of `settings.paths` paths from `dp` (black when the camera

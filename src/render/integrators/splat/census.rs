@@ -17,7 +17,7 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::math::{Aabb, Float, Frame, Pcg32, Ray};
+use crate::math::{Float, Frame, Pcg32, Ray};
 use crate::scene::{ChainType, Interaction};
 
 use crate::render::light_paths::{emission_cone, splat, trace_photon};
@@ -152,11 +152,7 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
         .enumerate()
         .map(|(i, c)| (c.0.as_slice(), i))
         .collect();
-    let specular = scene
-        .triangles
-        .iter()
-        .filter(|t| scene.materials[t.material as usize].is_specular())
-        .fold(Aabb::EMPTY, |b, t| b.union(&t.bounds()));
+    let specular = scene.specular_bounds();
     let n = chains.len();
     let lights = world.lights.len().max(1) as u64;
     let per_light = (PHOTONS / lights).max(256);
