@@ -192,6 +192,24 @@ integrator_settings! {
         #[arg(long)]
         []
         pub indirect_seed: Option<u64>,
+        /// Progressive passes of `--spp` samples per pixel each (the pattern
+        /// shifts per pass); the image is their mean (default 1; with
+        /// `--seconds`, unlimited). One pass without `--seconds` or
+        /// `--adaptive` integrates the direct light over the pixels where it
+        /// has an edge (an 8x8 grid of rays there).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+        []
+        pub passes: Option<u32>,
+        /// The seed of every seeded estimator: the census, the splat's and the
+        /// gather's photons, the direct light's samples of area lights and the
+        /// environment, the indirect light (unless --indirect-seed), the
+        /// rotation of the points that stand for area lights in the caustics
+        /// (so the mean over seeds converges to the emitter's integral).
+        /// Renders with two seeds are independent images; 0 (the default)
+        /// keeps the fixed seeds, so that a render is reproducible.
+        #[arg(long)]
+        []
+        pub seed: Option<u64>,
     }
 }
 

@@ -596,7 +596,7 @@ fn the_scene_files_integrator_table_sets_the_flags() {
     // Every setting is a key: the splat's tolerance and the solve method,
     // read as their flags are, reach the spec.
     let (d3, keys) = ring_with(
-        "\n[integrator]\nsplat_tolerance = 0.01\nsolve_method = \"full-path\"\nindirect_paths = 3\nindirect_seed = 9\n",
+        "\n[integrator]\nsplat_tolerance = 0.01\nsolve_method = \"full-path\"\nindirect_paths = 3\nindirect_seed = 9\npasses = 2\nseed = 5\n",
     );
     let p = d3.path().join("k.exr").display().to_string();
     let o = pathcuts(&["render", &keys, "--size", "16x16", "--exr", &p]);
@@ -607,6 +607,8 @@ fn the_scene_files_integrator_table_sets_the_flags() {
     assert_eq!(spec["splat"]["tolerance"], 0.01);
     assert_eq!(spec["indirect"]["paths"], 3);
     assert_eq!(spec["indirect"]["seed"], 9);
+    assert_eq!(spec["passes"], 2);
+    assert_eq!(spec["seed"], 5);
     // A key that does not apply, with the flags' reason.
     let (d2, moot) = ring_with("\n[integrator]\ntuples = \"pathcuts\"\nphotons = 4096\n");
     assert_rejected(&[&moot], d2.path(), "--photons does not apply");

@@ -197,12 +197,6 @@ pub struct RenderArgs {
     /// `ptracer` renders them).
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
     pub camera_specular_depth: Option<u32>,
-    /// Progressive passes of `--spp` samples per pixel each (the pattern
-    /// shifts per pass); the image is their mean. One pass without
-    /// `--seconds` or `--adaptive` integrates the direct light over the
-    /// pixels where it has an edge (an 8x8 grid of rays there).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
-    pub passes: u32,
     /// Stop after the pass during which this many seconds have passed
     /// since the command started (loading the scene included) and write
     /// the passes done (at least one); with `--seconds`, `--passes`
@@ -240,15 +234,6 @@ pub struct RenderArgs {
     /// Leave out direct light (caustics only, as `reference --chains` renders).
     #[arg(long)]
     pub no_direct_light: bool,
-    /// The seed of every seeded estimator: the census, the splat's and the
-    /// gather's photons, the direct light's samples of area lights and the
-    /// environment, the indirect light (unless --indirect-seed), the
-    /// rotation of the points that stand for area lights in the caustics
-    /// (so the mean over seeds converges to the emitter's integral). Renders
-    /// with two seeds are independent images; 0 (the default) keeps the
-    /// fixed seeds, so that a render is reproducible.
-    #[arg(long)]
-    pub seed: Option<u64>,
     /// Integrate the caustics that the camera sees directly over each
     /// pixel from the light side (beams of light directions split until
     /// their image is at most `--splat-edge` pixels across) instead of at

@@ -103,14 +103,14 @@ pub fn render(a: RenderArgs) -> Result<()> {
     {
         return Err(Error::Invalid(format!("--seconds {t} must be positive")));
     }
-    let seed = a.seed.unwrap_or(0);
     let mut scene = load_scene_sized(&a.scene, a.size)?;
+    let a = super::render_flags::with_scene_integrator(a, &scene.render);
+    let seed = a.integrator.seed.unwrap_or(0);
     for light in &mut scene.lights {
         if let crate::scene::Light::Area(l) = light {
             l.rotate_points(seed);
         }
     }
-    let a = super::render_flags::with_scene_integrator(a, &scene.render);
     super::render_flags::refuse_with_part(&a)?;
     let chains = match (a.chains.as_deref(), a.max_specular) {
         (_, Some(k)) => crate::scene::chain::chains_up_to(k as usize, &scene.materials),
@@ -318,10 +318,10 @@ fn render_options(
 ) -> RenderOptions {
     RenderOptions {
         spp: a.spp.unwrap_or(scene.render.spp),
-        passes: if a.seconds.is_some() && a.passes == 1 {
-            u32::MAX
-        } else {
-            a.passes
+        passes: match (a.integrator.passes, a.seconds) {
+            (Some(n), _) => n,
+            (None, Some(_)) => u32::MAX,
+            (None, None) => 1,
         },
         seconds: a.seconds,
         stop: Some(stop),
@@ -336,7 +336,7 @@ fn render_options(
         // leaves it): the direct light is integrated over the pixels where
         // it has an edge (a fixed number of progressive passes and the
         // adaptive refinement integrate it themselves).
-        direct_edges: ((a.seconds.is_some() || a.passes == 1)
+        direct_edges: ((a.seconds.is_some() || a.integrator.passes.unwrap_or(1) == 1)
             && a.integrator.adaptive.unwrap_or(0) == 0
             && !a.no_direct_light)
             .then(render::direct_edges::DirectEdges::default),
@@ -378,7 +378,7 @@ fn indirect_settings(
     .then(|| render::indirect::Indirect {
         paths: a.integrator.indirect_paths.unwrap_or(if a.no_direct_light {
             0
-        } else if a.seconds.is_some() || a.passes > 1 {
+        } else if a.seconds.is_some() || a.integrator.passes.unwrap_or(1) > 1 {
             render::indirect::Indirect::PATHS_PER_PASS
         } else {
             render::indirect::Indirect::PATHS
@@ -409,7 +409,7 @@ fn indirect_settings(
             .then_some(render::indirect::Indirect::NOISE),
         paths_noise: (a.integrator.indirect_paths.is_none()
             && a.seconds.is_none()
-            && a.passes <= 1)
+            && a.integrator.passes.unwrap_or(1) <= 1)
             .then_some(render::indirect::Indirect::PATHS_NOISE),
     })
 }
