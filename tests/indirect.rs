@@ -469,3 +469,55 @@ fn a_faint_branch_plays_its_paths_by_roulette_without_bias() {
     assert!(d.abs() < 4.0 * se, "difference {d:.3e}, se {se:.3e}");
     assert!(se < 0.06 * m, "se {se:.3e} against the mean {m:.3e}");
 }
+
+/// Under a time budget the pilots share it by noise and cost: on the metal
+/// ring, whose floor no path reaches back through the ring (its band is
+/// upright), the camera's passes and the light trace get the least share
+/// and the splat the rest; over the wavy slab, whose floor is lit through
+/// the glass, the passes get the most, within the fixed shares' sum.
+#[test]
+fn a_budget_goes_where_the_pilots_find_the_noise() {
+    use pathcuts::render::budget;
+    let dir = tempfile::tempdir().unwrap();
+    let shares = |name: &str| {
+        let stats = dir.path().join(format!("{name}.json"));
+        let exr = dir.path().join(format!("{name}.exr"));
+        common::pathcuts_ok(&[
+            "render",
+            &dir.path()
+                .join(format!("{name}.toml"))
+                .display()
+                .to_string(),
+            "--size",
+            "48x48",
+            "--camera-specular-depth",
+            "0",
+            "--seconds",
+            "3",
+            "--exr",
+            &exr.display().to_string(),
+            "--stats",
+            &stats.display().to_string(),
+        ]);
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(stats).unwrap()).unwrap();
+        let s = &v["budget_shares"];
+        (s["paths"].as_f64().unwrap(), s["traced"].as_f64().unwrap())
+    };
+    for name in ["ring", "slab"] {
+        let g = pathcuts::scene::generate::generate(name, Some(16)).unwrap();
+        pathcuts::scene::generate::write(&g, dir.path()).unwrap();
+    }
+    let (paths, traced) = shares("ring");
+    assert_eq!(paths, budget::MIN_SHARE, "ring");
+    assert!(traced <= budget::MIN_SHARE, "ring: {traced}");
+    let (paths, traced) = shares("slab");
+    assert!(
+        paths > traced && paths > budget::MIN_SHARE,
+        "slab: {paths}, {traced}"
+    );
+    assert!(
+        paths + traced <= budget::MAX_SHARE + 1e-12,
+        "slab: {paths}, {traced}"
+    );
+}

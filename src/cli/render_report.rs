@@ -93,6 +93,13 @@ pub(super) fn print(stats: &render::RenderStats, (w, h): (u32, u32), spp: u32) {
             }
         );
     }
+    if let Some(s) = stats.shares {
+        eprintln!(
+            "budget: {:.0}% to the camera's passes, {:.0}% to the light trace (from the pilots' noise and cost), the splat the rest",
+            100.0 * s.paths,
+            100.0 * s.traced
+        );
+    }
     if stats.caustic_map_photons > 0 {
         eprintln!(
             "caustic photon map: {} landings (caustics that reflect on diffusely, {})",
@@ -156,6 +163,7 @@ pub(super) fn write_stats(
         "edge_rays": stats.edge_rays,
         "indirect_photons": stats.indirect_photons,
         "indirect_paths": stats.indirect_paths,
+        "budget_shares": stats.shares,
         "caustic_map_photons": stats.caustic_map_photons,
         "indirect_diffuse": stats.indirect_diffuse,
         "indirect_reflected": stats.indirect_reflected,

@@ -7,6 +7,7 @@
 pub mod adaptive;
 pub mod albedo;
 pub mod branching;
+pub mod budget;
 pub mod camera_paths;
 pub mod caustic_map;
 pub mod caustics;
@@ -92,6 +93,10 @@ pub struct RenderOptions {
     /// bounces ([`caustic_map`]); the render builds it where it is needed,
     /// so `None` here unless given.
     pub caustic_map: Option<Arc<caustic_map::CausticMap>>,
+    /// The shares of a time budget for the camera's passes and the light
+    /// trace ([`budget`]); the render sets them from its pilots, so `None`
+    /// here unless given (then the fixed shares).
+    pub shares: Option<budget::Shares>,
 }
 
 impl RenderOptions {
@@ -130,6 +135,7 @@ impl Default for RenderOptions {
             splat: None,
             part: Part::WHOLE,
             caustic_map: None,
+            shares: None,
         }
     }
 }
@@ -192,6 +198,9 @@ pub struct RenderStats {
     pub indirect_reflected: Option<indirect::ReflectedBy>,
     /// The camera's indirect paths per pixel ([`indirect::resolve_paths`]).
     pub indirect_paths: u32,
+    /// The shares of the time budget the pilots gave the camera's passes
+    /// and the light trace ([`budget`]).
+    pub shares: Option<budget::Shares>,
 }
 
 /// The chains the gather behind the camera's specular bounces does not
@@ -344,6 +353,7 @@ pub fn render_scheduled(
     stats.indirect_diffuse = options.indirect.map(|i| i.diffuse);
     stats.indirect_reflected = options.indirect.map(|i| i.reflected);
     stats.indirect_paths = options.indirect.map_or(0, |i| i.paths);
+    stats.shares = options.shares;
     finish(&film, &mut stats, schedule);
     (film, stats)
 }
@@ -406,6 +416,22 @@ fn prepare<'o>(
             options.caustic_map = None;
         }
     }
+    // Under a budget, its shares from the pilots (where the camera's paths
+    // take the diffuse class).
+    if let (Some(seconds), Some(i)) = (
+        schedule.seconds,
+        options
+            .indirect
+            .filter(|i| i.diffuse == indirect::DiffuseBy::Paths && options.shares.is_none()),
+    ) {
+        // (A light trace with work and no pilot keeps the fixed shares.)
+        let traced = traced_indirect(world, &options).0.is_some();
+        if !traced || pilot.is_some() {
+            let pilot = pilot.as_ref().filter(|_| traced);
+            let shares = budget::shares(world, &options, &i, pilot, seconds);
+            options.to_mut().shares = Some(shares);
+        }
+    }
     // The counts for their noise, once the estimators are known.
     if let (Some(i), Some(pilot)) = (options.indirect, &pilot) {
         let i = indirect::resolve_reflected_photons(&i, pilot);
@@ -438,7 +464,9 @@ fn traced_indirect(world: &World, options: &RenderOptions) -> (Option<indirect::
         if i.diffuse == indirect::DiffuseBy::Photons {
             indirect::Indirect::SHARE_DIFFUSE
         } else {
-            indirect::Indirect::SHARE
+            options
+                .shares
+                .map_or(indirect::Indirect::SHARE, |s| s.traced)
         }
     });
     (traced, share)

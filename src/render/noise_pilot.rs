@@ -29,6 +29,9 @@ use super::world::World;
 /// Photons per light of each pilot image (16 batches).
 const PILOT: u64 = 16 * reference::BATCH;
 
+/// Photons per light of the three pilot images of [`light_trace_relmse`].
+pub const LIGHT_PILOT_PHOTONS: u64 = 3 * PILOT;
+
 /// Blocks along each side of the image.
 const BLOCKS: u32 = 8;
 
@@ -80,6 +83,10 @@ const GRID: u32 = 32;
 
 /// Camera samples per pilot pixel of [`map_paths_relmse`].
 const SAMPLES: u32 = 16;
+
+/// The camera samples of a pilot of [`grid_relmse`] (each with one path)
+/// on an image of at least [`GRID`] pixels a side.
+pub const PILOT_PATHS: u32 = GRID * GRID * SAMPLES;
 
 /// The estimated relMSE of the caustic map's estimate of the caustics
 /// that land and reflect on at the points the camera sees directly, for

@@ -72,7 +72,7 @@ impl<'w, 's> Gather<'w, 's> {
             return splat::CAMERA_SHARE;
         };
         if self.passes_trace_paths() {
-            return splat::PATHS_SHARE;
+            return self.options.shares.map_or(splat::PATHS_SHARE, |s| s.paths);
         }
         if self.passes_gather() {
             return splat::CAMERA_SHARE;

@@ -198,6 +198,10 @@ pub struct ReflectedPilot {
     pub traced: Float,
     /// The pilot of the whole light-traced image (the denominators).
     pub whole: crate::render::film::Film,
+    /// Photons per light the pilots traced.
+    pub photons: u64,
+    /// The pilots' wall time (s).
+    pub seconds: Float,
 }
 
 /// The light tracer's pilot of the caustics that land and reflect on
@@ -214,12 +218,16 @@ pub fn reflected_pilot(world: &World, settings: &Indirect) -> Option<ReflectedPi
         && settings.photons > 0;
     wanted.then(|| {
         let later = crate::render::reference::LaterLandings::LightSpecular;
+        let clock = std::time::Instant::now();
         let (r, whole) = crate::render::noise_pilot::light_trace_relmse(world, settings, later);
+        let seconds = clock.elapsed().as_secs_f64();
         let cam = &world.scene.camera;
         let photons = Indirect::default_photons(u64::from(cam.width) * u64::from(cam.height));
         ReflectedPilot {
             traced: r / photons as Float,
             whole,
+            photons: crate::render::noise_pilot::LIGHT_PILOT_PHOTONS,
+            seconds,
         }
     })
 }
