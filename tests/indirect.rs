@@ -474,7 +474,7 @@ fn a_faint_branch_plays_its_paths_by_roulette_without_bias() {
 /// ring, whose floor no path reaches back through the ring (its band is
 /// upright), the camera's passes and the light trace get the least share
 /// and the splat the rest; over the wavy slab, whose floor is lit through
-/// the glass, the passes get the most, within the fixed shares' sum.
+/// the glass, the passes keep their fixed share.
 #[test]
 fn a_budget_goes_where_the_pilots_find_the_noise() {
     use pathcuts::render::budget;
@@ -512,12 +512,6 @@ fn a_budget_goes_where_the_pilots_find_the_noise() {
     assert_eq!(paths, budget::MIN_SHARE, "ring");
     assert!(traced <= budget::MIN_SHARE, "ring: {traced}");
     let (paths, traced) = shares("slab");
-    assert!(
-        paths > traced && paths > budget::MIN_SHARE,
-        "slab: {paths}, {traced}"
-    );
-    assert!(
-        paths + traced <= budget::MAX_SHARE + 1e-12,
-        "slab: {paths}, {traced}"
-    );
+    assert_eq!(paths, pathcuts::render::splat::PATHS_SHARE, "slab");
+    assert!(traced <= Indirect::SHARE, "slab: {traced}");
 }
