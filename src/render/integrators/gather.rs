@@ -63,7 +63,8 @@ impl<'w, 's> Gather<'w, 's> {
 
     /// The share of `schedule`'s budget to leave to the passes after the
     /// splat: [`splat::PATHS_SHARE`] where they trace the indirect light's
-    /// paths, [`splat::CAMERA_SHARE`] where they gather caustics or refine
+    /// paths (or the pilots' share, [`crate::render::budget`], and where
+    /// that is cut, at least the direct light's reserve), [`splat::CAMERA_SHARE`] where they gather caustics or refine
     /// pixels (their error falls with each pass), else the time of the
     /// passes of direct light that [`Gather::direct_reserve`] asks for, at
     /// most `CAMERA_SHARE`. `CAMERA_SHARE` without a budget.
@@ -71,15 +72,23 @@ impl<'w, 's> Gather<'w, 's> {
         let Some(t) = schedule.seconds.filter(|&t| t > 0.0) else {
             return splat::CAMERA_SHARE;
         };
+        let reserve = || {
+            self.direct_reserve().map_or(0.0, |r| {
+                (Float::from(r.passes) * r.pass_seconds / t).min(splat::CAMERA_SHARE)
+            })
+        };
         if self.passes_trace_paths() {
-            return self.options.shares.map_or(splat::PATHS_SHARE, |s| s.paths);
+            // (A share the pilots cut still keeps the direct light's passes.)
+            return match self.options.shares {
+                Some(s) if s.paths < splat::PATHS_SHARE => s.paths.max(reserve()),
+                Some(s) => s.paths,
+                None => splat::PATHS_SHARE,
+            };
         }
         if self.passes_gather() {
             return splat::CAMERA_SHARE;
         }
-        self.direct_reserve().map_or(0.0, |r| {
-            (Float::from(r.passes) * r.pass_seconds / t).min(splat::CAMERA_SHARE)
-        })
+        reserve()
     }
 
     /// Where the camera's passes render direct light alone (no caustics
