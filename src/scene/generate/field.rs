@@ -13,7 +13,9 @@ use crate::error::{Error, Result};
 use crate::math::{Float, Pcg32, Vec3};
 
 use super::mesh::{Waves, annulus, cylinder, heightfield, sphere};
-use super::scenes::{GeneratedScene, floor, head, mesh_entry, symmetric, wavy_slab};
+use super::scenes::{
+    FLOOR, GLASS, GOLD, GeneratedScene, TILES, WATER, assemble, floor, head, symmetric, wavy_slab,
+};
 
 /// Names accepted by [`field`].
 pub const FIELD_NAMES: &[&str] = &["wavy-slab", "glass-ball", "water", "metal-ring"];
@@ -80,15 +82,12 @@ fn name_of(base: &str, triangles: u64, seed: u64) -> String {
     format!("{base}-{triangles}-s{seed}")
 }
 
-const GLASS: &str = "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n";
-const FLOOR: &str = "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n";
-
 fn slab(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
     // The top has 2 n^2 triangles, the bottom n^2 / 8 and the walls 8 n.
     let n = ((t as Float / 2.13).sqrt().round() as u32).max(2);
     let w = waves(rng, 4, 0.03, 12.0);
     let name = name_of("wavy-slab", t, seed);
-    let mut toml = head(
+    let toml = head(
         &name,
         "a glass slab with a wavy top over a diffuse floor, lit from the side",
         jitter(rng, Vec3::new(0.0, 3.4, 4.4), 0.3),
@@ -98,20 +97,11 @@ fn slab(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
         jitter(rng, Vec3::new(-2.2, 4.0, 1.2), 0.3),
         60.0,
     );
-    toml.push_str(FLOOR);
-    toml.push_str(GLASS);
-    mesh_entry(&mut toml, &name, "floor.obj", "floor");
-    mesh_entry(&mut toml, &name, "slab.obj", "glass");
-    GeneratedScene {
-        images: Vec::new(),
-        name,
-        resolution: n,
-        toml,
-        meshes: vec![
-            ("floor.obj".into(), floor(5.0)),
-            ("slab.obj".into(), wavy_slab(n, &w)),
-        ],
-    }
+    let meshes = vec![
+        ("floor.obj", "floor", floor(5.0)),
+        ("slab.obj", "glass", wavy_slab(n, &w)),
+    ];
+    assemble(&name, n, toml, &[FLOOR, GLASS], meshes, Vec::new())
 }
 
 fn ball(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
@@ -119,7 +109,7 @@ fn ball(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
     let n = ((t as Float).sqrt().round() as u32).max(4);
     let name = name_of("glass-ball", t, seed);
     let r = 0.5 + symmetric(rng, 0.05);
-    let mut toml = head(
+    let toml = head(
         &name,
         "a glass ball over a diffuse floor, its caustic beside its shadow",
         jitter(rng, Vec3::new(-2.6, 2.6, 2.8), 0.2),
@@ -129,20 +119,11 @@ fn ball(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
         jitter(rng, Vec3::new(-1.6, 3.4, -1.0), 0.3),
         30.0,
     );
-    toml.push_str(FLOOR);
-    toml.push_str(GLASS);
-    mesh_entry(&mut toml, &name, "floor.obj", "floor");
-    mesh_entry(&mut toml, &name, "ball.obj", "glass");
-    GeneratedScene {
-        images: Vec::new(),
-        name,
-        resolution: n,
-        toml,
-        meshes: vec![
-            ("floor.obj".into(), floor(4.0)),
-            ("ball.obj".into(), sphere(Vec3::new(0.0, 1.0, 0.0), r, n)),
-        ],
-    }
+    let meshes = vec![
+        ("floor.obj", "floor", floor(4.0)),
+        ("ball.obj", "glass", sphere(Vec3::new(0.0, 1.0, 0.0), r, n)),
+    ];
+    assemble(&name, n, toml, &[FLOOR, GLASS], meshes, Vec::new())
 }
 
 fn water(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
@@ -150,7 +131,7 @@ fn water(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
     let w = waves(rng, 5, 0.035, 6.0);
     let name = name_of("water", t, seed);
     // The camera is under the surface and sees the floor directly.
-    let mut toml = head(
+    let toml = head(
         &name,
         "a water surface over a floor, seen from under it",
         jitter(rng, Vec3::new(0.0, 0.75, 2.4), 0.1),
@@ -160,25 +141,15 @@ fn water(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
         jitter(rng, Vec3::new(0.5, 5.0, -0.6), 0.4),
         60.0,
     );
-    toml.push_str(concat!(
-        "[materials.tiles]\ntype = \"diffuse\"\nalbedo = [0.55, 0.75, 0.8]\n\n",
-        "[materials.water]\ntype = \"dielectric\"\nint_ior = 1.333\next_ior = 1.0\n\n"
-    ));
-    mesh_entry(&mut toml, &name, "floor.obj", "tiles");
-    mesh_entry(&mut toml, &name, "water.obj", "water");
-    GeneratedScene {
-        images: Vec::new(),
-        name,
-        resolution: n,
-        toml,
-        meshes: vec![
-            ("floor.obj".into(), floor(3.0)),
-            (
-                "water.obj".into(),
-                heightfield(n, (-3.0, 3.0), (-3.0, 3.0), 1.0, &w),
-            ),
-        ],
-    }
+    let meshes = vec![
+        ("floor.obj", "tiles", floor(3.0)),
+        (
+            "water.obj",
+            "water",
+            heightfield(n, (-3.0, 3.0), (-3.0, 3.0), 1.0, &w),
+        ),
+    ];
+    assemble(&name, n, toml, &[TILES, WATER], meshes, Vec::new())
 }
 
 fn ring(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
@@ -190,7 +161,7 @@ fn ring(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
     let mut m = cylinder(r0, 0.0, h, n, true);
     m.append(&cylinder(r1, 0.0, h, n, false));
     m.append(&annulus(r0, r1, h, n));
-    let mut toml = head(
+    let toml = head(
         &name,
         "a gold ring on a diffuse floor: reflections of every order inside it",
         jitter(rng, Vec3::new(0.0, 4.2, 2.2), 0.2),
@@ -200,17 +171,8 @@ fn ring(t: u64, seed: u64, rng: &mut Pcg32) -> GeneratedScene {
         jitter(rng, Vec3::new(4.0, 1.6, 0.0), 0.3),
         80.0,
     );
-    toml.push_str(FLOOR);
-    toml.push_str("[materials.gold]\ntype = \"conductor\"\nmetal = \"Au\"\n\n");
-    mesh_entry(&mut toml, &name, "floor.obj", "floor");
-    mesh_entry(&mut toml, &name, "ring.obj", "gold");
-    GeneratedScene {
-        images: Vec::new(),
-        name,
-        resolution: n,
-        toml,
-        meshes: vec![("floor.obj".into(), floor(3.0)), ("ring.obj".into(), m)],
-    }
+    let meshes = vec![("floor.obj", "floor", floor(3.0)), ("ring.obj", "gold", m)];
+    assemble(&name, n, toml, &[FLOOR, GOLD], meshes, Vec::new())
 }
 
 #[cfg(test)]

@@ -98,7 +98,50 @@ pub(super) fn head(
     s
 }
 
-pub(super) fn mesh_entry(s: &mut String, scene: &str, file: &str, material: &str) {
+/// The grey diffuse floor's material section.
+pub(super) const FLOOR: &str = "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n";
+/// The glass's material section: index 1.5 in air.
+pub(super) const GLASS: &str =
+    "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n";
+/// The gold's material section.
+pub(super) const GOLD: &str = "[materials.gold]\ntype = \"conductor\"\nmetal = \"Au\"\n\n";
+/// The pool floor's material section: blue-green diffuse tiles.
+pub(super) const TILES: &str =
+    "[materials.tiles]\ntype = \"diffuse\"\nalbedo = [0.55, 0.75, 0.8]\n\n";
+/// The water's material section: index 1.333 in air.
+pub(super) const WATER: &str =
+    "[materials.water]\ntype = \"dielectric\"\nint_ior = 1.333\next_ior = 1.0\n\n";
+
+/// The scene `name` from its scene-file `head`: the `materials` sections
+/// appended in order, then one `[[mesh]]` entry for each of `meshes`
+/// (file, material, mesh) in order, the meshes and `images` kept beside it.
+pub(super) fn assemble(
+    name: &str,
+    resolution: u32,
+    head: String,
+    materials: &[&str],
+    meshes: Vec<(&str, &str, MeshData)>,
+    images: Vec<(String, image::RgbImage)>,
+) -> GeneratedScene {
+    let mut toml = head;
+    for m in materials {
+        toml.push_str(m);
+    }
+    let mut files = Vec::with_capacity(meshes.len());
+    for (file, material, mesh) in meshes {
+        mesh_entry(&mut toml, name, file, material);
+        files.push((file.to_string(), mesh));
+    }
+    GeneratedScene {
+        name: name.to_string(),
+        resolution,
+        toml,
+        meshes: files,
+        images,
+    }
+}
+
+fn mesh_entry(s: &mut String, scene: &str, file: &str, material: &str) {
     let _ = writeln!(s, "[[mesh]]");
     let _ = writeln!(s, "file = \"{scene}/{file}\"");
     let _ = writeln!(s, "material = \"{material}\"\n");
@@ -156,7 +199,7 @@ pub(super) fn wavy_slab(n: u32, waves: &Waves) -> MeshData {
 }
 
 fn slab(n: u32) -> GeneratedScene {
-    let mut toml = head(
+    let toml = head(
         "slab",
         "a glass slab with a wavy top and a flat bottom over a diffuse floor",
         Vec3::new(0.0, 3.6, 4.2),
@@ -166,22 +209,11 @@ fn slab(n: u32) -> GeneratedScene {
         Vec3::new(0.4, 4.0, -0.3),
         40.0,
     );
-    toml.push_str(concat!(
-        "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n",
-        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n"
-    ));
-    mesh_entry(&mut toml, "slab", "floor.obj", "floor");
-    mesh_entry(&mut toml, "slab", "slab.obj", "glass");
-    GeneratedScene {
-        images: Vec::new(),
-        name: "slab".into(),
-        resolution: n,
-        toml,
-        meshes: vec![
-            ("floor.obj".into(), floor(4.0)),
-            ("slab.obj".into(), slab_mesh(n)),
-        ],
-    }
+    let meshes = vec![
+        ("floor.obj", "floor", floor(4.0)),
+        ("slab.obj", "glass", slab_mesh(n)),
+    ];
+    assemble("slab", n, toml, &[FLOOR, GLASS], meshes, Vec::new())
 }
 
 fn pool(n: u32) -> GeneratedScene {
@@ -215,7 +247,7 @@ fn pool(n: u32) -> GeneratedScene {
         Vec3::new(0.0, 0.0, 2.0 * a),
         up,
     ));
-    let mut toml = head(
+    let toml = head(
         "pool",
         "a water surface with sum-of-sines waves over a pool floor, seen from above",
         Vec3::new(0.0, 4.8, 2.6),
@@ -225,25 +257,20 @@ fn pool(n: u32) -> GeneratedScene {
         Vec3::new(0.6, 5.0, -0.8),
         60.0,
     );
-    toml.push_str(concat!(
-        "[materials.tiles]\ntype = \"diffuse\"\nalbedo = [0.55, 0.75, 0.8]\n\n",
-        "[materials.walls]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.75]\n\n",
-        "[materials.water]\ntype = \"dielectric\"\nint_ior = 1.333\next_ior = 1.0\n\n"
-    ));
-    mesh_entry(&mut toml, "pool", "floor.obj", "tiles");
-    mesh_entry(&mut toml, "pool", "walls.obj", "walls");
-    mesh_entry(&mut toml, "pool", "water.obj", "water");
-    GeneratedScene {
-        images: Vec::new(),
-        name: "pool".into(),
-        resolution: n,
+    let walls_material = "[materials.walls]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.75]\n\n";
+    let meshes = vec![
+        ("floor.obj", "tiles", floor(2.0)),
+        ("walls.obj", "walls", walls),
+        ("water.obj", "water", water),
+    ];
+    assemble(
+        "pool",
+        n,
         toml,
-        meshes: vec![
-            ("floor.obj".into(), floor(2.0)),
-            ("walls.obj".into(), walls),
-            ("water.obj".into(), water),
-        ],
-    }
+        &[TILES, walls_material, WATER],
+        meshes,
+        Vec::new(),
+    )
 }
 
 fn ring(n: u32) -> GeneratedScene {
@@ -252,7 +279,7 @@ fn ring(n: u32) -> GeneratedScene {
     let mut m = cylinder(r0, 0.0, h, n, true);
     m.append(&cylinder(r1, 0.0, h, n, false));
     m.append(&annulus(r0, r1, h, n));
-    let mut toml = head(
+    let toml = head(
         "ring",
         "the inside of a gold ring on a diffuse floor: the cardioid caustic",
         Vec3::new(0.0, 4.2, 2.2),
@@ -262,19 +289,8 @@ fn ring(n: u32) -> GeneratedScene {
         Vec3::new(4.0, 1.6, 0.0),
         80.0,
     );
-    toml.push_str(concat!(
-        "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n",
-        "[materials.gold]\ntype = \"conductor\"\nmetal = \"Au\"\n\n"
-    ));
-    mesh_entry(&mut toml, "ring", "floor.obj", "floor");
-    mesh_entry(&mut toml, "ring", "ring.obj", "gold");
-    GeneratedScene {
-        images: Vec::new(),
-        name: "ring".into(),
-        resolution: n,
-        toml,
-        meshes: vec![("floor.obj".into(), floor(3.0)), ("ring.obj".into(), m)],
-    }
+    let meshes = vec![("floor.obj", "floor", floor(3.0)), ("ring.obj", "gold", m)];
+    assemble("ring", n, toml, &[FLOOR, GOLD], meshes, Vec::new())
 }
 
 /// A closed box `[-1, 1]^3` (walls facing in: a floor of tiles (a bitmap,
@@ -285,7 +301,7 @@ fn ring(n: u32) -> GeneratedScene {
 /// vertices (Mitsuba's `max_depth` 8).
 fn closed_box(n: u32) -> GeneratedScene {
     let n = n.max(4);
-    let mut toml = head(
+    let toml = head(
         "box",
         "a closed box with coloured walls, a tiled floor, a glass and a gold ball",
         Vec3::new(0.0, 0.2, 0.95),
@@ -295,14 +311,14 @@ fn closed_box(n: u32) -> GeneratedScene {
         Vec3::new(0.15, 0.8, 0.1),
         3.0,
     );
-    toml.push_str(concat!(
+    let materials = [
         "[materials.white]\ntype = \"diffuse\"\nalbedo = [0.75, 0.75, 0.72]\n\n",
         "[materials.tiles]\ntype = \"diffuse\"\ntexture = \"box/tiles.png\"\nuv_scale = [3.0, 3.0]\n\n",
         "[materials.red]\ntype = \"diffuse\"\nalbedo = [0.65, 0.12, 0.1]\n\n",
         "[materials.green]\ntype = \"diffuse\"\nalbedo = [0.14, 0.55, 0.16]\n\n",
-        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n",
-        "[materials.gold]\ntype = \"conductor\"\nmetal = \"Au\"\n\n"
-    ));
+        GLASS,
+        GOLD,
+    ];
     let q = |o: [Float; 3], a: [Float; 3], b: [Float; 3]| {
         MeshData::quad(Vec3::from(o), Vec3::from(a), Vec3::from(b))
     };
@@ -314,36 +330,24 @@ fn closed_box(n: u32) -> GeneratedScene {
     white.append(&q([-1.0, -1.0, 1.0], [0.0, 2.0, 0.0], [2.0, 0.0, 0.0]));
     let red = q([-1.0, -1.0, -1.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]);
     let green = q([1.0, -1.0, -1.0], [0.0, 0.0, 2.0], [0.0, 2.0, 0.0]);
-    for (file, material) in [
-        ("floor.obj", "tiles"),
-        ("white.obj", "white"),
-        ("red.obj", "red"),
-        ("green.obj", "green"),
-        ("glass.obj", "glass"),
-        ("gold.obj", "gold"),
-    ] {
-        mesh_entry(&mut toml, "box", file, material);
-    }
-    GeneratedScene {
-        name: "box".into(),
-        resolution: n,
-        toml,
-        images: vec![("tiles.png".into(), tiles())],
-        meshes: vec![
-            ("floor.obj".into(), floor),
-            ("white.obj".into(), white),
-            ("red.obj".into(), red),
-            ("green.obj".into(), green),
-            (
-                "glass.obj".into(),
-                sphere(Vec3::new(0.35, -0.62, -0.1), 0.38, n),
-            ),
-            (
-                "gold.obj".into(),
-                sphere(Vec3::new(-0.45, -0.7, -0.5), 0.3, n),
-            ),
-        ],
-    }
+    let meshes = vec![
+        ("floor.obj", "tiles", floor),
+        ("white.obj", "white", white),
+        ("red.obj", "red", red),
+        ("green.obj", "green", green),
+        (
+            "glass.obj",
+            "glass",
+            sphere(Vec3::new(0.35, -0.62, -0.1), 0.38, n),
+        ),
+        (
+            "gold.obj",
+            "gold",
+            sphere(Vec3::new(-0.45, -0.7, -0.5), 0.3, n),
+        ),
+    ];
+    let images = vec![("tiles.png".into(), tiles())];
+    assemble("box", n, toml, &materials, meshes, images)
 }
 
 /// The box's floor texture: 2 x 2 tiles of 32 x 32 texels, cream and
@@ -363,7 +367,7 @@ pub fn tiles() -> image::RgbImage {
 
 fn ball(n: u32) -> GeneratedScene {
     let n = n.max(4);
-    let mut toml = head(
+    let toml = head(
         "sphere",
         "a glass ball over a diffuse floor",
         Vec3::new(-2.4, 2.4, 2.6),
@@ -373,22 +377,11 @@ fn ball(n: u32) -> GeneratedScene {
         Vec3::new(1.2, 3.2, 0.6),
         30.0,
     );
-    toml.push_str(concat!(
-        "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n",
-        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n"
-    ));
-    mesh_entry(&mut toml, "sphere", "floor.obj", "floor");
-    mesh_entry(&mut toml, "sphere", "ball.obj", "glass");
-    GeneratedScene {
-        images: Vec::new(),
-        name: "sphere".into(),
-        resolution: n,
-        toml,
-        meshes: vec![
-            ("floor.obj".into(), floor(4.0)),
-            ("ball.obj".into(), sphere(Vec3::new(0.0, 1.0, 0.0), 0.5, n)),
-        ],
-    }
+    let meshes = vec![
+        ("floor.obj", "floor", floor(4.0)),
+        ("ball.obj", "glass", sphere(Vec3::new(0.0, 1.0, 0.0), 0.5, n)),
+    ];
+    assemble("sphere", n, toml, &[FLOOR, GLASS], meshes, Vec::new())
 }
 
 /// The README's first image: a glass ball above a tiled floor ([`tiles`],
@@ -396,7 +389,7 @@ fn ball(n: u32) -> GeneratedScene {
 /// light of the chain `TT`, lies on the tiles in front of it, at 512 x 512.
 fn glass(n: u32) -> GeneratedScene {
     let n = n.max(4);
-    let mut toml = head(
+    let toml = head(
         "glass",
         "a glass ball above a tiled floor, its caustic in front of it",
         GLASS_CAMERA,
@@ -407,25 +400,17 @@ fn glass(n: u32) -> GeneratedScene {
         40.0,
     )
     .replace("resolution = [256, 256]", "resolution = [512, 512]");
-    toml.push_str(concat!(
-        "[materials.tiles]\ntype = \"diffuse\"\ntexture = \"glass/tiles.png\"\nuv_scale = [8.0, 8.0]\n\n",
-        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n"
-    ));
-    mesh_entry(&mut toml, "glass", "floor.obj", "tiles");
-    mesh_entry(&mut toml, "glass", "ball.obj", "glass");
-    GeneratedScene {
-        name: "glass".into(),
-        resolution: n,
-        toml,
-        images: vec![("tiles.png".into(), tiles())],
-        meshes: vec![
-            (
-                "floor.obj".into(),
-                floor(4.0).with_grid_uv(1, |s, t| [t, s]),
-            ),
-            ("ball.obj".into(), sphere(GLASS_BALL, 0.5, n)),
-        ],
-    }
+    let tiled = "[materials.tiles]\ntype = \"diffuse\"\ntexture = \"glass/tiles.png\"\nuv_scale = [8.0, 8.0]\n\n";
+    let meshes = vec![
+        (
+            "floor.obj",
+            "tiles",
+            floor(4.0).with_grid_uv(1, |s, t| [t, s]),
+        ),
+        ("ball.obj", "glass", sphere(GLASS_BALL, 0.5, n)),
+    ];
+    let images = vec![("tiles.png".into(), tiles())];
+    assemble("glass", n, toml, &[tiled, GLASS], meshes, images)
 }
 
 /// Where [`glass`] puts its camera, light and ball's centre.
@@ -472,7 +457,7 @@ pub fn plates_mesh(n: u32) -> MeshData {
 }
 
 fn plates(n: u32) -> GeneratedScene {
-    let mut toml = head(
+    let toml = head(
         "plates",
         "15 thin tilted glass plates: 30 refractions between the light and the floor",
         Vec3::new(0.0, 2.2, 5.5),
@@ -482,22 +467,11 @@ fn plates(n: u32) -> GeneratedScene {
         Vec3::new(0.05, 3.2, 0.03),
         40.0,
     );
-    toml.push_str(concat!(
-        "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n",
-        "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n"
-    ));
-    mesh_entry(&mut toml, "plates", "floor.obj", "floor");
-    mesh_entry(&mut toml, "plates", "plates.obj", "glass");
-    GeneratedScene {
-        images: Vec::new(),
-        name: "plates".into(),
-        resolution: n,
-        toml,
-        meshes: vec![
-            ("floor.obj".into(), floor(5.0)),
-            ("plates.obj".into(), plates_mesh(n)),
-        ],
-    }
+    let meshes = vec![
+        ("floor.obj", "floor", floor(5.0)),
+        ("plates.obj", "glass", plates_mesh(n)),
+    ];
+    assemble("plates", n, toml, &[FLOOR, GLASS], meshes, Vec::new())
 }
 
 #[cfg(test)]
