@@ -99,7 +99,8 @@ pub(super) fn head(
 }
 
 /// The grey diffuse floor's material section.
-pub(super) const FLOOR: &str = "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n";
+pub(super) const FLOOR: &str =
+    "[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\n";
 /// The glass's material section: index 1.5 in air.
 pub(super) const GLASS: &str =
     "[materials.glass]\ntype = \"dielectric\"\nint_ior = 1.5\next_ior = 1.0\n\n";
@@ -379,7 +380,11 @@ fn ball(n: u32) -> GeneratedScene {
     );
     let meshes = vec![
         ("floor.obj", "floor", floor(4.0)),
-        ("ball.obj", "glass", sphere(Vec3::new(0.0, 1.0, 0.0), 0.5, n)),
+        (
+            "ball.obj",
+            "glass",
+            sphere(Vec3::new(0.0, 1.0, 0.0), 0.5, n),
+        ),
     ];
     assemble("sphere", n, toml, &[FLOOR, GLASS], meshes, Vec::new())
 }
