@@ -9,10 +9,10 @@
 //! is differentiated over its 6 local unknowns with one `DualSVec64<6>`
 //! evaluation.
 
-use nalgebra::{DMatrix, Matrix3, Matrix3x2, SVector, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix3x2, RealField, SVector, Vector3};
 use num_dual::{Derivative, DualSVec64};
 
-use super::chain::Problem;
+use super::chain::{Problem, SpecularVertex};
 use super::cost::{Cost, vertex_residual};
 use super::nf_jacobian::{Tangents, columns, vertex_blocks};
 use crate::math::{Float, Vec3};
@@ -117,6 +117,30 @@ pub struct ConstraintJacobian {
     pub residual: Vec<Float>,
 }
 
+/// [`vertex_residual`] of chain vertex `vx` (its interaction, index ratio
+/// and geometric normal) at `x` between `prev` and `next`, with the
+/// shading normal `n`.
+#[inline]
+fn residual_at<D: RealField + Copy>(
+    cost: Cost,
+    vx: &SpecularVertex,
+    prev: &Vector3<D>,
+    x: &Vector3<D>,
+    next: &Vector3<D>,
+    n: &Vector3<D>,
+) -> Vector3<D> {
+    vertex_residual(
+        cost,
+        vx.kind,
+        vx.eta,
+        prev,
+        x,
+        next,
+        n,
+        &vx.geometric_normal(),
+    )
+}
+
 /// The constraint Jacobian of `problem` with cost `cost` at barycentrics `uv`.
 pub fn constraint_jacobian(problem: &Problem, uv: &[[Float; 2]], cost: Cost) -> ConstraintJacobian {
     let k = problem.len();
@@ -150,16 +174,7 @@ pub fn constraint_jacobian(problem: &Problem, uv: &[[Float; 2]], cost: Cost) -> 
             };
             let n = lift(&vx.shading_normal(uv[i][0], uv[i][1]));
             let x = lift(&pts[i]);
-            let r = vertex_residual(
-                cost,
-                vx.kind,
-                vx.eta,
-                &prev,
-                &x,
-                &next,
-                &n,
-                &vx.geometric_normal(),
-            );
+            let r = residual_at(cost, vx, &prev, &x, &next, &n);
             for row in 0..3 {
                 if let Some(e) = r[row].eps.0 {
                     for c in 0..3 {
@@ -192,16 +207,7 @@ pub(crate) fn residuals(
         let prev = problem.path_point(points, i);
         let next = problem.path_point(points, i + 2);
         let n = vx.shading_normal(uv[i][0], uv[i][1]);
-        let r = vertex_residual(
-            cost,
-            vx.kind,
-            vx.eta,
-            &prev,
-            &points[i],
-            &next,
-            &n,
-            &vx.geometric_normal(),
-        );
+        let r = residual_at(cost, vx, &prev, &points[i], &next, &n);
         out[3 * i..3 * i + 3].copy_from_slice(r.as_slice());
         sum += r.norm_squared();
     }
@@ -327,16 +333,7 @@ pub(crate) fn by_duals(
             vx.n[2] - vx.n[0],
             2,
         );
-        let r = vertex_residual(
-            cost,
-            vx.kind,
-            vx.eta,
-            &prev,
-            &x,
-            &next,
-            &n,
-            &vx.geometric_normal(),
-        );
+        let r = residual_at(cost, vx, &prev, &x, &next, &n);
         let b = &mut jac.blocks[i];
         for row in 0..3 {
             out[3 * i + row] = r[row].re;
