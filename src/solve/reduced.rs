@@ -265,6 +265,26 @@ mod tests {
     use super::*;
     use crate::solve::testing::{Rng, curved_chain, plates};
 
+    /// The walk `walk` (from the options of a walk on `p`, lengths in
+    /// units of its extent) succeeds and puts every vertex of `p` where the
+    /// forward trace put it (`truth`).
+    fn assert_finds_traced(
+        p: &Problem,
+        truth: &[[Float; 2]],
+        walk: impl FnOnce(&SolveOptions) -> Attempt,
+    ) {
+        let o = SolveOptions {
+            length_scale: p.extent(),
+            ..SolveOptions::default()
+        };
+        let a = walk(&o);
+        assert_eq!(a.result, Ok(()), "{:?}", a.vertex);
+        let (got, want) = (p.points(&a.uv), p.points(truth));
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).norm() < 1e-8, "{g} vs {w}");
+        }
+    }
+
     /// The walk from the first vertex's centroid finds the traced path of
     /// the talk's 30 plates, every vertex where the forward trace put it.
     #[test]
@@ -272,16 +292,7 @@ mod tests {
         let stack = plates(7);
         let problems = stack.random_problems(3, 50);
         for (p, truth) in &problems {
-            let o = SolveOptions {
-                length_scale: p.extent(),
-                ..SolveOptions::default()
-            };
-            let a = solve_reduced(p, [1.0 / 3.0, 1.0 / 3.0], &o);
-            assert_eq!(a.result, Ok(()), "{:?}", a.vertex);
-            let (got, want) = (p.points(&a.uv), p.points(truth));
-            for (g, w) in got.iter().zip(&want) {
-                assert!((g - w).norm() < 1e-8, "{g} vs {w}");
-            }
+            assert_finds_traced(p, truth, |o| solve_reduced(p, [1.0 / 3.0, 1.0 / 3.0], o));
         }
     }
 
@@ -294,17 +305,10 @@ mod tests {
     fn the_walk_back_finds_traced_plate_paths() {
         let stack = plates(8);
         for (p, truth) in &stack.random_problems(3, 50) {
-            let o = SolveOptions {
-                length_scale: p.extent(),
-                ..SolveOptions::default()
-            };
             let last = truth[p.len() - 1];
-            let a = solve_reduced_back(p, &p.reversed(), [last[0] + 0.02, last[1] - 0.02], &o);
-            assert_eq!(a.result, Ok(()), "{:?}", a.vertex);
-            let (got, want) = (p.points(&a.uv), p.points(truth));
-            for (g, w) in got.iter().zip(&want) {
-                assert!((g - w).norm() < 1e-8, "{g} vs {w}");
-            }
+            assert_finds_traced(p, truth, |o| {
+                solve_reduced_back(p, &p.reversed(), [last[0] + 0.02, last[1] - 0.02], o)
+            });
         }
     }
 
