@@ -235,6 +235,18 @@ impl Bvh {
     }
 }
 
+/// A seeded xorshift generator of uniform numbers in `[0, 1)` (53 bits),
+/// for the tests' random boxes, rays and triangles.
+#[cfg(test)]
+fn xorshift(mut s: u64) -> impl FnMut() -> f64 {
+    move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

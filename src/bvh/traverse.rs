@@ -303,13 +303,7 @@ mod tests {
     /// zero and signed-zero direction components and origins on slab planes.
     #[test]
     fn simd_slab_test_matches_portable() {
-        let mut s = 0x9E37_79B9_7F4A_7C15u64;
-        let mut rnd = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = crate::bvh::xorshift(0x9E37_79B9_7F4A_7C15);
         let mut met = 0;
         for _ in 0..20_000 {
             let mut w = Wide {

@@ -152,13 +152,7 @@ mod tests {
 
     /// A seeded soup of small triangles.
     fn soup(n: usize) -> Vec<Triangle> {
-        let mut s = 0x2545_F491_4F6C_DD1Du64;
-        let mut rnd = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = crate::bvh::xorshift(0x2545_F491_4F6C_DD1D);
         (0..n)
             .map(|_| {
                 let c = Vec3::new(rnd(), rnd(), rnd());
