@@ -70,23 +70,12 @@ impl Piece {
         let (m01, m12, m20) = (mid(c0, c1), mid(c1, c2), mid(c2, c0));
         let level = self.level + 1;
         [
-            Piece {
-                uv: [c0, m01, m20],
-                level,
-            },
-            Piece {
-                uv: [m01, c1, m12],
-                level,
-            },
-            Piece {
-                uv: [m20, m12, c2],
-                level,
-            },
-            Piece {
-                uv: [m01, m12, m20],
-                level,
-            },
+            [c0, m01, m20],
+            [m01, c1, m12],
+            [m20, m12, c2],
+            [m01, m12, m20],
         ]
+        .map(|uv| Piece { uv, level })
     }
 
     /// The positions of the corners on `t` (rounded; see [`Piece::bounds`]).
