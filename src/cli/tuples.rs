@@ -69,8 +69,19 @@ fn solved_count(
         .count()
 }
 
-/// `pathcuts tuples --tile N`: per-pixel against per-tile path cuts on the
-/// N x N tile from pixel `first`, as one JSON object.
+/// An error where the scene has no light point `--light`.
+fn check_light(a: &TuplesArgs, world: &World) -> Result<()> {
+    if a.light >= world.lights.len() {
+        return Err(Error::Invalid(format!(
+            "{}: light {} does not exist (the scene has {} light points)",
+            a.scene.display(),
+            a.light,
+            world.lights.len()
+        )));
+    }
+    Ok(())
+}
+
 /// The caustic estimator of `chain` with the finder and solver options of
 /// the command line.
 fn caustics_for<'w, 's>(
@@ -99,6 +110,8 @@ fn caustics_for<'w, 's>(
     ))
 }
 
+/// `pathcuts tuples --tile N`: per-pixel against per-tile path cuts on the
+/// N x N tile from pixel `first`, as one JSON object.
 fn tile(
     a: &TuplesArgs,
     scene: &crate::scene::Scene,
@@ -107,14 +120,7 @@ fn tile(
     first: (u32, u32),
     n: u32,
 ) -> Result<()> {
-    if a.light >= world.lights.len() {
-        return Err(Error::Invalid(format!(
-            "{}: light {} does not exist (the scene has {} light points)",
-            a.scene.display(),
-            a.light,
-            world.lights.len()
-        )));
-    }
+    check_light(a, world)?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let points: Vec<Vec3> = (first.1..(first.1 + n).min(h))
         .flat_map(|j| (first.0..(first.0 + n).min(w)).map(move |i| (i, j)))
@@ -222,14 +228,7 @@ pub fn tuples(a: TuplesArgs) -> Result<()> {
             ));
         }
     };
-    if a.light >= world.lights.len() {
-        return Err(Error::Invalid(format!(
-            "{}: light {} does not exist (the scene has {} light points)",
-            a.scene.display(),
-            a.light,
-            world.lights.len()
-        )));
-    }
+    check_light(&a, &world)?;
     let caustics = caustics_for(&a, &world, &chain)?;
     let mut stats = CausticStats::default();
     let start = Instant::now();
