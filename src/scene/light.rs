@@ -198,32 +198,41 @@ pub struct AreaLight {
     cumulative: Vec<Float>,
 }
 
-/// The running sums of the triangles' areas.
-fn cumulative_areas(triangles: &[Triangle]) -> Vec<Float> {
-    triangles
-        .iter()
-        .scan(0.0, |sum, t| {
-            *sum += t.area();
-            Some(*sum)
-        })
-        .collect()
-}
-
 impl AreaLight {
+    /// The emitter `name` over `triangles` with `radiance`, stood for by
+    /// `points` (`sphere`: the centre and radius of a spherical one), with
+    /// the running sums of the triangles' areas.
+    fn with_points(
+        name: String,
+        triangles: Vec<Triangle>,
+        radiance: Rgb,
+        points: Vec<PointLight>,
+        sphere: Option<(Vec3, Float)>,
+    ) -> Self {
+        let cumulative = triangles
+            .iter()
+            .scan(0.0, |sum, t| {
+                *sum += t.area();
+                Some(*sum)
+            })
+            .collect();
+        AreaLight {
+            name,
+            triangles,
+            radiance,
+            points,
+            sphere,
+            cumulative,
+        }
+    }
+
     /// The emitter over `triangles` with `radiance`, stood for by `m`
     /// stratified points ([`stratified_points`], unrotated), each a cosine
     /// lobe along its triangle's geometric normal with intensity `L A / m`:
     /// together the flux `pi L A`.
     pub fn new(name: String, triangles: Vec<Triangle>, radiance: Rgb, m: u32) -> Self {
         let points = lobe_points(&triangles, radiance, m.max(1), [0.0; 3]);
-        AreaLight {
-            name,
-            cumulative: cumulative_areas(&triangles),
-            triangles,
-            radiance,
-            points,
-            sphere: None,
-        }
+        Self::with_points(name, triangles, radiance, points, None)
     }
 
     /// A sphere of `radius` at `center` emitting `radiance` outwards
@@ -243,14 +252,7 @@ impl AreaLight {
         m: u32,
     ) -> Self {
         let points = ball_lights(center, radius, radiance, m.max(1), [0.0; 3]);
-        AreaLight {
-            name,
-            cumulative: cumulative_areas(&triangles),
-            triangles,
-            radiance,
-            points,
-            sphere: Some((center, radius)),
-        }
+        Self::with_points(name, triangles, radiance, points, Some((center, radius)))
     }
 
     /// Redraws the points standing for the emitter under the
@@ -601,15 +603,9 @@ mod tests {
 
     #[test]
     fn area_light_flux_and_samples() {
-        let (a, b, c, d) = (
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(2.0, 0.0, 0.0),
-            Vec3::new(2.0, 1.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-        );
         let l = AreaLight::new(
             "r".into(),
-            vec![Triangle::facing_z([a, b, c]), Triangle::facing_z([a, c, d])],
+            crate::scene::light_points::rectangle(2.0).to_vec(),
             Rgb::splat(3.0),
             16,
         );

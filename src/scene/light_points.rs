@@ -141,6 +141,19 @@ pub fn ball_points(m: u32, shift: [Float; 3]) -> Vec<Vec3> {
         .collect()
 }
 
+/// The rectangle `[0, w] x [0, 1]` in the plane `z = 0` as two triangles
+/// facing `+z`, split along its diagonal from the origin.
+#[cfg(test)]
+pub(crate) fn rectangle(w: Float) -> [Triangle; 2] {
+    let (a, b, c, d) = (
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(w, 0.0, 0.0),
+        Vec3::new(w, 1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    );
+    [Triangle::facing_z([a, b, c]), Triangle::facing_z([a, c, d])]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,13 +204,7 @@ mod tests {
     #[test]
     fn stratified_points_cover_a_square_evenly() {
         // The unit square as two triangles: points spread evenly over both.
-        let (a, b, c, d) = (
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(1.0, 0.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-        );
-        let tris = [Triangle::facing_z([a, b, c]), Triangle::facing_z([a, c, d])];
+        let tris = rectangle(1.0);
         let pts = stratified_points(&tris, 64, [0.0; 2]);
         assert_eq!(pts.len(), 64);
         // Each triangle gets half; every point inside the square.
@@ -218,13 +225,7 @@ mod tests {
         // mean is the centroid and its x uniform on [0, 2] (the share of
         // x < 1/2 is 1/4), to 4 standard errors; within one rotation the
         // set stays one point per quarter of the area (stratified along u).
-        let (a, b, c, d) = (
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(2.0, 0.0, 0.0),
-            Vec3::new(2.0, 1.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-        );
-        let tris = [Triangle::facing_z([a, b, c]), Triangle::facing_z([a, c, d])];
+        let tris = rectangle(2.0);
         let n = 4000;
         let mut mean = [Vec3::zeros(); 4];
         let mut left = [0usize; 4];
