@@ -127,27 +127,22 @@ pub fn scatter(
         return None;
     }
     let (dir, weight, share) = match (material, kind) {
-        (Material::Mirror { .. }, Interaction::Reflect) => (fc.reflected(), Rgb::ONE, 1.0),
-        (Material::Conductor { eta, k, tint, .. }, Interaction::Reflect) => (
-            fc.reflected(),
-            fresnel::conductor_reflectance(fc.cos_i, *eta, *k) * *tint,
-            1.0,
-        ),
-        // A smooth plastic's coating, from outside on either side of a
-        // two-sided one (the base is the glossy lobe of `super::glossy`).
+        // A mirror, a conductor, or a smooth plastic's coating, from outside
+        // on either side of a two-sided one (the base is the glossy lobe of
+        // `super::glossy`): the reflection alone, weighted by its Fresnel
+        // factor.
         (
-            Material::Plastic {
-                int_ior,
-                ext_ior,
-                tint,
-                roughness: None,
-                ..
+            Material::Mirror { .. }
+            | Material::Conductor { .. }
+            | Material::Plastic {
+                roughness: None, ..
             },
             Interaction::Reflect,
-        ) => {
-            let f = fresnel::dielectric_reflectance(fc.cos_i, int_ior / ext_ior);
-            (fc.reflected(), *tint * f, 1.0)
-        }
+        ) => (
+            fc.reflected(),
+            fresnel_weight(material, kind, fc.cos_i, fc.front),
+            1.0,
+        ),
         (
             Material::Dielectric {
                 int_ior,
