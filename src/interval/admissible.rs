@@ -239,23 +239,9 @@ pub fn admissible_directions(
     n: &Aabb,
     wo: &super::IVec3,
 ) -> Verdict {
-    let plain = || {
-        checks::all_of(
-            &Plain,
-            kind,
-            ior,
-            &checks::load_directions(&Plain, wi, n, wo),
-        )
-    };
-    let special = || {
-        checks::all_of(
-            &Special,
-            kind,
-            ior,
-            &checks::load_directions(&Special, wi, n, wo),
-        )
-    };
-    let affine = || checks::all_of(&Aff, kind, ior, &checks::load_directions(&Aff, wi, n, wo));
+    let plain = || checks::all_of(&Plain, kind, ior, wi, n, wo);
+    let special = || checks::all_of(&Special, kind, ior, wi, n, wo);
+    let affine = || checks::all_of(&Aff, kind, ior, wi, n, wo);
     Verdict::from(match variant {
         Variant::Plain => plain(),
         Variant::Specialized | Variant::Refined => special(),

@@ -162,6 +162,24 @@ pub(crate) struct Loaded2<'a, V> {
     l: &'a Loaded<V>,
 }
 
+/// `check` on the inputs of vertex `q` loaded into the domain `d`.
+#[inline]
+fn on_vertex<D: Domain>(
+    d: &D,
+    q: &Vertex<'_>,
+    check: impl FnOnce(&D, &Loaded2<'_, D::V>) -> Option<CutReason>,
+) -> Option<CutReason> {
+    let l = load(d, q);
+    check(
+        d,
+        &Loaded2 {
+            kind: q.kind,
+            ior: q.ior,
+            l: &l,
+        },
+    )
+}
+
 fn load<D: Domain>(d: &D, q: &Vertex<'_>) -> Loaded<D::V> {
     let x = d.load_box(q.x, SymbolBlock::Position);
     let a = d.load(q.prev, SymbolBlock::Prev);
@@ -175,7 +193,7 @@ fn load<D: Domain>(d: &D, q: &Vertex<'_>) -> Loaded<D::V> {
 
 /// Loads boxes of directions `w_i`, `w_o` (each holding a positive
 /// multiple of every direction) and the normal box `N`.
-pub(crate) fn load_directions<D: Domain>(d: &D, wi: &IVec3, n: &Aabb, wo: &IVec3) -> Loaded<D::V> {
+fn load_directions<D: Domain>(d: &D, wi: &IVec3, n: &Aabb, wo: &IVec3) -> Loaded<D::V> {
     let aabb = |v: &IVec3| Aabb {
         min: crate::math::Vec3::new(v.0[0].inf(), v.0[1].inf(), v.0[2].inf()),
         max: crate::math::Vec3::new(v.0[0].sup(), v.0[1].sup(), v.0[2].sup()),
@@ -211,15 +229,7 @@ fn etas(ior: Ior, side: usize) -> (Float, Float) {
 /// `w_i . n` and `w_o . n` of opposite signs. Cuts only when a sign is
 /// certain (a grazing `w . n = 0` is never cut).
 pub(crate) fn sidedness<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
-    let l = load(d, q);
-    sidedness_of(
-        d,
-        &Loaded2 {
-            kind: q.kind,
-            ior: q.ior,
-            l: &l,
-        },
-    )
+    on_vertex(d, q, sidedness_of)
 }
 
 /// [`sidedness`] on loaded inputs.
@@ -244,15 +254,7 @@ pub(crate) fn sidedness_of<D: Domain>(d: &D, q: &Loaded2<'_, D::V>) -> Option<Cu
 /// outward normal both sides give the same orientation factor. Equal
 /// indices put no constraint on `n` (never cut).
 pub(crate) fn half_vector<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
-    let l = load(d, q);
-    half_vector_of(
-        d,
-        &Loaded2 {
-            kind: q.kind,
-            ior: q.ior,
-            l: &l,
-        },
-    )
+    on_vertex(d, q, half_vector_of)
 }
 
 /// [`half_vector`] on loaded inputs.
@@ -288,15 +290,7 @@ pub(crate) fn half_vector_of<D: Domain>(d: &D, q: &Loaded2<'_, D::V>) -> Option<
 /// outgoing ray), with `w_t` the normalization-free reflection or
 /// refraction of `w_i`; refraction with certain TIR is cut as [`CutReason::Tir`].
 pub(crate) fn norm_free<D: Domain>(d: &D, q: &Vertex<'_>) -> Option<CutReason> {
-    let l = load(d, q);
-    norm_free_of(
-        d,
-        &Loaded2 {
-            kind: q.kind,
-            ior: q.ior,
-            l: &l,
-        },
-    )
+    on_vertex(d, q, norm_free_of)
 }
 
 /// [`norm_free`] on loaded inputs.
@@ -337,14 +331,19 @@ pub(crate) fn norm_free_of<D: Domain>(d: &D, q: &Loaded2<'_, D::V>) -> Option<Cu
     }
 }
 
-/// All three checks on loaded inputs, cheapest first; the first cut.
+/// All three checks, cheapest first, on the boxes of directions `wi`, `wo`
+/// and of normals `n` loaded into the domain `d` ([`load_directions`]);
+/// the first cut.
 pub(crate) fn all_of<D: Domain>(
     d: &D,
     kind: Interaction,
     ior: Ior,
-    l: &Loaded<D::V>,
+    wi: &IVec3,
+    n: &Aabb,
+    wo: &IVec3,
 ) -> Option<CutReason> {
-    let q = Loaded2 { kind, ior, l };
+    let l = load_directions(d, wi, n, wo);
+    let q = Loaded2 { kind, ior, l: &l };
     sidedness_of(d, &q)
         .or_else(|| norm_free_of(d, &q))
         .or_else(|| half_vector_of(d, &q))
