@@ -42,15 +42,11 @@ pub fn load(path: &Path) -> Result<Loaded, Error> {
             parse_scene_str(text, path)
         }
         Some("xml") => crate::scene::mitsuba::load_mitsuba(path, &Default::default()),
-        other => Err(Error::parse(
+        other => Err(unsupported_extension(
             path,
-            None,
-            format!(
-                "unsupported scene file extension {}: expected .toml or .xml",
-                other
-                    .map(|e| format!("'.{e}'"))
-                    .unwrap_or_else(|| "(none)".into())
-            ),
+            "scene file",
+            other,
+            ".toml or .xml",
         )),
     }
 }
@@ -67,17 +63,28 @@ pub fn parse_mesh_bytes(bytes: &[u8], path: &Path) -> Result<RawMesh, Error> {
     match extension(path).as_deref() {
         Some("obj") => obj::parse_obj(utf8(bytes, path)?, path),
         Some("ply") => ply::parse_ply(bytes, path),
-        other => Err(Error::parse(
+        other => Err(unsupported_extension(
             path,
-            None,
-            format!(
-                "unsupported mesh file extension {}: expected .obj or .ply",
-                other
-                    .map(|e| format!("'.{e}'"))
-                    .unwrap_or_else(|| "(none)".into())
-            ),
+            "mesh file",
+            other,
+            ".obj or .ply",
         )),
     }
+}
+
+/// The error for a `what` (scene file, mesh file) at `path` whose
+/// extension `ext` (lower-cased; `None`: it has none) is not one of
+/// `expected`.
+fn unsupported_extension(path: &Path, what: &str, ext: Option<&str>, expected: &str) -> Error {
+    Error::parse(
+        path,
+        None,
+        format!(
+            "unsupported {what} extension {}: expected {expected}",
+            ext.map(|e| format!("'.{e}'"))
+                .unwrap_or_else(|| "(none)".into())
+        ),
+    )
 }
 
 /// The lower-cased extension of `path`.

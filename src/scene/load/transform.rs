@@ -89,20 +89,12 @@ impl Transform {
 
     /// Scaling by `s` along each axis.
     pub fn scale(s: Vec3) -> Result<Self, TransformError> {
-        let mut m = Matrix4::identity();
-        m[(0, 0)] = s.x;
-        m[(1, 1)] = s.y;
-        m[(2, 2)] = s.z;
-        Self::from_matrix(m)
+        Self::from_matrix(Matrix4::new_nonuniform_scaling(&s))
     }
 
     /// Translation by `t`.
     pub fn translate(t: Vec3) -> Result<Self, TransformError> {
-        let mut m = Matrix4::identity();
-        m[(0, 3)] = t.x;
-        m[(1, 3)] = t.y;
-        m[(2, 3)] = t.z;
-        Self::from_matrix(m)
+        Self::from_matrix(Matrix4::new_translation(&t))
     }
 
     /// Right-handed rotation by `degrees` about `axis` (through the origin):
