@@ -124,6 +124,25 @@ fn roughness(cx: &mut Ctx<'_>, p: &Props<'_>, el: &Element) -> Result<Roughness,
     })
 }
 
+/// The roughness of a rough plugin (`rough`; `None` for a smooth one),
+/// then the end of its parameters: the rough one knows [`ROUGH`]'s, the
+/// smooth one no more.
+fn finish_rough(
+    cx: &mut Ctx<'_>,
+    p: &Props<'_>,
+    el: &Element,
+    rough: bool,
+) -> Result<Option<Roughness>, Error> {
+    if rough {
+        let r = roughness(cx, p, el)?;
+        p.finish(cx, ROUGH)?;
+        Ok(Some(r))
+    } else {
+        p.finish(cx, &[])?;
+        Ok(None)
+    }
+}
+
 /// Elements with an `id`, for `<ref>`.
 pub type Ids<'a> = HashMap<String, &'a Element>;
 
@@ -236,30 +255,26 @@ fn rough_or_smooth_conductor(
         ),
         _ => {}
     }
-    if rough {
-        let roughness = roughness(cx, p, el)?;
-        let (eta, k, tint, two_sided) = match m {
-            Material::Conductor {
-                eta,
-                k,
-                tint,
-                two_sided,
-            } => (eta, k, tint, two_sided),
-            // A rough perfect mirror: reflectance one.
-            _ => (Rgb::ZERO, Rgb::ONE, Rgb::ONE, false),
-        };
-        m = Material::RoughConductor {
+    let Some(roughness) = finish_rough(cx, p, el, rough)? else {
+        return Ok(m);
+    };
+    let (eta, k, tint, two_sided) = match m {
+        Material::Conductor {
             eta,
             k,
             tint,
             two_sided,
-            roughness,
-        };
-        p.finish(cx, ROUGH)?;
-    } else {
-        p.finish(cx, &[])?;
-    }
-    Ok(m)
+        } => (eta, k, tint, two_sided),
+        // A rough perfect mirror: reflectance one.
+        _ => (Rgb::ZERO, Rgb::ONE, Rgb::ONE, false),
+    };
+    Ok(Material::RoughConductor {
+        eta,
+        k,
+        tint,
+        two_sided,
+        roughness,
+    })
 }
 
 /// Mitsuba's `dielectric` and (`rough`) `roughdielectric`, with its two
@@ -275,22 +290,19 @@ fn dielectric(
     let ext_ior = ior(cx, p, "ext_ior", DEFAULT_EXT_IOR)?;
     let reflect = colour_param(cx, p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
     let transmit = colour_param(cx, p, "specular_transmittance", ids)?.unwrap_or(Rgb::ONE);
-    Ok(if rough {
-        let roughness = roughness(cx, p, el)?;
-        p.finish(cx, ROUGH)?;
-        Material::RoughDielectric {
+    let tint = [reflect, transmit];
+    Ok(match finish_rough(cx, p, el, rough)? {
+        Some(roughness) => Material::RoughDielectric {
             int_ior,
             ext_ior,
-            tint: [reflect, transmit],
+            tint,
             roughness,
-        }
-    } else {
-        p.finish(cx, &[])?;
-        Material::Dielectric {
+        },
+        None => Material::Dielectric {
             int_ior,
             ext_ior,
-            tint: [reflect, transmit],
-        }
+            tint,
+        },
     })
 }
 
