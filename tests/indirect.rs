@@ -19,9 +19,13 @@ use pathcuts::render::reference::{LaterLandings, ReferenceOptions, light_trace_h
 use pathcuts::render::{Film, World, sampling};
 use pathcuts::scene::Scene;
 
-/// The camera's path-traced indirect light at every diffuse point it sees
-/// directly, `spp` stratified samples per pixel.
-fn path_traced(scene: &Scene, settings: &Indirect, spp: u32) -> Film {
+/// The mean of `shade` at every diffuse point the camera sees directly,
+/// `spp` stratified samples per pixel.
+fn seen_directly(
+    scene: &Scene,
+    spp: u32,
+    shade: &dyn Fn(&World, &camera_paths::DiffusePoint) -> pathcuts::math::Rgb,
+) -> Film {
     let world = World::new(scene);
     let cam = &scene.camera;
     let mut film = Film::new(cam.width, cam.height);
@@ -35,14 +39,20 @@ fn path_traced(scene: &Scene, settings: &Indirect, spp: u32) -> Film {
             for s in 0..spp {
                 let (dx, dy) = sampling::pixel_sample(s, spp);
                 let ray = cam.ray(x as Float + dx, y as Float + dy);
-                sum += camera_paths::radiance(&world, &ray, &path, &mut |dp| {
-                    indirect::path_traced(&world, dp, settings, None)
-                });
+                sum += camera_paths::radiance(&world, &ray, &path, &mut |dp| shade(&world, dp));
             }
             *film.get_mut(x, y) = sum / spp as Float;
         }
     }
     film
+}
+
+/// The camera's path-traced indirect light at every diffuse point it sees
+/// directly, `spp` stratified samples per pixel.
+fn path_traced(scene: &Scene, settings: &Indirect, spp: u32) -> Film {
+    seen_directly(scene, spp, &|world, dp| {
+        indirect::path_traced(world, dp, settings, None)
+    })
 }
 
 /// The mean of two path-traced halves (seeds 1 and 2) and its noise.
@@ -375,20 +385,13 @@ fn the_paths_pilot_predicts_their_noise_and_counts_for_it() {
     let (paths, spp) = (4, 4);
     let a = path_traced(&scene, &settings(paths, 1), spp);
     let b = path_traced(&scene, &settings(paths, 2), spp);
+    let direct = seen_directly(&scene, spp, &camera_paths::direct_light);
     let cam = &scene.camera;
     let mut measured = 0.0;
     for y in 0..cam.height {
         for x in 0..cam.width {
-            let mut direct = pathcuts::math::Rgb::ZERO;
-            for s in 0..spp {
-                let (dx, dy) = sampling::pixel_sample(s, spp);
-                let ray = cam.ray(x as Float + dx, y as Float + dy);
-                direct += camera_paths::radiance(&world, &ray, &options.path, &mut |dp| {
-                    camera_paths::direct_light(&world, dp)
-                });
-            }
             let (pa, pb) = (a.get(x, y), b.get(x, y));
-            let whole = direct / spp as Float + (pa + pb) * 0.5;
+            let whole = direct.get(x, y) + (pa + pb) * 0.5;
             for c in 0..3 {
                 let d = pa.0[c] - pb.0[c];
                 measured += d * d / (whole.0[c] * whole.0[c] + RELMSE_OFFSET);

@@ -46,10 +46,6 @@ pub const NOISE: Float = 1e-5;
 /// The least share of an estimator with work.
 pub const MIN_SHARE: Float = 0.02;
 
-/// The most the two estimators take together: the sum of their fixed
-/// shares.
-pub const MAX_SHARE: Float = crate::render::splat::PATHS_SHARE + Indirect::SHARE;
-
 /// The shares of a `seconds` budget for a render whose camera's paths take
 /// the diffuse class (`settings`), the light trace's pilot `pilot` (timed)
 /// where it has work: the module's rule, the paths' pilot run and timed
