@@ -105,6 +105,7 @@ pub fn map_paths_relmse(
         map: Some(map),
         diffuse_map: true,
         direct: false,
+        split: true,
     };
     let shade = |dp: &super::camera_paths::DiffusePoint, _: crate::math::Rgb| {
         let used = dp.depth + 1;

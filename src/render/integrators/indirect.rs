@@ -51,8 +51,9 @@
 //! lobe alone, factor the albedo, in a scene without specular objects),
 //! picks each specular branch by its Fresnel weight (the factor is then
 //! `(n_i/n_t)^2` on refraction, one on reflection, the conductor's
-//! reflectance), adds its throughput times `L_direct` at every diffuse
-//! point it lands on, and goes on with Russian roulette from the second
+//! reflectance; at the first dielectric of each segment both branches go
+//! on to their next diffuse point, one of them no further: [`path`]),
+//! adds its throughput times `L_direct` at every diffuse point it lands on, and goes on with Russian roulette from the second
 //! diffuse bounce ([`crate::transport::diffuse::roulette`]: every weight
 //! is at most the path's albedo product before it, so no weight is
 //! unbounded). A path has at most [`Indirect::max_vertices`] scattering
@@ -514,6 +515,7 @@ pub fn path_traced(
         map,
         diffuse_map: dp.depth > 0 || dp.glossy || settings.reflected == ReflectedBy::Map,
         direct: true,
+        split: true,
     };
     for _ in 0..settings.paths {
         sum += path(world, dp, used, settings.max_vertices, adds, &mut rng);
@@ -531,11 +533,26 @@ pub(crate) struct Adds<'m> {
     pub diffuse_map: bool,
     /// Whether the direct light is added (off: the map's radiance alone).
     pub direct: bool,
+    /// Whether a segment's first dielectric sends both branches on
+    /// ([`path`]; off: the Fresnel pick alone, the tests' comparison).
+    pub split: bool,
 }
 
 /// One path from `dp` (its `used` vertices so far): the sum of its
 /// throughput times the direct light at each diffuse point it reaches,
 /// and the caustic radiance of the map there, as `adds` says.
+///
+/// **Both branches of the first dielectric.** Where a segment between two
+/// diffuse points meets a dielectric whose two branches both go on, the
+/// path goes on down the one picked by its Fresnel share `p`, and the
+/// other branch is traced to its next diffuse point too, which adds its
+/// light there (the direct light and the map's) and ends. Each branch's
+/// light there takes its own weight `w` (the tint, with the reflectance
+/// or transmittance), the continuation past it `w / p`: the expectation
+/// is the Fresnel pick's, without its noise in the light of the next
+/// point (a floor lit through a glass slab's reflection, sampled with
+/// probability `F`, four per cent, is a firefly). Later dielectrics of the
+/// segment are picked, as are those of the side branch.
 pub(crate) fn path(
     world: &World,
     dp: &DiffusePoint,
@@ -548,10 +565,25 @@ pub(crate) fn path(
         map,
         mut diffuse_map,
         direct,
+        split,
     } = adds;
     let mut at = *dp;
     let mut beta = Rgb::ONE;
     let mut sum = Rgb::ZERO;
+    // The light a path adds at the diffuse point `next` with throughput `b`.
+    let light_at = |next: &DiffusePoint, b: Rgb, used: u32, diffuse_map: bool| {
+        let mut l = Rgb::ZERO;
+        if direct {
+            l += b * camera_paths::direct_light(world, next);
+        }
+        // (A caustic photon has a specular vertex: none fits a path
+        // without one left.)
+        let wanted = next.glossy || diffuse_map;
+        if let Some(map) = map.filter(|_| used < max && wanted) {
+            l += b * map.radiance(world, next, max - used);
+        }
+        l
+    };
     for bounce in 0.. {
         if bounce > 0 {
             match transport::diffuse::roulette(beta, rng.uniform()) {
@@ -572,23 +604,72 @@ pub(crate) fn path(
             break;
         };
         beta *= w;
-        let mut ray = world.spawn(at.hit.p, at.hit.ng, dir);
-        // Through the specular vertices to the next diffuse point.
-        let next = loop {
-            let Some(hit) = world.intersect(&ray) else {
-                break None;
-            };
-            used += 1;
-            if used > max {
-                break None;
+        // (Past a glossy vertex the light tracer's landings do not reach.)
+        diffuse_map |= at.glossy;
+        let ray = world.spawn(at.hit.p, at.hit.ng, dir);
+        let mut side = None;
+        let mut seg = Segment {
+            used,
+            beta,
+            pick: 1.0,
+        };
+        let next = seg.trace(world, ray, max, rng, split.then_some(&mut side));
+        if let Some((ray, mut other)) = side {
+            let next = other.trace(world, ray, max, rng, None);
+            if let Some(next) = next {
+                sum += light_at(&next, other.beta, other.used, diffuse_map);
+            }
+        }
+        Segment { used, beta, .. } = seg;
+        let Some(next) = next else {
+            break;
+        };
+        // The picked branch's light takes its weight `w`, its
+        // continuation `w / p`.
+        sum += light_at(&next, beta * seg.pick, used, diffuse_map);
+        if used >= max {
+            break;
+        }
+        at = next;
+    }
+    sum
+}
+
+/// A segment of a camera path through specular vertices to its next
+/// diffuse (or glossy) point: the vertices used, the throughput, and the
+/// Fresnel share of the branch picked where the other was split off.
+struct Segment {
+    used: u32,
+    beta: Rgb,
+    pick: Float,
+}
+
+impl Segment {
+    /// Follows `ray` to the next diffuse or glossy point, picking each
+    /// dielectric's branch by its Fresnel share; with `side`, the first
+    /// dielectric whose two branches both go on hands the other branch
+    /// (its ray and its segment, weighted by its tint alone) to `side`.
+    fn trace(
+        &mut self,
+        world: &World,
+        mut ray: crate::math::Ray,
+        max: u32,
+        rng: &mut Pcg32,
+        mut side: Option<&mut Option<(crate::math::Ray, Segment)>>,
+    ) -> Option<DiffusePoint> {
+        loop {
+            let hit = world.intersect(&ray)?;
+            self.used += 1;
+            if self.used > max {
+                return None;
             }
             let fc = hit.facing(ray.dir);
             let material = world.material(&hit);
             if let Some(albedo) = world.albedo(&hit, fc.front) {
                 if albedo.is_black() {
-                    break None;
+                    return None;
                 }
-                break Some(DiffusePoint {
+                return Some(DiffusePoint {
                     hit,
                     wo: -fc.d,
                     ng: fc.ng,
@@ -602,8 +683,8 @@ pub(crate) fn path(
             // reflection, picked with Mitsuba's share.
             let coating = transport::glossy::smooth_coating_share(material, fc.cos_i, fc.front);
             if material.is_glossy() && rng.uniform() >= coating {
-                beta *= 1.0 / (1.0 - coating);
-                break Some(DiffusePoint {
+                self.beta *= 1.0 / (1.0 - coating);
+                return Some(DiffusePoint {
                     hit,
                     wo: -fc.d,
                     ng: fc.ng,
@@ -614,46 +695,116 @@ pub(crate) fn path(
                 });
             }
             if coating > 0.0 {
-                beta *= 1.0 / coating;
+                self.beta *= 1.0 / coating;
             }
             let [reflect, refract] = transport::branches(material, &fc, Carried::Radiance);
             let branch = match (reflect, refract) {
                 // The pick is the Fresnel share of the flux: the branch
                 // keeps its tint, and the refracted one `(n_i/n_t)^2`.
                 (Some(r), Some(t)) => {
-                    let b = if rng.uniform() < r.fresnel { r } else { t };
-                    beta *= b.weight / b.fresnel;
+                    let (b, o) = if rng.uniform() < r.fresnel {
+                        (r, t)
+                    } else {
+                        (t, r)
+                    };
+                    match side.take() {
+                        Some(slot) if !o.blocked => {
+                            *slot = Some((
+                                world.spawn(hit.p, hit.ng, o.dir),
+                                Segment {
+                                    used: self.used,
+                                    beta: self.beta * o.weight,
+                                    pick: 1.0,
+                                },
+                            ));
+                            self.pick = b.fresnel;
+                        }
+                        _ => {}
+                    }
+                    self.beta *= b.weight / b.fresnel;
                     b
                 }
                 (Some(b), None) | (None, Some(b)) => {
-                    beta *= b.weight;
+                    self.beta *= b.weight;
                     b
                 }
-                (None, None) => break None,
+                (None, None) => return None,
             };
-            if branch.blocked || beta.is_black() {
-                break None;
+            if branch.blocked || self.beta.is_black() {
+                return None;
             }
             ray = world.spawn(hit.p, hit.ng, branch.dir);
-        };
-        let Some(next) = next else {
-            break;
-        };
-        if direct {
-            sum += beta * camera_paths::direct_light(world, &next);
         }
-        // (A caustic photon has a specular vertex: none fits a path
-        // without one left.)
-        // (Past a glossy vertex the light tracer's landings do not reach.)
-        diffuse_map |= at.glossy;
-        let wanted = next.glossy || diffuse_map;
-        if let Some(map) = map.filter(|_| used < max && wanted) {
-            sum += beta * map.radiance(world, &next, max - used);
-        }
-        if used >= max {
-            break;
-        }
-        at = next;
     }
-    sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The mean of `n` paths from `dp` with or without the split, and its
+    /// standard error (luminance).
+    fn mean_of(world: &World, dp: &DiffusePoint, split: bool, n: u32, seed: u64) -> (Float, Float) {
+        let adds = Adds {
+            map: None,
+            diffuse_map: false,
+            direct: true,
+            split,
+        };
+        let mut rng = Pcg32::new(seed, 1);
+        let (mut s, mut s2) = (0.0, 0.0);
+        for _ in 0..n {
+            let v = path(world, dp, 1, 5, adds, &mut rng).luminance();
+            s += v;
+            s2 += v * v;
+        }
+        let m = s / Float::from(n);
+        (
+            m,
+            ((s2 / Float::from(n) - m * m).max(0.0) / Float::from(n)).sqrt(),
+        )
+    }
+
+    /// On the floor under the shipped glass slab, where a camera path
+    /// meets the slab's dielectric on its first bounce, the paths that
+    /// send both branches on have the Fresnel pick's expectation (within
+    /// four standard errors of the difference, summed over the floor
+    /// points of a column of pixels), and a smaller spread.
+    #[test]
+    fn both_branches_keep_the_fresnel_picks_expectation() {
+        let dir = tempfile::tempdir().unwrap();
+        let g = crate::scene::generate::generate("slab", Some(8)).unwrap();
+        crate::scene::generate::write(&g, dir.path()).unwrap();
+        let mut scene = crate::scene::load(&dir.path().join("slab.toml"))
+            .unwrap()
+            .scene;
+        scene.camera.set_resolution(16, 16).unwrap();
+        let world = World::new(&scene);
+        let settings = camera_paths::PathSettings {
+            max_depth: 0,
+            ..Default::default()
+        };
+        let mut points = Vec::new();
+        for (x, y) in (0..16).flat_map(|y| [(4, y), (11, y)]) {
+            let ray = scene.camera.ray(x as Float + 0.5, y as Float + 0.5);
+            camera_paths::radiance_with_throughput(&world, &ray, &settings, &mut |dp, _| {
+                points.push(*dp);
+                Rgb::ZERO
+            });
+        }
+        assert!(points.len() > 8, "{} floor points", points.len());
+        let (mut diff, mut var, mut spread) = (0.0, 0.0, [0.0; 2]);
+        for (k, dp) in points.iter().enumerate() {
+            let (a, sa) = mean_of(&world, dp, true, 50_000, 2 * k as u64);
+            let (b, sb) = mean_of(&world, dp, false, 50_000, 2 * k as u64 + 1);
+            diff += a - b;
+            var += sa * sa + sb * sb;
+            spread[0] += sa;
+            spread[1] += sb;
+        }
+        let se = var.sqrt();
+        eprintln!("split - pick: {diff:.4e} (SE {se:.2e}); spreads {spread:?}");
+        assert!(diff.abs() < 4.0 * se, "difference {diff} against SE {se}");
+        assert!(spread[0] < spread[1], "spreads {spread:?}");
+    }
 }
