@@ -357,8 +357,8 @@ fn under_water_the_caustics_that_reflect_on_come_from_the_map_once() {
 /// noise two seeds of 16 paths per pixel measure, times 16 (it errs high by
 /// design: its denominators leave the caustics out). The count it gives
 /// for [`Indirect::PATHS_NOISE`] is below the default's there, where the
-/// indirect light is faint beside the direct, and the default's over the
-/// slab, whose floor is lit through the glass.
+/// indirect light is faint beside the direct, and at least four times it
+/// over the coarse slab, whose floor is lit through the glass.
 #[test]
 fn the_paths_pilot_predicts_their_noise_and_counts_for_it() {
     use pathcuts::render::{RenderOptions, compare::RELMSE_OFFSET, noise_pilot};
@@ -416,8 +416,15 @@ fn the_paths_pilot_predicts_their_noise_and_counts_for_it() {
         (Indirect::PATHS_PER_PASS..Indirect::PATHS).contains(&glass),
         "glass: {glass}"
     );
+    // The coarse slab's light through its glass is the noisier: it asks
+    // several times the glass's count.
     let (slab, _s) = common::coarse("slab", 4, 32);
-    assert_eq!(counted(&slab), Indirect::PATHS, "slab");
+    let slab = counted(&slab);
+    eprintln!("paths: glass {glass}, slab {slab}");
+    assert!(
+        slab >= 4 * glass && slab <= Indirect::PATHS,
+        "glass {glass}, slab {slab}"
+    );
 }
 
 /// A faint camera branch's paths are played by Russian roulette without

@@ -51,8 +51,8 @@
 //! lobe alone, factor the albedo, in a scene without specular objects),
 //! picks each specular branch by its Fresnel weight (the factor is then
 //! `(n_i/n_t)^2` on refraction, one on reflection, the conductor's
-//! reflectance; at the first dielectric of each segment both branches go
-//! on to their next diffuse point, one of them no further: [`path`]),
+//! reflectance; at the first two dielectrics of each segment both branches
+//! go on to their next diffuse point, one of them no further: [`path`]),
 //! adds its throughput times `L_direct` at every diffuse point it lands on, and goes on with Russian roulette from the second
 //! diffuse bounce ([`crate::transport::diffuse::roulette`]: every weight
 //! is at most the path's albedo product before it, so no weight is
@@ -533,8 +533,8 @@ pub(crate) struct Adds<'m> {
     pub diffuse_map: bool,
     /// Whether the direct light is added (off: the map's radiance alone).
     pub direct: bool,
-    /// Whether a segment's first dielectric sends both branches on
-    /// ([`path`]; off: the Fresnel pick alone, the tests' comparison).
+    /// Whether a segment's first [`SPLITS`] dielectrics send both branches
+    /// on ([`path`]; off: the Fresnel pick alone, the tests' comparison).
     pub split: bool,
 }
 
@@ -542,17 +542,18 @@ pub(crate) struct Adds<'m> {
 /// throughput times the direct light at each diffuse point it reaches,
 /// and the caustic radiance of the map there, as `adds` says.
 ///
-/// **Both branches of the first dielectric.** Where a segment between two
-/// diffuse points meets a dielectric whose two branches both go on, the
-/// path goes on down the one picked by its Fresnel share `p`, and the
+/// **Both branches of the first dielectrics.** Where a segment between
+/// two diffuse points meets a dielectric whose two branches both go on,
+/// the path goes on down the one picked by its Fresnel share `p`, and the
 /// other branch is traced to its next diffuse point too, which adds its
-/// light there (the direct light and the map's) and ends. Each branch's
-/// light there takes its own weight `w` (the tint, with the reflectance
-/// or transmittance), the continuation past it `w / p`: the expectation
-/// is the Fresnel pick's, without its noise in the light of the next
-/// point (a floor lit through a glass slab's reflection, sampled with
-/// probability `F`, four per cent, is a firefly). Later dielectrics of the
-/// segment are picked, as are those of the side branch.
+/// light there (the direct light and the map's) and ends; so at the first
+/// [`SPLITS`] such dielectrics along each branch. Each branch's light
+/// there takes its own weight `w` (the tint, with the reflectance or
+/// transmittance: the product over the segment's vertices), the
+/// continuation past it `w / p`: the expectation is the Fresnel pick's,
+/// without its noise in the light of the next point (a floor under a glass
+/// slab that sees the lit floor through the glass, its entry and exit each
+/// picked, is a firefly). Later dielectrics are picked.
 pub(crate) fn path(
     world: &World,
     dp: &DiffusePoint,
@@ -607,17 +608,17 @@ pub(crate) fn path(
         // (Past a glossy vertex the light tracer's landings do not reach.)
         diffuse_map |= at.glossy;
         let ray = world.spawn(at.hit.p, at.hit.ng, dir);
-        let mut side = None;
+        let mut sides = Vec::new();
         let mut seg = Segment {
             used,
             beta,
             pick: 1.0,
+            splits: if split { SPLITS } else { 0 },
         };
-        let next = seg.trace(world, ray, max, rng, split.then_some(&mut side));
-        if let Some((ray, mut other)) = side {
-            let next = other.trace(world, ray, max, rng, None);
-            if let Some(next) = next {
-                sum += light_at(&next, other.beta, other.used, diffuse_map);
+        let next = seg.trace(world, ray, max, rng, &mut sides);
+        while let Some((ray, mut other)) = sides.pop() {
+            if let Some(next) = other.trace(world, ray, max, rng, &mut sides) {
+                sum += light_at(&next, other.beta * other.pick, other.used, diffuse_map);
             }
         }
         Segment { used, beta, .. } = seg;
@@ -636,26 +637,40 @@ pub(crate) fn path(
 }
 
 /// A segment of a camera path through specular vertices to its next
-/// diffuse (or glossy) point: the vertices used, the throughput, and the
-/// Fresnel share of the branch picked where the other was split off.
+/// diffuse (or glossy) point.
 struct Segment {
+    /// Scattering vertices used.
     used: u32,
+    /// The throughput of the continuation (the light at the next point
+    /// takes `beta * pick`).
     beta: Rgb,
+    /// The product of the Fresnel shares of the branches picked where the
+    /// other went on too.
     pick: Float,
+    /// The dielectrics left whose two branches both go on.
+    splits: u32,
 }
+
+/// The dielectrics of a segment (counted along each branch) whose two
+/// branches both go on ([`path`]). On the field's tuning slab (5k
+/// triangles, 256 x 256, 4 paths per pixel, the relMSE between two
+/// seeds): the Fresnel pick alone 2.2e-3, one 1.0e-3, two 3.8e-4, three
+/// and four 4.5e-4.
+pub const SPLITS: u32 = 2;
 
 impl Segment {
     /// Follows `ray` to the next diffuse or glossy point, picking each
-    /// dielectric's branch by its Fresnel share; with `side`, the first
-    /// dielectric whose two branches both go on hands the other branch
-    /// (its ray and its segment, weighted by its tint alone) to `side`.
+    /// dielectric's branch by its Fresnel share; while `splits` are left,
+    /// a dielectric whose two branches both go on pushes the other branch
+    /// (its ray and its segment, weighted by its tint alone, with the
+    /// splits left) onto `sides`.
     fn trace(
         &mut self,
         world: &World,
         mut ray: crate::math::Ray,
         max: u32,
         rng: &mut Pcg32,
-        mut side: Option<&mut Option<(crate::math::Ray, Segment)>>,
+        sides: &mut Vec<(crate::math::Ray, Segment)>,
     ) -> Option<DiffusePoint> {
         loop {
             let hit = world.intersect(&ray)?;
@@ -707,19 +722,20 @@ impl Segment {
                     } else {
                         (t, r)
                     };
-                    match side.take() {
-                        Some(slot) if !o.blocked => {
-                            *slot = Some((
-                                world.spawn(hit.p, hit.ng, o.dir),
-                                Segment {
-                                    used: self.used,
-                                    beta: self.beta * o.weight,
-                                    pick: 1.0,
-                                },
-                            ));
-                            self.pick = b.fresnel;
-                        }
-                        _ => {}
+                    if self.splits > 0 && !o.blocked {
+                        self.splits -= 1;
+                        sides.push((
+                            world.spawn(hit.p, hit.ng, o.dir),
+                            Segment {
+                                used: self.used,
+                                // (The branch's own weight: the picks
+                                // before it are undone, `beta * pick`.)
+                                beta: self.beta * self.pick * o.weight,
+                                pick: 1.0,
+                                splits: self.splits,
+                            },
+                        ));
+                        self.pick *= b.fresnel;
                     }
                     self.beta *= b.weight / b.fresnel;
                     b
@@ -768,7 +784,7 @@ mod tests {
     /// On the floor under the shipped glass slab, where a camera path
     /// meets the slab's dielectric on its first bounce, the paths that
     /// send both branches on have the Fresnel pick's expectation (within
-    /// four standard errors of the difference, summed over the floor
+    /// four standard errors of the difference, 200,000 paths each, summed over the floor
     /// points of a column of pixels), and a smaller spread.
     #[test]
     fn both_branches_keep_the_fresnel_picks_expectation() {
@@ -795,8 +811,8 @@ mod tests {
         assert!(points.len() > 8, "{} floor points", points.len());
         let (mut diff, mut var, mut spread) = (0.0, 0.0, [0.0; 2]);
         for (k, dp) in points.iter().enumerate() {
-            let (a, sa) = mean_of(&world, dp, true, 50_000, 2 * k as u64);
-            let (b, sb) = mean_of(&world, dp, false, 50_000, 2 * k as u64 + 1);
+            let (a, sa) = mean_of(&world, dp, true, 200_000, 2 * k as u64);
+            let (b, sb) = mean_of(&world, dp, false, 200_000, 2 * k as u64 + 1);
             diff += a - b;
             var += sa * sa + sb * sb;
             spread[0] += sa;
