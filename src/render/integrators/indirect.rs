@@ -549,8 +549,8 @@ pub(crate) struct Adds<'m> {
 /// light there (the direct light and the map's) and ends; so at the first
 /// [`SPLITS`] such dielectrics along each branch. Each branch's light
 /// there takes its own weight `w` (the tint, with the reflectance or
-/// transmittance: the product over the segment's vertices), the
-/// continuation past it `w / p`: the expectation is the Fresnel pick's,
+/// transmittance: the product over the segment's vertices; a faint one,
+/// under [`SIDE_WEIGHT`], by roulette), the continuation past it `w / p`: the expectation is the Fresnel pick's,
 /// without its noise in the light of the next point (a floor under a glass
 /// slab that sees the lit floor through the glass, its entry and exit each
 /// picked, is a firefly). Later dielectrics are picked.
@@ -658,6 +658,15 @@ struct Segment {
 /// and four 4.5e-4.
 pub const SPLITS: u32 = 2;
 
+/// The weight below which a split-off branch is traced by Russian
+/// roulette, with probability `w / SIDE_WEIGHT` and weight its inverse
+/// ([`path`]). Chosen on the field's tuning slab and water (relMSE times
+/// the paths' thread seconds, against the Fresnel pick alone): the slab
+/// 4.0x lower without the roulette, 3.7x at 0.1, 2.7x at 0.2; the water,
+/// whose split-off reflections under its surface each look up the caustic
+/// map, 1.45x higher without, 1.3x at 0.1, 1.1x at 0.2.
+pub const SIDE_WEIGHT: Float = 0.1;
+
 impl Segment {
     /// Follows `ray` to the next diffuse or glossy point, picking each
     /// dielectric's branch by its Fresnel share; while `splits` are left,
@@ -724,17 +733,21 @@ impl Segment {
                     };
                     if self.splits > 0 && !o.blocked {
                         self.splits -= 1;
-                        sides.push((
-                            world.spawn(hit.p, hit.ng, o.dir),
-                            Segment {
-                                used: self.used,
-                                // (The branch's own weight: the picks
-                                // before it are undone, `beta * pick`.)
-                                beta: self.beta * self.pick * o.weight,
-                                pick: 1.0,
-                                splits: self.splits,
-                            },
-                        ));
+                        // A faint branch goes on by roulette.
+                        let q = (o.weight.max_channel() / SIDE_WEIGHT).min(1.0);
+                        if q >= 1.0 || rng.uniform() < q {
+                            sides.push((
+                                world.spawn(hit.p, hit.ng, o.dir),
+                                Segment {
+                                    used: self.used,
+                                    // (The branch's own weight: the picks
+                                    // before it are undone, `beta * pick`.)
+                                    beta: self.beta * self.pick * o.weight * (1.0 / q),
+                                    pick: 1.0,
+                                    splits: self.splits,
+                                },
+                            ));
+                        }
                         self.pick *= b.fresnel;
                     }
                     self.beta *= b.weight / b.fresnel;
