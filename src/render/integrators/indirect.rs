@@ -53,7 +53,8 @@
 //! `(n_i/n_t)^2` on refraction, one on reflection, the conductor's
 //! reflectance; at the first two dielectrics of each segment both branches
 //! go on to their next diffuse point, one of them no further: [`path`]),
-//! adds its throughput times `L_direct` at every diffuse point it lands on, and goes on with Russian roulette from the second
+//! adds its throughput times `L_direct` at every diffuse point it lands
+//! on, and goes on with Russian roulette from the second
 //! diffuse bounce ([`crate::transport::diffuse::roulette`]: every weight
 //! is at most the path's albedo product before it, so no weight is
 //! unbounded). A path has at most [`Indirect::max_vertices`] scattering
@@ -550,10 +551,11 @@ pub(crate) struct Adds<'m> {
 /// [`SPLITS`] such dielectrics along each branch. Each branch's light
 /// there takes its own weight `w` (the tint, with the reflectance or
 /// transmittance: the product over the segment's vertices; a faint one,
-/// under [`SIDE_WEIGHT`], by roulette), the continuation past it `w / p`: the expectation is the Fresnel pick's,
-/// without its noise in the light of the next point (a floor under a glass
-/// slab that sees the lit floor through the glass, its entry and exit each
-/// picked, is a firefly). Later dielectrics are picked.
+/// under [`SIDE_WEIGHT`], by roulette), the continuation past it `w / p`:
+/// the expectation is the Fresnel pick's, without its noise in the light
+/// of the next point (a floor under a glass slab that sees the lit floor
+/// through the glass, its entry and exit each picked, is a firefly).
+/// Later dielectrics are picked.
 pub(crate) fn path(
     world: &World,
     dp: &DiffusePoint,
@@ -571,6 +573,8 @@ pub(crate) fn path(
     let mut at = *dp;
     let mut beta = Rgb::ONE;
     let mut sum = Rgb::ZERO;
+    // The split-off branches of a segment (empty between segments).
+    let mut sides = Vec::new();
     // The light a path adds at the diffuse point `next` with throughput `b`.
     let light_at = |next: &DiffusePoint, b: Rgb, used: u32, diffuse_map: bool| {
         let mut l = Rgb::ZERO;
@@ -608,7 +612,6 @@ pub(crate) fn path(
         // (Past a glossy vertex the light tracer's landings do not reach.)
         diffuse_map |= at.glossy;
         let ray = world.spawn(at.hit.p, at.hit.ng, dir);
-        let mut sides = Vec::new();
         let mut seg = Segment {
             used,
             beta,
@@ -797,8 +800,9 @@ mod tests {
     /// On the floor under the shipped glass slab, where a camera path
     /// meets the slab's dielectric on its first bounce, the paths that
     /// send both branches on have the Fresnel pick's expectation (within
-    /// four standard errors of the difference, 200,000 paths each, summed over the floor
-    /// points of a column of pixels), and a smaller spread.
+    /// four standard errors of the difference, 200,000 paths each, summed
+    /// over the floor points of two columns of pixels), and a smaller
+    /// spread.
     #[test]
     fn both_branches_keep_the_fresnel_picks_expectation() {
         let dir = tempfile::tempdir().unwrap();
