@@ -131,6 +131,81 @@ fn flat_water_recall_is_one() {
     assert!(total >= 30, "only {total} solved tuples");
 }
 
+/// An area light's points share one pool of photons: on the flat water lit
+/// by a 0.3 x 0.3 rectangle of 16 points, the 2^18 photons of the emitter
+/// (2^14 from each point, in one group) hand every point the tuples that
+/// path cuts solve from it.
+#[test]
+fn an_area_lights_points_share_their_photons() {
+    let (mut s, _d) = pool(false);
+    let c = s.lights[0].points()[0].position;
+    let h = 0.15;
+    let corner = |x: f64, z: f64| c + Vec3::new(x, 0.0, z);
+    let down = -Vec3::y();
+    let tri = |p: [Vec3; 3]| pathcuts::scene::Triangle {
+        p,
+        n: [down; 3],
+        material: 0,
+        mesh: 0,
+    };
+    let (a, b, cc, d) = (corner(-h, -h), corner(h, -h), corner(h, h), corner(-h, h));
+    let rect = vec![tri([a, b, cc]), tri([a, cc, d])];
+    assert!(rect.iter().all(|t| t.geometric_normal().dot(&down) > 0.99));
+    s.lights = vec![scene::Light::Area(scene::AreaLight::new(
+        "rect".into(),
+        rect,
+        pathcuts::math::Rgb::splat(100.0),
+        16,
+    ))];
+    let world = World::new(&s);
+    assert_eq!(world.lights.len(), 16);
+    let chain = s.render.chains[0].clone();
+    let mk = |tuples| {
+        Caustics::new(
+            &world,
+            CausticSettings {
+                chains: vec![chain.clone()],
+                solve: SolveOptions::default(),
+                tuples,
+            },
+        )
+    };
+    let options = PhotonOptions {
+        photons: 1 << 18,
+        ..Default::default()
+    };
+    let pooled = PhotonTuples::trace(&world, &s.render.chains, &options);
+    assert_eq!(pooled.groups.len(), 1);
+    assert_eq!(pooled.stats.emitted, 1 << 18);
+    let photons = mk(TupleFinder::Photons(options));
+    let cuts = mk(TupleFinder::PathCuts(Variant::Plain));
+    let solved = |c: &Caustics, li: usize, x: Vec3| {
+        let light = world.lights[li].position;
+        let mut stats = CausticStats::default();
+        let mut out = Vec::new();
+        let (mut p, mut m, mut ss) = (Problem::default(), Vec::new(), SolveStats::default());
+        for (ids, start) in c.tuples_at(li, &chain, x, &mut stats) {
+            c.build_problem(&chain, &ids, light, x, &mut p, &mut m);
+            if !c.solve_tuple(&p, start.as_deref(), &mut ss).is_empty() {
+                out.push(ids);
+            }
+        }
+        out.sort();
+        out
+    };
+    let mut rng = Pcg32::new(6, 2);
+    let mut total = 0;
+    for li in [0, 7, 15] {
+        for _ in 0..20 {
+            let x = Vec3::new(3.6 * rng.uniform() - 1.8, 0.0, 3.6 * rng.uniform() - 1.8);
+            let want = solved(&cuts, li, x);
+            total += want.len();
+            assert_eq!(solved(&photons, li, x), want, "point {li} at {x:?}");
+        }
+    }
+    assert!(total >= 40, "only {total} solved tuples");
+}
+
 /// The cap keeps the k nearest photons: a capped gather hands out a subset
 /// of the uncapped gather's tuples, and only the gathers that found more than
 /// k photons are capped.

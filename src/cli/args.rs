@@ -126,7 +126,8 @@ pub struct TuplesArgs {
     /// operations and the critical and medium checks; plain: the talk's).
     #[arg(long, value_enum, default_value_t = VariantArg::Specialized)]
     pub variant: VariantArg,
-    /// Photons per light and chain for `--method photons|hybrid|seeded`.
+    /// Photons per emitter and chain for `--method photons|hybrid|seeded`
+    /// (an area light's points share them, and their tuples).
     #[arg(long, default_value_t = 1 << 21, value_parser = clap::value_parser!(u64).range(1..=1 << 32))]
     pub photons: u64,
     /// Gather radius for `--method photons|hybrid|seeded`.

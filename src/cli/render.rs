@@ -301,7 +301,20 @@ fn check_memory(
     if let Some(o) = photon_options {
         need.add(
             "photon tuples",
-            super::limits::photon_bytes(o.photons, scene.point_lights().count(), gathered),
+            scene
+                .lights
+                .iter()
+                .map(|l| l.points().len())
+                .filter(|&n| n > 0)
+                .map(|n| {
+                    let emitted = crate::tuples::photons::emitted_per_emitter(o.photons, n);
+                    // An area light's photons also record their point (2 bytes).
+                    let source = if n > 1 { 2 * emitted } else { 0 };
+                    let families = crate::tuples::photons::families(gathered).len() as u64;
+                    super::limits::photon_bytes(emitted, 1, gathered)
+                        .saturating_add(source.saturating_mul(families))
+                })
+                .fold(0, u64::saturating_add),
         );
     }
     need.check(max_memory())

@@ -5,11 +5,13 @@
 //! energy. At a shading point, the tuples of nearby photons are the
 //! candidates, and each photon's barycentrics start Newton.
 //!
-//! Storage: photons are grouped by (light, chain), so a group's `k` is
+//! Storage: photons are grouped by (emitter, chain), so a group's `k` is
 //! fixed; a photon is its landing point (3 x f32), its k triangle ids (u32)
 //! and its k barycentric pairs quantized to u16 (only a starting point):
-//! `12 + 8k` bytes, 28 for k = 2. A hashed uniform grid with cells of the
-//! gather radius indexes each group.
+//! `12 + 8k` bytes, 28 for k = 2, and 2 more for the point it left from
+//! where the emitter is an area light's `M` points ([`emitters`]: they
+//! share one pool of the emitter's photons). A hashed uniform grid with
+//! cells of the gather radius indexes each group.
 //!
 //! Tuples that no photon reached are missed: the method's known weakness.
 
@@ -37,10 +39,10 @@ const SECOND_START: u16 = 16384;
 /// Photons per emission batch (consecutive points of the group's sequence).
 const BATCH: u64 = 4096;
 
-/// The photons of one (light, chain) pair.
+/// The photons of one (emitter, chain) pair.
 #[derive(Clone, Debug, Default)]
 pub struct PhotonGroup {
-    /// Index of the light.
+    /// Index of the emitter's first point in `World::lights`.
     pub light: u32,
     /// The chain type.
     pub chain: ChainType,
@@ -50,6 +52,9 @@ pub struct PhotonGroup {
     pub ids: Vec<u32>,
     /// `k` quantized barycentric pairs per photon (`u * 65535`).
     pub uv: Vec<[u16; 2]>,
+    /// Per photon, the point of the emitter it left from (its index among
+    /// the emitter's points; empty for a point light).
+    pub source: Vec<u16>,
     cell: Float,
     /// Each grid cell's range of photons (the photons are stored in cell
     /// order, so a gather reads contiguous memory).
@@ -148,7 +153,12 @@ impl PhotonGroup {
 
     /// Bytes per stored photon.
     pub fn bytes_per_photon(&self) -> usize {
-        12 + 8 * self.chain.len()
+        12 + 8 * self.chain.len() + if self.source.is_empty() { 0 } else { 2 }
+    }
+
+    /// The point of the emitter photon `i` left from (0 for a point light).
+    fn source_of(&self, i: usize) -> u16 {
+        self.source.get(i).copied().unwrap_or(0)
     }
 
     /// Bytes of the hashed grid: its table (12-byte key, 8-byte range and a
@@ -200,18 +210,22 @@ impl PhotonGroup {
             .collect();
         keyed.sort_unstable();
         let k = self.chain.len();
-        let (mut positions, mut ids, mut uv) = (
+        let (mut positions, mut ids, mut uv, mut source) = (
             Vec::with_capacity(self.positions.len()),
             Vec::with_capacity(self.ids.len()),
             Vec::with_capacity(self.uv.len()),
+            Vec::with_capacity(self.source.len()),
         );
         for &(_, i) in &keyed {
             let i = i as usize;
             positions.push(self.positions[i]);
             ids.extend_from_slice(&self.ids[i * k..(i + 1) * k]);
             uv.extend_from_slice(&self.uv[i * k..(i + 1) * k]);
+            if !self.source.is_empty() {
+                source.push(self.source[i]);
+            }
         }
-        (self.positions, self.ids, self.uv) = (positions, ids, uv);
+        (self.positions, self.ids, self.uv, self.source) = (positions, ids, uv, source);
         self.grid.clear();
         let mut start = 0;
         while start < keyed.len() {
@@ -251,10 +265,63 @@ impl PhotonGroup {
     }
 }
 
+/// The points of `world.lights` that stand for one emitter, emitter by
+/// emitter ([`crate::scene::Light::points`], in the scene's order); one
+/// range per point where the world's points are not the scene's.
+///
+/// The points of an area light lie within the emitter, so the tuples that
+/// carry light from one carry it from its neighbours: their photons are
+/// pooled, and the emitter's photon count is shared among them
+/// ([`batches_per_point`]), so that an area light of `M` points costs what
+/// a point light does, not `M` times it, and each point's gather sees the
+/// tuples of all of them.
+pub fn emitters(world: &World) -> Vec<std::ops::Range<usize>> {
+    let counts: Vec<usize> = world
+        .scene
+        .lights
+        .iter()
+        .map(|l| l.points().len())
+        .filter(|&n| n > 0)
+        .collect();
+    let same = counts.iter().sum::<usize>() == world.lights.len()
+        && world
+            .scene
+            .point_lights()
+            .zip(&world.lights)
+            .all(|(a, b)| a.position == b.position);
+    if !same {
+        return (0..world.lights.len()).map(|i| i..i + 1).collect();
+    }
+    let mut start = 0;
+    counts
+        .into_iter()
+        .map(|n| {
+            start += n;
+            start - n..start
+        })
+        .collect()
+}
+
+/// Batches of [`BATCH`] photons each of an emitter's `points` traces for
+/// `photons` per emitter: the count shared among them, at least one each.
+pub fn batches_per_point(photons: u64, points: usize) -> u64 {
+    photons
+        .div_ceil(BATCH)
+        .max(1)
+        .div_ceil(points.max(1) as u64)
+}
+
+/// Photons an emitter of `points` points emits for `photons` per emitter
+/// ([`batches_per_point`]).
+pub fn emitted_per_emitter(photons: u64, points: usize) -> u64 {
+    batches_per_point(photons, points).saturating_mul(BATCH * points.max(1) as u64)
+}
+
 /// Options of photon tuple tracing.
 #[derive(Clone, Debug)]
 pub struct PhotonOptions {
-    /// Photons per light and chain (rounded up to whole batches of 4096).
+    /// Photons per emitter and chain (rounded up to whole batches of 4096
+    /// per point, shared among an area light's points: [`emitters`]).
     pub photons: u64,
     /// Gather radius in scene units; `None`: chosen so that a shading point
     /// sees about 64 photons on average.
@@ -275,7 +342,7 @@ pub struct PhotonOptions {
     pub walk: u32,
 }
 
-/// Photons per light and chain of a render's photon tuples (`render
+/// Photons per emitter and chain of a render's photon tuples (`render
 /// --photons`): at 512x512, 4 spp, 2^20 is 1.2x slower on the shipped
 /// sphere, whose larger gather radius hands out more tuples, for no more
 /// energy.
@@ -313,8 +380,12 @@ pub enum NewtonStart {
 /// The stored photon tuples of a scene.
 #[derive(Clone, Debug, Default)]
 pub struct PhotonTuples {
-    /// One group per (light, chain).
+    /// One group per (emitter, chain): the photons of all the points that
+    /// stand for one emitter ([`emitters`]) are pooled.
     pub groups: Vec<PhotonGroup>,
+    /// Per light point (an index of `World::lights`), the group key of its
+    /// emitter: the index of the emitter's first point.
+    pub owner: Vec<u32>,
     /// The gather radius.
     pub radius: Float,
     /// At most this many nearest photons per gather (0: no cap).
@@ -343,42 +414,58 @@ impl PhotonTuples {
         let clock = std::time::Instant::now();
         let scene = world.scene;
         let specular = scene.specular_bounds();
-        let batches = options.photons.div_ceil(BATCH).max(1);
+        let emitters = emitters(world);
+        let mut owner = vec![0u32; world.lights.len()];
         let mut groups = Vec::new();
         let mut emitted = 0;
-        for (li, light) in world.lights.iter().enumerate() {
-            let cone = crate::render::light_paths::emission_cone(light.position, Some(specular));
+        for points in emitters {
+            let first = points.start;
+            owner[points.clone()].fill(first as u32);
+            let batches = batches_per_point(options.photons, points.len());
             let mut by_chain: Vec<Option<PhotonGroup>> = vec![None; chains.len()];
             for family in families(chains) {
-                // The family's sequence is that of its first chain, so a
-                // chain traced alone gets the same photons as before.
-                let group = (li * chains.len() + family[0]) as u64;
-                let mut rng = Pcg32::new(options.seed, group);
-                let shift = (rng.next_u32(), rng.next_u32());
                 let members: Vec<&ChainType> = family.iter().map(|&ci| &chains[ci]).collect();
-                let parts: Vec<Vec<PhotonGroup>> = (0..batches)
-                    .into_par_iter()
-                    .map(|b| {
+                // Every point's batches in order, the points in order.
+                let jobs: Vec<(usize, u64)> = points
+                    .clone()
+                    .flat_map(|li| (0..batches).map(move |b| (li, b)))
+                    .collect();
+                let parts: Vec<Vec<PhotonGroup>> = jobs
+                    .par_iter()
+                    .map(|&(li, b)| {
                         if crate::render::schedule::raised(stop) {
                             return vec![PhotonGroup::default(); members.len()];
                         }
-                        trace_batch(world, &members, light.position, cone, shift, b)
+                        // The family's sequence is that of its first chain,
+                        // so a chain traced alone gets the same photons as
+                        // before; each point has its own.
+                        let group = (li * chains.len() + family[0]) as u64;
+                        let mut rng = Pcg32::new(options.seed, group);
+                        let shift = (rng.next_u32(), rng.next_u32());
+                        let position = world.lights[li].position;
+                        let cone =
+                            crate::render::light_paths::emission_cone(position, Some(specular));
+                        trace_batch(world, &members, position, cone, shift, b)
                     })
                     .collect();
                 for (j, &ci) in family.iter().enumerate() {
                     let mut g = PhotonGroup {
-                        light: li as u32,
+                        light: first as u32,
                         chain: chains[ci].clone(),
                         ..Default::default()
                     };
-                    for p in &parts {
+                    for (p, &(li, _)) in parts.iter().zip(&jobs) {
                         g.positions.extend_from_slice(&p[j].positions);
                         g.ids.extend_from_slice(&p[j].ids);
                         g.uv.extend_from_slice(&p[j].uv);
+                        if points.len() > 1 {
+                            let n = p[j].positions.len();
+                            g.source.extend(std::iter::repeat_n((li - first) as u16, n));
+                        }
                     }
                     by_chain[ci] = Some(g);
                 }
-                emitted += batches * BATCH;
+                emitted += batches * BATCH * points.len() as u64;
             }
             groups.extend(by_chain.into_iter().flatten());
         }
@@ -396,6 +483,7 @@ impl PhotonTuples {
         let index_bytes = groups.iter().map(|g| g.index_bytes()).sum::<usize>();
         PhotonTuples {
             groups,
+            owner,
             radius,
             k: options.k,
             stats: PhotonStats {
@@ -424,10 +512,13 @@ impl PhotonTuples {
         stats: &mut PhotonStats,
         f: &mut StartVisitor<'_>,
     ) {
+        let key = self.owner.get(light as usize).copied().unwrap_or(light);
+        // This point among its emitter's.
+        let own = (light - key.min(light)) as u16;
         for g in self
             .groups
             .iter()
-            .filter(|g| g.light == light && g.chain == *chain)
+            .filter(|g| g.light == key && g.chain == *chain)
         {
             let mut found: Vec<usize> = Vec::new();
             g.gather(x, self.radius, &mut |i| found.push(i));
@@ -474,12 +565,24 @@ impl PhotonTuples {
                         .count();
                 stats.tuples += 1;
                 stats.duplicates += (end - run - 1) as u64;
+                // Newton starts at a photon of this point where one found
+                // the tuple (an area light's pooled photons: the others'
+                // barycentrics are of their own paths).
+                let first = found[run..end]
+                    .iter()
+                    .copied()
+                    .find(|&j| g.source_of(j) == own)
+                    .unwrap_or(first);
+                let from = g.source_of(first);
                 let mut starts = g.barycentrics(first);
                 // Near a fold of the caustic two solutions share a tuple,
                 // and its photons come from both sheets: the photon farthest
-                // (in barycentrics) from the first starts Newton a second time.
-                if let Some(&far) = found[run + 1..end]
+                // (in barycentrics) from the first starts Newton a second
+                // time (of the first's point: another point's photons differ
+                // by their paths, not by a fold).
+                if let Some(&far) = found[run..end]
                     .iter()
+                    .filter(|&&j| j != first && g.source_of(j) == from)
                     .max_by_key(|&&j| (g.uv_distance(first, j), std::cmp::Reverse(j)))
                     && g.uv_distance(first, far) > SECOND_START
                 {
