@@ -667,6 +667,16 @@ impl<'w, 's> Caustics<'w, 's> {
     /// `steps` times. `ids` and `problem` end on the last tuple tried; a
     /// tuple already in `seen` (handed out at this point, or walked to
     /// already) is not solved again, so no path is counted twice.
+    ///
+    /// The walk is the rescue of a photon's start: each step is one
+    /// full-path Newton, not [`solve::Method::Auto`]'s restarts (another
+    /// method named by `--solve-method` is kept). Measured on the shipped
+    /// scenes with `--gather` at 128 x 128 (ring, slab, glass, sphere: the
+    /// same images bit for bit, the solve 3.5x to 4.8x faster) and on the
+    /// sphere-lit pool of `tests/mitsuba_refs/pool` at 128 x 128, whose 64
+    /// points share their photons, so that most of a point's tuples hold
+    /// no path from it: the restarts rescued 23 of 1,018,953 solutions
+    /// (relMSE 6e-12) for 6.9x the solve's time.
     #[allow(clippy::too_many_arguments)]
     fn solve_walking(
         &self,
@@ -679,7 +689,13 @@ impl<'w, 's> Caustics<'w, 's> {
         stats: &mut CausticStats,
     ) -> Vec<solve::Solution> {
         let triangles = &self.world.scene.triangles;
-        let options = &self.settings.solve;
+        let options = &match self.settings.solve.method {
+            solve::Method::Auto => solve::SolveOptions {
+                method: solve::Method::FullPath,
+                ..self.settings.solve
+            },
+            _ => self.settings.solve,
+        };
         let mut uv = start.to_vec();
         for step in 0..=steps {
             match ws.solve_one(problem, &uv, options, &mut stats.solve, &[]) {
