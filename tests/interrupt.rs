@@ -229,6 +229,9 @@ fn ctrl_c_during_the_splat_stops_and_replays() {
 fn ctrl_c_during_the_indirect_light_trace_stops_and_replays() {
     // The gather has no splat before the light trace of the caustics that
     // reflect on; 2^34 photons per light: minutes, stopped in its rounds.
+    // The setup (photon tuples, the caustic map, the pilots) takes 1.2 s
+    // alone with 2^16 photon tuples; the signal comes well after it, even
+    // with the other tests of this file loading the machine.
     let s = scene("sphere");
     interrupt_and_replay(
         &[
@@ -237,10 +240,12 @@ fn ctrl_c_during_the_indirect_light_trace_stops_and_replays() {
             "--size",
             "64x64",
             "--gather",
+            "--photons",
+            "65536",
             "--indirect-photons",
             "17179869184",
         ],
-        Duration::from_millis(4000),
+        Duration::from_millis(8000),
         |p| !p.setup && p.indirect_batches > 0 && p.tiles == 0,
     );
 }

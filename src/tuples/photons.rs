@@ -460,7 +460,8 @@ impl PhotonTuples {
                         g.uv.extend_from_slice(&p[j].uv);
                         if points.len() > 1 {
                             let n = p[j].positions.len();
-                            g.source.extend(std::iter::repeat_n((li - first) as u16, n));
+                            let from = u16::try_from(li - first).unwrap_or(u16::MAX);
+                            g.source.extend(std::iter::repeat_n(from, n));
                         }
                     }
                     by_chain[ci] = Some(g);
@@ -514,7 +515,7 @@ impl PhotonTuples {
     ) {
         let key = self.owner.get(light as usize).copied().unwrap_or(light);
         // This point among its emitter's.
-        let own = (light - key.min(light)) as u16;
+        let own = u16::try_from(light - key.min(light)).unwrap_or(u16::MAX);
         for g in self
             .groups
             .iter()
