@@ -35,6 +35,46 @@ fn pool(waves: bool) -> (Scene, tempfile::TempDir) {
     (s, dir)
 }
 
+/// The caustic estimator of `chain` alone in `world`, its tuples found by
+/// `tuples`.
+fn caustics<'w, 's>(
+    world: &'w World<'s>,
+    chain: &pathcuts::scene::ChainType,
+    tuples: TupleFinder,
+) -> Caustics<'w, 's> {
+    Caustics::new(
+        world,
+        CausticSettings {
+            chains: vec![chain.clone()],
+            solve: SolveOptions::default(),
+            tuples,
+        },
+    )
+}
+
+/// The tuples of `chain` that `c` hands out at `x` for light point `li`
+/// and that hold a solved path from it, sorted.
+fn solved_tuples(
+    world: &World,
+    c: &Caustics,
+    chain: &pathcuts::scene::ChainType,
+    li: usize,
+    x: Vec3,
+) -> Vec<Vec<u32>> {
+    let light = world.lights[li].position;
+    let mut stats = CausticStats::default();
+    let mut out = Vec::new();
+    let (mut p, mut m, mut ss) = (Problem::default(), Vec::new(), SolveStats::default());
+    for (ids, start) in c.tuples_at(li, chain, x, &mut stats) {
+        c.build_problem(chain, &ids, light, x, &mut p, &mut m);
+        if !c.solve_tuple(&p, start.as_deref(), &mut ss).is_empty() {
+            out.push(ids);
+        }
+    }
+    out.sort();
+    out
+}
+
 #[test]
 fn photon_tuples_are_deterministic_and_compact() {
     let (s, _d) = pool(true);
@@ -91,35 +131,13 @@ fn flat_water_recall_is_one() {
     let (s, _d) = pool(false);
     let world = World::new(&s);
     let chain = s.render.chains[0].clone();
-    let mk = |tuples| {
-        Caustics::new(
-            &world,
-            CausticSettings {
-                chains: vec![chain.clone()],
-                solve: SolveOptions::default(),
-                tuples,
-            },
-        )
-    };
+    let mk = |tuples| caustics(&world, &chain, tuples);
     let photons = mk(TupleFinder::Photons(PhotonOptions {
         photons: 1 << 18,
         ..Default::default()
     }));
     let cuts = mk(TupleFinder::PathCuts(Variant::Plain));
-    let light = s.lights[0].points()[0].position;
-    let solved = |c: &Caustics, x: Vec3| {
-        let mut stats = CausticStats::default();
-        let mut out = Vec::new();
-        let (mut p, mut m, mut ss) = (Problem::default(), Vec::new(), SolveStats::default());
-        for (ids, start) in c.tuples_at(0, &chain, x, &mut stats) {
-            c.build_problem(&chain, &ids, light, x, &mut p, &mut m);
-            if !c.solve_tuple(&p, start.as_deref(), &mut ss).is_empty() {
-                out.push(ids);
-            }
-        }
-        out.sort();
-        out
-    };
+    let solved = |c: &Caustics, x: Vec3| solved_tuples(&world, c, &chain, 0, x);
     let mut rng = Pcg32::new(5, 5);
     let mut total = 0;
     for _ in 0..40 {
@@ -160,16 +178,7 @@ fn an_area_lights_points_share_their_photons() {
     let world = World::new(&s);
     assert_eq!(world.lights.len(), 16);
     let chain = s.render.chains[0].clone();
-    let mk = |tuples| {
-        Caustics::new(
-            &world,
-            CausticSettings {
-                chains: vec![chain.clone()],
-                solve: SolveOptions::default(),
-                tuples,
-            },
-        )
-    };
+    let mk = |tuples| caustics(&world, &chain, tuples);
     let options = PhotonOptions {
         photons: 1 << 18,
         ..Default::default()
@@ -179,20 +188,7 @@ fn an_area_lights_points_share_their_photons() {
     assert_eq!(pooled.stats.emitted, 1 << 18);
     let photons = mk(TupleFinder::Photons(options));
     let cuts = mk(TupleFinder::PathCuts(Variant::Plain));
-    let solved = |c: &Caustics, li: usize, x: Vec3| {
-        let light = world.lights[li].position;
-        let mut stats = CausticStats::default();
-        let mut out = Vec::new();
-        let (mut p, mut m, mut ss) = (Problem::default(), Vec::new(), SolveStats::default());
-        for (ids, start) in c.tuples_at(li, &chain, x, &mut stats) {
-            c.build_problem(&chain, &ids, light, x, &mut p, &mut m);
-            if !c.solve_tuple(&p, start.as_deref(), &mut ss).is_empty() {
-                out.push(ids);
-            }
-        }
-        out.sort();
-        out
-    };
+    let solved = |c: &Caustics, li: usize, x: Vec3| solved_tuples(&world, c, &chain, li, x);
     let mut rng = Pcg32::new(6, 2);
     let mut total = 0;
     for li in [0, 7, 15] {
