@@ -215,6 +215,33 @@ fn a_time_budget_writes_whole_passes() {
     assert!(pathcuts::render::output::read_exr(&exr).unwrap().is_valid());
 }
 
+/// A budget shorter than the setup is overrun, and the command says so
+/// (the image is still written, with its one whole pass). (Within 5% of
+/// the budget nothing is said: `render_report`'s unit test.)
+#[test]
+fn an_overrun_budget_is_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("o.exr");
+    let ring = scene("ring");
+    let o = pathcuts(&[
+        "render",
+        &ring,
+        "--size",
+        "16x16",
+        "--seconds",
+        "0.001",
+        "--exr",
+        exr.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("budget of 0.001 s was overrun"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(pathcuts::render::output::read_exr(&exr).unwrap().is_valid());
+}
+
 /// `--adaptive` counts the refined pixels and their samples in the stats,
 /// and the samples add up: the pass's plus the quadtrees'.
 #[test]

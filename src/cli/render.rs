@@ -191,6 +191,10 @@ pub fn render(a: RenderArgs) -> Result<()> {
         output::write_png(p, &film, exposure)?;
     }
     super::render_report::print(&stats, (film.width, film.height), options.spp);
+    let took = began.elapsed().as_secs_f64();
+    if let Some(w) = super::render_report::overrun(a.seconds, took, &stats) {
+        eprintln!("{w}");
+    }
     if let Some(p) = &a.stats {
         super::render_report::write_stats(p, &spec, &stats)?;
     }

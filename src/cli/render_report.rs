@@ -9,6 +9,29 @@ use crate::render::{self, output};
 
 use super::commands::solve_stats_json;
 
+/// The share by which a process may outlast its `--seconds` budget before
+/// [`overrun`] says so (the field race's rule).
+pub(super) const OVERRUN: f64 = 0.05;
+
+/// Where the process took `took` seconds of a `budget` longer by more than
+/// [`OVERRUN`], the warning that says so, with where the time went: the
+/// work that always ends whole (the setup, the splat's roots, the camera's
+/// first pass) is not cut by the clock. `None` within the budget or
+/// without one.
+pub(super) fn overrun(
+    budget: Option<f64>,
+    took: f64,
+    stats: &render::RenderStats,
+) -> Option<String> {
+    let budget = budget?;
+    (took > (1.0 + OVERRUN) * budget).then(|| {
+        format!(
+            "warning: the budget of {budget} s was overrun: the process took {took:.2} s (setup {:.2} s, splat {:.2} s, {} camera pass(es)); the setup, the splat's roots and the first pass end whole",
+            stats.setup_seconds, stats.splat.seconds, stats.passes
+        )
+    })
+}
+
 /// Prints the render's summary on stderr: its size, passes and time, then
 /// a line per stage that did work.
 pub(super) fn print(stats: &render::RenderStats, (w, h): (u32, u32), spp: u32) {
@@ -216,4 +239,21 @@ fn stage_shares(stats: &render::RenderStats) -> [(&'static str, f64); 6] {
             part(stats.tile_ns.saturating_sub(caustic)),
         ),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The warning comes past the budget's 5%, never within it or without
+    /// a budget, and names the time taken.
+    #[test]
+    fn an_overrun_is_said_past_five_percent() {
+        let stats = render::RenderStats::default();
+        assert_eq!(overrun(None, 100.0, &stats), None);
+        assert_eq!(overrun(Some(4.0), 4.0, &stats), None);
+        assert_eq!(overrun(Some(4.0), 4.19, &stats), None);
+        let w = overrun(Some(4.0), 4.21, &stats).expect("4.21 s of 4 s is over 5%");
+        assert!(w.contains("4.21 s"), "{w}");
+    }
 }
