@@ -684,3 +684,136 @@ fn a_sphere_emitters_penumbra_matches_the_light_tracer() {
     assert!(m.bias.abs() < 0.01, "bias {}", m.bias);
     assert!(m.relmse < 3.0 * noise + 1e-4, "relmse {}", m.relmse);
 }
+
+/// Under a budget a shading point gathers from `k` of an area light's `M`
+/// points, weighted `M / k` (`caustics::points_drawn`): over a grid of
+/// draws whose size `M / k` divides, the mean is the `M` points' gather to
+/// rounding, at every floor point the camera sees inside the ring, and
+/// one draw costs `k / M` of the solves.
+#[test]
+fn a_gather_of_some_points_averages_to_the_gather_of_all() {
+    use pathcuts::render::camera_paths::{self, DiffusePoint, PathSettings};
+    use pathcuts::render::caustics::{CausticStats, Caustics};
+    let (s, _d) = ring_with_area_light();
+    let world = World::new(&s);
+    let settings = CausticSettings {
+        chains: vec!["R".parse::<ChainType>().unwrap()],
+        solve: SolveOptions::default(),
+        tuples: TupleFinder::Photons(PhotonOptions {
+            photons: 1 << 18,
+            ..PhotonOptions::default()
+        }),
+    };
+    let mut c = Caustics::new(&world, settings);
+    let cam = &s.camera;
+    let mut points: Vec<DiffusePoint> = Vec::new();
+    for y in (0..cam.height).step_by(3) {
+        for x in (0..cam.width).step_by(3) {
+            let ray = cam.ray(x as Float + 0.5, y as Float + 0.5);
+            let path = PathSettings {
+                max_depth: 0,
+                ..Default::default()
+            };
+            camera_paths::radiance(&world, &ray, &path, &mut |dp| {
+                points.push(*dp);
+                Rgb::ZERO
+            });
+        }
+    }
+    let (m, k) = (16, 4);
+    let mut lit = 0;
+    for dp in &points {
+        c.set_points_per_gather(None);
+        let mut all_stats = CausticStats::default();
+        let all = c.radiance(dp, &mut all_stats).luminance();
+        if all <= 0.0 {
+            continue;
+        }
+        lit += 1;
+        c.set_points_per_gather(Some(k));
+        let n = 8 * m / k as usize;
+        let mut mean = 0.0;
+        let mut some_stats = CausticStats::default();
+        for t in 0..n {
+            let u = (t as Float + 0.5) / n as Float;
+            mean += c.radiance_drawn(dp, u, &mut some_stats).luminance() / n as Float;
+        }
+        assert!(
+            (mean - all).abs() <= 1e-9 * all,
+            "at {:?}: the draws' mean {mean} against all points' {all}",
+            dp.hit.p
+        );
+        assert_eq!(
+            some_stats.shading_points, n as u64,
+            "one shading point per draw"
+        );
+        assert_eq!(
+            all_stats.admitted() * (k as u64) * n as u64,
+            some_stats.admitted() * m as u64,
+            "each draw solves the tuples of k of the M points"
+        );
+    }
+    assert!(lit >= 20, "only {lit} of {} floor points lit", points.len());
+}
+
+/// The rays that integrate a pixel together (`direct_edges` under a
+/// budget) share an area light's samples (`emitters::Share`): whether
+/// there are fewer rays than samples, as many, or more, their mean is the
+/// whole set's estimate to rounding, each ray's alone differs from it, and
+/// the whole set agrees with Lambert's formula.
+#[test]
+fn a_pixels_rays_sharing_an_area_lights_samples_take_the_whole_set() {
+    use pathcuts::render::camera_paths::DiffusePoint;
+    use pathcuts::render::emitters::{Share, irradiance};
+    let (_d, s) = scene(
+        r#"<shape type="rectangle">
+    <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>"#,
+    );
+    let world = World::new(&s);
+    let Light::Area(a) = &s.lights[0] else {
+        panic!("not an area light")
+    };
+    assert_eq!(a.points.len(), 64);
+    let x = Vec3::new(0.4, 0.0, 0.1);
+    let ray = pathcuts::math::Ray::new(x + Vec3::y(), -Vec3::y());
+    let hit = world.intersect(&ray).unwrap();
+    let fc = hit.facing(ray.dir);
+    let dp = DiffusePoint {
+        hit,
+        wo: -fc.d,
+        ng: fc.ng,
+        ns: fc.ns,
+        albedo: Rgb::ONE,
+        depth: 1,
+        glossy: false,
+    };
+    let stream = (0x1234_5678, 0x9abc);
+    let share =
+        |ray: u32, rays: u32| irradiance(&world, a, &dp, Some(Share { stream, ray, rays })).0[0];
+    let whole = share(0, 1);
+    let poly = [
+        Vec3::new(-0.25, 1.0, -0.25),
+        Vec3::new(0.25, 1.0, -0.25),
+        Vec3::new(0.25, 1.0, 0.25),
+        Vec3::new(-0.25, 1.0, 0.25),
+    ];
+    let want = lambert(x, Vec3::y(), &poly, 10.0);
+    assert!(
+        (whole / want - 1.0).abs() < 0.01,
+        "{whole} vs Lambert {want}"
+    );
+    for rays in [16, 64, 256] {
+        let each: Vec<Float> = (0..rays).map(|r| share(r, rays)).collect();
+        let mean = each.iter().sum::<Float>() / rays as Float;
+        assert!(
+            (mean / whole - 1.0).abs() < 1e-12,
+            "{rays} rays: {mean} vs {whole}"
+        );
+        assert!(
+            each.iter().any(|e| (e / whole - 1.0).abs() > 1e-3),
+            "{rays} rays: every ray took the whole set"
+        );
+    }
+}

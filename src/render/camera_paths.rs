@@ -169,6 +169,16 @@ fn trace(
 /// cos(theta_l) / d_l^2` and an area light its sampled irradiance
 /// ([`super::emitters::irradiance`]).
 pub fn direct_light(world: &World, dp: &DiffusePoint) -> Rgb {
+    direct_light_shared(world, dp, None)
+}
+
+/// [`direct_light`] with an area light's samples shared among the rays of a
+/// pixel ([`super::emitters::Share`]; `None`: all of them at `dp`).
+pub fn direct_light_shared(
+    world: &World,
+    dp: &DiffusePoint,
+    share: Option<super::emitters::Share>,
+) -> Rgb {
     if dp.glossy {
         return super::glossy::direct(world, dp);
     }
@@ -176,7 +186,7 @@ pub fn direct_light(world: &World, dp: &DiffusePoint) -> Rgb {
     for light in &world.scene.lights {
         match light {
             Light::Point(light) => e += point_irradiance(world, light, dp),
-            Light::Area(a) => e += super::emitters::irradiance(world, a, dp),
+            Light::Area(a) => e += super::emitters::irradiance(world, a, dp, share),
             Light::Environment(env) => e += super::emitters::environment_irradiance(world, env, dp),
         }
     }

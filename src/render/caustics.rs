@@ -173,6 +173,41 @@ fn unexplained(found: &[solve::Solution], start: &[[Float; 2]]) -> bool {
     })
 }
 
+/// The uniform number in `[0, 1)` that draws the area lights' points at
+/// the shading point `dp` ([`points_drawn`]): from the point's stream
+/// (a hash of the point, its outgoing direction and the render's seed), so
+/// that it depends on the camera sample alone, not on the thread or the
+/// order of work.
+pub fn point_draw(dp: &DiffusePoint, seed: u64) -> Float {
+    let seed = super::sampling::derive_seed(0x7069_636b_706f_696e, seed);
+    let (s, t) = super::indirect::stream_of(dp, seed);
+    crate::math::Pcg32::new(s, t).uniform()
+}
+
+/// The points of one emitter's range `points` (indices of
+/// `World::lights`, `M` of them) a shading point gathers from, each with
+/// its weight: all of them with weight 1 where `k` is `None` or at least
+/// `M`; else one point in each of `k` equal strata of the indices, point
+/// `floor((j + u) M / k)` of stratum `j` for the draw `u`, weighted `M /
+/// k`. Each point is then drawn with probability `k / M`, so the weighted
+/// sum is an unbiased estimate of the `M`-point sum; the points of an area
+/// light are stratified over the emitter in index order
+/// ([`crate::scene::stratified_points`], [`crate::scene::ball_points`]), so
+/// the `k` drawn are spread over it.
+pub fn points_drawn(
+    points: std::ops::Range<usize>,
+    k: Option<u32>,
+    u: Float,
+) -> impl Iterator<Item = (usize, Float)> {
+    let m = points.len();
+    let k = k.map_or(m, |k| (k.max(1) as usize).min(m));
+    let weight = m as Float / k.max(1) as Float;
+    (0..k).map(move |j| {
+        let i = (((j as Float + u) * m as Float / k as Float) as usize).min(m - 1);
+        (points.start + i, weight)
+    })
+}
+
 /// Where [`Caustics`] takes a shading point's candidate tuples from:
 /// `(light, chain index, chain, point, stats) -> candidates`.
 type TupleSource<'a> =
@@ -188,6 +223,11 @@ pub struct Caustics<'w, 's> {
     /// Edge-adjacency of the scene's triangles for the photon walk (empty
     /// unless the finder is photons with `walk > 0`).
     adjacency: Adjacency,
+    /// The range of `World::lights` standing for each emitter.
+    emitters: Vec<std::ops::Range<usize>>,
+    /// Of the `M` points standing for an area light, how many each
+    /// shading point gathers from ([`points_drawn`]); `None`: all of them.
+    points_per_gather: Option<u32>,
 }
 
 impl<'w, 's> Caustics<'w, 's> {
@@ -230,7 +270,22 @@ impl<'w, 's> Caustics<'w, 's> {
             hierarchy,
             photons,
             adjacency,
+            emitters: crate::tuples::photons::emitters(world),
+            points_per_gather: None,
         }
+    }
+
+    /// The estimator gathering, at each shading point, from `k` of the
+    /// points of each area light ([`points_drawn`]; `None`: all of them).
+    pub fn with_points_per_gather(mut self, k: Option<u32>) -> Self {
+        self.set_points_per_gather(k);
+        self
+    }
+
+    /// Gathers from `k` of the points of each area light from now on
+    /// ([`Caustics::with_points_per_gather`]).
+    pub fn set_points_per_gather(&mut self, k: Option<u32>) {
+        self.points_per_gather = k;
     }
 
     /// Counts of the photon tracing (zero unless photons find the tuples,
@@ -247,7 +302,13 @@ impl<'w, 's> Caustics<'w, 's> {
     /// Diffuse radiance at `dp` towards the camera from every caustic path:
     /// `albedo / pi * sum E` over lights, chains, tuples and solutions.
     pub fn radiance(&self, dp: &DiffusePoint, stats: &mut CausticStats) -> Rgb {
-        self.radiance_with(dp, stats, &mut |li, _, chain, x, stats| {
+        self.radiance_drawn(dp, point_draw(dp, self.world.seed), stats)
+    }
+
+    /// [`Caustics::radiance`] with the area lights' points drawn by `u` in
+    /// `[0, 1)` ([`points_drawn`]) instead of by the point's own draw.
+    pub fn radiance_drawn(&self, dp: &DiffusePoint, u: Float, stats: &mut CausticStats) -> Rgb {
+        self.radiance_with(dp, u, stats, &mut |li, _, chain, x, stats| {
             self.tuples_at(li, chain, x, stats)
         })
     }
@@ -270,6 +331,7 @@ impl<'w, 's> Caustics<'w, 's> {
         let n = self.settings.chains.len();
         self.radiance_with(
             dp,
+            point_draw(dp, self.world.seed),
             stats,
             &mut |li, ci, _, x, stats| match tiles.get(li * n + ci) {
                 Some(Some(t)) => self.tuples_in_tile(t, x, stats),
@@ -279,10 +341,12 @@ impl<'w, 's> Caustics<'w, 's> {
     }
 
     /// The caustic radiance at `dp` with the candidate tuples of light `li`,
-    /// chain `ci` at the point `x` from `tuples`.
+    /// chain `ci` at the point `x` from `tuples`, the area lights' points
+    /// drawn by `draw` ([`points_drawn`]).
     fn radiance_with(
         &self,
         dp: &DiffusePoint,
+        draw: Float,
         stats: &mut CausticStats,
         tuples: TupleSource<'_>,
     ) -> Rgb {
@@ -291,7 +355,12 @@ impl<'w, 's> Caustics<'w, 's> {
         let mut problem = Problem::default();
         let mut materials: Vec<&Material> = Vec::new();
         stats.shading_points += 1;
-        for (li, light) in self.world.lights.iter().enumerate() {
+        let drawn = self
+            .emitters
+            .iter()
+            .flat_map(|points| points_drawn(points.clone(), self.points_per_gather, draw));
+        for (li, weight) in drawn {
+            let light = &self.world.lights[li];
             for (ci, chain) in self.settings.chains.iter().enumerate() {
                 let t = std::time::Instant::now();
                 let found = tuples(li, ci, chain, x, stats);
@@ -326,7 +395,7 @@ impl<'w, 's> Caustics<'w, 's> {
                                 "stage contribution: tuple {ids:?} ({chain}) at {x:?}: irradiance {c:?}"
                             ));
                         }
-                        e += c;
+                        e += c * weight;
                     }
                 }
                 lap(t, &mut stats.time.contribution_ns);
@@ -777,5 +846,40 @@ impl<'w, 's> Caustics<'w, 's> {
                 Rgb::ZERO
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::points_drawn;
+    use crate::math::Float;
+
+    /// Over a grid of draws `u` the weighted sum of any values of the points
+    /// is their whole sum (each point is drawn with probability `k / M` and
+    /// weighted `M / k`), and one draw takes `k` distinct points in range.
+    #[test]
+    fn drawn_points_sum_to_all_of_them_over_the_draws() {
+        let value = |i: usize| ((i * i) % 7) as Float + 0.5 * i as Float;
+        for (m, k) in [(64usize, 4u32), (64, 1), (16, 3), (5, 2), (7, 7), (4, 9)] {
+            let range = 10..10 + m;
+            let all: Float = range.clone().map(|i| value(i - 10)).sum();
+            let n = 4096;
+            let mut mean = 0.0;
+            for t in 0..n {
+                let u = (t as Float + 0.5) / n as Float;
+                let drawn: Vec<(usize, Float)> = points_drawn(range.clone(), Some(k), u).collect();
+                assert_eq!(drawn.len(), (k as usize).min(m));
+                assert!(drawn.windows(2).all(|w| w[0].0 < w[1].0), "{drawn:?}");
+                assert!(drawn.iter().all(|(i, _)| range.contains(i)));
+                mean += drawn.iter().map(|&(i, w)| w * value(i - 10)).sum::<Float>();
+            }
+            mean /= n as Float;
+            assert!(
+                (mean - all).abs() <= 1e-3 * all,
+                "M = {m}, k = {k}: {mean} against {all}"
+            );
+        }
+        let every: Vec<_> = points_drawn(3..8, None, 0.9).collect();
+        assert_eq!(every, (3..8).map(|i| (i, 1.0)).collect::<Vec<_>>());
     }
 }

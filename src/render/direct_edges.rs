@@ -14,14 +14,20 @@
 //!
 //! `L_pixel = mean_samples(L) - mean_samples(L_direct) + mean_grid(L_direct)`,
 //!
-//! so the caustics the samples gathered stay as they were. The centres are
+//! so the caustics the samples gathered stay as they were. Under a budget,
+//! the grid's rays share an area light's samples at the diffuse points
+//! behind the camera's own bounces ([`super::emitters::Share`]: together
+//! they take the light's set once, not once each), where a grid ray's tree
+//! of Fresnel branches would otherwise cost `M` shadow rays at each of its
+//! points. The centres are
 //! traced for every pixel of a tile and its one-pixel border, so the test
 //! reads no other tile's result: a part renders the same pixels as the
 //! whole.
 
 use crate::math::{Float, Rgb};
 
-use super::{RenderOptions, World, camera_paths, gather};
+use super::emitters::Share;
+use super::{RenderOptions, World, camera_paths};
 
 /// Settings of the edge integration.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,11 +55,37 @@ impl Default for DirectEdges {
 
 /// The direct light (alone) of the camera ray through film position
 /// `(x, y)` (pixel units), after the camera's own specular bounces.
-fn direct_at(world: &World, options: &RenderOptions, (x, y): (Float, Float)) -> Rgb {
+/// With `share`, an area light's samples at the diffuse points behind the
+/// camera's own bounces are those of one of the rays that integrate the
+/// pixel together ([`super::emitters::Share`]).
+fn direct_at(
+    world: &World,
+    options: &RenderOptions,
+    (x, y): (Float, Float),
+    share: Option<Share>,
+) -> Rgb {
+    if !options.direct_light {
+        return Rgb::ZERO;
+    }
     let ray = world.scene.camera.ray(x, y);
     camera_paths::radiance(world, &ray, &options.seen_path(), &mut |dp| {
-        gather::direct(world, options, dp)
+        camera_paths::direct_light_shared(world, dp, share.filter(|_| dp.depth > 0))
     })
+}
+
+/// The stream of pixel `(x, y)`'s rotation of the area lights' sets under
+/// the pass's `offset` ([`Share`]): a hash of the three and the seed.
+fn pixel_stream(world: &World, (x, y): (u32, u32), offset: (Float, Float)) -> (u64, u64) {
+    let mix = crate::render::sampling::mix64;
+    let h = [
+        u64::from(x),
+        u64::from(y),
+        offset.0.to_bits(),
+        offset.1.to_bits(),
+    ]
+    .into_iter()
+    .fold(mix(world.seed ^ 0x6564_6765), |h, v| mix(h ^ v));
+    (h, mix(h ^ 0x2545_f491_4f6c_dd1d))
 }
 
 /// With [`RenderOptions::direct_edges`], replaces, in `out` (the tile
@@ -85,7 +117,7 @@ pub(crate) fn integrate(
     let mut centre = Vec::with_capacity(bw * (by1 - by0) as usize);
     for y in by0..by1 {
         for x in bx0..bx1 {
-            let l = direct_at(world, options, (x as Float + 0.5, y as Float + 0.5));
+            let l = direct_at(world, options, (x as Float + 0.5, y as Float + 0.5), None);
             centre.push(l.luminance());
         }
     }
@@ -116,11 +148,22 @@ pub(crate) fn integrate(
                 let samples = &positions[i * per_pixel..(i + 1) * per_pixel];
                 let mut base = Rgb::ZERO;
                 for &p in samples {
-                    base += direct_at(world, options, p);
+                    base += direct_at(world, options, p, None);
                 }
                 let mut grid = Rgb::ZERO;
+                // Under a budget the grid's rays share an area light's
+                // samples behind the camera's bounces (the passes average
+                // their noise); the points seen directly, and every point
+                // without a budget, take them all.
+                let stream = pixel_stream(world, (x, y), offset);
+                let shared = options.seconds.is_some();
                 for j in 0..n {
                     for k in 0..n {
+                        let share = Share {
+                            stream,
+                            ray: j * n + k,
+                            rays: n * n,
+                        };
                         // The grid's strata shifted by the pass's offset
                         // (cyclically): over passes the mean converges to
                         // the pixel integral; the first pass (no shift) is
@@ -129,7 +172,7 @@ pub(crate) fn integrate(
                             x as Float + ((k as Float + 0.5 + offset.0) / n as Float).fract(),
                             y as Float + ((j as Float + 0.5 + offset.1) / n as Float).fract(),
                         );
-                        grid += direct_at(world, options, p);
+                        grid += direct_at(world, options, p, shared.then_some(share));
                     }
                 }
                 // (Clamped: the samples' own direct light cancels to rounding.)

@@ -240,19 +240,48 @@ pub fn density_towards(a: &AreaLight, x: Vec3, p: Vec3, n: Vec3, wi: Vec3) -> Fl
 /// Seed of the rotations of the direct light's sample sets.
 const SEED: u64 = 0x0a2e_a115_d1ec_7000;
 
+/// A share of an area light's `M` direct-light samples for one of the `R`
+/// camera rays that integrate a pixel together ([`super::direct_edges`]):
+/// ray `r` takes the samples `i = r (mod R)` of the set (sample `r mod M`
+/// where `M < R`), and every ray of the pixel the same rotation of it
+/// (`stream`), so that the `R` rays together take the whole stratified set,
+/// each sample at another position in the pixel, where `R` rays of `M`
+/// samples each would cost `R` times as many shadow rays. Each sample is
+/// uniform over the emitter, so every ray's estimate stays unbiased.
+#[derive(Clone, Copy, Debug)]
+pub struct Share {
+    /// The stream of the pixel's rotation of the set.
+    pub stream: (u64, u64),
+    /// This ray's index `r`.
+    pub ray: u32,
+    /// The pixel's rays `R`.
+    pub rays: u32,
+}
+
 /// The irradiance at the diffuse point `dp` from the area light `a` (the
 /// module docs), with shadow rays: `E = 1/M sum_i w_i cos(theta_x,i) V_i`
-/// over `M` rotated stratified samples (the light's point count).
-pub fn irradiance(world: &World, a: &AreaLight, dp: &DiffusePoint) -> Rgb {
+/// over `M` rotated stratified samples (the light's point count), or the
+/// mean over the samples of `share` ([`Share`]).
+pub fn irradiance(world: &World, a: &AreaLight, dp: &DiffusePoint, share: Option<Share>) -> Rgb {
     let m = a.points.len().max(1);
-    let (s, t) = super::indirect::stream_of(dp, super::sampling::derive_seed(SEED, world.seed));
+    let (s, t) = share.map_or_else(
+        || super::indirect::stream_of(dp, super::sampling::derive_seed(SEED, world.seed)),
+        |s| s.stream,
+    );
     let mut rng = Pcg32::new(s, t);
     let shift = (rng.next_u32(), rng.next_u32());
     let pick = rng.uniform();
+    let (first, step) = match share {
+        Some(s) if (s.rays as usize) < m => (s.ray as usize, s.rays as usize),
+        Some(s) => (s.ray as usize % m, m),
+        None => (0, 1),
+    };
     let x = dp.hit.p;
     let origin = x + dp.ng * world.eps;
     let mut e = Rgb::ZERO;
-    for i in 0..m {
+    let mut taken = 0;
+    for i in (first..m).step_by(step) {
+        taken += 1;
         let (u0, u1) = sobol_02(i as u32, shift);
         let u = [u0, u1, ((i as Float + 0.5) / m as Float + pick).fract()];
         let Some(smp) = sample_towards(a, x, u) else {
@@ -269,7 +298,7 @@ pub fn irradiance(world: &World, a: &AreaLight, dp: &DiffusePoint) -> Rgb {
             e += smp.weight * cos;
         }
     }
-    e / m as Float
+    e / taken.max(1) as Float
 }
 
 /// Cosine-weighted directions per shading point for the environment.

@@ -36,6 +36,18 @@ type TileResult = (
     (u64, u64),
 );
 
+/// Under a budget, the points of each area light a shading point gathers
+/// from ([`caustics::points_drawn`], weighted `M / k`): unbiased for the
+/// `M` points' sum, whose noise the passes average, at `k / M` of its cost.
+/// Without a budget every point (the one pass of the converged render).
+/// Chosen, not tuned, on a 10k-triangle slab under a 0.3 x 0.3 emitter at
+/// 128 x 128 (`--seconds 4`, one pass each): all 64 points solved 20M
+/// tuples behind the camera's bounces (the process 203 s); 16, 5.0M (69
+/// s); 4, 1.2M (25 s); 1, 0.31M (21 s). Against the 64 points' image, one
+/// point's relMSE was 2e-2 to 9e-2 (single points' caustics peak at their
+/// folds), four's 7.4e-3, sixteen's 4.1e-3.
+pub const BUDGET_POINTS: u32 = 4;
+
 /// The gather, prepared: the caustics' tuple finders built (hierarchies,
 /// photon tuples) for the chains the camera samples gather.
 pub struct Gather<'w, 's> {
@@ -53,7 +65,10 @@ impl<'w, 's> Gather<'w, 's> {
             .caustics
             .clone()
             .filter(|c| !c.chains.is_empty() && gathers)
-            .map(|c| caustics::Caustics::new_until(world, c, options.stop.as_deref()));
+            .map(|c| {
+                caustics::Caustics::new_until(world, c, options.stop.as_deref())
+                    .with_points_per_gather(options.seconds.map(|_| BUDGET_POINTS))
+            });
         Gather {
             world,
             options,

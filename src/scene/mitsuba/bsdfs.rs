@@ -87,7 +87,8 @@ pub const DEFAULT_ALPHA: Float = 0.1;
 /// Mitsuba's default, or `ggx`), `alpha` (default 0.1) or both `alpha_u`
 /// and `alpha_v`, `sample_visible` (default true). Every alpha must be a
 /// positive number.
-fn roughness(cx: &mut Ctx<'_>, p: &Props<'_>, el: &Element) -> Result<Roughness, Error> {
+fn roughness(cx: &mut Ctx<'_>, p: &Props<'_>) -> Result<Roughness, Error> {
+    let el = p.el;
     let distribution = match p.string(cx, "distribution")? {
         None => Distribution::Beckmann,
         Some(name) => Distribution::ALL
@@ -127,14 +128,9 @@ fn roughness(cx: &mut Ctx<'_>, p: &Props<'_>, el: &Element) -> Result<Roughness,
 /// The roughness of a rough plugin (`rough`; `None` for a smooth one),
 /// then the end of its parameters: the rough one knows [`ROUGH`]'s, the
 /// smooth one no more.
-fn finish_rough(
-    cx: &mut Ctx<'_>,
-    p: &Props<'_>,
-    el: &Element,
-    rough: bool,
-) -> Result<Option<Roughness>, Error> {
+fn finish_rough(cx: &mut Ctx<'_>, p: &Props<'_>, rough: bool) -> Result<Option<Roughness>, Error> {
     if rough {
-        let r = roughness(cx, p, el)?;
+        let r = roughness(cx, p)?;
         p.finish(cx, ROUGH)?;
         Ok(Some(r))
     } else {
@@ -145,6 +141,14 @@ fn finish_rough(
 
 /// Elements with an `id`, for `<ref>`.
 pub type Ids<'a> = HashMap<String, &'a Element>;
+
+/// A `<bsdf>` being read: the load's context, the plugin's parameters
+/// (with its element, for errors) and the elements a `<ref>` may name.
+struct Reading<'r, 'o, 'a, 'i> {
+    cx: &'r mut Ctx<'o>,
+    p: &'r Props<'a>,
+    ids: &'r Ids<'i>,
+}
 
 const ROUGH: &[&str] = &[
     "alpha",
@@ -159,14 +163,15 @@ const ROUGH: &[&str] = &[
 pub fn material(cx: &mut Ctx<'_>, el: &Element, ids: &Ids<'_>) -> Result<Option<Material>, Error> {
     let p = Props::new(cx, el)?;
     let kind = p.kind();
+    let reading = |cx| Reading { cx, p: &p, ids };
     let m = match kind {
         "diffuse" => diffuse(cx, &p, ids)?,
-        "plastic" | "roughplastic" => plastic(cx, &p, el, ids, kind == "roughplastic")?,
+        "plastic" | "roughplastic" => plastic(reading(cx), kind == "roughplastic")?,
         "conductor" | "roughconductor" => {
-            rough_or_smooth_conductor(cx, &p, el, ids, kind == "roughconductor")?
+            rough_or_smooth_conductor(reading(cx), kind == "roughconductor")?
         }
-        "dielectric" | "roughdielectric" => dielectric(cx, &p, el, ids, kind == "roughdielectric")?,
-        "twosided" => return twosided(cx, &p, el, ids),
+        "dielectric" | "roughdielectric" => dielectric(reading(cx), kind == "roughdielectric")?,
+        "twosided" => return twosided(reading(cx)),
         other => {
             cx.unsupported(
                 el,
@@ -194,26 +199,21 @@ fn diffuse(cx: &mut Ctx<'_>, p: &Props<'_>, ids: &Ids<'_>) -> Result<Material, E
 
 /// Mitsuba's `plastic` and (`rough`) `roughplastic`: a diffuse base under a
 /// dielectric coating with Mitsuba's precomputed tables.
-fn plastic(
-    cx: &mut Ctx<'_>,
-    p: &Props<'_>,
-    el: &Element,
-    ids: &Ids<'_>,
-    rough: bool,
-) -> Result<Material, Error> {
+fn plastic(r: Reading<'_, '_, '_, '_>, rough: bool) -> Result<Material, Error> {
+    let Reading { cx, p, ids } = r;
     let albedo = texture_param(cx, p, "diffuse_reflectance", ids)?
         .unwrap_or(Texture::Constant(Rgb::splat(DEFAULT_REFLECTANCE)));
     let int_ior = ior(cx, p, "int_ior", PLASTIC_INT_IOR)?;
     let ext_ior = ior(cx, p, "ext_ior", DEFAULT_EXT_IOR)?;
     if int_ior == ext_ior {
-        return Err(el.err("a plastic's int_ior and ext_ior must differ"));
+        return Err(p.el.err("a plastic's int_ior and ext_ior must differ"));
     }
     let tint = colour_param(cx, p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
     let nonlinear = p.bool(cx, "nonlinear")?.unwrap_or(false);
     let roughness = if rough {
-        let r = roughness(cx, p, el)?;
+        let r = roughness(cx, p)?;
         if r.alpha_u != r.alpha_v {
-            return Err(el.err(
+            return Err(p.el.err(
                 "roughplastic takes an isotropic alpha (as Mitsuba's), not alpha_u and alpha_v",
             ));
         }
@@ -238,24 +238,19 @@ fn plastic(
 
 /// Mitsuba's `conductor` and (`rough`) `roughconductor`, with its
 /// `specular_reflectance`.
-fn rough_or_smooth_conductor(
-    cx: &mut Ctx<'_>,
-    p: &Props<'_>,
-    el: &Element,
-    ids: &Ids<'_>,
-    rough: bool,
-) -> Result<Material, Error> {
+fn rough_or_smooth_conductor(r: Reading<'_, '_, '_, '_>, rough: bool) -> Result<Material, Error> {
+    let Reading { cx, p, ids } = r;
     let mut m = conductor(cx, p, ids)?;
     let reflect = colour_param(cx, p, "specular_reflectance", ids)?;
     match (&mut m, reflect) {
         (Material::Conductor { tint, .. }, Some(r)) => *tint = r,
         (Material::Mirror { .. }, Some(r)) if r != Rgb::ONE => cx.warn(
-            el,
+            p.el,
             format!("specular_reflectance {r:?} of a perfect mirror (material none) is read as 1"),
         ),
         _ => {}
     }
-    let Some(roughness) = finish_rough(cx, p, el, rough)? else {
+    let Some(roughness) = finish_rough(cx, p, rough)? else {
         return Ok(m);
     };
     let (eta, k, tint, two_sided) = match m {
@@ -279,19 +274,14 @@ fn rough_or_smooth_conductor(
 
 /// Mitsuba's `dielectric` and (`rough`) `roughdielectric`, with its two
 /// tints.
-fn dielectric(
-    cx: &mut Ctx<'_>,
-    p: &Props<'_>,
-    el: &Element,
-    ids: &Ids<'_>,
-    rough: bool,
-) -> Result<Material, Error> {
+fn dielectric(r: Reading<'_, '_, '_, '_>, rough: bool) -> Result<Material, Error> {
+    let Reading { cx, p, ids } = r;
     let int_ior = ior(cx, p, "int_ior", DEFAULT_INT_IOR)?;
     let ext_ior = ior(cx, p, "ext_ior", DEFAULT_EXT_IOR)?;
     let reflect = colour_param(cx, p, "specular_reflectance", ids)?.unwrap_or(Rgb::ONE);
     let transmit = colour_param(cx, p, "specular_transmittance", ids)?.unwrap_or(Rgb::ONE);
     let tint = [reflect, transmit];
-    Ok(match finish_rough(cx, p, el, rough)? {
+    Ok(match finish_rough(cx, p, rough)? {
         Some(roughness) => Material::RoughDielectric {
             int_ior,
             ext_ior,
@@ -308,12 +298,8 @@ fn dielectric(
 
 /// Mitsuba's `twosided`: its one nested (or referenced) bsdf, reflecting
 /// on both sides.
-fn twosided(
-    cx: &mut Ctx<'_>,
-    p: &Props<'_>,
-    el: &Element,
-    ids: &Ids<'_>,
-) -> Result<Option<Material>, Error> {
+fn twosided(r: Reading<'_, '_, '_, '_>) -> Result<Option<Material>, Error> {
+    let Reading { cx, p, ids } = r;
     let mut inner: Vec<&Element> = p.objects("bsdf");
     for r in p.objects("ref") {
         inner.push(lookup(cx, r, ids, "bsdf")?);
@@ -321,7 +307,7 @@ fn twosided(
     p.finish(cx, &[])?;
     match inner.as_slice() {
         [one] => Ok(material(cx, one, ids)?.map(two_sided)),
-        _ => Err(el.err(format!(
+        _ => Err(p.el.err(format!(
             "twosided needs exactly one nested bsdf, found {}",
             inner.len()
         ))),
