@@ -25,7 +25,7 @@ use std::path::Path;
 
 use pathcuts::render::adaptive::Adaptive;
 use pathcuts::render::caustics::{CausticSettings, TupleFinder};
-use pathcuts::render::integrators::{Integrator, LightTracer};
+use pathcuts::render::integrators::{Integrator, LightTracer, Run};
 use pathcuts::render::reference::{self, ReferenceOptions};
 use pathcuts::render::schedule::Schedule;
 use pathcuts::render::splat::SplatOptions;
@@ -156,12 +156,11 @@ fn images(name: &str, scene: &scene::Scene) -> Vec<(&'static str, Film)> {
     };
     let mut exact = render::exact_film(&world);
     let mut stats = render::RenderStats::default();
-    tracer.render_into(
-        &Schedule::new(1, None, None),
-        &mut exact,
-        &mut stats,
-        &|_| {},
-    );
+    let run = Run {
+        schedule: &Schedule::new(1, None, None),
+        progress: &|_| {},
+    };
+    tracer.render_into(&run, &mut exact, &mut stats);
     let film = exact.to_film();
     assert_eq!(film, direct);
     assert_eq!(stats.samples, 1 << 16);

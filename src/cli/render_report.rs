@@ -56,66 +56,14 @@ pub(super) fn print(stats: &render::RenderStats, (w, h): (u32, u32), spp: u32) {
             ad.splits
         );
     }
-    let sp = &stats.splat;
-    if sp.roots > 0 {
-        eprintln!(
-            "splat: {} root triangles, {} corners traced ({} rays, {:.2} M/s), {} beams ({} seen in part; {} camera probes), {} rounds, {} open at the end, {} completed by photons ({} traced after roulette) in {:.2} s",
-            sp.roots,
-            sp.corners,
-            sp.segments,
-            1e-6 * sp.segments as f64 / sp.seconds.max(1e-9),
-            sp.beams,
-            sp.partial,
-            sp.probes,
-            sp.rounds,
-            sp.open,
-            sp.unresolved,
-            sp.points,
-            sp.seconds
-        );
-        eprintln!(
-            "splat chains: beams for {} ({} chains); tail {:.2}% of the caustics, {} photons light-traced",
-            sp.major_chains.join(", "),
-            sp.major_chains.len(),
-            100.0 * sp.tail_share,
-            sp.tail_photons
-        );
-    }
+    print_splat(&stats.splat);
     if stats.edge_pixels > 0 {
         eprintln!(
             "direct light: {} pixels on an edge integrated ({} camera rays)",
             stats.edge_pixels, stats.edge_rays
         );
     }
-    if let Some(d) = stats.indirect_diffuse {
-        use render::indirect::{DiffuseBy, ReflectedBy};
-        let mapped = stats.indirect_reflected == Some(ReflectedBy::Map);
-        let traced = if d == DiffuseBy::Photons {
-            "every landing after a diffuse vertex, seen directly"
-        } else if mapped {
-            "none"
-        } else {
-            "caustics that reflect on diffusely, seen directly"
-        };
-        let by = |photons: bool| {
-            if photons {
-                "the light tracer"
-            } else {
-                "the camera's paths"
-            }
-        };
-        eprintln!(
-            "indirect light: {} paths per pixel, {} photons per light light-traced ({traced}); seen directly, diffuse interreflection by {}, caustics that reflect on by {}",
-            stats.indirect_paths,
-            stats.indirect_photons,
-            by(d == DiffuseBy::Photons),
-            if mapped {
-                "the camera's paths through the caustic map"
-            } else {
-                by(true)
-            }
-        );
-    }
+    print_indirect(stats);
     if let Some(s) = stats.shares {
         eprintln!(
             "budget: {:.0}% to the camera's passes, {:.0}% to the light trace (from the pilots' noise and cost), the splat the rest",
@@ -141,6 +89,77 @@ pub(super) fn print(stats: &render::RenderStats, (w, h): (u32, u32), spp: u32) {
             100.0 * u.share
         );
     }
+    print_caustics(stats);
+}
+
+/// The splat's lines of [`print`]: its roots, beams and rounds, and the
+/// chains it beamed and light-traced.
+fn print_splat(sp: &render::splat::SplatStats) {
+    if sp.roots == 0 {
+        return;
+    }
+    eprintln!(
+        "splat: {} root triangles, {} corners traced ({} rays, {:.2} M/s), {} beams ({} seen in part; {} camera probes), {} rounds, {} open at the end, {} completed by photons ({} traced after roulette) in {:.2} s",
+        sp.roots,
+        sp.corners,
+        sp.segments,
+        1e-6 * sp.segments as f64 / sp.seconds.max(1e-9),
+        sp.beams,
+        sp.partial,
+        sp.probes,
+        sp.rounds,
+        sp.open,
+        sp.unresolved,
+        sp.points,
+        sp.seconds
+    );
+    eprintln!(
+        "splat chains: beams for {} ({} chains); tail {:.2}% of the caustics, {} photons light-traced",
+        sp.major_chains.join(", "),
+        sp.major_chains.len(),
+        100.0 * sp.tail_share,
+        sp.tail_photons
+    );
+}
+
+/// The indirect light's line of [`print`]: its paths and photons, and which
+/// estimator took which class.
+fn print_indirect(stats: &render::RenderStats) {
+    let Some(d) = stats.indirect_diffuse else {
+        return;
+    };
+    use render::indirect::{DiffuseBy, ReflectedBy};
+    let mapped = stats.indirect_reflected == Some(ReflectedBy::Map);
+    let traced = if d == DiffuseBy::Photons {
+        "every landing after a diffuse vertex, seen directly"
+    } else if mapped {
+        "none"
+    } else {
+        "caustics that reflect on diffusely, seen directly"
+    };
+    let by = |photons: bool| {
+        if photons {
+            "the light tracer"
+        } else {
+            "the camera's paths"
+        }
+    };
+    eprintln!(
+        "indirect light: {} paths per pixel, {} photons per light light-traced ({traced}); seen directly, diffuse interreflection by {}, caustics that reflect on by {}",
+        stats.indirect_paths,
+        stats.indirect_photons,
+        by(d == DiffuseBy::Photons),
+        if mapped {
+            "the camera's paths through the caustic map"
+        } else {
+            by(true)
+        }
+    );
+}
+
+/// The caustic gather's lines of [`print`]: its tuples and solutions, and
+/// the stages' shares of the time.
+fn print_caustics(stats: &render::RenderStats) {
     let c = &stats.caustics;
     let admitted = c.admitted();
     if admitted > 0 {
@@ -150,7 +169,7 @@ pub(super) fn print(stats: &render::RenderStats, (w, h): (u32, u32), spp: u32) {
         );
     }
     let shares = stage_shares(stats);
-    if admitted > 0 || sp.roots > 0 {
+    if admitted > 0 || stats.splat.roots > 0 {
         eprintln!(
             "time: setup {:.0}%, splat {:.0}%, tuples {:.0}%, solve {:.0}%, contribution {:.0}%, camera paths and direct light {:.0}%",
             100.0 * shares[0].1,

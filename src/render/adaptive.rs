@@ -127,8 +127,7 @@ fn bends(
     x: Float,
     (a, a2): (Known, Known),
     (b, b2): (Known, Known),
-    threshold: Float,
-    floor: Float,
+    (threshold, floor): (Float, Float),
 ) -> bool {
     match (a, b, a2, b2) {
         (Some(a), Some(b), _, _) => off_line(v, x, a, b, threshold, floor),
@@ -160,7 +159,7 @@ pub fn flag(film: &Film, threshold: Float, floor: Float) -> Vec<bool> {
                     // A diagonal with fewer than two neighbours is left to the
                     // row and the column, which see the same border.
                     let two = [a.0, a.1, b.0, b.1].iter().filter(|n| n.is_some()).count() >= 2;
-                    (dx == 0 || dy == 0 || two) && bends(v, 0.0, a, b, threshold, floor)
+                    (dx == 0 || dy == 0 || two) && bends(v, 0.0, a, b, (threshold, floor))
                 });
         }
     }
@@ -452,6 +451,7 @@ fn refine(
                     * (1.0 / (side * side) as Float);
                 differs(mean, t.base, adaptive.threshold, floor)
             };
+            let tolerance = (adaptive.threshold, floor);
             for (c, s) in split.iter_mut().enumerate() {
                 let Some(val) = cells[c] else { continue };
                 let (i, j) = ((c % side) as i64, (c / side) as i64);
@@ -463,16 +463,14 @@ fn refine(
                         x,
                         (n(-1, 0, 0), n(-2, 0, 0)),
                         (n(1, 0, 0), n(2, 0, 0)),
-                        adaptive.threshold,
-                        floor,
+                        tolerance,
                     )
                     || bends(
                         val,
                         y,
                         (n(0, -1, 1), n(0, -2, 1)),
                         (n(0, 1, 1), n(0, 2, 1)),
-                        adaptive.threshold,
-                        floor,
+                        tolerance,
                     );
             }
             for (c, _) in split.iter().enumerate().filter(|(_, s)| **s) {

@@ -2,11 +2,11 @@
 //! the chains asked for, down both branches of a dielectric where both
 //! go on ([`trace_branching`]).
 
-use crate::math::{Pcg32, Ray, Rgb};
+use crate::math::{Ray, Rgb};
 use crate::scene::{ChainTrie, Interaction};
 use crate::transport::{self, Carried};
 
-use super::light_paths::Landing;
+use super::light_paths::{Landing, Photon};
 use super::world::World;
 
 /// The dielectric vertices of one photon of [`trace_branching`] that
@@ -40,15 +40,18 @@ pub(crate) const SPLITS: u32 = 16;
 pub(crate) fn trace_branching(
     world: &World,
     max_depth: u32,
-    ray: Ray,
-    flux: Rgb,
-    rng: &mut Pcg32,
-    history: &mut Vec<Interaction>,
+    photon: Photon<'_>,
     stack: &mut Vec<Branching>,
     live: &ChainTrie,
     mut splits: u32,
     land: &mut Landing<'_>,
 ) {
+    let Photon {
+        ray,
+        flux,
+        rng,
+        history,
+    } = photon;
     stack.clear();
     stack.push((ray, flux, 0, None, 0));
     while let Some((mut ray, mut flux, depth, kind, mut node)) = stack.pop() {
@@ -127,7 +130,7 @@ pub(crate) type Branching = (Ray, Rgb, usize, Option<Interaction>, u32);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::{Float, Vec3};
+    use crate::math::{Float, Pcg32, Vec3};
     use crate::render::light_paths::trace_photon;
     use crate::scene::ChainType;
 
@@ -179,15 +182,23 @@ mod tests {
                         history.clear();
                         match e {
                             0 => {
-                                trace_photon(&world, 8, ray, Rgb::ONE, &mut rng, &mut history, land)
+                                let photon = Photon {
+                                    ray,
+                                    flux: Rgb::ONE,
+                                    rng: &mut rng,
+                                    history: &mut history,
+                                };
+                                trace_photon(&world, 8, photon, land)
                             }
                             _ => trace_branching(
                                 &world,
                                 8,
-                                ray,
-                                Rgb::ONE,
-                                &mut rng,
-                                &mut history,
+                                Photon {
+                                    ray,
+                                    flux: Rgb::ONE,
+                                    rng: &mut rng,
+                                    history: &mut history,
+                                },
                                 &mut stack,
                                 &live,
                                 if e == 1 { 0 } else { SPLITS },

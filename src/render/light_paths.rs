@@ -193,31 +193,39 @@ fn trace_stratified(
             continue;
         };
         history.clear();
+        let photon = Photon {
+            ray,
+            flux,
+            rng: &mut rng,
+            history: &mut history,
+        };
         match &live {
             Some(live) => trace_branching(
                 world,
                 options.max_depth,
-                ray,
-                flux,
-                &mut rng,
-                &mut history,
+                photon,
                 &mut stack,
                 live,
                 SPLITS,
                 &mut |h, p, ng, ns, wi, w| land(Some(h), p, ng, ns, wi, w, false),
             ),
-            None => trace_paths(
-                world,
-                options.max_depth,
-                ray,
-                flux,
-                &mut rng,
-                &mut history,
-                options.later,
-                land,
-            ),
+            None => trace_paths(world, options.max_depth, photon, options.later, land),
         }
     }
+}
+
+/// A photon to follow: its ray and flux, the stream its choices draw
+/// from, and its specular history (scratch space kept from photon to
+/// photon, cleared by the caller).
+pub(crate) struct Photon<'a> {
+    /// Where it goes.
+    pub ray: Ray,
+    /// Its flux (W).
+    pub flux: Rgb,
+    /// The stream of its Fresnel picks and roulette.
+    pub rng: &'a mut Pcg32,
+    /// Its specular interactions so far.
+    pub history: &'a mut Vec<Interaction>,
 }
 
 /// Where a photon's first diffuse landing goes: its specular history, the
@@ -231,10 +239,7 @@ pub(crate) type Landing<'a> = dyn FnMut(&[Interaction], &Vec3, Vec3, Vec3, Vec3,
 pub(crate) fn trace_photon(
     world: &World,
     max_depth: u32,
-    ray: Ray,
-    flux: Rgb,
-    rng: &mut Pcg32,
-    history: &mut Vec<Interaction>,
+    photon: Photon<'_>,
     land: &mut Landing<'_>,
 ) {
     let land = &mut |h: Option<&[Interaction]>, p: &Vec3, ng, ns, wi, w, glossy: bool| {
@@ -242,16 +247,7 @@ pub(crate) fn trace_photon(
             land(h, p, ng, ns, wi, w);
         }
     };
-    trace_paths(
-        world,
-        max_depth,
-        ray,
-        flux,
-        rng,
-        history,
-        LaterLandings::None,
-        land,
-    );
+    trace_paths(world, max_depth, photon, LaterLandings::None, land);
 }
 
 /// A landing of [`trace_paths`]: the specular history of a first landing
@@ -262,17 +258,19 @@ pub(crate) type AnyLanding<'a> =
 
 /// [`trace_photon`], going on past the first diffuse vertex to the later
 /// landings `later` asks for (each handed to `land` with no history).
-#[allow(clippy::too_many_arguments)]
 fn trace_paths(
     world: &World,
     max_depth: u32,
-    mut ray: Ray,
-    mut flux: Rgb,
-    rng: &mut Pcg32,
-    history: &mut Vec<Interaction>,
+    photon: Photon<'_>,
     later: LaterLandings,
     land: &mut AnyLanding<'_>,
 ) {
+    let Photon {
+        mut ray,
+        mut flux,
+        rng,
+        history,
+    } = photon;
     // Scattering vertices so far, diffuse ones, and whether the first was
     // specular; roulette is relative to the emitted flux.
     let (mut vertices, mut diffuse) = (0u32, 0u32);

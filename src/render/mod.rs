@@ -264,6 +264,7 @@ pub fn render_scheduled(
     progress: &(dyn Fn(&TileDone) + Sync),
 ) -> (ExactFilm, RenderStats) {
     use integrators::Integrator;
+    let run = integrators::Run { schedule, progress };
     let options = &*prepare(world, options, schedule);
     let mut film = exact_film(world);
     let mut stats = RenderStats {
@@ -321,7 +322,7 @@ pub fn render_scheduled(
     // checked first; the sums are exact, so the order does not change them.
     let mut splat_stats = RenderStats::default();
     if let Some(s) = &splat {
-        s.render_into(schedule, &mut film, &mut splat_stats, progress);
+        s.render_into(&run, &mut film, &mut splat_stats);
     }
     // The light-traced indirect light (caustics that reflect on, where
     // there are chains; every later landing, where it takes the diffuse
@@ -337,9 +338,9 @@ pub fn render_scheduled(
                 .seconds
                 .map(|t| (t * (1.0 - camera) - schedule.elapsed()).max(0.0)),
         };
-        lt.render_into(schedule, &mut film, &mut stats, progress);
+        lt.render_into(&run, &mut film, &mut stats);
     }
-    gather.render_into(schedule, &mut film, &mut stats, progress);
+    gather.render_into(&run, &mut film, &mut stats);
     if let Some(s) = split.as_ref().filter(|_| majors_only) {
         stats.ungathered = Some(Ungathered {
             chains: s.majors.len() + s.minors.len() - s.gathered.len(),

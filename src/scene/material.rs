@@ -232,6 +232,28 @@ impl Material {
             )
     }
 
+    /// This conductor made rough: a `RoughConductor` of its `eta`, `k`,
+    /// tint and sides (a perfect mirror, or any other material: reflectance
+    /// one, one-sided).
+    pub fn roughened(self, roughness: Roughness) -> Material {
+        let (eta, k, tint, two_sided) = match self {
+            Material::Conductor {
+                eta,
+                k,
+                tint,
+                two_sided,
+            } => (eta, k, tint, two_sided),
+            _ => (Rgb::ZERO, Rgb::ONE, Rgb::ONE, false),
+        };
+        Material::RoughConductor {
+            eta,
+            k,
+            tint,
+            two_sided,
+            roughness,
+        }
+    }
+
     /// A constant diffuse material (two-sided).
     pub fn diffuse(albedo: Rgb) -> Material {
         Material::Diffuse {

@@ -12,7 +12,7 @@
 //! Van Loan, "Matrix Computations", sec. 5.2 and 5.7, on banded QR).
 
 use super::jacobian::BlockTridiagonal;
-use super::lstsq::{SINGULAR_RELATIVE, SingularMatrix};
+use super::lstsq::{SINGULAR_RELATIVE, SingularMatrix, Solved};
 use crate::math::Float;
 
 /// Columns of the stack: 3 blocks of 2, the right-hand side, and a zero
@@ -29,12 +29,7 @@ pub struct BandedQr {
 
 impl BandedQr {
     /// Solves `min |J x - b|` into `x`.
-    pub fn solve(
-        &mut self,
-        jac: &BlockTridiagonal,
-        b: &[Float],
-        x: &mut [Float],
-    ) -> Result<(), SingularMatrix> {
+    pub fn solve(&mut self, jac: &BlockTridiagonal, b: &[Float], x: &mut [Float]) -> Solved {
         let k = jac.len();
         self.r.resize(k, [[0.0; W]; 2]);
         let mut s = [[0.0; W]; 7];

@@ -18,7 +18,7 @@
 //! solves.
 
 use super::jacobian::BlockTridiagonal;
-use super::lstsq::{SINGULAR_RELATIVE, SingularMatrix};
+use super::lstsq::{SINGULAR_RELATIVE, SingularMatrix, Solved};
 use crate::math::Float;
 
 /// Half bandwidth of `J^T J` in scalars: vertices 2 apart, 2 unknowns each.
@@ -43,12 +43,7 @@ pub struct BandedNormal {
 
 impl BandedNormal {
     /// Solves `min |J x - b|` into `x`.
-    pub fn solve(
-        &mut self,
-        jac: &BlockTridiagonal,
-        b: &[Float],
-        x: &mut [Float],
-    ) -> Result<(), SingularMatrix> {
+    pub fn solve(&mut self, jac: &BlockTridiagonal, b: &[Float], x: &mut [Float]) -> Solved {
         let k = jac.len();
         let n = 2 * k;
         // B zero rows of padding: every row's band is B wide.

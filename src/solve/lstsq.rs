@@ -96,7 +96,7 @@ impl LeastSquares {
         b: &[Float],
         x: &mut [Float],
         ws: &mut LstsqWorkspace,
-    ) -> Result<(), SingularMatrix> {
+    ) -> Solved {
         let k = jac.len();
         if k == 0 {
             return Ok(());
@@ -206,6 +206,9 @@ where
 /// The Jacobian is (numerically) rank deficient: no unique step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SingularMatrix;
+
+/// A least-squares solve's outcome: the step written, or no unique step.
+pub type Solved = Result<(), SingularMatrix>;
 
 /// Scratch space of the least-squares solves, reused across Newton steps.
 #[derive(Clone, Debug)]

@@ -45,6 +45,19 @@ pub struct Lobe<'a> {
     pub front: bool,
 }
 
+impl Lobe<'_> {
+    /// A rough dielectric's relative index on `wi`'s far side over `wo`'s
+    /// (1 for any other material).
+    fn eta(&self) -> Float {
+        match self.material {
+            Material::RoughDielectric {
+                int_ior, ext_ior, ..
+            } => relative(*int_ior, *ext_ior, self.front),
+            _ => 1.0,
+        }
+    }
+}
+
 /// A direction drawn from a lobe.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample {
@@ -235,12 +248,9 @@ pub fn eval(l: &Lobe, wo: Vec3, wi: Vec3) -> Rgb {
             f * *tint * v
         }
         Material::RoughDielectric {
-            int_ior,
-            ext_ior,
-            tint,
-            roughness: r,
+            tint, roughness: r, ..
         } => {
-            let eta = relative(*int_ior, *ext_ior, l.front);
+            let eta = l.eta();
             let Some(h) = half(wo, wi, eta) else {
                 return Rgb::ZERO;
             };
@@ -360,13 +370,8 @@ pub fn pdf(l: &Lobe, wo: Vec3, wi: Vec3) -> Float {
             }
             reflection_pdf(r, wo, wi)
         }
-        Material::RoughDielectric {
-            int_ior,
-            ext_ior,
-            roughness: r,
-            ..
-        } => {
-            let eta = relative(*int_ior, *ext_ior, l.front);
+        Material::RoughDielectric { roughness: r, .. } => {
+            let eta = l.eta();
             let Some(h) = half(wo, wi, eta) else {
                 return 0.0;
             };
@@ -418,13 +423,8 @@ pub fn sample(l: &Lobe, wo: Vec3, u: [Float; 3]) -> Option<Sample> {
         |r: &Roughness| Some(microfacet::sample(r, wo, [u[0], u[1]])).filter(|m| wo.dot(m) > 0.0);
     let wi = match l.material {
         Material::RoughConductor { roughness: r, .. } => reflect(wo, facet(r)?),
-        Material::RoughDielectric {
-            int_ior,
-            ext_ior,
-            roughness: r,
-            ..
-        } => {
-            let eta = relative(*int_ior, *ext_ior, l.front);
+        Material::RoughDielectric { roughness: r, .. } => {
+            let eta = l.eta();
             let m = facet(r)?;
             let f = fresnel::dielectric_reflectance(wo.dot(&m), eta);
             // (A draw that leaves on the other side than its branch says

@@ -148,6 +148,18 @@ fn wrong_side(region: &Region, b: &Bounds, inside: bool) -> bool {
     if inside { lo > margin } else { hi < -margin }
 }
 
+/// One tuple of whole triangles to test between a path's two ends: its
+/// chain, the trees (specular objects) of its triangles, their ids, and the
+/// light's and the end's regions.
+#[derive(Clone, Copy)]
+pub(super) struct TriangleTuple<'a> {
+    pub(super) chain: &'a ChainType,
+    pub(super) trees: &'a [u16],
+    pub(super) ids: &'a [u32],
+    pub(super) light: &'a Region,
+    pub(super) end: &'a Region,
+}
+
 /// The path-cuts tuple finder over a scene's specular hierarchy.
 pub struct PathCuts<'a> {
     pub(super) hierarchy: &'a SpecularHierarchy,
@@ -408,23 +420,17 @@ impl<'a> PathCuts<'a> {
     /// bounds, for [`Variant::Specialized`], [`Variant::Combined`] and
     /// [`Variant::Refined`] the critical cone of refraction on the whole
     /// triangles and, for [`Variant::Refined`], the barycentric refinement.
-    pub(super) fn test_triangles(
-        &self,
-        chain: &ChainType,
-        trees: &[u16],
-        ids: &[u32],
-        light: &Region,
-        end: &Region,
-        stats: &mut PathCutStats,
-    ) -> Verdict {
-        let corners: Vec<[Vec3; 3]> = ids
+    pub(super) fn test_triangles(&self, q: TriangleTuple<'_>, stats: &mut PathCutStats) -> Verdict {
+        let corners: Vec<[Vec3; 3]> = q
+            .ids
             .iter()
             .map(|&id| self.triangles[id as usize].p)
             .collect();
-        if !self.plane_sides_ok(chain, &corners, ids, light, end) {
+        if !self.plane_sides_ok(q.chain, &corners, q.ids, q.light, q.end) {
             return Verdict::Cut(CutReason::Sidedness);
         }
-        let bounds: Vec<Bounds> = ids
+        let bounds: Vec<Bounds> = q
+            .ids
             .iter()
             .map(|&id| {
                 let t = &self.triangles[id as usize];
@@ -435,17 +441,17 @@ impl<'a> PathCuts<'a> {
                 }
             })
             .collect();
-        let v = self.check_all(chain, trees, &bounds, light, end);
+        let v = self.check_all(q.chain, q.trees, &bounds, q.light, q.end);
         if v.is_cut() || matches!(self.variant, Variant::Plain | Variant::Affine) {
             return v;
         }
-        if self.critical_cuts_triangles(chain, trees, ids, light, end) {
+        if self.critical_cuts_triangles(q) {
             return Verdict::Cut(CutReason::CriticalCone);
         }
         if self.variant != Variant::Refined {
             return v;
         }
-        if self.refine_admits(chain, trees, ids, light, end, stats) {
+        if self.refine_admits(q, stats) {
             Verdict::Admissible
         } else {
             stats.cut_refined += 1;
@@ -483,7 +489,14 @@ impl<'a> PathCuts<'a> {
             let repeated = ids.windows(2).any(|w| w[0] == w[1]);
             if !repeated {
                 stats.nodes_visited += 1;
-                match self.test_triangles(chain, &trees, &ids, light, end, stats) {
+                let q = TriangleTuple {
+                    chain,
+                    trees: &trees,
+                    ids: &ids,
+                    light,
+                    end,
+                };
+                match self.test_triangles(q, stats) {
                     Verdict::Admissible => {
                         stats.admissible += 1;
                         f(&ids);

@@ -32,7 +32,7 @@ use crate::interval::{CriticalCone, IVec3, Interval, Region, admissible_directio
 use crate::math::{Aabb, Float, Vec3};
 use crate::scene::{ChainType, Interaction, Triangle};
 
-use super::path_cuts::{PathCutStats, PathCuts};
+use super::path_cuts::{PathCutStats, PathCuts, TriangleTuple};
 
 /// The finest level of a piece: a piece at level `L` spans `2^-L` of its
 /// triangle's extent.
@@ -270,25 +270,18 @@ impl PathCuts<'_> {
     /// The critical-cone test on a tuple of whole triangles `ids` (of
     /// trees `trees`) between `light` and `end`; true when some vertex is
     /// cut. Normal boxes padded as in [`Piece::bounds`].
-    pub(super) fn critical_cuts_triangles(
-        &self,
-        chain: &ChainType,
-        trees: &[u16],
-        ids: &[u32],
-        light: &Region,
-        end: &Region,
-    ) -> bool {
-        if !chain.0.contains(&Interaction::Refract) {
+    pub(super) fn critical_cuts_triangles(&self, q: TriangleTuple<'_>) -> bool {
+        if !q.chain.0.contains(&Interaction::Refract) {
             return false;
         }
-        let tris: Vec<&Triangle> = ids.iter().map(|&i| &self.triangles[i as usize]).collect();
+        let tris: Vec<&Triangle> = q.ids.iter().map(|&i| &self.triangles[i as usize]).collect();
         let corners: Vec<[IVec3; 3]> = tris.iter().map(|t| Piece::WHOLE.corner_boxes(t)).collect();
         let normals: Vec<Aabb> = tris.iter().map(|t| Piece::WHOLE.bounds(t).1).collect();
         let ng: Vec<IVec3> = tris.iter().map(|t| geometric_normal(t)).collect();
-        let (lc, ec) = (region_corners(light), region_corners(end));
+        let (lc, ec) = (region_corners(q.light), region_corners(q.end));
         self.critical_pieces(
-            chain,
-            trees,
+            q.chain,
+            q.trees,
             &corners,
             &normals,
             &ng,
@@ -344,21 +337,13 @@ impl PathCuts<'_> {
     /// `trees`) at level [`MAX_LEVEL`] passes every check between `light`
     /// and `end`; true also when the search exceeds [`BUDGET`]. The tuple
     /// of whole triangles is checked again here, with cones of directions.
-    pub(super) fn refine_admits(
-        &self,
-        chain: &ChainType,
-        trees: &[u16],
-        ids: &[u32],
-        light: &Region,
-        end: &Region,
-        stats: &mut PathCutStats,
-    ) -> bool {
-        let k = ids.len();
-        let tris: Vec<&Triangle> = ids.iter().map(|&i| &self.triangles[i as usize]).collect();
-        let (lc, ec) = (region_corners(light), region_corners(end));
+    pub(super) fn refine_admits(&self, q: TriangleTuple<'_>, stats: &mut PathCutStats) -> bool {
+        let k = q.ids.len();
+        let tris: Vec<&Triangle> = q.ids.iter().map(|&i| &self.triangles[i as usize]).collect();
+        let (lc, ec) = (region_corners(q.light), region_corners(q.end));
         let ng: Vec<IVec3> = tris.iter().map(|t| geometric_normal(t)).collect();
         let min_len = min_segment(&tris);
-        let has_refraction = chain.0.contains(&Interaction::Refract);
+        let has_refraction = q.chain.0.contains(&Interaction::Refract);
         let mut normals: Vec<Aabb> = Vec::with_capacity(k);
         // A stack of piece tuples, flattened with stride k.
         let mut stack: Vec<Piece> = vec![Piece::WHOLE; k];
@@ -384,16 +369,30 @@ impl PathCuts<'_> {
             if checked > BUDGET {
                 return true;
             }
-            if !self.plane_sides_ok(chain, &corners, ids, light, end) {
+            if !self.plane_sides_ok(q.chain, &corners, q.ids, q.light, q.end) {
                 continue;
             }
-            if !self.pieces_pass(chain, trees, &exact, &boxes, [(light, &lc), (end, &ec)]) {
+            if !self.pieces_pass(
+                q.chain,
+                q.trees,
+                &exact,
+                &boxes,
+                [(q.light, &lc), (q.end, &ec)],
+            ) {
                 continue;
             }
             if has_refraction {
                 normals.clear();
                 normals.extend(boxes.iter().map(|b| b.1));
-                if self.critical_pieces(chain, trees, &exact, &normals, &ng, [&lc, &ec], min_len) {
+                if self.critical_pieces(
+                    q.chain,
+                    q.trees,
+                    &exact,
+                    &normals,
+                    &ng,
+                    [&lc, &ec],
+                    min_len,
+                ) {
                     stats.refine_cut_critical += 1;
                     continue;
                 }

@@ -18,7 +18,7 @@ use crate::interval::{Region, Verdict};
 use crate::math::{Aabb, Vec3};
 use crate::scene::ChainType;
 
-use super::path_cuts::{PathCutStats, PathCuts};
+use super::path_cuts::{PathCutStats, PathCuts, TriangleTuple};
 
 /// The candidate tuples of one tile: every tuple the traversal with the
 /// tile's box admits, flattened with stride `chain.len()`.
@@ -91,9 +91,14 @@ impl PathCuts<'_> {
         let end = Region::Point(x);
         for (ids, trees) in tile.ids.chunks_exact(k).zip(tile.trees.chunks_exact(k)) {
             stats.retested += 1;
-            if let Verdict::Admissible =
-                self.test_triangles(&tile.chain, trees, ids, &light, &end, stats)
-            {
+            let q = TriangleTuple {
+                chain: &tile.chain,
+                trees,
+                ids,
+                light: &light,
+                end: &end,
+            };
+            if let Verdict::Admissible = self.test_triangles(q, stats) {
                 stats.admissible += 1;
                 f(ids);
             }

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use crate::math::{Float, Rgb};
 
-use crate::render::integrators::Integrator;
+use crate::render::integrators::{Integrator, Run};
 use crate::render::schedule::{Schedule, tile_origins};
 use crate::render::{
     CountImage, ExactFilm, FalseColor, Film, RenderOptions, RenderStats, TileDone, World, adaptive,
@@ -231,13 +231,8 @@ impl Integrator for Gather<'_, '_> {
     /// pixels), dropping the tile in flight: each pixel is the mean of the
     /// passes it got. Only the tiles `options.part` owns are rendered (the
     /// others stay black).
-    fn render_into(
-        &self,
-        schedule: &Schedule,
-        film: &mut ExactFilm,
-        stats: &mut RenderStats,
-        progress: &(dyn Fn(&TileDone) + Sync),
-    ) {
+    fn render_into(&self, run: &Run<'_>, film: &mut ExactFilm, stats: &mut RenderStats) {
+        let (schedule, progress) = (run.schedule, run.progress);
         let (world, options) = (self.world, self.options);
         let cam = &world.scene.camera;
         let tiles = self.owned_tiles();

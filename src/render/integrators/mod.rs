@@ -20,19 +20,22 @@ use crate::render::{ExactFilm, Part, RenderStats, TileDone, World, valid_pixel};
 use reference::{ReferenceOptions, ReferenceStats};
 use splat::SplatOptions;
 
+/// What an integrator renders under: the schedule it stops by, and whom
+/// to tell of each finished tile of camera samples.
+#[derive(Clone, Copy)]
+pub struct Run<'a> {
+    /// When to stop (budget, flag, stop point).
+    pub schedule: &'a Schedule,
+    /// Told of each finished tile of camera samples.
+    pub progress: &'a (dyn Fn(&TileDone) + Sync),
+}
+
 /// An estimator of the camera image.
 pub trait Integrator {
     /// Adds this integrator's estimate into `film` (the camera's size;
     /// exact sums, so that no integrator's order or split changes the
-    /// image) and its work into `stats`, stopping as `schedule` says;
-    /// `progress` is told of each finished tile of camera samples.
-    fn render_into(
-        &self,
-        schedule: &Schedule,
-        film: &mut ExactFilm,
-        stats: &mut RenderStats,
-        progress: &(dyn Fn(&TileDone) + Sync),
-    );
+    /// image) and its work into `stats`, stopping as `run`'s schedule says.
+    fn render_into(&self, run: &Run<'_>, film: &mut ExactFilm, stats: &mut RenderStats);
 }
 
 /// The caustics on the diffuse points the camera sees directly, integrated
@@ -52,13 +55,8 @@ pub struct Splat<'w, 's> {
 }
 
 impl Integrator for Splat<'_, '_> {
-    fn render_into(
-        &self,
-        schedule: &Schedule,
-        film: &mut ExactFilm,
-        stats: &mut RenderStats,
-        _progress: &(dyn Fn(&TileDone) + Sync),
-    ) {
+    fn render_into(&self, run: &Run<'_>, film: &mut ExactFilm, stats: &mut RenderStats) {
+        let schedule = run.schedule;
         let (f, s) = splat::splat_scheduled(
             self.world,
             self.split,
@@ -109,13 +107,8 @@ impl LightTracer<'_, '_> {
 }
 
 impl Integrator for LightTracer<'_, '_> {
-    fn render_into(
-        &self,
-        schedule: &Schedule,
-        film: &mut ExactFilm,
-        stats: &mut RenderStats,
-        _progress: &(dyn Fn(&TileDone) + Sync),
-    ) {
+    fn render_into(&self, run: &Run<'_>, film: &mut ExactFilm, stats: &mut RenderStats) {
+        let schedule = run.schedule;
         let s = self.trace_into(schedule, film);
         stats.samples += s.photons;
         stats.passes = 1;
@@ -142,13 +135,8 @@ pub struct IndirectLight<'w, 's> {
 }
 
 impl Integrator for IndirectLight<'_, '_> {
-    fn render_into(
-        &self,
-        schedule: &Schedule,
-        film: &mut ExactFilm,
-        stats: &mut RenderStats,
-        _progress: &(dyn Fn(&TileDone) + Sync),
-    ) {
+    fn render_into(&self, run: &Run<'_>, film: &mut ExactFilm, stats: &mut RenderStats) {
+        let schedule = run.schedule;
         let diffuse = self.settings.diffuse == crate::render::indirect::DiffuseBy::Photons;
         let budget = self.seconds;
         let options = ReferenceOptions {

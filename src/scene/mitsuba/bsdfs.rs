@@ -253,23 +253,7 @@ fn rough_or_smooth_conductor(r: Reading<'_, '_, '_, '_>, rough: bool) -> Result<
     let Some(roughness) = finish_rough(cx, p, rough)? else {
         return Ok(m);
     };
-    let (eta, k, tint, two_sided) = match m {
-        Material::Conductor {
-            eta,
-            k,
-            tint,
-            two_sided,
-        } => (eta, k, tint, two_sided),
-        // A rough perfect mirror: reflectance one.
-        _ => (Rgb::ZERO, Rgb::ONE, Rgb::ONE, false),
-    };
-    Ok(Material::RoughConductor {
-        eta,
-        k,
-        tint,
-        two_sided,
-        roughness,
-    })
+    Ok(m.roughened(roughness))
 }
 
 /// Mitsuba's `dielectric` and (`rough`) `roughdielectric`, with its two

@@ -547,14 +547,15 @@ fn material(
             write_roughness(w, "        ", roughness);
             let _ = writeln!(w, "    </bsdf>");
         }
+        // (The fields in the order they are written.)
         Material::Plastic {
+            roughness,
+            two_sided,
             diffuse,
             int_ior,
             ext_ior,
             tint,
             nonlinear,
-            two_sided,
-            roughness,
             ..
         } => {
             let kind = if roughness.is_some() {

@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use crate::math::{Float, Frame, Pcg32, Ray};
 use crate::scene::{ChainType, Interaction};
 
-use crate::render::light_paths::{emission_cone, splat, trace_photon};
+use crate::render::light_paths::{Photon, emission_cone, splat, trace_photon};
 use crate::render::world::World;
 
 /// The least share of the caustics' image a chain brings to be integrated
@@ -188,25 +188,23 @@ fn census(world: &World, chains: &[ChainType], max_depth: u32) -> Census {
                     continue;
                 }
                 history.clear();
-                trace_photon(
-                    world,
-                    max_depth,
-                    Ray::new(light.position, dir),
-                    f0,
-                    &mut rng,
-                    &mut history,
-                    &mut |h, p, ng, ns, wi, w| {
-                        if h.is_empty() {
-                            return;
-                        }
-                        t.hit += 1;
-                        let Some(&c) = index.get(h) else { return };
-                        seen.clear();
-                        splat(world, p, ng, ns, wi, w, &mut seen);
-                        let sums = seen.first().map(|(_, v)| (v.luminance(), f0.luminance()));
-                        t.landed.push((c as u32, sums, w.luminance()));
-                    },
-                );
+                let photon = Photon {
+                    ray: Ray::new(light.position, dir),
+                    flux: f0,
+                    rng: &mut rng,
+                    history: &mut history,
+                };
+                trace_photon(world, max_depth, photon, &mut |h, p, ng, ns, wi, w| {
+                    if h.is_empty() {
+                        return;
+                    }
+                    t.hit += 1;
+                    let Some(&c) = index.get(h) else { return };
+                    seen.clear();
+                    splat(world, p, ng, ns, wi, w, &mut seen);
+                    let sums = seen.first().map(|(_, v)| (v.luminance(), f0.luminance()));
+                    t.landed.push((c as u32, sums, w.luminance()));
+                });
             }
             t
         })
