@@ -748,6 +748,11 @@ fn a_gather_of_some_points_averages_to_the_gather_of_all() {
             "one shading point per draw"
         );
         assert_eq!(
+            (all_stats.light_points, some_stats.light_points),
+            (m as u64, (n * k as usize) as u64),
+            "the light points gathered"
+        );
+        assert_eq!(
             all_stats.admitted() * (k as u64) * n as u64,
             some_stats.admitted() * m as u64,
             "each draw solves the tuples of k of the M points"

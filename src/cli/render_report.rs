@@ -164,8 +164,13 @@ fn print_caustics(stats: &render::RenderStats) {
     let admitted = c.admitted();
     if admitted > 0 {
         eprintln!(
-            "caustics: {} tuples admitted, {} solutions, {} accepted, {} occluded",
-            admitted, c.solutions, c.accepted, c.occluded
+            "caustics: {} tuples admitted, {} solutions, {} accepted, {} occluded ({} shading points, {:.1} light points gathered at each)",
+            admitted,
+            c.solutions,
+            c.accepted,
+            c.occluded,
+            c.shading_points,
+            c.light_points as f64 / c.shading_points.max(1) as f64
         );
     }
     let shares = stage_shares(stats);
@@ -220,6 +225,7 @@ pub(super) fn write_stats(
         "tuples_admitted": admitted,
         "path_cuts": c.path_cuts,
         "shading_points": c.shading_points,
+        "light_points": c.light_points,
         "photons": c.photons,
         "hybrid": c.hybrid,
         "solutions": c.solutions,

@@ -81,6 +81,9 @@ pub struct CausticStats {
     pub hybrid: HybridStats,
     /// Shading points at which caustics were evaluated.
     pub shading_points: u64,
+    /// Light points gathered from, summed over the shading points (an area
+    /// light's drawn ones, [`points_drawn`]; a point light's one).
+    pub light_points: u64,
     /// Solver counts (rejections by reason).
     pub solve: SolveStats,
     /// Solutions found by the solver.
@@ -147,6 +150,7 @@ impl CausticStats {
         self.photons.merge(&o.photons);
         self.hybrid.merge(&o.hybrid);
         self.shading_points += o.shading_points;
+        self.light_points += o.light_points;
         self.solve.merge(&o.solve);
         self.solutions += o.solutions;
         self.occluded += o.occluded;
@@ -360,6 +364,7 @@ impl<'w, 's> Caustics<'w, 's> {
             .iter()
             .flat_map(|points| points_drawn(points.clone(), self.points_per_gather, draw));
         for (li, weight) in drawn {
+            stats.light_points += 1;
             let light = &self.world.lights[li];
             for (ci, chain) in self.settings.chains.iter().enumerate() {
                 let t = std::time::Instant::now();
