@@ -255,7 +255,8 @@ const TAIL_PHOTONS: u64 = 1 << 20;
 const SEED: u64 = 0x005e_ed0f_bea3;
 
 /// Shares of a time budget `T` (counted from the render's start, setup
-/// included): the tail traces for `TAIL_SHARE T`, then the beams refine
+/// included): the tail traces for `TAIL_SHARE T` (less for a tail under
+/// [`TAIL_FULL`] of the caustics), then the beams refine
 /// for as long as completing what is open still ends by `(1 - c) T`, then
 /// complete, and the camera's passes have the rest: at least the share `c`
 /// (see [`CAMERA_SHARE`]).
@@ -270,6 +271,20 @@ const SEED: u64 = 0x005e_ed0f_bea3;
 /// a quarter of it; 0.3 doubled the ring's at 4 s, 0.12 raised every
 /// scene's.
 pub const TAIL_SHARE: Float = 0.2;
+
+/// The tail's share of the caustics (by the census) from which it takes
+/// all of [`TAIL_SHARE`] under a budget; a smaller tail's time shrinks in
+/// proportion to its share, down to one round of batches for a tail the
+/// census saw nothing of (the water's, whose fifth of a 4 s budget traced
+/// 4.7M photons for none of the image). Every tail of the tuning set's
+/// slab, ball and ring is above it (0.11% to 0.78%).
+pub const TAIL_FULL: Float = 1e-3;
+/// The seconds of a budget of `t` the tail of `share` of the caustics
+/// traces for: `TAIL_SHARE t`, times `share / TAIL_FULL` below [`TAIL_FULL`].
+fn tail_seconds(t: Float, share: Float) -> Float {
+    TAIL_SHARE * t * (share / TAIL_FULL).clamp(0.0, 1.0)
+}
+
 /// The share of a budget left to the camera's passes where they gather
 /// caustics or refine pixels adaptively (their error falls with each
 /// pass), and the most left to passes of direct light alone, which keep
@@ -390,7 +405,7 @@ pub fn splat_scheduled(
     // light-traced.
     if !split.minors.is_empty() {
         let share = split.tail_share;
-        let seconds = budget.map(|t| TAIL_SHARE * t);
+        let seconds = budget.map(|t| tail_seconds(t, share));
         let photons = if seconds.is_some() {
             1 << 40
         } else {
@@ -761,6 +776,15 @@ impl Ctx<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tail_under_the_full_share_traces_in_proportion_to_it() {
+        assert_eq!(tail_seconds(4.0, 0.005), TAIL_SHARE * 4.0);
+        assert_eq!(tail_seconds(16.0, TAIL_FULL), TAIL_SHARE * 16.0);
+        let half = tail_seconds(4.0, 0.5 * TAIL_FULL);
+        assert!((half - 0.5 * TAIL_SHARE * 4.0).abs() < 1e-12, "{half}");
+        assert_eq!(tail_seconds(4.0, 0.0), 0.0);
+    }
 
     #[test]
     fn the_open_queue_is_bounded_in_bytes_whatever_the_major_chains() {
