@@ -95,16 +95,24 @@ fn check_floor(name: &str, s: &Scene, poly: &[Vec3]) {
     }
 }
 
-#[test]
-fn rectangle_emitter_matches_lamberts_formula() {
-    // Mitsuba's rectangle [-1, 1]^2 (normal +z) scaled to 0.5 x 0.5 and
-    // turned to face down (-y) at y = 1.
-    let (_d, s) = scene(
-        r#"<shape type="rectangle">
+/// Mitsuba's rectangle `[-1, 1]^2` (normal +z) scaled to 0.5 x 0.5 and
+/// turned to face down (-y) at y = 1, an area emitter of radiance 10.
+const RECTANGLE: &str = r#"<shape type="rectangle">
     <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
     <emitter type="area"><rgb name="radiance" value="10"/></emitter>
-  </shape>"#,
-    );
+  </shape>"#;
+
+/// [`RECTANGLE`]'s corners.
+const RECTANGLE_CORNERS: [Vec3; 4] = [
+    Vec3::new(-0.25, 1.0, -0.25),
+    Vec3::new(0.25, 1.0, -0.25),
+    Vec3::new(0.25, 1.0, 0.25),
+    Vec3::new(-0.25, 1.0, 0.25),
+];
+
+#[test]
+fn rectangle_emitter_matches_lamberts_formula() {
+    let (_d, s) = scene(RECTANGLE);
     let Light::Area(a) = &s.lights[0] else {
         panic!("not an area light")
     };
@@ -115,12 +123,7 @@ fn rectangle_emitter_matches_lamberts_formula() {
         (flux - std::f64::consts::PI * 10.0 * 0.25).abs() < 1e-12,
         "{flux}"
     );
-    let poly = [
-        Vec3::new(-0.25, 1.0, -0.25),
-        Vec3::new(0.25, 1.0, -0.25),
-        Vec3::new(0.25, 1.0, 0.25),
-        Vec3::new(-0.25, 1.0, 0.25),
-    ];
+    let poly = RECTANGLE_CORNERS;
     check_floor("rectangle", &s, &poly);
 }
 
@@ -153,13 +156,7 @@ fn the_light_tracer_emits_pi_l_a_from_the_front_only() {
     // floor and ceiling (seen by a camera between them) against the lobes'
     // direct light: the same image within the tracer's noise. The sphere
     // lights both, the rectangle only the floor.
-    for shape in [
-        r#"<shape type="rectangle">
-    <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
-    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
-  </shape>"#,
-        SPHERE,
-    ] {
+    for shape in [RECTANGLE, SPHERE] {
         let (_d, mut s) = scene(shape);
         s.camera = pathcuts::scene::Camera::look_at(
             Vec3::new(0.0, 1.9, 3.0),
@@ -486,12 +483,7 @@ emitter = { radiance = 10.0 }
         panic!("not an area light")
     };
     assert!(a.points.iter().all(|p| p.normal == Some(-Vec3::y())));
-    let poly = [
-        Vec3::new(-0.25, 1.0, -0.25),
-        Vec3::new(0.25, 1.0, -0.25),
-        Vec3::new(0.25, 1.0, 0.25),
-        Vec3::new(-0.25, 1.0, 0.25),
-    ];
+    let poly = RECTANGLE_CORNERS;
     check_floor("toml rectangle", &s, &poly);
     // Both a material and an emitter, or neither, is refused with the line.
     let text = std::fs::read_to_string(d.path().join("s.toml")).unwrap();
@@ -559,10 +551,7 @@ fn camera_paths_see_an_emitters_radiance_on_its_front_only() {
     // below: its front, exactly L; from above: its back, black (the
     // ceiling above it faces down, away from that camera, and is black
     // too).
-    let rect = r#"<shape type="rectangle">
-    <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
-    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
-  </shape>"#;
+    let rect = RECTANGLE;
     let below = seen(
         rect,
         Vec3::new(0.0, 0.2, 0.0),
@@ -768,42 +757,20 @@ fn a_gather_of_some_points_averages_to_the_gather_of_all() {
 /// the whole set agrees with Lambert's formula.
 #[test]
 fn a_pixels_rays_sharing_an_area_lights_samples_take_the_whole_set() {
-    use pathcuts::render::camera_paths::DiffusePoint;
     use pathcuts::render::emitters::{Share, irradiance};
-    let (_d, s) = scene(
-        r#"<shape type="rectangle">
-    <transform name="to_world"><scale value="0.25"/><rotate x="1" angle="90"/><translate y="1"/></transform>
-    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
-  </shape>"#,
-    );
+    let (_d, s) = scene(RECTANGLE);
     let world = World::new(&s);
     let Light::Area(a) = &s.lights[0] else {
         panic!("not an area light")
     };
     assert_eq!(a.points.len(), 64);
     let x = Vec3::new(0.4, 0.0, 0.1);
-    let ray = pathcuts::math::Ray::new(x + Vec3::y(), -Vec3::y());
-    let hit = world.intersect(&ray).unwrap();
-    let fc = hit.facing(ray.dir);
-    let dp = DiffusePoint {
-        hit,
-        wo: -fc.d,
-        ng: fc.ng,
-        ns: fc.ns,
-        albedo: Rgb::ONE,
-        depth: 1,
-        glossy: false,
-    };
+    let dp = common::diffuse_point(&world, x + Vec3::y(), x, 1);
     let stream = (0x1234_5678, 0x9abc);
     let share =
         |ray: u32, rays: u32| irradiance(&world, a, &dp, Some(Share { stream, ray, rays })).0[0];
     let whole = share(0, 1);
-    let poly = [
-        Vec3::new(-0.25, 1.0, -0.25),
-        Vec3::new(0.25, 1.0, -0.25),
-        Vec3::new(0.25, 1.0, 0.25),
-        Vec3::new(-0.25, 1.0, 0.25),
-    ];
+    let poly = RECTANGLE_CORNERS;
     let want = lambert(x, Vec3::y(), &poly, 10.0);
     assert!(
         (whole / want - 1.0).abs() < 0.01,

@@ -6,7 +6,7 @@
 //! noise. Photons that need more specular vertices than a path has left
 //! do not count.
 
-use pathcuts::math::{Float, Ray, Rgb, Vec3};
+use pathcuts::math::{Float, Rgb, Vec3};
 use pathcuts::render::World;
 use pathcuts::render::camera_paths::DiffusePoint;
 use pathcuts::render::caustic_map::CausticMap;
@@ -41,18 +41,7 @@ fn scene() -> (tempfile::TempDir, Scene) {
 
 /// The floor point `(x, 0, z)` as a camera path reaches it from above.
 fn floor(world: &World, x: Float, z: Float) -> DiffusePoint {
-    let ray = Ray::new(Vec3::new(x, 0.5, z), -Vec3::y());
-    let hit = world.intersect(&ray).unwrap();
-    let fc = hit.facing(ray.dir);
-    DiffusePoint {
-        hit,
-        wo: -fc.d,
-        ng: fc.ng,
-        ns: fc.ns,
-        albedo: Rgb::ONE,
-        depth: 1,
-        glossy: false,
-    }
+    common::diffuse_point(world, Vec3::new(x, 0.5, z), Vec3::new(x, 0.0, z), 1)
 }
 
 #[test]

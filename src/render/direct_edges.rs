@@ -155,15 +155,14 @@ pub(crate) fn integrate(
                 // samples behind the camera's bounces (the passes average
                 // their noise); the points seen directly, and every point
                 // without a budget, take them all.
-                let stream = pixel_stream(world, (x, y), offset);
-                let shared = options.seconds.is_some();
+                let stream = options.seconds.map(|_| pixel_stream(world, (x, y), offset));
                 for j in 0..n {
                     for k in 0..n {
-                        let share = Share {
+                        let share = stream.map(|stream| Share {
                             stream,
                             ray: j * n + k,
                             rays: n * n,
-                        };
+                        });
                         // The grid's strata shifted by the pass's offset
                         // (cyclically): over passes the mean converges to
                         // the pixel integral; the first pass (no shift) is
@@ -172,7 +171,7 @@ pub(crate) fn integrate(
                             x as Float + ((k as Float + 0.5 + offset.0) / n as Float).fract(),
                             y as Float + ((j as Float + 0.5 + offset.1) / n as Float).fract(),
                         );
-                        grid += direct_at(world, options, p, shared.then_some(share));
+                        grid += direct_at(world, options, p, share);
                     }
                 }
                 // (Clamped: the samples' own direct light cancels to rounding.)

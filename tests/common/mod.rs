@@ -72,6 +72,30 @@ pub fn pathcuts_ok(args: &[&str]) -> std::process::Output {
     out
 }
 
+/// The diffuse point (albedo 1) at `x` as a camera path reaches it along
+/// a ray from `from` (which must hit it there) after `depth` specular
+/// bounces.
+pub fn diffuse_point(
+    world: &pathcuts::render::World,
+    from: pathcuts::math::Vec3,
+    x: pathcuts::math::Vec3,
+    depth: u32,
+) -> pathcuts::render::camera_paths::DiffusePoint {
+    let ray = pathcuts::math::Ray::new(from, (x - from).normalize());
+    let hit = world.intersect(&ray).unwrap();
+    assert!((hit.p - x).norm() < 1e-9, "{:?} vs {x:?}", hit.p);
+    let fc = hit.facing(ray.dir);
+    pathcuts::render::camera_paths::DiffusePoint {
+        hit,
+        wo: -fc.d,
+        ng: fc.ng,
+        ns: fc.ns,
+        albedo: pathcuts::math::Rgb::ONE,
+        depth,
+        glossy: false,
+    }
+}
+
 /// The irradiance the renderer's direct light gives (albedo 1: `E = pi
 /// L_o`) at the point `x` seen by a ray from `from` (which must hit it).
 pub fn direct_irradiance(
@@ -79,19 +103,7 @@ pub fn direct_irradiance(
     from: pathcuts::math::Vec3,
     x: pathcuts::math::Vec3,
 ) -> pathcuts::math::Float {
-    let ray = pathcuts::math::Ray::new(from, (x - from).normalize());
-    let hit = world.intersect(&ray).unwrap();
-    assert!((hit.p - x).norm() < 1e-9, "{:?} vs {x:?}", hit.p);
-    let fc = hit.facing(ray.dir);
-    let dp = pathcuts::render::camera_paths::DiffusePoint {
-        hit,
-        wo: -fc.d,
-        ng: fc.ng,
-        ns: fc.ns,
-        albedo: pathcuts::math::Rgb::ONE,
-        depth: 0,
-        glossy: false,
-    };
+    let dp = diffuse_point(world, from, x, 0);
     pathcuts::render::camera_paths::direct_light(world, &dp).0[0] * std::f64::consts::PI
 }
 

@@ -40,8 +40,9 @@ type TileResult = (
 /// from ([`caustics::points_drawn`], weighted `M / k`): unbiased for the
 /// `M` points' sum, whose noise the passes average, at `k / M` of its cost.
 /// Without a budget every point (the one pass of the converged render).
-/// Chosen, not tuned, on a 10k-triangle slab under a 0.3 x 0.3 emitter at
-/// 128 x 128 (`--seconds 4`, one pass each): all 64 points solved 20M
+/// Chosen for cost on a report scene (disclosed in BENCHMARKS.md), the
+/// area-lit twin of the field's 10k-triangle slab (a 0.3 x 0.3 emitter, 128
+/// x 128, `--seconds 4`, one pass each): all 64 points solved 20M
 /// tuples behind the camera's bounces (the process 203 s); 16, 5.0M (69
 /// s); 4, 1.2M (25 s); 1, 0.31M (21 s). Against the 64 points' image, one
 /// point's relMSE was 2e-2 to 9e-2 (single points' caustics peak at their
