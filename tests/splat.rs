@@ -435,6 +435,7 @@ fn a_budgeted_splat_replays_from_its_stop_point() {
         &o,
         &Schedule::new(1, budget, None),
         0.15,
+        None,
         Part::WHOLE,
     );
     eprintln!("{:?}, rounds {}, open {}", st.reached, st.rounds, st.open);
@@ -448,7 +449,7 @@ fn a_budgeted_splat_replays_from_its_stop_point() {
         let mut replay = Schedule::new(1, budget, None);
         replay.until = Some(st.reached);
         let (again, st2) =
-            pool.install(|| splat_scheduled(&world, &split, &o, &replay, 0.15, Part::WHOLE));
+            pool.install(|| splat_scheduled(&world, &split, &o, &replay, 0.15, None, Part::WHOLE));
         assert_eq!(st2.reached, st.reached);
         assert!(again == first, "the replay on {threads} threads differs");
     }
@@ -480,7 +481,7 @@ fn the_forced_round_splits_the_largest_stakes_first() {
             completion_samples: 1,
             ..StopPoint::default()
         });
-        let (f, st) = splat_scheduled(&world, &split, &o, &schedule, 0.15, Part::WHOLE);
+        let (f, st) = splat_scheduled(&world, &split, &o, &schedule, 0.15, None, Part::WHOLE);
         (f.to_film(), st)
     };
     let (last, st) = at(5);
@@ -594,5 +595,60 @@ fn the_tails_branching_trace_matches_the_light_tracer() {
     assert!(
         tail_noise < 0.1 * plain_at,
         "no gain: {tail_noise} vs {plain_at}"
+    );
+}
+
+/// Handed on to passes whose paths are far noisier than any caustic, a
+/// budget's rounds stop after the forced round, and the completion's
+/// predicted relMSE (two completions of a sample with independent photons)
+/// is the one measured: over eight seeds, the median of the images' relMSE
+/// against the splat without a budget. (Their mean is 3x the prediction:
+/// a rare bright photon, which the sample seldom draws, makes a few
+/// images' error.) The stop replays bit for bit.
+#[test]
+fn a_handed_on_splat_predicts_its_completions_noise() {
+    use pathcuts::render::Part;
+    use pathcuts::render::schedule::Schedule;
+    use pathcuts::render::splat::{Handoff, splat_caustics, splat_scheduled, split_chains};
+    let (s, _d) = common::coarse("slab", 16, 96);
+    let c = chains("R,TT,TRT");
+    let o = SplatOptions::default();
+    let exact = splat_caustics(&World::new(&s), &c, &o).0;
+    let handoff = Some(Handoff {
+        paths_cost: 1e15,
+        passes_seconds: 1.0,
+    });
+    let (mut measured, mut predicted) = (Vec::new(), Vec::new());
+    for seed in 1..=8 {
+        let mut world = World::new(&s);
+        world.seed = seed;
+        let split = split_chains(&world, &c);
+        let schedule = Schedule::new(1, Some(1e3), None);
+        let (f, st) = splat_scheduled(&world, &split, &o, &schedule, 0.15, handoff, Part::WHOLE);
+        assert!(st.handed_on > 0.0 && st.rounds == 1, "{st:?}");
+        let e = compare(&f.to_film(), &exact, 0.0).unwrap().relmse;
+        eprintln!(
+            "seed {seed}: measured {e:.3e}, predicted {:.3e}",
+            st.handoff_noise
+        );
+        measured.push(e);
+        predicted.push(st.handoff_noise);
+        if seed == 1 {
+            let mut replay = Schedule::new(1, Some(1e3), None);
+            replay.until = Some(st.reached);
+            let (again, _) =
+                splat_scheduled(&world, &split, &o, &replay, 0.15, handoff, Part::WHOLE);
+            assert!(again == f, "the replay differs");
+        }
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        0.5 * (v[3] + v[4])
+    };
+    let (measured, predicted) = (median(measured), median(predicted));
+    eprintln!("median: measured {measured:.3e}, predicted {predicted:.3e}");
+    assert!(
+        predicted > 0.5 * measured && predicted < 2.0 * measured,
+        "predicted {predicted:.3e}, measured {measured:.3e}"
     );
 }

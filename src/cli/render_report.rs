@@ -120,6 +120,12 @@ fn print_splat(sp: &render::splat::SplatStats) {
         100.0 * sp.tail_share,
         sp.tail_photons
     );
+    if sp.handed_on > 0.0 {
+        eprintln!(
+            "splat: its rounds handed {:.2} s of its share on to the camera's paths (the completion's predicted relMSE {:.1e})",
+            sp.handed_on, sp.handoff_noise
+        );
+    }
 }
 
 /// The indirect light's line of [`print`]: its paths and photons, and which

@@ -36,6 +36,11 @@ pub struct Shares {
     pub paths: Float,
     /// The light trace's share (0 where it has no work).
     pub traced: Float,
+    /// The camera's paths' pilot: relMSE x seconds of one path per pixel
+    /// over the image (`a` of the module's `r(t) = a / t`), which the
+    /// splat's rounds weigh against theirs
+    /// ([`crate::render::splat::Handoff`]).
+    pub paths_cost: Float,
 }
 
 /// The predicted relMSE below which an estimator's share is cut (about a
@@ -87,6 +92,7 @@ pub fn allocate(a_paths: Float, a_traced: Option<Float>, seconds: Float) -> Shar
     Shares {
         paths: share(a_paths, crate::render::splat::PATHS_SHARE),
         traced: a_traced.map_or(0.0, |a| share(a, Indirect::SHARE)),
+        paths_cost: a_paths,
     }
 }
 

@@ -307,6 +307,14 @@ pub fn render_scheduled(
     }
     let (traced, traced_share) = traced_indirect(world, options);
     let camera = gather.camera_share(schedule);
+    // (Where the passes trace paths the pilots timed.)
+    let handoff = match (schedule.seconds, options.shares) {
+        (Some(t), Some(s)) if gather.passes_trace_paths() => Some(splat::Handoff {
+            paths_cost: s.paths_cost,
+            passes_seconds: camera * t,
+        }),
+        _ => None,
+    };
     let splat = match (&options.splat, &split) {
         (Some(o), Some(split)) => Some(integrators::Splat {
             world,
@@ -314,6 +322,7 @@ pub fn render_scheduled(
             options: *o,
             part: options.part,
             camera: (camera + traced_share).min(0.95),
+            handoff,
         }),
         _ => None,
     };
@@ -333,10 +342,13 @@ pub fn render_scheduled(
             world,
             settings: i,
             part: options.part,
-            // What the budget has left less the camera's passes' share.
-            seconds: schedule
-                .seconds
-                .map(|t| (t * (1.0 - camera) - schedule.elapsed()).max(0.0)),
+            // What the budget has left less the camera's passes' share, at
+            // most its own share (what the splat hands on is the passes').
+            seconds: schedule.seconds.map(|t| {
+                (t * (1.0 - camera) - schedule.elapsed())
+                    .min(t * traced_share)
+                    .max(0.0)
+            }),
         };
         lt.render_into(&run, &mut film, &mut stats);
     }

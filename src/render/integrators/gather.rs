@@ -158,7 +158,7 @@ impl<'w, 's> Gather<'w, 's> {
 
     /// True when the camera's passes trace paths for the indirect light
     /// (their error, most often the image's, falls with each pass).
-    fn passes_trace_paths(&self) -> bool {
+    pub fn passes_trace_paths(&self) -> bool {
         self.options.indirect.is_some_and(|i| i.paths > 0)
     }
 

@@ -52,6 +52,9 @@ pub struct Splat<'w, 's> {
     /// The share of a time budget left to the camera's passes after the
     /// splat (see [`splat::CAMERA_SHARE`]).
     pub camera: Float,
+    /// Under a budget, the camera's passes' paths, which the rounds may
+    /// hand their time on to ([`splat::Handoff`]).
+    pub handoff: Option<splat::Handoff>,
 }
 
 impl Integrator for Splat<'_, '_> {
@@ -63,6 +66,7 @@ impl Integrator for Splat<'_, '_> {
             &self.options,
             schedule,
             self.camera,
+            self.handoff,
             self.part,
         );
         let w = film.width;

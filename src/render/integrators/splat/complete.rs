@@ -23,6 +23,8 @@
 //! Thompson 1952): unbiased, with the `N` photons asked to within one, and
 //! no noise in how many are traced.
 
+use std::sync::atomic::Ordering::Relaxed;
+
 use rayon::prelude::*;
 
 use crate::math::{Float, Pcg32, Vec3};
@@ -39,7 +41,7 @@ use crate::render::exact::ExactFilm;
 const MIN_SURVIVAL: Float = 1.0 / 256.0;
 
 /// The most photons per completed sub-triangle under a budget.
-const MAX_SAMPLES: u32 = 256;
+pub(super) const MAX_SAMPLES: u32 = 256;
 
 /// How near the completion's photons come to the count asked, relatively.
 const UNIT_TOLERANCE: Float = 1e-4;
@@ -193,10 +195,13 @@ impl Ctx<'_, '_> {
         let times = match (self.until.map(|u| u.completion_samples), self.complete_by) {
             (Some(0), _) | (None, None) => return None,
             (Some(m), _) => m,
+            (None, Some(_)) if self.handed_times.load(Relaxed) > 0 => {
+                self.handed_times.load(Relaxed)
+            }
             (None, Some(by)) => {
                 // What the rounds timed last (on this open list), else
                 // timed now (no round ran).
-                let cost = match self.reserve.load(std::sync::atomic::Ordering::Relaxed) {
+                let cost = match self.reserve.load(Relaxed) {
                     0 => self.completion_cost(open, COST_PROBES) * open.len() as Float,
                     ns => ns as Float,
                 };

@@ -66,12 +66,14 @@ mod beam;
 mod census;
 mod complete;
 mod coverage;
+mod handoff;
 mod mask;
 mod refine;
 mod shared;
 
 pub use census::{ChainSplit, MAJOR_SHARE, split_chains};
 pub use coverage::coverage;
+pub use handoff::Handoff;
 pub use mask::bytes as mask_bytes;
 
 /// The most memory the refinement's open sub-triangles take, in bytes,
@@ -180,6 +182,12 @@ pub struct SplatStats {
     /// The refinement stopped at this threshold of flux at stake (pixel
     /// value summed over the image).
     pub threshold: Float,
+    /// Under a budget, the seconds of the splat's share its rounds handed
+    /// on to the camera's passes ([`Handoff`]; 0: none).
+    pub handed_on: Float,
+    /// Where the rounds handed on: the relMSE their completion was
+    /// estimated to leave (the noise of its photons).
+    pub handoff_noise: Float,
     /// Chains integrated by beams (the census' major chains).
     pub major_chains: Vec<String>,
     /// The share of the caustics' image the census gave the tail.
@@ -339,6 +347,7 @@ pub fn splat_caustics(
         options,
         &Schedule::new(1, None, None),
         CAMERA_SHARE,
+        None,
         Part::WHOLE,
     );
     (f.to_film(), s)
@@ -377,7 +386,8 @@ struct Unit {
 
 /// [`splat_caustics`] of the chains `split` under `schedule`: its time
 /// budget shared as [`TAIL_SHARE`] says, the share `camera` of it left to
-/// the camera's passes, its stop flag honoured between
+/// the camera's passes (more once `handoff` says they gain more from the
+/// rounds' time), its stop flag honoured between
 /// groups; of the roots and the tail's batches `part` owns, as exact sums.
 ///
 /// Without a budget every sub-triangle splits exactly when its stake is at
@@ -389,6 +399,7 @@ pub fn splat_scheduled(
     options: &SplatOptions,
     schedule: &Schedule,
     camera: Float,
+    handoff: Option<Handoff>,
     part: Part,
 ) -> (ExactFilm, SplatStats) {
     let start = std::time::Instant::now();
@@ -464,6 +475,8 @@ pub fn splat_scheduled(
             }),
             roulette,
             reserve: std::sync::atomic::AtomicU64::new(0),
+            handoff: handoff.filter(|_| budget.is_some() && schedule.until.is_none()),
+            handed_times: std::sync::atomic::AtomicU32::new(0),
         };
         ctx.refine(&mut film, &mut stats, scale);
         stats.probes = ctx.mask.rays();
@@ -521,6 +534,12 @@ struct Ctx<'a, 'w> {
     /// Under a budget, the estimated wall time (nanoseconds) of completing
     /// what is open: the rounds stop that much before `complete_by`.
     reserve: std::sync::atomic::AtomicU64,
+    /// Under a budget (not in a replay), the camera's passes that the
+    /// rounds may hand their time on to.
+    handoff: Option<Handoff>,
+    /// Where the rounds handed their time on: the multiple of one photon
+    /// each that the completion traces (0: as the time left allows).
+    handed_times: std::sync::atomic::AtomicU32,
 }
 
 impl Ctx<'_, '_> {

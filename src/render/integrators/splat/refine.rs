@@ -143,8 +143,14 @@ impl Ctx<'_, '_> {
                 continue;
             }
             let selected = self.select(open, &take);
+            let clock = std::time::Instant::now();
             match self.split_round(film, stats, open, selected, theta.max(floor), floor) {
-                RoundEnd::Next => {}
+                RoundEnd::Next => {
+                    let seconds = clock.elapsed().as_secs_f64();
+                    if self.hand_on(open, film, seconds, stats) {
+                        break;
+                    }
+                }
                 RoundEnd::Stop => break,
                 RoundEnd::Halt => {
                     *halted = true;
