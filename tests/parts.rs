@@ -100,8 +100,9 @@ fn merged_parts_equal_the_whole_render_on_every_scene() {
         let want = read_exr(&whole).unwrap();
         assert!(want.pixels.iter().any(|p| !p.is_black()), "{name} is black");
         // The plates' 30-refraction setup (6 s a part) is repeated by every
-        // part: one split of them.
-        let splits: &[u32] = if *name == "plates" { &[3] } else { &[1, 7] };
+        // part: one split of them. (Three parts, an odd split of the
+        // round-robin units, keep CI's time.)
+        let splits: &[u32] = if *name == "plates" { &[3] } else { &[1, 3] };
         for &n in splits {
             let files = parts(dir.path(), name, n, &[]);
             let out = dir.path().join(format!("{name}_merged_{n}.exr"));

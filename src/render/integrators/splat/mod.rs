@@ -272,20 +272,23 @@ const SEED: u64 = 0x005e_ed0f_bea3;
 /// The tail's time does not shrink with its share of the image: its
 /// photons are light-traced with Fresnel picks, so most of them follow
 /// the major chains and are thrown away (on the field report set's 10k
-/// slab 135 of 393k photons landed seen), and its 0.12% of the light
-/// made some 40% of that slab's error at 4 s under a quarter of this
-/// share. On the field tuning set (slab 5k, ball 2k, ring 1k; 4 s and
-/// 16 s, tails below 1%) this share had 0.60 to 0.92 times the relMSE of
-/// a quarter of it; 0.3 doubled the ring's at 4 s, 0.12 raised every
-/// scene's.
-pub const TAIL_SHARE: Float = 0.2;
+/// slab 135 of 393k photons landed seen). Tuned on the field tuning set
+/// (slab 5k, ball 2k, ring 1k, tails of 0.2% to 0.3%; 4 s and 16 s, two
+/// seeds, net relMSE against the light tracer's reference; 2026-12-25,
+/// with the splat's hand-on and the paths' splits): against 0.2, this
+/// share's error was 0.56 / 0.50 (slab at 4 s / 16 s), 0.68 / 0.90
+/// (ball), 0.96 (ring at 4 s; at 16 s both within two standard errors of
+/// the reference's noise); 0.1 gave 0.82 on their geometric mean, 0.02
+/// 2.6x the ring's error at 4 s. (When the paths were plainer, 0.2 had
+/// been 0.60 to 0.92 times a quarter of it.)
+pub const TAIL_SHARE: Float = 0.05;
 
 /// The tail's share of the caustics (by the census) from which it takes
 /// all of [`TAIL_SHARE`] under a budget; a smaller tail's time shrinks in
 /// proportion to its share, down to one round of batches for a tail the
-/// census saw nothing of (the water's, whose fifth of a 4 s budget traced
-/// 4.7M photons for none of the image). Every tail of the tuning set's
-/// slab, ball and ring is above it (0.11% to 0.78%).
+/// census saw nothing of (the water's, whose full share of a 4 s budget,
+/// a fifth then, traced 4.7M photons for none of the image). Every tail of
+/// the tuning set's slab, ball and ring is above it (0.11% to 0.78%).
 pub const TAIL_FULL: Float = 1e-3;
 /// The seconds of a budget of `t` the tail of `share` of the caustics
 /// traces for: `TAIL_SHARE t`, times `share / TAIL_FULL` below [`TAIL_FULL`].
