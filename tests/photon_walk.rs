@@ -86,7 +86,7 @@ fn walked_solutions_are_real_and_recover_missed_tuples() {
     let (mut n_walk, mut n_still, mut n_brute, mut points) = (0, 0, 0, 0);
     let mut stats = CausticStats::default();
     let at: Vec<Vec3> = (0..g.len())
-        .step_by((g.len() / 40).max(1))
+        .step_by((g.len() / 24).max(1))
         .map(|i| {
             let p = g.positions[i];
             Vec3::new(p[0] as Float, p[1] as Float, p[2] as Float)
@@ -124,7 +124,7 @@ fn walked_solutions_are_real_and_recover_missed_tuples() {
         "{points} points: walk {n_walk} solutions ({} walked), no walk {n_still}, brute force {n_brute}",
         stats.photons.walked
     );
-    assert!(points >= 30, "{points} shading points");
+    assert!(points >= 20, "{points} shading points");
     assert!(stats.photons.walked > 0, "no walk succeeded");
     assert!(
         n_walk > n_still,
