@@ -26,10 +26,10 @@ def blur(x, r=3):
     return out / (2 * r + 1) ** 2
 
 
-def main():
-    mi.set_variant("scalar_rgb")
-    a = np.array(mi.Bitmap(sys.argv[1]))[:, :, :3].mean(2)
-    b = np.array(mi.Bitmap(sys.argv[2]))[:, :, :3].mean(2)
+def biases(a, b):
+    """The biases (%) of the channel-mean image `a` against `b`: over the
+    lit pixels, without the brightest 0.5% (and its standard error), and
+    over the darkest third."""
     lit = b > 1e-3
 
     def bias(mask):
@@ -49,9 +49,18 @@ def main():
     se = np.std(blocks) / np.sqrt(len(blocks))
     sel = (blur(a) + blur(b)) / 2
     dark = lit & (sel < np.quantile(sel[lit], 1 / 3))
-    print(f"bias over the lit pixels {bias(lit):+.2f}%")
-    print(f"without the brightest 0.5% {bias(unlit_highlights):+.2f}% (SE {se:.2f}%)")
-    print(f"darkest third {bias(dark):+.2f}%")
+    return {"lit": bias(lit), "unlit_highlights": bias(unlit_highlights), "se": se,
+            "darkest_third": bias(dark)}
+
+
+def main():
+    mi.set_variant("scalar_rgb")
+    a = np.array(mi.Bitmap(sys.argv[1]))[:, :, :3].mean(2)
+    b = np.array(mi.Bitmap(sys.argv[2]))[:, :, :3].mean(2)
+    r = biases(a, b)
+    print(f"bias over the lit pixels {r['lit']:+.2f}%")
+    print(f"without the brightest 0.5% {r['unlit_highlights']:+.2f}% (SE {r['se']:.2f}%)")
+    print(f"darkest third {r['darkest_third']:+.2f}%")
 
 
 if __name__ == "__main__":
