@@ -23,8 +23,6 @@
 //! Thompson 1952): unbiased, with the `N` photons asked to within one, and
 //! no noise in how many are traced.
 
-use std::sync::atomic::Ordering::Relaxed;
-
 use rayon::prelude::*;
 
 use crate::math::{Float, Pcg32, Vec3};
@@ -195,13 +193,14 @@ impl Ctx<'_, '_> {
         let times = match (self.until.map(|u| u.completion_samples), self.complete_by) {
             (Some(0), _) | (None, None) => return None,
             (Some(m), _) => m,
-            (None, Some(_)) if self.handed_times.load(Relaxed) > 0 => {
-                self.handed_times.load(Relaxed)
+            // The rounds handed on: the multiple they chose.
+            (None, Some(_)) if stats.reached.completion_samples > 0 => {
+                stats.reached.completion_samples
             }
             (None, Some(by)) => {
                 // What the rounds timed last (on this open list), else
                 // timed now (no round ran).
-                let cost = match self.reserve.load(Relaxed) {
+                let cost = match self.reserve.load(std::sync::atomic::Ordering::Relaxed) {
                     0 => self.completion_cost(open, COST_PROBES) * open.len() as Float,
                     ns => ns as Float,
                 };

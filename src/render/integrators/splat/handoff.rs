@@ -27,14 +27,13 @@
 
 use std::sync::atomic::Ordering::Relaxed;
 
-use rayon::prelude::*;
-
 use crate::math::Float;
+use crate::render::compare::relmse_term;
 use crate::render::exact::ExactFilm;
 use crate::render::film::Film;
 
 use super::complete::MAX_SAMPLES;
-use super::{COMPLETION_MARGIN, COST_PROBES, Ctx, Open, SplatStats, Unit};
+use super::{COMPLETION_MARGIN, COST_PROBES, Ctx, Open, SplatStats};
 
 /// Under a budget, what the camera's passes would do with the time the
 /// splat's rounds leave them: their paths' pilot and the seconds the
@@ -78,8 +77,8 @@ impl Handoff {
 
 impl Ctx<'_, '_> {
     /// After a round of `seconds`, with `open` left: true where the rounds
-    /// hand on (the module's rule), with the completion's multiple set and
-    /// the seconds handed on counted in `stats`. False without a
+    /// hand on (the module's rule), with the completion's multiple in the
+    /// stop point and the seconds handed on counted in `stats`. False without a
     /// [`Handoff`] (no budget, a replay, or passes without paths).
     pub(super) fn hand_on(
         &self,
@@ -111,7 +110,8 @@ impl Ctx<'_, '_> {
         if 0.5 * noise / m / seconds.max(1e-9) >= h.rate(handed) {
             return false;
         }
-        self.handed_times.store(m as u32, Relaxed);
+        // (The completion's multiple, in the stop point a replay reads.)
+        stats.reached.completion_samples = m as u32;
         stats.handed_on = handed;
         stats.handoff_noise = noise / m;
         true
@@ -120,6 +120,7 @@ impl Ctx<'_, '_> {
     /// The image relMSE that completing `open` by one photon each leaves:
     /// `probes` evenly spaced ones completed twice with independent
     /// photons, `sum_p |A_p - B_p|^2 / (2 (v_p^2 + 0.01))` over the pixels
+    /// ([`relmse_term`])
     /// and channels (`v` the image so far plus the sample's mean: the
     /// relMSE's weights, from below where the rest of what is open or
     /// other light adds to it), times `open / probes`, over the pixels and
@@ -129,29 +130,12 @@ impl Ctx<'_, '_> {
         if probes == 0 {
             return 0.0;
         }
-        let run = |stream: u64| -> Vec<Unit> {
-            (0..probes)
-                .into_par_iter()
-                .map(|k| {
-                    let o = &open[k * open.len() / probes];
-                    let twin = Open {
-                        key: o.key ^ stream,
-                        c: o.c.clone(),
-                        chains: o.chains.clone(),
-                        ..*o
-                    };
-                    let mut u = Unit::default();
-                    self.complete(&twin, None, &mut u);
-                    u
-                })
-                .collect()
-        };
         // Per pixel and channel: A - B, and the image so far plus the
         // sample's mean (A + B) / 2.
         let mut diff = vec![[0.0; 3]; film.pixels.len()];
         let mut value: Vec<[Float; 3]> = film.pixels.iter().map(|v| v.0).collect();
         for (stream, sign) in [(0, 1.0), (TWIN_STREAM, -1.0)] {
-            for u in run(stream) {
+            for (_, u) in self.complete_probes(open, probes, stream) {
                 for (i, v) in u.out {
                     let i = i as usize;
                     for c in 0..3 {
@@ -164,11 +148,7 @@ impl Ctx<'_, '_> {
         let sum: Float = diff
             .iter()
             .zip(&value)
-            .map(|(d, v)| {
-                (0..3)
-                    .map(|c| d[c] * d[c] / (v[c] * v[c] + 0.01))
-                    .sum::<Float>()
-            })
+            .map(|(d, v)| (0..3).map(|c| relmse_term(d[c], 0.0, v[c])).sum::<Float>())
             .sum();
         let samples = 3.0 * film.pixels.len() as Float;
         0.5 * sum * (open.len() as Float / probes as Float) / samples

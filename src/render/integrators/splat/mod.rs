@@ -479,7 +479,6 @@ pub fn splat_scheduled(
             roulette,
             reserve: std::sync::atomic::AtomicU64::new(0),
             handoff: handoff.filter(|_| budget.is_some() && schedule.until.is_none()),
-            handed_times: std::sync::atomic::AtomicU32::new(0),
         };
         ctx.refine(&mut film, &mut stats, scale);
         stats.probes = ctx.mask.rays();
@@ -540,9 +539,6 @@ struct Ctx<'a, 'w> {
     /// Under a budget (not in a replay), the camera's passes that the
     /// rounds may hand their time on to.
     handoff: Option<Handoff>,
-    /// Where the rounds handed their time on: the multiple of one photon
-    /// each that the completion traces (0: as the time left allows).
-    handed_times: std::sync::atomic::AtomicU32,
 }
 
 impl Ctx<'_, '_> {

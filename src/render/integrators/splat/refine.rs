@@ -339,15 +339,7 @@ impl Ctx<'_, '_> {
             return 0.0;
         }
         let run = || -> (u128, Vec<Unit>) {
-            let done: Vec<(u128, Unit)> = (0..probes)
-                .into_par_iter()
-                .map(|k| {
-                    let start = std::time::Instant::now();
-                    let mut u = Unit::default();
-                    self.complete(&open[k * open.len() / probes], None, &mut u);
-                    (start.elapsed().as_nanos(), u)
-                })
-                .collect();
+            let done = self.complete_probes(open, probes, 0);
             let ns = done.iter().map(|(ns, _)| ns).sum();
             (ns, done.into_iter().map(|(_, u)| u).collect())
         };
@@ -368,6 +360,38 @@ impl Ctx<'_, '_> {
         let serial = add(units);
         (parallel as Float / rayon::current_num_threads().max(1) as Float + serial as Float)
             / probes as Float
+    }
+
+    /// `probes` evenly spaced ones of `open` completed by one photon each
+    /// (by roulette below the threshold) and thrown away, each with its
+    /// wall time in nanoseconds; `stream` flips the bits of each one's key
+    /// that seed its photons (0: their own photons).
+    pub(super) fn complete_probes(
+        &self,
+        open: &[Open],
+        probes: usize,
+        stream: u64,
+    ) -> Vec<(u128, Unit)> {
+        (0..probes)
+            .into_par_iter()
+            .map(|k| {
+                let o = &open[k * open.len() / probes];
+                let start = std::time::Instant::now();
+                let mut u = Unit::default();
+                if stream == 0 {
+                    self.complete(o, None, &mut u);
+                } else {
+                    let twin = Open {
+                        key: o.key ^ stream,
+                        c: o.c.clone(),
+                        chains: o.chains.clone(),
+                        ..*o
+                    };
+                    self.complete(&twin, None, &mut u);
+                }
+                (start.elapsed().as_nanos(), u)
+            })
+            .collect()
     }
 
     /// True when a corner's path passes within [`BORDER_REACH`] beam widths
