@@ -159,6 +159,13 @@ integrator_settings! {
         #[arg(long, value_parser = parse_positive)]
         [Splat]
         pub splat_tolerance: Option<f64>,
+        /// Under --seconds, the share of the budget the splat's tail (the
+        /// caustics of the minor chains, light-traced) traces for, in (0, 1]
+        /// (default 0.05, less for a tail under 0.1% of the caustics; a
+        /// study setting, for tuning).
+        #[arg(long, value_parser = parse_share)]
+        [Splat]
+        pub splat_tail_share: Option<f64>,
         /// The most times a splatted root triangle is split (default 16: an
         /// upper limit; the flux at stake decides).
         #[arg(long, value_parser = clap::value_parser!(u32).range(0..=16))]
@@ -260,6 +267,14 @@ fn parse_edge(s: &str) -> Result<f64, String> {
         _ => Err(format!(
             "`{s}` is not a width in pixels between 0.001 and 1000"
         )),
+    }
+}
+
+/// A share in (0, 1].
+fn parse_share(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(t) if t > 0.0 && t <= 1.0 => Ok(t),
+        _ => Err(format!("`{s}` is not a share in (0, 1]")),
     }
 }
 

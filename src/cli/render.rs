@@ -370,6 +370,7 @@ fn render_options(
                 max_edge: a.integrator.splat_edge.unwrap_or(d.max_edge),
                 max_depth: a.integrator.splat_depth.unwrap_or(d.max_depth),
                 tolerance: a.integrator.splat_tolerance.unwrap_or(d.tolerance),
+                tail_share: a.integrator.splat_tail_share.unwrap_or(d.tail_share),
                 ..d
             }
         }),

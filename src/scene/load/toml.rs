@@ -27,10 +27,9 @@
 //! splat = true                     # parsed as the flag is, which overrides it; a key that
 //! adaptive = 4                     # does not apply to the render the others ask for is
 //! tuples = "photons"               # refused as the flag is (`crate::settings`); splat =
-//! photons = 2097152                # true | false is --splat | --gather; also: variant,
-//!                                  # radius, k, photon_walk, cost, solver, solve_method,
-//!                                  # newton_start, adaptive_threshold, splat_edge,
-//!                                  # splat_tolerance, splat_depth
+//! photons = 2097152                # true | false is --splat | --gather; also every other
+//!                                  # setting under "Integrator settings" in
+//!                                  # `render --help-all` (`IntegratorSettings::KEYS`)
 //!
 //! [materials.floor]                # any number of named materials
 //! type = "diffuse"

@@ -24,8 +24,8 @@ use crate::render::light_paths::{Photon, emission_cone, splat, trace_photon};
 use crate::render::world::World;
 
 /// The least share of the caustics' image a chain brings to be integrated
-/// by beams. Tuned on the tuning scenes of BENCHMARKS.md ("The default
-/// render on field-like scenes").
+/// by beams. Tuned on the tuning set of BENCHMARKS.md (its list of
+/// constants).
 pub const MAJOR_SHARE: Float = 0.01;
 
 /// Census photons, over all lights.

@@ -7,6 +7,7 @@
 //! | `splat_edge` | 0.5 | widest image of a splatted beam, pixels ([`SplatOptions::max_edge`]) |
 //! | `splat_tolerance` | 0.005 | without a budget, the stake below which an open beam is completed by photons ([`TOLERANCE`]) |
 //! | `splat_depth` | 16 | most splits of a root triangle ([`SplatOptions::max_depth`]) |
+//! | `splat_tail_share` | 0.05 | under a budget, the tail's share of it ([`TAIL_SHARE`], [`SplatOptions::tail_share`]) |
 //! | `--seconds` | none | the budget: rounds stop when the splat's share ([`CAMERA_SHARE`], [`PATHS_SHARE`]) is spent |
 //!
 //! A pixel's value is the integral of the radiance over its footprint. On a
@@ -135,6 +136,9 @@ pub struct SplatOptions {
     /// Without a time budget, stop splitting open sub-triangles whose flux
     /// at stake is below this share of the image's mean caustic pixel.
     pub tolerance: Float,
+    /// Under a budget, the share of it the tail traces for (see
+    /// [`TAIL_SHARE`]).
+    pub tail_share: Float,
 }
 
 impl Default for SplatOptions {
@@ -145,12 +149,13 @@ impl Default for SplatOptions {
             min_depth: 1,
             max_depth: 16,
             tolerance: TOLERANCE,
+            tail_share: TAIL_SHARE,
         }
     }
 }
 
-/// The default [`SplatOptions::tolerance`], tuned on the tuning scenes of
-/// BENCHMARKS.md ("The default render on field-like scenes").
+/// The default [`SplatOptions::tolerance`], tuned on the tuning set of
+/// BENCHMARKS.md (its list of constants).
 pub const TOLERANCE: Float = 0.005;
 
 /// What a splatting pass did.
@@ -291,9 +296,10 @@ pub const TAIL_SHARE: Float = 0.05;
 /// the tuning set's slab, ball and ring is above it (0.11% to 0.78%).
 pub const TAIL_FULL: Float = 1e-3;
 /// The seconds of a budget of `t` the tail of `share` of the caustics
-/// traces for: `TAIL_SHARE t`, times `share / TAIL_FULL` below [`TAIL_FULL`].
-fn tail_seconds(t: Float, share: Float) -> Float {
-    TAIL_SHARE * t * (share / TAIL_FULL).clamp(0.0, 1.0)
+/// traces for: `full t` (`full` the options' [`TAIL_SHARE`]), times `share
+/// / TAIL_FULL` below [`TAIL_FULL`].
+fn tail_seconds(full: Float, t: Float, share: Float) -> Float {
+    full * t * (share / TAIL_FULL).clamp(0.0, 1.0)
 }
 
 /// The share of a budget left to the camera's passes where they gather
@@ -419,7 +425,7 @@ pub fn splat_scheduled(
     // light-traced.
     if !split.minors.is_empty() {
         let share = split.tail_share;
-        let seconds = budget.map(|t| tail_seconds(t, share));
+        let seconds = budget.map(|t| tail_seconds(options.tail_share, t, share));
         let photons = if seconds.is_some() {
             1 << 40
         } else {
@@ -637,7 +643,8 @@ impl Ctx<'_, '_> {
                         // than the tolerance takes the rest) changed the
                         // converged tuning scenes by a relMSE of 1e-6 at
                         // most and cost the metal ring 2.5x its time
-                        // (BENCHMARKS.md, "The unbudgeted splat").
+                        // (bench/history/BENCHMARKS-2026-12-24.md,
+                        // "The unbudgeted splat").
                         error += self.stake(flux, &c, chain);
                     } else {
                         self.splat_beam(light, &p, &b, u);
@@ -797,11 +804,11 @@ mod tests {
 
     #[test]
     fn a_tail_under_the_full_share_traces_in_proportion_to_it() {
-        assert_eq!(tail_seconds(4.0, 0.005), TAIL_SHARE * 4.0);
-        assert_eq!(tail_seconds(16.0, TAIL_FULL), TAIL_SHARE * 16.0);
-        let half = tail_seconds(4.0, 0.5 * TAIL_FULL);
+        assert_eq!(tail_seconds(TAIL_SHARE, 4.0, 0.005), TAIL_SHARE * 4.0);
+        assert_eq!(tail_seconds(0.2, 16.0, TAIL_FULL), 0.2 * 16.0);
+        let half = tail_seconds(TAIL_SHARE, 4.0, 0.5 * TAIL_FULL);
         assert!((half - 0.5 * TAIL_SHARE * 4.0).abs() < 1e-12, "{half}");
-        assert_eq!(tail_seconds(4.0, 0.0), 0.0);
+        assert_eq!(tail_seconds(TAIL_SHARE, 4.0, 0.0), 0.0);
     }
 
     #[test]
