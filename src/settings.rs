@@ -81,58 +81,58 @@ integrator_settings! {
     #[command(next_help_heading = "Integrator settings (also the keys of a TOML scene's [integrator] table)")]
     pub struct IntegratorSettings {
         /// How triangle tuples are found (default photons).
-        #[arg(long, value_enum)]
+        #[arg(hide = true, long, value_enum)]
         [Gather]
         pub tuples: Option<TupleMethod>,
         /// The bounding arithmetic of path cuts for `--tuples
         /// pathcuts|hybrid|seeded` (default specialized: the specialised
         /// operations and the critical and medium checks; plain: the talk's).
-        #[arg(long, value_enum)]
+        #[arg(hide = true, long, value_enum)]
         [Gather, PathCuts]
         pub variant: Option<VariantArg>,
         /// Photons per light and chain for `--tuples photons|hybrid|seeded`
         /// (default 2^21: at 512x512, 4 spp, 2^20 is 1.2x slower on the
         /// sphere, whose larger gather radius hands out more tuples, for no
         /// more energy).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 32)))]
+        #[arg(hide = true, long, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 32)))]
         [Gather, PhotonTuples]
         pub photons: Option<u64>,
         /// Gather radius for `--tuples photons|hybrid|seeded` (scene units;
         /// default: about 64 photons per gather).
-        #[arg(long, value_parser = parse_positive)]
+        #[arg(hide = true, long, value_parser = parse_positive)]
         [Gather, PhotonTuples]
         pub radius: Option<f64>,
         /// At most the k nearest photons within the radius per gather
         /// (default 128; 0: no cap).
-        #[arg(long, value_parser = clap::value_parser!(u32).range(0..=(1 << 20)))]
+        #[arg(hide = true, long, value_parser = clap::value_parser!(u32).range(0..=(1 << 20)))]
         [Gather, PhotonTuples]
         pub k: Option<u32>,
         /// Steps of the photon walk for `--tuples photons` (default 4):
         /// where Newton, started at a photon, converges with a vertex just
         /// outside its triangle, move it to the triangle across that edge
         /// and solve again (0: off).
-        #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
+        #[arg(hide = true, long, value_parser = clap::value_parser!(u32).range(0..=64))]
         [Gather, PhotonTuples]
         pub photon_walk: Option<u32>,
         /// The cost function Newton drives to zero (default
         /// normalization-free).
-        #[arg(long, value_enum)]
+        #[arg(hide = true, long, value_enum)]
         [Gather]
         pub cost: Option<CostArg>,
         /// The least-squares solver of each Newton step (default auto).
-        #[arg(long, value_enum)]
+        #[arg(hide = true, long, value_enum)]
         [Gather]
         pub solver: Option<SolverArg>,
         /// How each start is solved: full-path Newton restarted by the walk
         /// from the first vertex where it ends rejected (auto), either alone
         /// (default auto).
-        #[arg(long, value_enum)]
+        #[arg(hide = true, long, value_enum)]
         [Gather]
         pub solve_method: Option<MethodArg>,
         /// Where Newton starts on a photon-found tuple: at the photon's
         /// barycentrics, or at the solver's seed grid (the centroid (1/3,
         /// 1/3)), the talk's start for comparing the costs (default photon).
-        #[arg(long, value_enum)]
+        #[arg(hide = true, long, value_enum)]
         [Gather, PhotonTuples]
         pub newton_start: Option<StartArg>,
         /// Adaptive refinement: after each pass, re-integrate the pixels off
@@ -145,30 +145,30 @@ integrator_settings! {
         /// The threshold of `--adaptive`: a value is off the line when a
         /// channel's distance from it exceeds this times the largest value
         /// plus a tenth of the image's mean (default 0.05).
-        #[arg(long, value_parser = parse_positive)]
+        #[arg(hide = true, long, value_parser = parse_positive)]
         [Adaptive]
         pub adaptive_threshold: Option<f64>,
         /// The widest image of a splatted beam, in pixels (default 0.5).
-        #[arg(long, value_parser = parse_edge)]
+        #[arg(hide = true, long, value_parser = parse_edge)]
         [Splat]
         pub splat_edge: Option<f64>,
         /// The splat's stopping rule without `--seconds`: sub-triangles whose
         /// flux at stake is below this share of the image's mean caustic
         /// pixel are completed by seeded photons instead of split (default
         /// 0.005).
-        #[arg(long, value_parser = parse_positive)]
+        #[arg(hide = true, long, value_parser = parse_positive)]
         [Splat]
         pub splat_tolerance: Option<f64>,
         /// Under --seconds, the share of the budget the splat's tail (the
         /// caustics of the minor chains, light-traced) traces for, in (0, 1]
         /// (default 0.05, less for a tail under 0.1% of the caustics; a
         /// study setting, for tuning).
-        #[arg(long, value_parser = parse_share)]
+        #[arg(hide = true, long, value_parser = parse_share)]
         [Splat]
         pub splat_tail_share: Option<f64>,
         /// The most times a splatted root triangle is split (default 16: an
         /// upper limit; the flux at stake decides).
-        #[arg(long, value_parser = clap::value_parser!(u32).range(0..=16))]
+        #[arg(hide = true, long, value_parser = clap::value_parser!(u32).range(0..=16))]
         [Splat]
         pub splat_depth: Option<u32>,
         /// Paths traced from each diffuse point the camera reaches for its
@@ -177,7 +177,7 @@ integrator_settings! {
         /// default: as many as a pilot predicts for an image noise of relMSE
         /// 1e-4, from 4 to 64, and 4 per pass under --seconds or --passes;
         /// 0: none).
-        #[arg(long, value_parser = clap::value_parser!(u32).range(0..=65536))]
+        #[arg(hide = true, long, value_parser = clap::value_parser!(u32).range(0..=65536))]
         []
         pub indirect_paths: Option<u32>,
         /// Photons per light light-traced, aimed at the specular objects, for
@@ -190,13 +190,13 @@ integrator_settings! {
         /// of relMSE 1e-3, at most 1,024 per pixel; under --seconds the trace
         /// runs for 30% of the budget instead; none where a pilot gives the
         /// class to the camera's paths through the caustic map; 0: none).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 36)))]
+        #[arg(hide = true, long, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 36)))]
         []
         pub indirect_photons: Option<u64>,
         /// The seed of the indirect light's paths and photons (default fixed):
         /// renders with two seeds are independent estimates of it, for its
         /// noise.
-        #[arg(long)]
+        #[arg(hide = true, long)]
         []
         pub indirect_seed: Option<u64>,
         /// Progressive passes of `--spp` samples per pixel each (the pattern

@@ -881,3 +881,46 @@ fn a_seed_draws_an_independent_image() {
         assert!(m.bias.abs() < 0.02, "seed {name}: bias {}", m.bias);
     }
 }
+
+/// `render --help` is a user's first screen: the study and tuning flags
+/// are hidden there and listed by `--help-all`, and a hidden flag is
+/// still accepted.
+#[test]
+fn help_hides_the_study_flags_that_help_all_lists() {
+    let text = |args: &[&str]| {
+        let o = pathcuts(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let short = text(&["render", "--help"]);
+    let all = text(&["render", "--help-all"]);
+    for user in ["--seconds", "--exr", "--seed", "--passes", "--help-all"] {
+        assert!(short.contains(user), "--help lacks {user}");
+    }
+    for study in [
+        "--tuples",
+        "--splat-tail-share",
+        "--false-color",
+        "--chains",
+    ] {
+        assert!(!short.contains(study), "--help shows {study}");
+        assert!(all.contains(study), "--help-all lacks {study}");
+    }
+    assert!(short.lines().count() < all.lines().count() / 2);
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("a.exr");
+    let o = pathcuts(&[
+        "render",
+        &scene("ring"),
+        "--size",
+        "16x16",
+        "--gather",
+        "--tuples",
+        "photons",
+        "--photons",
+        "4096",
+        "--exr",
+        exr.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -25,7 +25,7 @@ pub struct Cli {
     /// emitter), and the direct light takes this many
     /// samples of it per shading point (randomized per point); the light
     /// tracer samples it exactly.
-    #[arg(long, global = true, default_value_t = crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS,
+    #[arg(hide = true, long, global = true, default_value_t = crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS,
           value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub area_light_points: u32,
     /// Refuse runs estimated to need more memory than this (e.g. `8G`);
@@ -40,6 +40,11 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Render a scene to PNG and/or EXR.
+    #[command(
+        after_help = "Study and tuning flags (the tuple finders, the solver, the splat's and \
+                            the indirect light's constants, chains, false colour): `pathcuts render \
+                            --help-all`."
+    )]
     Render(RenderArgs),
     /// Print a scene's meshes, materials, lights and hierarchy statistics.
     Info(InfoArgs),
@@ -211,12 +216,12 @@ pub struct RenderArgs {
     pub stop_at: Option<PathBuf>,
     /// Write a false-colour image of Newton iterations or accepted solutions
     /// per camera sample instead of the radiance (`--exr` holds the counts).
-    #[arg(long, value_enum)]
+    #[arg(hide = true, long, value_enum)]
     pub false_color: Option<FalseColorArg>,
     /// Render every chain type over R and T of 1..=k specular vertices that
     /// the scene's materials allow (a dielectric reflects and refracts, a
     /// conductor or mirror only reflects), instead of `--chains`.
-    #[arg(long, conflicts_with = "chains", value_parser = clap::value_parser!(u32).range(1..=12))]
+    #[arg(hide = true, long, conflicts_with = "chains", value_parser = clap::value_parser!(u32).range(1..=12))]
     pub max_specular: Option<u32>,
     /// PNG exposure in stops: pixels are scaled by 2^exposure before tone
     /// mapping (default 0; needs -o).
@@ -227,13 +232,13 @@ pub struct RenderArgs {
     pub threads: Option<u32>,
     /// Caustic chain types, comma-separated (e.g. `T,TT,RT`; `none` for
     /// direct light only); default: the scene file's `chains`.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(hide = true, long, value_delimiter = ',')]
     pub chains: Option<Vec<String>>,
     /// Write per-stage counts and times as JSON here.
     #[arg(long)]
     pub stats: Option<PathBuf>,
     /// Leave out direct light (caustics only, as `reference --chains` renders).
-    #[arg(long)]
+    #[arg(hide = true, long)]
     pub no_direct_light: bool,
     /// Integrate the caustics that the camera sees directly over each
     /// pixel from the light side (beams of light directions split until
@@ -242,12 +247,12 @@ pub struct RenderArgs {
     /// bounces still gather with `--tuples`.
     /// (The default wherever there are chains; spelled out, it refuses
     /// `--gather`.)
-    #[arg(long, conflicts_with = "gather")]
+    #[arg(hide = true, long, conflicts_with = "gather")]
     pub splat: bool,
     /// Gather every caustic at the camera's samples (tuples, Newton and
     /// contributions, the talk's renderer) instead of splatting the
     /// directly seen ones from the light side.
-    #[arg(long)]
+    #[arg(hide = true, long)]
     pub gather: bool,
     /// The integrator's settings (also a TOML scene's `[integrator]` keys).
     #[command(flatten)]

@@ -21,14 +21,12 @@ mod tuples;
 
 pub use args::{Cli, Command};
 
-use clap::Parser;
-
 use crate::error::Error;
 
 /// Parses the command line, runs the subcommand, and returns the process
 /// exit status: 0 on success, 2 on bad input or a failed write.
 pub fn main() -> i32 {
-    let cli = match Cli::try_parse() {
+    let cli = match parse(std::env::args_os().collect()) {
         Ok(c) => c,
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
@@ -43,6 +41,24 @@ pub fn main() -> i32 {
             2
         }
     }
+}
+
+/// Parses `args` (the program's name first). `--help-all` is `--help`
+/// with the study and tuning flags shown, which `--help` hides (`hide =
+/// true` on their declarations) so that its first screen is a user's.
+fn parse(mut args: Vec<std::ffi::OsString>) -> Result<Cli, clap::Error> {
+    use clap::{CommandFactory, FromArgMatches};
+    let all = args.iter().any(|a| a == "--help-all");
+    let mut command = Cli::command();
+    if all {
+        for a in args.iter_mut().filter(|a| *a == "--help-all") {
+            *a = "--help".into();
+        }
+        command = command
+            .mut_args(|a| a.hide(false))
+            .mut_subcommands(|c| c.mut_args(|a| a.hide(false)));
+    }
+    Cli::from_arg_matches(&command.try_get_matches_from(args)?)
 }
 
 /// Runs a parsed command line.
