@@ -17,11 +17,13 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent.parent
 
 
 def commit():
-    """The checkout's commit (with `+` where a tracked file has changes)."""
+    """The checkout's commit (with `+` where a tracked file other than
+    BENCHMARKS.md, which the tables are written into, has changes)."""
     rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
                          stdout=subprocess.PIPE).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                           text=True, stdout=subprocess.PIPE).stdout.strip()
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                            ":!BENCHMARKS.md"], cwd=ROOT, text=True,
+                           stdout=subprocess.PIPE).stdout.strip()
     return rev + ("+" if dirty else "")
 
 
