@@ -907,20 +907,19 @@ fn help_hides_the_study_flags_that_help_all_lists() {
         assert!(all.contains(study), "--help-all lacks {study}");
     }
     assert!(short.lines().count() < all.lines().count() / 2);
+    // Hidden flags parse: the missing scene is what the command refuses.
     let dir = tempfile::tempdir().unwrap();
-    let exr = dir.path().join("a.exr");
+    let exr = dir.path().join("h.exr");
     let o = pathcuts(&[
         "render",
-        &scene("ring"),
-        "--size",
-        "16x16",
-        "--gather",
+        "/nonexistent/hidden.toml",
         "--tuples",
         "photons",
-        "--photons",
-        "4096",
+        "--splat-tail-share",
+        "0.1",
         "--exr",
         exr.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("hidden.toml"), "{}", stderr(&o));
 }
