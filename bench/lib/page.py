@@ -53,10 +53,21 @@ def put_table(md, marker):
     bench.write_text(text)
 
 
-def cargo(*args, capture=True):
+def cargo(*args):
     """`cargo ARGS` in the root; its stdout and stderr together."""
     r = subprocess.run(["cargo", *args], cwd=ROOT, text=True, stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT)
     if r.returncode != 0:
         sys.exit(f"cargo {' '.join(args)} failed:\n{r.stdout[-4000:]}")
     return r.stdout
+
+
+def pathcuts(*args):
+    """Runs the release `pathcuts` with `args` (exits with its stderr on
+    failure); its wall seconds and stdout."""
+    t0 = time.time()
+    r = subprocess.run([str(ROOT / "target" / "release" / "pathcuts"), *map(str, args)], text=True,
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    if r.returncode != 0:
+        sys.exit(f"pathcuts {' '.join(map(str, args))} failed:\n{r.stderr}")
+    return time.time() - t0, r.stdout
