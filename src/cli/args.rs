@@ -24,10 +24,11 @@ pub struct Cli {
     /// stratified over a flat emitter, isotropic points inside a sphere
     /// emitter), and the direct light takes this many
     /// samples of it per shading point (randomized per point); the light
-    /// tracer samples it exactly.
-    #[arg(hide = true, long, global = true, default_value_t = crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS,
+    /// tracer samples it exactly. Default: 64 without `--seconds`; under a
+    /// budget four per second of it, 16 to 64.
+    #[arg(hide = true, long, global = true,
           value_parser = clap::value_parser!(u32).range(1..=4096))]
-    pub area_light_points: u32,
+    pub area_light_points: Option<u32>,
     /// Refuse runs estimated to need more memory than this (e.g. `8G`);
     /// default: the memory the machine has available.
     #[arg(long, global = true, value_parser = super::limits::parse_memory)]

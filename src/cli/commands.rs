@@ -99,6 +99,24 @@ pub(super) fn max_memory() -> Option<u64> {
     MAX_MEMORY.get().copied().flatten()
 }
 
+static AREA_LIGHT_POINTS: std::sync::OnceLock<Option<u32>> = std::sync::OnceLock::new();
+
+/// Sets the points an area light is stood for by, where the command line
+/// gives them (`--area-light-points`; else the render's budget decides).
+pub fn set_area_light_points(m: Option<u32>) {
+    let _ = AREA_LIGHT_POINTS.set(m);
+}
+
+/// The points an area light is stood for by in a render of `seconds`:
+/// the command line's, else [`render::budget::area_light_points`].
+pub(super) fn area_light_points(seconds: Option<f64>) -> u32 {
+    AREA_LIGHT_POINTS
+        .get()
+        .copied()
+        .flatten()
+        .unwrap_or_else(|| render::budget::area_light_points(seconds))
+}
+
 /// Fails unless `path`'s folder exists and its extension is `ext`, so that
 /// bad output paths are found before any work is done.
 pub(super) fn check_output(path: &Path, ext: &str) -> Result<()> {
@@ -180,11 +198,6 @@ pub fn with_threads<T: Send>(threads: Option<u32>, f: impl FnOnce() -> T + Send)
         .build()
         .map_err(|e| Error::Invalid(format!("cannot start worker threads: {e}")))?;
     Ok(pool.install(f))
-}
-
-/// The Mitsuba loader's options of this run.
-pub(super) fn scene_options() -> &'static scene::mitsuba::MitsubaOptions {
-    SCENE_OPTIONS.get_or_init(Default::default)
 }
 
 /// This process's command line, for an image's comment.

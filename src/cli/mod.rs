@@ -66,8 +66,11 @@ pub fn run(cli: Cli) -> Result<(), Error> {
     commands::set_scene_options(crate::scene::mitsuba::MitsubaOptions {
         defines: cli.define.clone(),
         lenient: cli.lenient,
-        area_light_points: cli.area_light_points,
+        area_light_points: cli
+            .area_light_points
+            .unwrap_or(crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS),
     });
+    commands::set_area_light_points(cli.area_light_points);
     commands::set_max_memory(cli.max_memory);
     match cli.command {
         Command::Render(a) => render::render(a),

@@ -13,8 +13,7 @@ use crate::scene::ChainType;
 use super::args::{CostArg, FalseColorArg, MergeArgs, RenderArgs, SolverArg, TupleMethod};
 use super::commands::{
     chains_to_depth, check_exposure, check_output, command_line, interrupt_flag, load_scene_sized,
-    max_memory, parse_chains, progress_bar, progress_spinner, scene_options, tuple_finder,
-    with_threads,
+    max_memory, parse_chains, progress_bar, progress_spinner, tuple_finder, with_threads,
 };
 
 /// Checks an image command's outputs (a PNG `-o`, an EXR, at least one)
@@ -106,9 +105,10 @@ pub fn render(a: RenderArgs) -> Result<()> {
     let mut scene = load_scene_sized(&a.scene, a.size)?;
     let a = super::render_flags::with_scene_integrator(a, &scene.render);
     let seed = a.integrator.seed.unwrap_or(0);
+    let area_points = super::commands::area_light_points(a.seconds);
     for light in &mut scene.lights {
         if let crate::scene::Light::Area(l) = light {
-            l.rotate_points(seed);
+            l.redraw_points(area_points, seed);
         }
     }
     super::render_flags::refuse_with_part(&a)?;
@@ -140,7 +140,7 @@ pub fn render(a: RenderArgs) -> Result<()> {
     options.path.hide_emitters = scene.render.hide_emitters;
     let spec = render::spec::RenderSpec {
         seed,
-        ..render::spec::RenderSpec::of(&options, scene_options().area_light_points)
+        ..render::spec::RenderSpec::of(&options, area_points)
     }
     .to_json();
     let until = match &a.stop_at {

@@ -265,7 +265,13 @@ impl AreaLight {
     /// fixed `M`-point quadrature (Cranley and Patterson 1976, "Randomization
     /// of number theoretic methods for multiple integration").
     pub fn rotate_points(&mut self, seed: u64) {
-        let m = (self.points.len() as u32).max(1);
+        self.redraw_points((self.points.len() as u32).max(1), seed);
+    }
+
+    /// [`AreaLight::rotate_points`] with `m` points (at least one) instead
+    /// of the count it has.
+    pub fn redraw_points(&mut self, m: u32, seed: u64) {
+        let m = m.max(1);
         let shift = point_rotation(seed);
         self.points = match self.sphere {
             Some((c, r)) => ball_lights(c, r, self.radiance, m, shift),

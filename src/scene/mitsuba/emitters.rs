@@ -288,7 +288,7 @@ pub fn area_light(
     cx.warn(
         el,
         format!(
-            "area light '{name}' (radiance {:?}, area {area:.6}, flux pi L A): sampled exactly for the direct light and by the light tracer, stood for by {m} {points} for its caustics (--area-light-points); seen by camera paths, but it casts no shadow",
+            "area light '{name}' (radiance {:?}, area {area:.6}, flux pi L A): sampled exactly for the direct light and by the light tracer, stood for by {m} {points} for its caustics (--area-light-points; without it a render under --seconds takes 4 per second, 16 to 64); seen by camera paths, but it casts no shadow",
             radiance.0
         ),
     );
