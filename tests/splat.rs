@@ -283,7 +283,9 @@ fn a_splat_stopped_early_is_complete() {
 /// whole, across the ring's own silhouette: none of their light may land
 /// on a pixel where the camera sees no diffuse surface (tested at the
 /// 9 x 9 points `(i + a/8, j + b/8)` of each pixel), while the caustic's
-/// total stays the light tracer's.
+/// total stays the light tracer's: the beams across the image's border are
+/// sampled by seeded photons, so over eight seeds the mean bias is within
+/// three of its standard errors (and 2%) of zero.
 #[test]
 fn wide_beams_put_no_light_where_the_receiver_is_hidden() {
     use pathcuts::scene::Material;
@@ -324,13 +326,26 @@ fn wide_beams_put_no_light_where_the_receiver_is_hidden() {
         "{leaked} of {total} on hidden pixels"
     );
     let (r, _, max) = light_traced(&world, &c, 1 << 21);
-    let m = compare(&early, &r, 0.01 * max).unwrap();
+    let biases: Vec<f64> = (0..8)
+        .map(|seed| {
+            let mut w = World::new(&s);
+            w.seed = seed;
+            let (e, _) = render::render(&w, &o, &|_| {});
+            compare(&e, &r, 0.01 * max).unwrap().bias
+        })
+        .collect();
+    let n = biases.len() as f64;
+    let mean = biases.iter().sum::<f64>() / n;
+    let se = (biases.iter().map(|b| (b - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
     eprintln!(
-        "early ring: relmse {:.3e}, bias {:+.3}%",
-        m.relmse,
-        100.0 * m.bias
+        "early ring: mean bias {:+.3}% (standard error {:.3}%) over seeds: {biases:?}",
+        100.0 * mean,
+        100.0 * se
     );
-    assert!(m.bias.abs() < 0.02, "early bias {}", m.bias);
+    assert!(
+        mean.abs() < 0.02 + 3.0 * se,
+        "early bias {mean} (standard error {se})"
+    );
 }
 
 /// Coincident faces: the ring's gold surface twice, as a second mesh on
@@ -650,5 +665,62 @@ fn a_handed_on_splat_predicts_its_completions_noise() {
     assert!(
         predicted > 0.5 * measured && predicted < 2.0 * measured,
         "predicted {predicted:.3e}, measured {measured:.3e}"
+    );
+}
+
+/// Stopped at once, the water's beams are still wide where its caustic
+/// runs off the image. Spread whole, a beam across the image's border
+/// would spread its off-image corner's zero weight over the pixels it
+/// covers (the image's outer three rings of pixels then held 15% less
+/// light than the light tracer's); sampled by seeded photons, their light
+/// is the light tracer's: over eight seeds the mean ratio is within three
+/// of its standard errors (and 2%) of one.
+#[test]
+fn wide_beams_across_the_image_border_keep_their_light() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = pathcuts::scene::generate::field("water", Some(2000), 1).unwrap();
+    pathcuts::scene::generate::write(&g, dir.path()).unwrap();
+    let mut s = pathcuts::scene::load(&dir.path().join(format!("{}.toml", g.name)))
+        .unwrap()
+        .scene;
+    s.camera.set_resolution(48, 48).unwrap();
+    let c = chains("T");
+    let mut o = options(&c, Some(SplatOptions::default()), 0);
+    o.seconds = Some(1e-9);
+    let (w, h) = (s.camera.width, s.camera.height);
+    // The outer three rings of pixels (a beam of the roots is several
+    // pixels wide there).
+    let outer = |f: &Film| -> f64 {
+        let mut sum = 0.0;
+        for j in 0..h {
+            for i in 0..w {
+                if i.min(j).min(w - 1 - i).min(h - 1 - j) < 3 {
+                    sum += f.pixels[(j * w + i) as usize].luminance();
+                }
+            }
+        }
+        sum
+    };
+    let (r, _, _) = light_traced(&World::new(&s), &c, 1 << 22);
+    let reference = outer(&r);
+    assert!(reference > 0.0, "no caustic reaches the image's border");
+    let ratios: Vec<f64> = (0..8)
+        .map(|seed| {
+            let mut world = World::new(&s);
+            world.seed = seed;
+            let (early, st) = render::render(&world, &o, &|_| {});
+            assert_eq!(st.splat.rounds, 0, "the budget was not honoured");
+            outer(&early) / reference
+        })
+        .collect();
+    let n = ratios.len() as f64;
+    let mean = ratios.iter().sum::<f64>() / n;
+    let se = (ratios.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+    eprintln!(
+        "the outer rings over the light tracer's: {mean:.4} (standard error {se:.4}): {ratios:?}"
+    );
+    assert!(
+        (mean - 1.0).abs() < 0.02 + 3.0 * se,
+        "the outer rings: {mean} (standard error {se})"
     );
 }

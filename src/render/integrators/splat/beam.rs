@@ -257,6 +257,9 @@ impl Tracer<'_, '_> {
 const PART_EDGE: Float = 0.125;
 
 /// What the corners of a beam say about one chain.
+// (A value of the moment, matched at once: boxing `Seen` would allocate
+// per beam.)
+#[allow(clippy::large_enum_variant)]
 pub(super) enum Beam {
     /// All three land on one smooth piece in front of the camera, and it
     /// sees at least one.
@@ -271,8 +274,12 @@ pub(super) enum Beam {
 pub(super) struct Seen {
     /// The corners' raster positions.
     pub raster: [(Float, Float); 3],
-    /// Their weights, occlusion aside (zero on the back side).
+    /// Their weights, occlusion aside (zero on the back side and off the
+    /// image).
     pub weight: [Rgb; 3],
+    /// Whether each has a weight: on the image (within the tracer's
+    /// margin), in front of the camera and facing it.
+    pub weighted: [bool; 3],
     /// Whether the camera sees each.
     pub seen: [bool; 3],
     /// Where they landed.
@@ -327,6 +334,7 @@ pub(super) fn beam(c: &Corners, chain: u32) -> Beam {
                 Beam::Seen(Seen {
                     raster: [ra, rb, rd],
                     weight: l.map(|x| x.weight.unwrap_or(Rgb::ZERO)),
+                    weighted: l.map(|x| x.weight.is_some()),
                     seen: l.map(|x| x.seen),
                     points: l.map(|x| x.point),
                     patch: a.patch,

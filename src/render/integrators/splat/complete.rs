@@ -310,6 +310,15 @@ impl Ctx<'_, '_> {
         let shallow = o.depth < self.options.min_depth;
         for &chain in &o.chains {
             let class = match beam(&o.c, chain) {
+                // A wide beam with a corner of no weight (off the image, the
+                // beam across its border) would spread that corner's zero
+                // over the pixels it covers.
+                Beam::Seen(b)
+                    if b.width() > b.final_edge(self.options.max_edge)
+                        && !b.weighted.iter().all(|&w| w) =>
+                {
+                    Class::Sampled(self.stake(flux, &o.c, chain))
+                }
                 Beam::Seen(b) if shallow && b.width() > b.final_edge(self.options.max_edge) => {
                     Class::Wide(b, self.stake(flux, &o.c, chain))
                 }
@@ -331,7 +340,10 @@ impl Ctx<'_, '_> {
     /// assumes the light between its corners lands as at them, a bias
     /// where it does not (2.5x on the plates' roots). Deeper ones are
     /// spread whole (sampled, the ring's error at 4 s doubled), and so is
-    /// every beam where one photon is all there is.
+    /// every beam where one photon is all there is, unless a corner has no
+    /// weight: a wide beam across the image's border is sampled (spread
+    /// whole, the off-image corner's zero took 15% to 50% of the light of
+    /// the field water's outer pixels at 4 s).
     pub(super) fn complete(&self, o: &Open, share: Option<Share>, u: &mut Unit) {
         let light = self.light(o.root);
         let Sorted {
