@@ -285,7 +285,7 @@ fn a_splat_stopped_early_is_complete() {
 /// 9 x 9 points `(i + a/8, j + b/8)` of each pixel), while the caustic's
 /// total stays the light tracer's: the beams across the image's border are
 /// sampled by seeded photons, so over eight seeds the mean bias is within
-/// three of its standard errors (and 2%) of zero.
+/// 2% and three of its standard errors (at most 1% each) of zero.
 #[test]
 fn wide_beams_put_no_light_where_the_receiver_is_hidden() {
     use pathcuts::scene::Material;
@@ -343,7 +343,7 @@ fn wide_beams_put_no_light_where_the_receiver_is_hidden() {
         100.0 * se
     );
     assert!(
-        mean.abs() < 0.02 + 3.0 * se,
+        mean.abs() < 0.02 + 3.0 * se.min(0.01),
         "early bias {mean} (standard error {se})"
     );
 }
@@ -673,8 +673,8 @@ fn a_handed_on_splat_predicts_its_completions_noise() {
 /// would spread its off-image corner's zero weight over the pixels it
 /// covers (the image's outer three rings of pixels then held 15% less
 /// light than the light tracer's); sampled by seeded photons, their light
-/// is the light tracer's: over eight seeds the mean ratio is within three
-/// of its standard errors (and 2%) of one.
+/// is the light tracer's: over eight seeds the mean ratio is within 2% and
+/// three of its standard errors (at most 1% each) of one.
 #[test]
 fn wide_beams_across_the_image_border_keep_their_light() {
     let dir = tempfile::tempdir().unwrap();
@@ -720,7 +720,7 @@ fn wide_beams_across_the_image_border_keep_their_light() {
         "the outer rings over the light tracer's: {mean:.4} (standard error {se:.4}): {ratios:?}"
     );
     assert!(
-        (mean - 1.0).abs() < 0.02 + 3.0 * se,
+        (mean - 1.0).abs() < 0.02 + 3.0 * se.min(0.01),
         "the outer rings: {mean} (standard error {se})"
     );
 }

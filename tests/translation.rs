@@ -1,4 +1,5 @@
-//! The image does not depend on where the scene sits. A ray leaving a
+//! The light tracer's image (every light path, the project's unbiased
+//! check) does not depend on where the scene sits. A ray leaving a
 //! surface starts off it by a distance that scales with the scene's size,
 //! not with the point's distance from the origin, so that the light
 //! passing a few hundredths past an occluder's edge is the same wherever
@@ -52,10 +53,10 @@ fn the_image_does_not_depend_on_where_the_scene_sits() {
     let here = traced(&scene, 1);
     let there = traced(&moved(&scene, Vec3::new(20.0, 0.0, -20.0)), 1);
     let noise = compare(&here, &traced(&scene, 2), 0.01).unwrap().relmse;
-    let moved = compare(&there, &here, 0.01).unwrap().relmse;
+    let drift = compare(&there, &here, 0.01).unwrap().relmse;
     assert!(noise > 0.0, "two seeds gave the same image");
     assert!(
-        moved < 0.01 * noise,
-        "moved: relMSE {moved:e}, noise {noise:e}"
+        drift < 0.01 * noise,
+        "moved: relMSE {drift:e}, noise {noise:e}"
     );
 }

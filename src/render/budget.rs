@@ -61,7 +61,8 @@ pub const MIN_SHARE: Float = 0.02;
 /// at 4 s, 16 points had the least relMSE on the slab, ball and ring
 /// against 4, 8 and 64 (net of the reference's noise 3.6e-4 against
 /// 5.2e-4 at 64, 1.5e-5 against 3.2e-4, 7.2e-5 against 2.2e-4), the water
-/// 4 (2.6e-3 against 3.2e-3 at 16 and 6.3e-3 at 64); at 16 s, 16, 32 and
+/// 4 (relMSE 2.6e-3 against 3.2e-3 at 16 and 6.3e-3 at 64, before the
+/// completion sampled the beams across the image's border); at 16 s, 16, 32 and
 /// 64 were within the references' noise of each other on the slab, ball
 /// and ring. (Disclosure: that 16 s takes 64 points, not 16, was decided
 /// on the report set's 10k slab twin, where 16 points at 16 s had 1.9x

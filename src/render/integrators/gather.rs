@@ -42,7 +42,8 @@ type TileResult = (
 /// Without a budget every point (the one pass of the converged render).
 /// Chosen for cost on a report scene (disclosed in BENCHMARKS.md), the
 /// area-lit twin of the field's 10k-triangle slab (a 0.3 x 0.3 emitter, 128
-/// x 128, `--seconds 4`, one pass each): all 64 points solved 20M
+/// x 128, `--seconds 4` with `--area-light-points 64`, before a budget
+/// took fewer points, one pass each): all 64 points solved 20M
 /// tuples behind the camera's bounces (the process 203 s); 16, 5.0M (69
 /// s); 4, 1.2M (25 s); 1, 0.31M (21 s). Against the 64 points' image, one
 /// point's relMSE was 2e-2 to 9e-2 (single points' caustics peak at their

@@ -311,8 +311,8 @@ impl Ctx<'_, '_> {
         for &chain in &o.chains {
             let class = match beam(&o.c, chain) {
                 // A wide beam with a corner of no weight (off the image, the
-                // beam across its border) would spread that corner's zero
-                // over the pixels it covers.
+                // beam across its border, or facing away from the camera)
+                // would spread that corner's zero over the pixels it covers.
                 Beam::Seen(b)
                     if b.width() > b.final_edge(self.options.max_edge)
                         && !b.weighted.iter().all(|&w| w) =>
@@ -341,9 +341,10 @@ impl Ctx<'_, '_> {
     /// where it does not (2.5x on the plates' roots). Deeper ones are
     /// spread whole (sampled, the ring's error at 4 s doubled), and so is
     /// every beam where one photon is all there is, unless a corner has no
-    /// weight: a wide beam across the image's border is sampled (spread
-    /// whole, the off-image corner's zero took 15% to 50% of the light of
-    /// the field water's outer pixels at 4 s).
+    /// weight (off the image or facing away): such a wide beam, across the
+    /// image's border, is sampled (spread whole, the off-image corner's
+    /// zero took 15% to 50% of the light of the field water's outer pixels
+    /// at 4 s).
     pub(super) fn complete(&self, o: &Open, share: Option<Share>, u: &mut Unit) {
         let light = self.light(o.root);
         let Sorted {
@@ -462,7 +463,8 @@ enum Class {
     /// A seen beam still wider than final above the least depth, and its
     /// stake: sampled where the completion has time to spare.
     Wide(beam::Seen, Float),
-    /// Dark or mixed: sampled, with its stake.
+    /// Dark or mixed, or wide with a corner of no weight: sampled, with
+    /// its stake.
     Sampled(Float),
 }
 
