@@ -2,19 +2,9 @@
 //! budget (`render::budget::area_light_points`): the command line's
 //! render takes them, and its spec records them.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn pathcuts(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pathcuts"))
-        .args(args)
-        .output()
-        .expect("run pathcuts")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// An area light is stood for by the budget's points under `--seconds`
 /// (16), by 64 without one, and by `--area-light-points` where it is
@@ -42,8 +32,7 @@ fn a_budget_takes_fewer_area_light_points() {
             &exr,
         ];
         args.extend(extra);
-        let o = pathcuts(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
+        common::pathcuts_ok(&args);
         let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
         s["spec"]["area_light_points"].as_u64().unwrap()
     };

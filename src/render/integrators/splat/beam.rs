@@ -303,6 +303,14 @@ impl Seen {
         max_edge * if self.part() { PART_EDGE } else { 1.0 }
     }
 
+    /// True when the beam is wider than final and a corner has no weight
+    /// (off the image, the beam across its border, or facing away from
+    /// the camera): spread whole, that corner's zero would dim every pixel
+    /// it covers, so its light goes to photons instead.
+    pub fn wide_with_unweighted_corner(&self, max_edge: Float) -> bool {
+        self.width() > self.final_edge(max_edge) && !self.weighted.iter().all(|&w| w)
+    }
+
     /// Where the beam landed, for [`super::mask`] to tell, pixel by pixel,
     /// where the camera sees it.
     pub fn receiver(&self) -> Receiver {

@@ -310,13 +310,7 @@ impl Ctx<'_, '_> {
         let shallow = o.depth < self.options.min_depth;
         for &chain in &o.chains {
             let class = match beam(&o.c, chain) {
-                // A wide beam with a corner of no weight (off the image, the
-                // beam across its border, or facing away from the camera)
-                // would spread that corner's zero over the pixels it covers.
-                Beam::Seen(b)
-                    if b.width() > b.final_edge(self.options.max_edge)
-                        && !b.weighted.iter().all(|&w| w) =>
-                {
+                Beam::Seen(b) if b.wide_with_unweighted_corner(self.options.max_edge) => {
                     Class::Sampled(self.stake(flux, &o.c, chain))
                 }
                 Beam::Seen(b) if shallow && b.width() > b.final_edge(self.options.max_edge) => {

@@ -646,6 +646,10 @@ impl Ctx<'_, '_> {
                         // (bench/history/BENCHMARKS-2026-12-24.md,
                         // "The unbudgeted splat").
                         error += self.stake(flux, &c, chain);
+                    } else if b.wide_with_unweighted_corner(o.max_edge) {
+                        // (At the greatest depth: as the completion does.)
+                        finish.push(chain);
+                        finish_stake += self.stake(flux, &c, chain);
                     } else {
                         self.splat_beam(light, &p, &b, u);
                     }
