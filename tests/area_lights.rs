@@ -301,8 +301,9 @@ fn an_area_lights_caustic_matches_the_light_tracer() {
     }
     // The splat with 1 and 4 points against the same reference (the tracer
     // samples the panel exactly, whatever the points): the error falls to
-    // the reference's noise at 16 (the default, above). 64 points gave
-    // 1.65e-3 against 16's 1.56e-3, noise 1.52e-3.
+    // the reference's noise at 16 (the default, above, with the splat's 8
+    // cells, [`SplatOptions::cells`]; at 4 it takes 2 cells, one per
+    // triangle, and at 1 the point).
     let noise_error = rs.noise_error.unwrap();
     let mut errors = Vec::new();
     for m in [1, 4] {
@@ -321,6 +322,41 @@ fn an_area_lights_caustic_matches_the_light_tracer() {
     }
     errors.push(sixteen);
     assert!(errors[2] < errors[1] && errors[1] < errors[0], "{errors:?}");
+    // At one count, 8, the splat's cells (each beam spread over the image
+    // of the panel's eighth it stands for; the default above) and its
+    // points (8 sharp cardioids side by side): both at the light tracer's
+    // noise. (On this coarse ring, 40 segments whose triangles reach from
+    // the floor to the rim, one kernel per root triangle, measured at its
+    // centroid, is a coarse account of a shift that grows from nothing at
+    // the floor: the cells read 5.9e-4 against the points' 3.9e-4, noise
+    // 2.6e-4; BENCHMARKS.md has them on the field's finer meshes.)
+    let (s8, _d) = ring_with_area_light_of(8);
+    let world8 = World::new(&s8);
+    let eight = |cells: u32| {
+        let o = RenderOptions {
+            splat: Some(SplatOptions {
+                cells,
+                ..SplatOptions::default()
+            }),
+            ..splat.clone()
+        };
+        let (det, _) = render::render(&world8, &o, &|_| {});
+        compare(&det, &r, 0.01 * max).unwrap()
+    };
+    for (name, cells) in [("8 cells", 8), ("8 points", 0)] {
+        let m = eight(cells);
+        eprintln!(
+            "{name}: relmse {:.3e}, bias {:+.3}%",
+            m.relmse,
+            100.0 * m.bias
+        );
+        assert!(
+            m.relmse <= 2.0 * noise + 1e-4,
+            "{name}: {} vs noise {noise}",
+            m.relmse
+        );
+        assert!(m.bias.abs() < 0.005, "{name}: bias {}", m.bias);
+    }
     // One point under 16 rotations ([`AreaLight::rotate_points`]): each
     // render is an unbiased estimate of the panel's caustic, so their mean
     // falls below the fixed 4-point set's error (it is a 16-point random

@@ -117,6 +117,17 @@ pub(super) fn area_light_points(seconds: Option<f64>) -> u32 {
         .unwrap_or_else(|| render::budget::area_light_points(seconds))
 }
 
+/// The cells a flat area emitter is cut into for the splat in a render of
+/// `seconds`: the command line's points where it gives them, else
+/// [`render::budget::splat_cells`].
+pub(super) fn splat_cells(seconds: Option<f64>) -> u32 {
+    AREA_LIGHT_POINTS
+        .get()
+        .copied()
+        .flatten()
+        .unwrap_or_else(|| render::budget::splat_cells(seconds))
+}
+
 /// Fails unless `path`'s folder exists and its extension is `ext`, so that
 /// bad output paths are found before any work is done.
 pub(super) fn check_output(path: &Path, ext: &str) -> Result<()> {

@@ -371,6 +371,7 @@ fn render_options(
                 max_depth: a.integrator.splat_depth.unwrap_or(d.max_depth),
                 tolerance: a.integrator.splat_tolerance.unwrap_or(d.tolerance),
                 tail_share: a.integrator.splat_tail_share.unwrap_or(d.tail_share),
+                cells: super::commands::splat_cells(a.seconds),
                 ..d
             }
         }),

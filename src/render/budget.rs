@@ -73,6 +73,47 @@ pub const AREA_POINTS_PER_SECOND: Float = 4.0;
 /// of a 4 s budget: fewer gained only on the tuning water).
 pub const MIN_AREA_POINTS: u32 = 16;
 
+/// The cells a flat area emitter is cut into for the splat's beams
+/// without a budget ([`crate::render::splat::SplatOptions::cells`]).
+/// Tuned on the field's tuning set (the area-lit twins of slab 5k, ball
+/// 2k, water 8k and ring 1k, 128 x 128, against Mitsuba's references;
+/// 2026-12-25): converged, 8 cells left net relMSEs of 0.31, 0.38, 0.54
+/// and 0.47 of the references' noise in 7.9, 7.0, 10.3 and 17.7 s; 18
+/// cells (16 asked) 0.12, 0.33, 0.40 and 0.41 in 14.0, 11.9, 19.6 and
+/// 15.5 s; 72 (64 asked) no better than 18 in 22.9 to 26.2 s.
+pub const SPLAT_CELLS: u32 = 8;
+
+/// The shortest budget whose splat cuts flat area emitters into cells;
+/// a shorter one splats their points, each sharp. Tuned with
+/// [`SPLAT_CELLS`] on the same twins (one run each unless said): at 4 s
+/// the cells' relMSE was 1.2x to 1.3x the points' on the slab (three runs
+/// each) and 1.7x to 2.2x on the water (three runs each), the ball and
+/// ring alike; at 8 s 0.85x to 0.92x on the slab and 1.6x to 1.8x on the
+/// water (two runs each); at 16 s (18 cells against 64 points) 0.83x and
+/// 0.87x (slab), 1.0x (ball), 0.61x and 0.65x (water), 0.90x (ring).
+/// Under a short
+/// budget the splat's time is short of the refinement's, and the kernels'
+/// traces and copies take from it more than the blur gives.
+pub const CELLS_FROM_SECONDS: Float = 16.0;
+
+/// The splat's cells per second of a budget of at least
+/// [`CELLS_FROM_SECONDS`].
+pub const CELLS_PER_SECOND: Float = 1.0;
+
+/// The cells a flat area emitter is cut into for the splat in a render
+/// of `seconds` (`None`: without a budget, [`SPLAT_CELLS`]; 0: none):
+/// none under [`CELLS_FROM_SECONDS`], else [`CELLS_PER_SECOND`] per
+/// second up to the points without a budget, so that the cells shrink,
+/// and their linearization's error with them, as the budget grows.
+pub fn splat_cells(seconds: Option<Float>) -> u32 {
+    let most = crate::scene::mitsuba::DEFAULT_AREA_LIGHT_POINTS;
+    match seconds {
+        None => SPLAT_CELLS,
+        Some(t) if t < CELLS_FROM_SECONDS => 0,
+        Some(t) => ((CELLS_PER_SECOND * t).ceil().min(most as Float) as u32).clamp(1, most),
+    }
+}
+
 /// The points standing for an area light in a render of `seconds` (`None`:
 /// without a budget): [`AREA_POINTS_PER_SECOND`] per second, at least
 /// [`MIN_AREA_POINTS`], and at most the count without a budget
@@ -140,6 +181,18 @@ fn finite(x: Float) -> Float {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The splat's cells: 8 without a budget, none under 16 s, then one
+    /// per second up to 64.
+    #[test]
+    fn the_splat_cuts_area_lights_into_cells_without_a_short_budget() {
+        assert_eq!(splat_cells(None), SPLAT_CELLS);
+        assert_eq!(splat_cells(Some(4.0)), 0);
+        assert_eq!(splat_cells(Some(15.9)), 0);
+        assert_eq!(splat_cells(Some(16.0)), 16);
+        assert_eq!(splat_cells(Some(40.0)), 40);
+        assert_eq!(splat_cells(Some(1e6)), 64);
+    }
 
     /// An area light's points: four per second of a budget, at least 16,
     /// never past the count without a budget, which a render without one

@@ -196,6 +196,9 @@ pub struct AreaLight {
     pub sphere: Option<(Vec3, Float)>,
     /// The triangles' cumulative areas, for picking one by area.
     cumulative: Vec<Float>,
+    /// The toroidal shift the points were drawn under ([`point_rotation`];
+    /// zero: the unrotated set).
+    rotation: [Float; 3],
 }
 
 impl AreaLight {
@@ -223,6 +226,7 @@ impl AreaLight {
             points,
             sphere,
             cumulative,
+            rotation: [0.0; 3],
         }
     }
 
@@ -273,10 +277,18 @@ impl AreaLight {
     pub fn redraw_points(&mut self, m: u32, seed: u64) {
         let m = m.max(1);
         let shift = point_rotation(seed);
+        self.rotation = shift;
         self.points = match self.sphere {
             Some((c, r)) => ball_lights(c, r, self.radiance, m, shift),
             None => lobe_points(&self.triangles, self.radiance, m, shift),
         };
+    }
+
+    /// The toroidal shift its points were drawn under
+    /// ([`AreaLight::redraw_points`]; zero: the unrotated set), which the
+    /// splat's cells take too.
+    pub fn rotation(&self) -> [Float; 3] {
+        self.rotation
     }
 
     /// The emitting area.

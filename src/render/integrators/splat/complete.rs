@@ -26,6 +26,7 @@
 use rayon::prelude::*;
 
 use crate::math::{Float, Pcg32, Vec3};
+use crate::scene::PointLight;
 
 use super::beam::{self, Beam, beam};
 use super::refine::{absorb, free_aside};
@@ -290,7 +291,7 @@ impl Ctx<'_, '_> {
     fn sort(&self, o: &Open) -> Sorted {
         let mut s = Sorted::default();
         self.classify(o, |chain, class| match class {
-            Class::Spread(b) => s.beams.push(b),
+            Class::Spread(b) => s.beams.push((chain, b)),
             Class::Wide(b, v) => {
                 s.wide_stake += v;
                 s.wide.push((chain, b));
@@ -348,16 +349,17 @@ impl Ctx<'_, '_> {
             wide,
             wide_stake,
         } = self.sort(o);
-        for b in &beams {
-            self.splat_beam(light, &o.p, b, u);
+        let kernel = |chain: u32| o.blur.as_ref().and_then(|k| k.kernel(chain));
+        for (chain, b) in &beams {
+            self.splat_beam(light, &o.p, b, kernel(*chain), u);
         }
         if share.is_some_and(|s| s.wide) && !wide.is_empty() {
             rest.extend(wide.iter().map(|(c, _)| *c));
             rest.sort_unstable();
             stake += wide_stake;
         } else {
-            for (_, b) in &wide {
-                self.splat_beam(light, &o.p, b, u);
+            for (chain, b) in &wide {
+                self.splat_beam(light, &o.p, b, kernel(*chain), u);
             }
         }
         if rest.is_empty() {
@@ -427,10 +429,21 @@ impl Ctx<'_, '_> {
         }
         let normal = e / (2.0 * area);
         let area = area / expected;
+        let cell = self.cell(root);
         for _ in 0..n {
             let (a, b) = (rng.uniform().sqrt(), rng.uniform());
             let x = p[0] * (1.0 - a) + p[1] * (a * (1.0 - b)) + p[2] * (a * b);
-            let corner = self.trace(root, x, &mut u.stats);
+            // From a point uniform in the light's cell, where it stands
+            // for one ([`super::blur`]).
+            let from = cell.map(|c| PointLight {
+                position: super::blur::uniform_in(c, [rng.uniform(), rng.uniform()]),
+                ..*light
+            });
+            let light = from.as_ref().unwrap_or(light);
+            let corner = match &from {
+                Some(l) => self.trace_from(l, root, x, &mut u.stats),
+                None => self.trace(root, x, &mut u.stats),
+            };
             u.stats.points += 1;
             let d = x - light.position;
             let d2 = d.norm_squared();
@@ -466,7 +479,7 @@ enum Class {
 #[derive(Default)]
 struct Sorted {
     /// Seen beams, final or below the least depth's: spread.
-    beams: Vec<beam::Seen>,
+    beams: Vec<(u32, beam::Seen)>,
     /// Chains to sample, and their stake.
     rest: Vec<u32>,
     stake: Float,

@@ -64,6 +64,7 @@
 //! order: the image does not depend on threads.
 
 mod beam;
+mod blur;
 mod census;
 mod complete;
 mod coverage;
@@ -139,6 +140,11 @@ pub struct SplatOptions {
     /// Under a budget, the share of it the tail traces for (see
     /// [`TAIL_SHARE`]).
     pub tail_share: Float,
+    /// About how many cells a flat area emitter is cut into, whose beams
+    /// are spread over each cell's image ([`blur`]); 0: none, each of its
+    /// points sharp. An emitter of more triangles than this keeps its
+    /// points.
+    pub cells: u32,
 }
 
 impl Default for SplatOptions {
@@ -150,6 +156,7 @@ impl Default for SplatOptions {
             max_depth: 16,
             tolerance: TOLERANCE,
             tail_share: TAIL_SHARE,
+            cells: crate::render::budget::SPLAT_CELLS,
         }
     }
 }
@@ -373,6 +380,8 @@ struct Open {
     chains: Vec<u32>,
     /// The flux at stake (infinite: must split, below `min_depth`).
     error: Float,
+    /// The root's kernels, where its light stands for a cell ([`blur`]).
+    blur: Option<Arc<blur::Blur>>,
 }
 
 /// What [`Ctx::make`] does with a sub-triangle that stays open.
@@ -460,6 +469,7 @@ pub fn splat_scheduled(
         let patches = beam::smooth_patches(&scene.triangles, &adjacency);
         // (In this order: the images are recorded bit for bit.)
         let roulette = options.tolerance * split.mass / (cam.width as Float * cam.height as Float);
+        let (lights, cells) = blur::lights(world, options.cells);
         let ctx = Ctx {
             world,
             tracer: Tracer {
@@ -472,7 +482,9 @@ pub fn splat_scheduled(
             options,
             weights: &split.weights,
             mask: Mask::build(world, &patches),
-            roots: roots(world),
+            roots: roots(world, &lights),
+            lights,
+            cells,
             part,
             stop: schedule.stop.as_deref(),
             until: schedule.until,
@@ -495,9 +507,9 @@ pub fn splat_scheduled(
 
 /// The root triangles: every specular triangle, per light (a lobe's roots
 /// behind it, and a spot's outside its cone, carry nothing).
-fn roots(world: &World) -> Vec<(usize, u32)> {
+fn roots(world: &World, lights: &[PointLight]) -> Vec<(usize, u32)> {
     let scene = world.scene;
-    (0..world.lights.len())
+    (0..lights.len())
         .flat_map(|li| {
             scene
                 .triangles
@@ -505,12 +517,20 @@ fn roots(world: &World) -> Vec<(usize, u32)> {
                 .enumerate()
                 .filter(move |(_, t)| {
                     scene.materials[t.material as usize].is_specular()
-                        && (world.lights[li].normal.is_none() && world.lights[li].spot.is_none()
-                            || !world.lights[li].beam_flux(&t.p).is_black())
+                        && (lights[li].normal.is_none() && lights[li].spot.is_none()
+                            || !lights[li].beam_flux(&t.p).is_black())
                 })
                 .map(move |(ti, _)| (li, ti as u32))
         })
         .collect()
+}
+
+/// The widest a seen beam's image may be to be splatted: its own final
+/// width ([`beam::Seen::final_edge`]), or under a kernel [`blur::FINAL_SHARE`]
+/// of the kernel's widest edge where that is more.
+fn final_width(b: &beam::Seen, kernel: Option<&[(Float, Float); 3]>, max_edge: Float) -> Float {
+    let own = b.final_edge(max_edge);
+    kernel.map_or(own, |k| own.max(blur::FINAL_SHARE * blur::extent(k)))
 }
 
 /// What every unit of the refinement shares.
@@ -522,6 +542,11 @@ struct Ctx<'a, 'w> {
     weights: &'a [Float],
     /// What the camera sees in each pixel.
     mask: Mask,
+    /// The points the splat traces from ([`blur::lights`]): the scene's,
+    /// flat area emitters' as cells.
+    lights: Vec<PointLight>,
+    /// Per point, the cell of its emitter it stands for (`None`: a point).
+    cells: Vec<Option<[Vec3; 3]>>,
     roots: Vec<(usize, u32)>,
     /// The share of the roots to splat (by their index in `roots`).
     part: Part,
@@ -549,7 +574,12 @@ struct Ctx<'a, 'w> {
 
 impl Ctx<'_, '_> {
     fn light(&self, root: u32) -> &PointLight {
-        &self.world.lights[self.roots[root as usize].0]
+        &self.lights[self.roots[root as usize].0]
+    }
+
+    /// The cell the light of `root` stands for, if it stands for one.
+    fn cell(&self, root: u32) -> Option<&[Vec3; 3]> {
+        self.cells[self.roots[root as usize].0].as_ref()
     }
 
     fn centroid(&self, root: u32) -> Vec3 {
@@ -589,6 +619,15 @@ impl Ctx<'_, '_> {
         c
     }
 
+    /// [`Self::trace`] from `light` instead of the root's own.
+    fn trace_from(&self, light: &PointLight, root: u32, x: Vec3, stats: &mut SplatStats) -> Corner {
+        stats.corners += 1;
+        let tri = self.roots[root as usize].1;
+        let c = self.tracer.trace(light, tri, self.centroid(root), x);
+        stats.segments += u64::from(c.rays);
+        c
+    }
+
     /// The flux at stake of `chain` on the sub-triangle `p` with corners `c`.
     fn stake(&self, flux: Float, c: &Corners, chain: u32) -> Float {
         let w = c
@@ -611,6 +650,7 @@ impl Ctx<'_, '_> {
         p: [Vec3; 3],
         c: Corners,
         chains: &[u32],
+        blur: &Option<Arc<blur::Blur>>,
         policy: Policy,
         u: &mut Unit,
     ) {
@@ -636,7 +676,8 @@ impl Ctx<'_, '_> {
             }
             match beam(&c, chain) {
                 Beam::Seen(b) => {
-                    if b.width() > b.final_edge(o.max_edge) && deeper {
+                    let kernel = blur.as_ref().and_then(|k| k.kernel(chain));
+                    if b.width() > final_width(&b, kernel, o.max_edge) && deeper {
                         keep.push(chain);
                         // By its stake alone, with or without a budget: a
                         // tenth of the floor for wide beams (split further
@@ -651,7 +692,7 @@ impl Ctx<'_, '_> {
                         finish.push(chain);
                         finish_stake += self.stake(flux, &c, chain);
                     } else {
-                        self.splat_beam(light, &p, &b, u);
+                        self.splat_beam(light, &p, &b, kernel, u);
                     }
                 }
                 Beam::Dark if deeper && (self.seen_wide(&p) || self.landing_wide(&c, chain)) => {
@@ -695,6 +736,7 @@ impl Ctx<'_, '_> {
             c,
             chains: keep,
             error,
+            blur: blur.clone(),
         };
         match policy {
             Policy::Local(floor) if error >= floor && !self.stopped() => {
@@ -717,7 +759,7 @@ impl Ctx<'_, '_> {
         let [m01, m12, m20] = m.map(|x| Arc::new(self.trace(o.root, x, &mut u.stats)));
         let d = o.depth + 1;
         let k = 4 * o.key;
-        let (r, ch) = (o.root, &o.chains);
+        let (r, ch, bl) = (o.root, &o.chains, &o.blur);
         let q = policy;
         self.make(
             r,
@@ -726,6 +768,7 @@ impl Ctx<'_, '_> {
             [p[0], m[0], m[2]],
             [c0, m01.clone(), m20.clone()],
             ch,
+            bl,
             q,
             u,
         );
@@ -736,6 +779,7 @@ impl Ctx<'_, '_> {
             [m[0], p[1], m[1]],
             [m01.clone(), c1, m12.clone()],
             ch,
+            bl,
             q,
             u,
         );
@@ -746,10 +790,11 @@ impl Ctx<'_, '_> {
             [m[2], m[1], p[2]],
             [m20.clone(), m12.clone(), c2],
             ch,
+            bl,
             q,
             u,
         );
-        self.make(r, k + 4, d, m, [m01, m12, m20], ch, q, u);
+        self.make(r, k + 4, d, m, [m01, m12, m20], ch, bl, q, u);
     }
 
     /// Spreads a seen beam over the pixels its landing triangle covers.
@@ -759,11 +804,21 @@ impl Ctx<'_, '_> {
     /// open sub-triangle completed whole) may hide an occluder's silhouette
     /// between its corners: the mean of their weights occlusion aside is
     /// spread where [`Mask::seen`] finds its receiver.
-    fn splat_beam(&self, light: &PointLight, p: &[Vec3; 3], b: &beam::Seen, u: &mut Unit) {
+    fn splat_beam(
+        &self,
+        light: &PointLight,
+        p: &[Vec3; 3],
+        b: &beam::Seen,
+        kernel: Option<&[(Float, Float); 3]>,
+        u: &mut Unit,
+    ) {
         u.stats.beams += 1;
         u.stats.partial += u64::from(b.part());
         // Only a wide beam needs its receiver (a cross product, a norm).
-        let receiver = (b.width() > b.final_edge(self.options.max_edge)).then(|| b.receiver());
+        // (Shifted by a kernel, the copies land off the corners' own
+        // visibility: the mask tells too.)
+        let receiver = (kernel.is_some() || b.width() > b.final_edge(self.options.max_edge))
+            .then(|| b.receiver());
         let wide = receiver.is_some();
         let w = &b.weight;
         let w = if wide {
@@ -776,19 +831,26 @@ impl Ctx<'_, '_> {
             return;
         }
         let cam = &self.world.scene.camera;
-        let tri = b.raster;
-        coverage(tri, cam.width, cam.height, &mut |i, f| {
-            let f = match &receiver {
-                Some(r) => {
-                    u.stats.masked += 1;
-                    self.mask.seen(cam, i, f, &tri, r)
+        let offsets = match kernel {
+            Some(k) => blur::offsets(k, b.width(), self.options.max_edge),
+            None => vec![(0.0, 0.0)],
+        };
+        let value = value * (1.0 / offsets.len() as Float);
+        for (dx, dy) in offsets {
+            let tri = b.raster.map(|(x, y)| (x + dx, y + dy));
+            coverage(tri, cam.width, cam.height, &mut |i, f| {
+                let f = match &receiver {
+                    Some(r) => {
+                        u.stats.masked += 1;
+                        self.mask.seen(cam, i, f, &tri, r)
+                    }
+                    None => f,
+                };
+                if f > 0.0 {
+                    u.out.push((i, self.textured(b.textured, i, value * f)));
                 }
-                None => f,
-            };
-            if f > 0.0 {
-                u.out.push((i, self.textured(b.textured, i, value * f)));
-            }
-        });
+            });
+        }
     }
 
     /// `v` deposited on pixel `i` from a landing on a textured receiver

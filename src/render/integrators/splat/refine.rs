@@ -317,8 +317,10 @@ impl Ctx<'_, '_> {
                 let mut u = Unit::default();
                 u.stats.roots = 1;
                 let p = self.world.scene.triangles[self.roots[root as usize].1 as usize].p;
-                let c = std::array::from_fn(|k| self.root_corner(shared, root, k, &mut u.stats));
-                self.make(root, 0, 0, p, c, &all, Policy::Queue, &mut u);
+                let c: Corners =
+                    std::array::from_fn(|k| self.root_corner(shared, root, k, &mut u.stats));
+                let blur = self.root_blur(root, &mut u.stats);
+                self.make(root, 0, 0, p, c, &all, &blur, Policy::Queue, &mut u);
                 u
             })
             .collect()
@@ -385,6 +387,7 @@ impl Ctx<'_, '_> {
                         key: o.key ^ stream,
                         c: o.c.clone(),
                         chains: o.chains.clone(),
+                        blur: o.blur.clone(),
                         ..*o
                     };
                     self.complete(&twin, None, &mut u);
