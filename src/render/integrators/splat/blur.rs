@@ -21,8 +21,9 @@
 //! `b_k` the barycentrics of `y'` in the cell and `r(q, x1)` the raster
 //! position of the chain traced from `q` through `x1`: the beam's triangle
 //! is spread as its convolution with the cell's image, the *kernel*,
-//! measured once per root triangle by tracing its first corner from the
-//! cell's three corners ([`Blur::of_root`]). A chain whose traces from the
+//! measured once per root triangle by tracing its centroid from the
+//! cell's point and three corners ([`Blur::of_root`]; four rays' paths
+//! more per root). A chain whose traces from the
 //! corners part from the point's (another receiver, another smooth piece
 //! of the map, off the image) keeps the point's sharp beams. The
 //! completion's photons start uniformly in the cell, without
