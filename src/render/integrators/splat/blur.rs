@@ -45,10 +45,13 @@ use crate::render::world::World;
 pub(super) const FINAL_SHARE: Float = 0.5;
 
 /// The most kernel samples per side: a beam is spread as at most
-/// `MAX_SIDE^2` shifted copies. (Chosen. A disclosure: with an earlier
-/// kernel, measured at a root's first corner, 2 per side read 1.03x and
-/// 1.05x the relMSE of 4 on the report set's area-lit slab and ball.)
-const MAX_SIDE: u32 = 4;
+/// `MAX_SIDE^2` shifted copies. Tuned on the field's tuning set's area-lit
+/// twins (converged; 2026-12-25): against 4 per side, 2 took 0.75x to
+/// 0.88x the time of the ball, water and ring at their relMSE (within
+/// 0.5%), and 0.83x the slab's at 1.05x its relMSE (0.16 of the
+/// reference's noise net, against 0.10); at 16 s the two were within 1%.
+/// (A disclosure: 2 had first been tried on the report set's twins.)
+const MAX_SIDE: u32 = 2;
 
 /// The splat's lights and their cells: per scene light in order, its
 /// points ([`Light::points`]); a flat area emitter of `M` points and no
@@ -272,7 +275,13 @@ mod tests {
     #[test]
     fn offsets_sample_the_kernel_about_its_centroid() {
         let k = [(0.0, 0.0), (6.0, 0.0), (1.0, 5.0)];
-        for (width, count) in [(10.0, 1), (4.0, 4), (2.5, 9), (0.1, 16)] {
+        let most = (MAX_SIDE * MAX_SIDE) as usize;
+        for (width, count) in [
+            (10.0, 1),
+            (4.0, 4.min(most)),
+            (2.5, 9.min(most)),
+            (0.1, most),
+        ] {
             let o = offsets(&k, width, 0.5);
             assert_eq!(o.len(), count);
             let m = o.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
