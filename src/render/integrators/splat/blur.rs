@@ -140,11 +140,36 @@ pub(super) fn uniform_in(cell: &[Vec3; 3], u: [Float; 2]) -> Vec3 {
     cell[0] * (1.0 - b1 - b2) + cell[1] * b1 + cell[2] * b2
 }
 
-/// Per major chain of one root, the kernel: the raster offsets of the
-/// landings traced from the cell's corners through the root's centroid,
-/// from the point's own (`None`: the chain keeps sharp beams).
+/// The image of a cell: the raster offsets of the landings traced from
+/// the cell's corners through a root's centroid, from the point's own
+/// (pixels), and its widest edge.
+pub(super) struct Kernel {
+    corners: [(Float, Float); 3],
+    extent: Float,
+}
+
+impl Kernel {
+    /// The kernel of the offsets `corners`.
+    pub(super) fn new(corners: [(Float, Float); 3]) -> Self {
+        let extent = (0..3)
+            .map(|i| {
+                let (a, b) = (corners[i], corners[(i + 1) % 3]);
+                (a.0 - b.0).hypot(a.1 - b.1)
+            })
+            .fold(0.0, Float::max);
+        Kernel { corners, extent }
+    }
+
+    /// The widest edge, in pixels.
+    pub(super) fn extent(&self) -> Float {
+        self.extent
+    }
+}
+
+/// Per major chain of one root, its [`Kernel`] (`None`: the chain keeps
+/// sharp beams).
 pub(super) struct Blur {
-    kernels: Vec<Option<[(Float, Float); 3]>>,
+    kernels: Vec<Option<Kernel>>,
 }
 
 impl Blur {
@@ -152,7 +177,7 @@ impl Blur {
     /// `c0`, and traced from the cell's three corners, `corners`, for
     /// `chains` major chains; `None` where no chain has one.
     pub(super) fn of_root(c0: &Corner, corners: &[Corner; 3], chains: usize) -> Option<Arc<Blur>> {
-        let kernels: Vec<Option<[(Float, Float); 3]>> = (0..chains as u32)
+        let kernels: Vec<Option<Kernel>> = (0..chains as u32)
             .map(|chain| {
                 let l0 = c0.of(chain)?;
                 let r0 = l0.raster.filter(|_| l0.weight.is_some())?;
@@ -164,7 +189,7 @@ impl Blur {
                     let r = l.raster?;
                     k[i] = (r.0 - r0.0, r.1 - r0.1);
                 }
-                Some(k)
+                Some(Kernel::new(k))
             })
             .collect();
         kernels
@@ -174,7 +199,7 @@ impl Blur {
     }
 
     /// The kernel of `chain`.
-    pub(super) fn kernel(&self, chain: u32) -> Option<&[(Float, Float); 3]> {
+    pub(super) fn kernel(&self, chain: u32) -> Option<&Kernel> {
         self.kernels.get(chain as usize).and_then(Option::as_ref)
     }
 }
@@ -197,47 +222,49 @@ impl Ctx<'_, '_> {
     }
 }
 
-/// The widest edge of a kernel, in pixels.
-pub(super) fn extent(k: &[(Float, Float); 3]) -> Float {
-    (0..3)
-        .map(|i| {
-            let (a, b) = (k[i], k[(i + 1) % 3]);
-            (a.0 - b.0).hypot(a.1 - b.1)
-        })
-        .fold(0.0, Float::max)
-}
+/// The most copies a beam is spread as.
+pub(super) const MAX_COPIES: usize = (MAX_SIDE * MAX_SIDE) as usize;
 
 /// The raster offsets a beam `width` pixels wide is spread at under the
-/// kernel `k`: the centroids of the `n^2` congruent sub-triangles of the
-/// kernel, `n = ceil(extent / max(width, min_width))` up to [`MAX_SIDE`],
-/// each carrying `1 / n^2` of the beam: the midpoint rule over the
-/// barycentrics of a point uniform in the light's cell (their mean is the
-/// kernel's centroid, the mean shift).
+/// kernel `k`, and how many: the centroids of the `n^2` congruent
+/// sub-triangles of the kernel, `n = ceil(extent / max(width,
+/// min_width))` up to [`MAX_SIDE`], each carrying `1 / n^2` of the beam:
+/// the midpoint rule over the barycentrics of a point uniform in the
+/// light's cell (their mean is the kernel's centroid, the mean shift).
+/// Without a kernel, one copy where the beam lies. (A fixed array: this
+/// runs for every beam spread.)
 pub(super) fn offsets(
-    k: &[(Float, Float); 3],
+    k: Option<&Kernel>,
     width: Float,
     min_width: Float,
-) -> Vec<(Float, Float)> {
-    let n = ((extent(k) / width.max(min_width)).ceil() as u32).clamp(1, MAX_SIDE);
+) -> ([(Float, Float); MAX_COPIES], usize) {
+    let mut out = [(0.0, 0.0); MAX_COPIES];
+    let Some(k) = k else {
+        return (out, 1);
+    };
+    let n = ((k.extent / width.max(min_width)).ceil() as u32).clamp(1, MAX_SIDE);
     let f = Float::from(n);
+    let c = &k.corners;
     let at = |a: Float, b: Float| {
-        let c = 1.0 - a - b;
+        let w = 1.0 - a - b;
         (
-            c * k[0].0 + a * k[1].0 + b * k[2].0,
-            c * k[0].1 + a * k[1].1 + b * k[2].1,
+            w * c[0].0 + a * c[1].0 + b * c[2].0,
+            w * c[0].1 + a * c[1].1 + b * c[2].1,
         )
     };
-    let mut out = Vec::with_capacity((n * n) as usize);
+    let mut count = 0;
     for i in 0..n {
         for j in 0..n - i {
             let (a, b) = (Float::from(i), Float::from(j));
-            out.push(at((a + 1.0 / 3.0) / f, (b + 1.0 / 3.0) / f));
+            out[count] = at((a + 1.0 / 3.0) / f, (b + 1.0 / 3.0) / f);
+            count += 1;
             if i + j + 1 < n {
-                out.push(at((a + 2.0 / 3.0) / f, (b + 2.0 / 3.0) / f));
+                out[count] = at((a + 2.0 / 3.0) / f, (b + 2.0 / 3.0) / f);
+                count += 1;
             }
         }
     }
-    out
+    (out, count)
 }
 
 #[cfg(test)]
@@ -282,7 +309,8 @@ mod tests {
             (2.5, 9.min(most)),
             (0.1, most),
         ] {
-            let o = offsets(&k, width, 0.5);
+            let (o, n) = offsets(Some(&Kernel::new(k)), width, 0.5);
+            let o = &o[..n];
             assert_eq!(o.len(), count);
             let m = o.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
             let m = (m.0 / o.len() as Float, m.1 / o.len() as Float);

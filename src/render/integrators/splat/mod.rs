@@ -423,9 +423,9 @@ fn roots(world: &World, lights: &[PointLight]) -> Vec<(usize, u32)> {
 /// The widest a seen beam's image may be to be splatted: its own final
 /// width ([`beam::Seen::final_edge`]), or under a kernel [`blur::FINAL_SHARE`]
 /// of the kernel's widest edge where that is more.
-fn final_width(b: &beam::Seen, kernel: Option<&[(Float, Float); 3]>, max_edge: Float) -> Float {
+fn final_width(b: &beam::Seen, kernel: Option<&blur::Kernel>, max_edge: Float) -> Float {
     let own = b.final_edge(max_edge);
-    kernel.map_or(own, |k| own.max(blur::FINAL_SHARE * blur::extent(k)))
+    kernel.map_or(own, |k| own.max(blur::FINAL_SHARE * k.extent()))
 }
 
 /// What every unit of the refinement shares.
@@ -505,13 +505,7 @@ impl Ctx<'_, '_> {
     }
 
     fn trace(&self, root: u32, x: Vec3, stats: &mut SplatStats) -> Corner {
-        stats.corners += 1;
-        let tri = self.roots[root as usize].1;
-        let c = self
-            .tracer
-            .trace(self.light(root), tri, self.centroid(root), x);
-        stats.segments += u64::from(c.rays);
-        c
+        self.trace_from(self.light(root), root, x, stats)
     }
 
     /// [`Self::trace`] from `light` instead of the root's own.
@@ -704,7 +698,7 @@ impl Ctx<'_, '_> {
         light: &PointLight,
         p: &[Vec3; 3],
         b: &beam::Seen,
-        kernel: Option<&[(Float, Float); 3]>,
+        kernel: Option<&blur::Kernel>,
         u: &mut Unit,
     ) {
         u.stats.beams += 1;
@@ -726,12 +720,9 @@ impl Ctx<'_, '_> {
             return;
         }
         let cam = &self.world.scene.camera;
-        let offsets = match kernel {
-            Some(k) => blur::offsets(k, b.width(), self.options.max_edge),
-            None => vec![(0.0, 0.0)],
-        };
-        let value = value * (1.0 / offsets.len() as Float);
-        for (dx, dy) in offsets {
+        let (offsets, n) = blur::offsets(kernel, b.width(), self.options.max_edge);
+        let value = value * (1.0 / n as Float);
+        for &(dx, dy) in &offsets[..n] {
             let tri = b.raster.map(|(x, y)| (x + dx, y + dy));
             coverage(tri, cam.width, cam.height, &mut |i, f| {
                 let f = match &receiver {
