@@ -182,3 +182,67 @@ fn the_reserve_estimates_the_error_of_a_pass() {
     assert_eq!(r.passes, wanted.max(splat::DIRECT_PASSES));
     assert!(r.pass_seconds > 0.0);
 }
+
+/// Under a budget a grid ray plays its specular tree by Russian roulette
+/// (`camera_paths::radiance_rouletted`): over seeds its mean is the
+/// tree's, ray by ray, through the pool's water and the slab's and ball's
+/// glass (Fresnel branches at every interface), within five standard
+/// errors (and 0.5% of the brightest ray's, for a branch too faint for
+/// 4,000 draws to meet: one ray of the ball's meets its light 6 times in
+/// 10,000), and over the image within four.
+#[test]
+fn the_rouletted_tree_keeps_the_trees_expectation() {
+    use pathcuts::math::Pcg32;
+    use pathcuts::render::camera_paths;
+    for name in ["pool", "slab", "glass"] {
+        let scene = shipped(name, 8);
+        let world = World::new(&scene);
+        let settings = RenderOptions::default().path;
+        let shade = &mut |dp: &camera_paths::DiffusePoint| camera_paths::direct_light(&world, dp);
+        let rays: Vec<_> = (0..64u32)
+            .map(|i| scene.camera.ray((i % 8) as f64 + 0.5, (i / 8) as f64 + 0.5))
+            .collect();
+        let trees: Vec<f64> = rays
+            .iter()
+            .map(|ray| camera_paths::radiance(&world, ray, &settings, shade).luminance())
+            .collect();
+        let floor = 5e-3 * trees.iter().cloned().fold(0.0, f64::max);
+        let (mut tree_sum, mut mean_sum, mut var_sum, mut branched) = (0.0, 0.0, 0.0, 0);
+        for y in 0..8u32 {
+            for x in 0..8u32 {
+                let i = (y * 8 + x) as usize;
+                let (ray, tree) = (&rays[i], trees[i]);
+                let n = 4000;
+                let (mut s, mut s2) = (0.0, 0.0);
+                for k in 0..n {
+                    let mut rng = Pcg32::new(u64::from(y * 8 + x), k);
+                    let v =
+                        camera_paths::radiance_rouletted(&world, ray, &settings, &mut rng, shade)
+                            .luminance();
+                    s += v;
+                    s2 += v * v;
+                }
+                let mean = s / n as f64;
+                let var = (s2 / n as f64 - mean * mean).max(0.0) / n as f64;
+                branched += usize::from(var > 0.0);
+                assert!(
+                    (mean - tree).abs() <= 5.0 * var.sqrt() + floor,
+                    "{name} ({x}, {y}): rouletted {mean} +- {} against the tree's {tree}",
+                    var.sqrt()
+                );
+                tree_sum += tree;
+                mean_sum += mean;
+                var_sum += var;
+            }
+        }
+        println!(
+            "{name}: tree {tree_sum:.6}, rouletted {mean_sum:.6} +- {:.6} ({branched} rays played)",
+            var_sum.sqrt()
+        );
+        assert!(branched > 0, "{name}: no ray met a faint branch");
+        assert!(
+            (mean_sum - tree_sum).abs() <= 4.0 * var_sum.sqrt(),
+            "{name}"
+        );
+    }
+}

@@ -3,7 +3,7 @@
 //! emitters met on the way, and shade diffuse points with direct light from
 //! each light.
 
-use crate::math::{Float, Ray, Rgb, Vec3};
+use crate::math::{Float, Pcg32, Ray, Rgb, Vec3};
 use crate::scene::{Light, PointLight};
 use crate::transport::{self, Carried};
 
@@ -78,16 +78,51 @@ pub fn radiance_with_throughput(
     shade: &mut dyn FnMut(&DiffusePoint, Rgb) -> Rgb,
 ) -> Rgb {
     let mut sum = Rgb::ZERO;
-    trace(world, ray, Rgb::ONE, 0, settings, shade, &mut sum);
+    trace(world, ray, Rgb::ONE, 0, settings, None, shade, &mut sum);
     sum
 }
 
+/// [`radiance`] with the specular tree's faint branches played by Russian
+/// roulette: a branch of throughput `t` (largest channel `m`) below
+/// [`BRANCH_THROUGHPUT`] is followed with probability `p = m /
+/// BRANCH_THROUGHPUT` and weighted `1 / p`, drawing from `rng`. Unbiased
+/// (its expectation over `rng` is the tree's), at the cost of about one
+/// path per ray instead of the tree's `2^depth` leaves through glass.
+pub fn radiance_rouletted(
+    world: &World,
+    ray: &Ray,
+    settings: &PathSettings,
+    rng: &mut Pcg32,
+    shade: &mut dyn FnMut(&DiffusePoint) -> Rgb,
+) -> Rgb {
+    let mut sum = Rgb::ZERO;
+    let shade = &mut |dp: &DiffusePoint, _: Rgb| shade(dp);
+    trace(
+        world,
+        ray,
+        Rgb::ONE,
+        0,
+        settings,
+        Some(rng),
+        shade,
+        &mut sum,
+    );
+    sum
+}
+
+/// The throughput under which [`radiance_rouletted`] plays a branch by
+/// Russian roulette: the indirect light's
+/// ([`crate::render::integrators::indirect::BRANCH_THROUGHPUT`]).
+pub const BRANCH_THROUGHPUT: Float = crate::render::integrators::indirect::BRANCH_THROUGHPUT;
+
+#[allow(clippy::too_many_arguments)]
 fn trace(
     world: &World,
     ray: &Ray,
     throughput: Rgb,
     depth: u32,
     settings: &PathSettings,
+    mut rng: Option<&mut Pcg32>,
     shade: &mut dyn FnMut(&DiffusePoint, Rgb) -> Rgb,
     sum: &mut Rgb,
 ) {
@@ -147,20 +182,38 @@ fn trace(
         *sum += throughput * shade(&dp, throughput);
         // (A smooth plastic's coating reflects on below.)
     }
-    let mut follow = |dir: Vec3, weight: Rgb, sum: &mut Rgb| {
-        let t = throughput * weight;
-        if depth < settings.max_depth && t.max_channel() > settings.min_throughput {
-            let next = world.spawn(hit.p, hit.ng, dir);
-            trace(world, &next, t, depth + 1, settings, shade, sum);
-        }
-    };
+    if depth >= settings.max_depth {
+        return;
+    }
     for b in transport::branches(material, &fc, Carried::Radiance)
         .into_iter()
         .flatten()
     {
-        if !b.blocked {
-            follow(b.dir, b.weight, sum);
+        let mut t = throughput * b.weight;
+        let m = t.max_channel();
+        if b.blocked || m <= settings.min_throughput {
+            continue;
         }
+        if let Some(rng) = rng.as_deref_mut()
+            && m < BRANCH_THROUGHPUT
+        {
+            let p = m / BRANCH_THROUGHPUT;
+            if rng.uniform() >= p {
+                continue;
+            }
+            t *= 1.0 / p;
+        }
+        let next = world.spawn(hit.p, hit.ng, b.dir);
+        trace(
+            world,
+            &next,
+            t,
+            depth + 1,
+            settings,
+            rng.as_deref_mut(),
+            shade,
+            sum,
+        );
     }
 }
 

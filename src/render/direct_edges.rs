@@ -19,13 +19,17 @@
 //! behind the camera's own bounces ([`super::emitters::Share`]: together
 //! they take the light's set once, not once each), where a grid ray's tree
 //! of Fresnel branches would otherwise cost `M` shadow rays at each of its
-//! points. The centres are
+//! points; and each grid ray follows its specular tree by Russian roulette
+//! ([`camera_paths::radiance_rouletted`]: about one path, not the tree's
+//! every faint reflection; unbiased, its noise averaged by the passes). The
+//! centres are
 //! traced for every pixel of a tile and its one-pixel border, so the test
 //! reads no other tile's result: a part renders the same pixels as the
 //! whole.
 
-use crate::math::{Float, Rgb};
+use crate::math::{Float, Pcg32, Rgb};
 
+use super::camera_paths::DiffusePoint;
 use super::emitters::Share;
 use super::{RenderOptions, World, camera_paths};
 
@@ -58,19 +62,28 @@ impl Default for DirectEdges {
 /// With `share`, an area light's samples at the diffuse points behind the
 /// camera's own bounces are those of one of the rays that integrate the
 /// pixel together ([`super::emitters::Share`]).
+/// With `rng`, the camera's specular tree is played by Russian roulette
+/// ([`camera_paths::radiance_rouletted`]).
 fn direct_at(
     world: &World,
     options: &RenderOptions,
     (x, y): (Float, Float),
     share: Option<Share>,
+    rng: Option<&mut Pcg32>,
 ) -> Rgb {
     if !options.direct_light {
         return Rgb::ZERO;
     }
     let ray = world.scene.camera.ray(x, y);
-    camera_paths::radiance(world, &ray, &options.seen_path(), &mut |dp| {
+    let shade = &mut |dp: &DiffusePoint| {
         camera_paths::direct_light_shared(world, dp, share.filter(|_| dp.depth > 0))
-    })
+    };
+    match rng {
+        Some(rng) => {
+            camera_paths::radiance_rouletted(world, &ray, &options.seen_path(), rng, shade)
+        }
+        None => camera_paths::radiance(world, &ray, &options.seen_path(), shade),
+    }
 }
 
 /// The stream of pixel `(x, y)`'s rotation of the area lights' sets under
@@ -117,7 +130,13 @@ pub(crate) fn integrate(
     let mut centre = Vec::with_capacity(bw * (by1 - by0) as usize);
     for y in by0..by1 {
         for x in bx0..bx1 {
-            let l = direct_at(world, options, (x as Float + 0.5, y as Float + 0.5), None);
+            let l = direct_at(
+                world,
+                options,
+                (x as Float + 0.5, y as Float + 0.5),
+                None,
+                None,
+            );
             centre.push(l.luminance());
         }
     }
@@ -148,7 +167,7 @@ pub(crate) fn integrate(
                 let samples = &positions[i * per_pixel..(i + 1) * per_pixel];
                 let mut base = Rgb::ZERO;
                 for &p in samples {
-                    base += direct_at(world, options, p, None);
+                    base += direct_at(world, options, p, None, None);
                 }
                 let mut grid = Rgb::ZERO;
                 // Under a budget the grid's rays share an area light's
@@ -163,6 +182,12 @@ pub(crate) fn integrate(
                             ray: j * n + k,
                             rays: n * n,
                         });
+                        // Under a budget each grid ray follows its
+                        // specular tree by roulette, from its own stream.
+                        let mut rng = stream.map(|(a, b)| {
+                            let ray = u64::from(j * n + k);
+                            Pcg32::new(crate::render::sampling::mix64(a ^ ray), b)
+                        });
                         // The grid's strata shifted by the pass's offset
                         // (cyclically): over passes the mean converges to
                         // the pixel integral; the first pass (no shift) is
@@ -171,7 +196,7 @@ pub(crate) fn integrate(
                             x as Float + ((k as Float + 0.5 + offset.0) / n as Float).fract(),
                             y as Float + ((j as Float + 0.5 + offset.1) / n as Float).fract(),
                         );
-                        grid += direct_at(world, options, p, share);
+                        grid += direct_at(world, options, p, share, rng.as_mut());
                     }
                 }
                 // (Clamped: the samples' own direct light cancels to rounding.)

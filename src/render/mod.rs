@@ -305,10 +305,15 @@ pub fn render_scheduled(
         stats.seconds = schedule.elapsed();
         return (film, stats);
     }
+    // The stages after the setup share the time it leaves: a setup that
+    // takes most of a short budget (photon tuples and maps behind the
+    // camera's bounces) leaves each stage its share of the rest, where
+    // shares of the whole left the splat, which runs first, nothing.
+    let after_setup = schedule.after(stats.setup_seconds);
     let (traced, traced_share) = traced_indirect(world, options);
-    let camera = gather.camera_share(schedule);
+    let camera = gather.camera_share(&after_setup);
     // (Where the passes trace paths the pilots timed.)
-    let handoff = match (schedule.seconds, options.shares) {
+    let handoff = match (after_setup.seconds, options.shares) {
         (Some(t), Some(s)) if gather.passes_trace_paths() => Some(splat::Handoff {
             paths_cost: s.paths_cost,
             passes_seconds: camera * t,
@@ -331,6 +336,10 @@ pub fn render_scheduled(
     // checked first; the sums are exact, so the order does not change them.
     let mut splat_stats = RenderStats::default();
     if let Some(s) = &splat {
+        let run = integrators::Run {
+            schedule: &after_setup,
+            progress,
+        };
         s.render_into(&run, &mut film, &mut splat_stats);
     }
     // The light-traced indirect light (caustics that reflect on, where
@@ -344,8 +353,8 @@ pub fn render_scheduled(
             part: options.part,
             // What the budget has left less the camera's passes' share, at
             // most its own share (what the splat hands on is the passes').
-            seconds: schedule.seconds.map(|t| {
-                (t * (1.0 - camera) - schedule.elapsed())
+            seconds: after_setup.seconds.map(|t| {
+                (t * (1.0 - camera) - after_setup.elapsed())
                     .min(t * traced_share)
                     .max(0.0)
             }),

@@ -87,6 +87,19 @@ impl Schedule {
     pub fn elapsed(&self) -> Float {
         self.start.elapsed().as_secs_f64()
     }
+
+    /// The schedule of the stages after a setup of `setup` seconds: it
+    /// starts when the setup ended and its budget is what the setup left
+    /// (none once the setup took it all), so that the stages' shares are
+    /// shares of the rest and the budget still ends when it did.
+    pub fn after(&self, setup: Float) -> Schedule {
+        let setup = setup.max(0.0);
+        Schedule {
+            start: self.start + std::time::Duration::from_secs_f64(setup),
+            seconds: self.seconds.map(|t| (t - setup).max(0.0)),
+            ..self.clone()
+        }
+    }
 }
 
 /// True once `seconds` have passed since `start` or `stop` is raised: the
@@ -125,6 +138,17 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&n| n == 1));
+    }
+
+    #[test]
+    fn the_stages_after_the_setup_share_what_it_left() {
+        let s = Schedule::new(1, Some(4.0), None);
+        let after = s.after(1.5);
+        assert_eq!(after.seconds, Some(2.5));
+        let end = |s: &Schedule| s.start + std::time::Duration::from_secs_f64(s.seconds.unwrap());
+        assert_eq!(end(&after), end(&s));
+        assert_eq!(s.after(6.0).seconds, Some(0.0));
+        assert_eq!(Schedule::new(1, None, None).after(1.0).seconds, None);
     }
 
     #[test]
