@@ -3,6 +3,9 @@
 
 #![allow(dead_code)]
 
+pub mod cli;
+pub mod mitsuba;
+
 use pathcuts::scene::{self, Scene};
 
 /// The shipped scene `name` generated at tessellation `res`, at `size`^2
