@@ -183,6 +183,34 @@ fn the_reserve_estimates_the_error_of_a_pass() {
     assert!(r.pass_seconds > 0.0);
 }
 
+/// Under a budget (whose grid rays share an area light's samples and play
+/// their specular trees by roulette) the edges of the slab's and pool's
+/// refracted floor still integrate to the pixel integral: the error of one
+/// sample per pixel against the 1024-sample integral falls at least
+/// tenfold (on the slab 1.4e-3 against the whole tree's 5.5e-4: the
+/// roulette's noise, which the passes average).
+#[test]
+fn edges_under_a_budget_integrate_to_the_pixel_integral() {
+    for name in ["slab", "pool"] {
+        let scene = shipped(name, 40);
+        let (reference, _) = run(&scene, &direct(1024, None));
+        let (one, _) = run(&scene, &direct(1, None));
+        let budget = RenderOptions {
+            seconds: Some(1e6),
+            ..direct(1, Some(DirectEdges::default()))
+        };
+        let (edged, stats) = run(&scene, &budget);
+        let e1 = compare(&one, &reference, 1e-3).unwrap().relmse;
+        let e2 = compare(&edged, &reference, 1e-3).unwrap().relmse;
+        println!(
+            "{name}: relMSE 1 spp {e1:.3e}, edges under a budget {e2:.3e} ({} pixels)",
+            stats.edge_pixels
+        );
+        assert!(stats.edge_pixels > 0, "{name}");
+        assert!(e2 * 10.0 < e1, "{name}: {e2:e} vs {e1:e}");
+    }
+}
+
 /// Under a budget a grid ray plays its specular tree by Russian roulette
 /// (`camera_paths::radiance_rouletted`): over seeds its mean is the
 /// tree's, ray by ray, through the pool's water and the slab's and ball's

@@ -1,7 +1,8 @@
 //! The camera path: follow specular bounces deterministically (both
-//! branches at a dielectric, weighted by exact Fresnel), see the area
-//! emitters met on the way, and shade diffuse points with direct light from
-//! each light.
+//! branches at a dielectric, weighted by exact Fresnel; or, for the edge
+//! grid's rays under a budget, the faint branches by Russian roulette:
+//! [`radiance_rouletted`]), see the area emitters met on the way, and shade
+//! diffuse points with direct light from each light.
 
 use crate::math::{Float, Pcg32, Ray, Rgb, Vec3};
 use crate::scene::{Light, PointLight};
@@ -85,9 +86,11 @@ pub fn radiance_with_throughput(
 /// [`radiance`] with the specular tree's faint branches played by Russian
 /// roulette: a branch of throughput `t` (largest channel `m`) below
 /// [`BRANCH_THROUGHPUT`] is followed with probability `p = m /
-/// BRANCH_THROUGHPUT` and weighted `1 / p`, drawing from `rng`. Unbiased
-/// (its expectation over `rng` is the tree's), at the cost of about one
-/// path per ray instead of the tree's `2^depth` leaves through glass.
+/// BRANCH_THROUGHPUT` and weighted `1 / p`, drawing from `rng`. Its
+/// expectation over `rng` is the tree's, up to the tree's cut at
+/// `min_throughput`, which here applies to the weighted throughput (so it
+/// cuts less), at the cost of about one path per ray instead of the
+/// tree's `2^depth` leaves through glass.
 pub fn radiance_rouletted(
     world: &World,
     ray: &Ray,
@@ -191,7 +194,9 @@ fn trace(
     {
         let mut t = throughput * b.weight;
         let m = t.max_channel();
-        if b.blocked || m <= settings.min_throughput {
+        // (Written so that a NaN throughput is dropped, as before.)
+        let kept = !b.blocked && m > settings.min_throughput;
+        if !kept {
             continue;
         }
         if let Some(rng) = rng.as_deref_mut()

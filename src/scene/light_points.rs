@@ -74,7 +74,7 @@ pub(super) fn ball_lights(
 /// into the triangle by the uniform warp `b1 = 1 - sqrt(u)`, `b2 = v
 /// sqrt(u)` (Shirley, "Graphics Gems" triangle sampling). Stratified along
 /// `u`, a Hammersley set in `(u, v)` under the toroidal shift `s`
-/// ([`AreaLight::rotate_points`]). Where a triangle gets only a few points
+/// ([`super::AreaLight::redraw_points`]). Where a triangle gets only a few points
 /// (a disk's fan of slivers) they are not stratified within it: the error
 /// then falls more slowly with `m` (BENCHMARKS.md, "Area lights").
 pub fn stratified_points(tris: &[Triangle], m: u32, shift: [Float; 2]) -> Vec<(Vec3, usize)> {
@@ -115,7 +115,7 @@ pub fn stratified_points(tris: &[Triangle], m: u32, shift: [Float; 2]) -> Vec<(V
 /// spherical Fibonacci set (Swinbank and Purser 2006), radii stratified by
 /// the base-2 radical inverse of the index, so that the two do not align;
 /// the three (`z`, `phi` and the radius) are shifted modulo 1 by `shift`
-/// ([`AreaLight::rotate_points`]), which keeps each point's density.
+/// ([`super::AreaLight::redraw_points`]), which keeps each point's density.
 pub fn ball_points(m: u32, shift: [Float; 3]) -> Vec<Vec3> {
     let golden = (5.0_f64.sqrt() - 1.0) / 2.0;
     (0..m)

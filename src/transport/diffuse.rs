@@ -9,7 +9,7 @@
 //! of the adjoint BSDF, `|w_i.n_s| |w_o.n_g| / (|w_i.n_g| |w_o.n_s|)`, the
 //! factor [`super::camera_weight`] applies at the camera connection. A
 //! direction below the geometric surface carries nothing (the wrong-side
-//! rule of [`super::scatter`]).
+//! rule of [`super::scatter()`]).
 
 use crate::math::{Float, Frame, Rgb, Vec3};
 

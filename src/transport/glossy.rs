@@ -20,7 +20,7 @@
 //!   (Walter 2007, eq. 21 with the radiance's `1/eta^2`);
 //! - plastic: the base `d / (1 - F_dr d?) * (1 - F_i)(1 - F_o) wi.z / (pi
 //!   eta^2)` under a smooth coating (whose delta reflection is
-//!   [`super::scatter`]'s), and under a rough one the coating's microfacet
+//!   [`super::scatter()`]'s), and under a rough one the coating's microfacet
 //!   reflection plus the base with the coating's transmittances `T(wo.z)
 //!   T(wi.z)` in place of `(1 - F)` (Mitsuba 3's `plastic.cpp` and
 //!   `roughplastic.cpp`; [`coat`]).

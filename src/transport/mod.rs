@@ -1,5 +1,5 @@
 //! The transport core every estimator shares: how light leaves a light
-//! (the scene's lights), how it scatters at a specular surface ([`scatter`]), and
+//! (the scene's lights), how it scatters at a specular surface ([`scatter()`]), and
 //! how much a diffuse point seen by the camera adds to a pixel per unit of
 //! flux ([`camera`]). The gather, the light-side splat, the light tracer,
 //! the photon tuples and the solved paths' contributions are all written

@@ -195,7 +195,7 @@ pub fn point_draw(dp: &DiffusePoint, seed: u64) -> Float {
 /// k`. Each point is then drawn with probability `k / M`, so the weighted
 /// sum is an unbiased estimate of the `M`-point sum; the points of an area
 /// light are stratified over the emitter in index order
-/// ([`crate::scene::stratified_points`], [`crate::scene::ball_points`]), so
+/// ([`crate::scene::light_points::stratified_points`], [`crate::scene::light_points::ball_points`]), so
 /// the `k` drawn are spread over it.
 pub fn points_drawn(
     points: std::ops::Range<usize>,

@@ -77,7 +77,7 @@ impl Default for MitsubaOptions {
 }
 
 /// Loads any scene file: `.xml` with [`load_mitsuba`] and `options`,
-/// anything else with [`crate::scene::load`], its area lights then stood
+/// anything else with [`crate::scene::load()`], its area lights then stood
 /// for by `options.area_light_points` points.
 pub fn load_scene(path: &Path, options: &MitsubaOptions) -> Result<Loaded, Error> {
     let is_xml = path

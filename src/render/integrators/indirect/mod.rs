@@ -52,7 +52,7 @@
 //! picks each specular branch by its Fresnel weight (the factor is then
 //! `(n_i/n_t)^2` on refraction, one on reflection, the conductor's
 //! reflectance; at the first two dielectrics of each segment both branches
-//! go on to their next diffuse point, one of them no further: [`path`]),
+//! go on to their next diffuse point, one of them no further: [`path()`]),
 //! adds its throughput times `L_direct` at every diffuse point it lands
 //! on, and goes on with Russian roulette from the second
 //! diffuse bounce ([`crate::transport::diffuse::roulette`]: every weight
