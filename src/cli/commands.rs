@@ -107,25 +107,22 @@ pub fn set_area_light_points(m: Option<u32>) {
     let _ = AREA_LIGHT_POINTS.set(m);
 }
 
+/// The command line's `--area-light-points`, where it gives them.
+fn area_light_points_flag() -> Option<u32> {
+    AREA_LIGHT_POINTS.get().copied().flatten()
+}
+
 /// The points an area light is stood for by in a render of `seconds`:
 /// the command line's, else [`render::budget::area_light_points`].
 pub(super) fn area_light_points(seconds: Option<f64>) -> u32 {
-    AREA_LIGHT_POINTS
-        .get()
-        .copied()
-        .flatten()
-        .unwrap_or_else(|| render::budget::area_light_points(seconds))
+    area_light_points_flag().unwrap_or_else(|| render::budget::area_light_points(seconds))
 }
 
 /// The cells a flat area emitter is cut into for the splat in a render of
 /// `seconds`: the command line's points where it gives them, else
 /// [`render::budget::splat_cells`].
 pub(super) fn splat_cells(seconds: Option<f64>) -> u32 {
-    AREA_LIGHT_POINTS
-        .get()
-        .copied()
-        .flatten()
-        .unwrap_or_else(|| render::budget::splat_cells(seconds))
+    area_light_points_flag().unwrap_or_else(|| render::budget::splat_cells(seconds))
 }
 
 /// Fails unless `path`'s folder exists and its extension is `ext`, so that

@@ -105,22 +105,37 @@ pub(super) fn lights(world: &World, m: u32) -> (Vec<PointLight>, Vec<Option<[Vec
     (lights, cells)
 }
 
-/// The `n^2` congruent sub-triangles of `p` (`n` per edge): `n(n+1)/2`
-/// upright, `n(n-1)/2` inverted.
+/// The `n^2` congruent sub-triangles of a triangle cut `n` per edge, in
+/// a fixed order, each as `f(i, j, upright)`: upright, the one with
+/// corners at the lattice points `(i, j)`, `(i + 1, j)`, `(i, j + 1)`
+/// (in steps of `1 / n` along the triangle's second and third edges),
+/// `n(n+1)/2` of them; inverted, `(i + 1, j)`, `(i + 1, j + 1)`, `(i, j +
+/// 1)`, `n(n-1)/2`.
+fn each_sub_triangle(n: u32, mut f: impl FnMut(u32, u32, bool)) {
+    for i in 0..n {
+        for j in 0..n - i {
+            f(i, j, true);
+            if i + j + 1 < n {
+                f(i, j, false);
+            }
+        }
+    }
+}
+
+/// The `n^2` congruent sub-triangles of `p` ([`each_sub_triangle`]).
 fn sub_triangles(p: &[Vec3; 3], n: u32) -> Vec<[Vec3; 3]> {
     let f = Float::from(n);
     let g = |i: u32, j: u32| {
         p[0] + (p[1] - p[0]) * (Float::from(i) / f) + (p[2] - p[0]) * (Float::from(j) / f)
     };
     let mut out = Vec::with_capacity((n * n) as usize);
-    for i in 0..n {
-        for j in 0..n - i {
-            out.push([g(i, j), g(i + 1, j), g(i, j + 1)]);
-            if i + j + 1 < n {
-                out.push([g(i + 1, j), g(i + 1, j + 1), g(i, j + 1)]);
-            }
-        }
-    }
+    each_sub_triangle(n, |i, j, upright| {
+        out.push(if upright {
+            [g(i, j), g(i + 1, j), g(i, j + 1)]
+        } else {
+            [g(i + 1, j), g(i + 1, j + 1), g(i, j + 1)]
+        });
+    });
     out
 }
 
@@ -253,17 +268,13 @@ pub(super) fn offsets(
         )
     };
     let mut count = 0;
-    for i in 0..n {
-        for j in 0..n - i {
-            let (a, b) = (Float::from(i), Float::from(j));
-            out[count] = at((a + 1.0 / 3.0) / f, (b + 1.0 / 3.0) / f);
-            count += 1;
-            if i + j + 1 < n {
-                out[count] = at((a + 2.0 / 3.0) / f, (b + 2.0 / 3.0) / f);
-                count += 1;
-            }
-        }
-    }
+    // (A sub-triangle's centroid lies a third, upright, or two thirds,
+    // inverted, past its lattice point along both edges.)
+    each_sub_triangle(n, |i, j, upright| {
+        let s = if upright { 1.0 / 3.0 } else { 2.0 / 3.0 };
+        out[count] = at((Float::from(i) + s) / f, (Float::from(j) + s) / f);
+        count += 1;
+    });
     (out, count)
 }
 

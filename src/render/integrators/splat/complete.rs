@@ -440,10 +440,7 @@ impl Ctx<'_, '_> {
                 ..*light
             });
             let light = from.as_ref().unwrap_or(light);
-            let corner = match &from {
-                Some(l) => self.trace_from(l, root, x, &mut u.stats),
-                None => self.trace(root, x, &mut u.stats),
-            };
+            let corner = self.trace_from(light, root, x, &mut u.stats);
             u.stats.points += 1;
             let d = x - light.position;
             let d2 = d.norm_squared();
